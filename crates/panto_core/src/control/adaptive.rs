@@ -1,0 +1,257 @@
+//! The adaptive robust fault-tolerant tracking controller, eqs. (18), (25), (31)-(35).
+//!
+//! u = K1hat xbar + K2 + K3 with s = Bbar1^T P xbar and e_t = epsilon exp(-beta t):
+//!
+//! * K2 = -s k4hat^2 / (|s| k4hat + e_t)                          (32)
+//! * K3 = -eta k5hat s / 2                                       (34)
+//! * K1hat' = -Gamma xbar s - rho0 K1hat                        (31, transposed: K1hat is 1x5)
+//! * k4hat' = gamma1 |s| - gamma1 e_t k4hat / 2                  (33)
+//! * k5hat' = -gamma2 e_t k5hat / 2 + gamma2 eta s^2 / 2          (35)
+//!
+//! Configuration ([`AdaptiveFtc`]: gains and P Bbar1) is kept apart from state
+//! ([`AdaptiveState`]: the estimates), so one configuration can drive many states. The maths is
+//! generic over nalgebra's `RealField` (f64 in the simulator, f32 on a small microcontroller),
+//! allocation-free and `no_std`.
+
+use nalgebra::{RealField, SMatrix, SVector};
+
+use super::{Controller, ControllerState, Measurement};
+use crate::error::CoreError;
+
+fn to_f64<T: RealField + Copy>(v: T) -> f64 {
+    v.to_subset().unwrap_or(f64::NAN)
+}
+
+fn c<T: RealField + Copy>(v: f64) -> T {
+    nalgebra::convert(v)
+}
+
+/// Gains of the adaptive laws (Section 4's values by [`AdaptiveGains::paper`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveGains<T: RealField + Copy> {
+    /// Gamma of (31): symmetric positive definite 5x5.
+    pub gamma: SMatrix<T, 5, 5>,
+    /// gamma_1 of (33), > 0.
+    pub gamma1: T,
+    /// gamma_2 of (35), > 0.
+    pub gamma2: T,
+    /// eta of (34)-(35), > 0.
+    pub eta: T,
+    /// rho_0 of (31) (the bound of Assumption 2 on |rho'| / rho), >= 0.
+    pub rho0: T,
+    /// epsilon of (32)-(35) (printed "alpha = 2" in Section 4), > 0.
+    pub epsilon: T,
+    /// beta of (32)-(35) [1/s], >= 0.
+    pub beta: T,
+}
+
+impl<T: RealField + Copy> AdaptiveGains<T> {
+    /// Section 4: Gamma = 5 I, gamma1 = gamma2 = 1000, eta = 500, rho0 = 3, epsilon = 2, beta = 0.01.
+    pub fn paper() -> Self {
+        AdaptiveGains {
+            gamma: SMatrix::<T, 5, 5>::identity() * c::<T>(5.0),
+            gamma1: c(1000.0),
+            gamma2: c(1000.0),
+            eta: c(500.0),
+            rho0: c(3.0),
+            epsilon: c(2.0),
+            beta: c(0.01),
+        }
+    }
+
+    /// Refuses gains of the wrong sign, non-finite gains and a Gamma that is not symmetric
+    /// positive definite.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        for (name, v, strict) in [
+            ("gains.gamma1", self.gamma1, true),
+            ("gains.gamma2", self.gamma2, true),
+            ("gains.eta", self.eta, true),
+            ("gains.epsilon", self.epsilon, true),
+            ("gains.rho0", self.rho0, false),
+            ("gains.beta", self.beta, false),
+        ] {
+            let x = to_f64(v);
+            let ok = x.is_finite() && if strict { x > 0.0 } else { x >= 0.0 };
+            if !ok {
+                return Err(CoreError::value(name, x, if strict { "finite and > 0" } else { "finite and >= 0" }));
+            }
+        }
+        check_spd("gains.Gamma", &self.gamma)
+    }
+}
+
+/// Checks that a 5x5 matrix is finite, symmetric (to 1e-9 relative) and positive definite.
+pub fn check_spd<T: RealField + Copy>(field: &str, m: &SMatrix<T, 5, 5>) -> Result<(), CoreError> {
+    let mut scale = 0.0f64;
+    for v in m.iter() {
+        let x = to_f64(*v);
+        if !x.is_finite() {
+            return Err(CoreError::value(field, x, "a finite matrix"));
+        }
+        scale = scale.max(x.abs());
+    }
+    for i in 0..5 {
+        for j in 0..i {
+            let d = to_f64(m[(i, j)] - m[(j, i)]).abs();
+            if d > 1e-9 * scale {
+                return Err(CoreError::invalid(
+                    field,
+                    alloc::format!("must be symmetric, but entry ({i},{j}) differs from ({j},{i}) by {d:e}"),
+                ));
+            }
+        }
+    }
+    if m.cholesky().is_none() {
+        return Err(CoreError::invalid(field, "must be positive definite (Cholesky failed)"));
+    }
+    Ok(())
+}
+
+/// The controller's own state: K1hat (1x5), k4hat, k5hat.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveState<T: RealField + Copy> {
+    /// Estimate of the fault-compensating state gain K1 [N per unit of each xbar entry].
+    pub k1_hat: SVector<T, 5>,
+    /// Estimate k4hat of the bound on |f + omega_1| / mu [N].
+    pub k4_hat: T,
+    /// Estimate k5hat of the matched-uncertainty bound.
+    pub k5_hat: T,
+}
+
+impl<T: RealField + Copy> AdaptiveState<T> {
+    /// Section 4: K1hat(0) = [3, 2, 0, 1, 0], k4hat(0) = 1, k5hat(0) = 2.
+    pub fn paper() -> Self {
+        AdaptiveState {
+            k1_hat: SVector::<T, 5>::from([c(3.0), c(2.0), c(0.0), c(1.0), c(0.0)]),
+            k4_hat: c(1.0),
+            k5_hat: c(2.0),
+        }
+    }
+
+    /// Packed as [K1hat, k4hat, k5hat].
+    pub fn to_vector(&self) -> SVector<T, 7> {
+        let k = &self.k1_hat;
+        SVector::<T, 7>::from([k[0], k[1], k[2], k[3], k[4], self.k4_hat, self.k5_hat])
+    }
+
+    /// Unpacked from [K1hat, k4hat, k5hat].
+    pub fn from_vector(v: &SVector<T, 7>) -> Self {
+        AdaptiveState {
+            k1_hat: SVector::<T, 5>::from([v[0], v[1], v[2], v[3], v[4]]),
+            k4_hat: v[5],
+            k5_hat: v[6],
+        }
+    }
+
+    /// Refuses non-finite estimates.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        for (i, v) in self.to_vector().iter().enumerate() {
+            let x = to_f64(*v);
+            if !x.is_finite() {
+                let name = ["k1_hat0[0]", "k1_hat0[1]", "k1_hat0[2]", "k1_hat0[3]", "k1_hat0[4]", "k4_hat0", "k5_hat0"][i];
+                return Err(CoreError::value(alloc::format!("controller.{name}"), x, "finite"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Configuration of the adaptive robust FTC: the gains and P Bbar1 from Lemma 2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveFtc<T: RealField + Copy> {
+    gains: AdaptiveGains<T>,
+    /// P Bbar1 (P symmetric), so s = Bbar1^T P xbar = (P Bbar1) . xbar.
+    p_b1: SVector<T, 5>,
+}
+
+impl<T: RealField + Copy> AdaptiveFtc<T> {
+    /// From P (5x5, symmetric positive definite, from LMIs 22-23) and Bbar1 = [0, 0, 1/m2, 0, 0].
+    pub fn new(p: &SMatrix<T, 5, 5>, b_bar1: &SVector<T, 5>, gains: AdaptiveGains<T>) -> Result<Self, CoreError> {
+        check_spd("controller.P", p)?;
+        gains.validate()?;
+        Ok(AdaptiveFtc { gains, p_b1: p * b_bar1 })
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> &AdaptiveGains<T> {
+        &self.gains
+    }
+
+    /// s = Bbar1^T P xbar, the scalar every term of the controller is built on.
+    #[inline]
+    pub fn sliding_variable(&self, xbar: &SVector<T, 5>) -> T {
+        self.p_b1.dot(xbar)
+    }
+
+    /// Commanded u [N] at time t [s] and the rates of the estimates (31), (33), (35).
+    #[inline]
+    pub fn output_and_rates(&self, t: T, xbar: &SVector<T, 5>, st: &AdaptiveState<T>) -> (T, AdaptiveState<T>) {
+        let g = &self.gains;
+        let half: T = c(0.5);
+        let s = self.sliding_variable(xbar);
+        let abs_s = s.abs();
+        let e_t = g.epsilon * (-g.beta * t).exp();
+        let k2 = -s * st.k4_hat * st.k4_hat / (abs_s * st.k4_hat + e_t);
+        let k3 = -half * g.eta * st.k5_hat * s;
+        let u = st.k1_hat.dot(xbar) + k2 + k3;
+        let rates = AdaptiveState {
+            k1_hat: -(g.gamma * xbar) * s - st.k1_hat * g.rho0,
+            k4_hat: g.gamma1 * abs_s - half * g.gamma1 * e_t * st.k4_hat,
+            k5_hat: -half * g.gamma2 * e_t * st.k5_hat + half * g.gamma2 * g.eta * s * s,
+        };
+        (u, rates)
+    }
+
+    /// Firmware-style step at a fixed rate: returns the command u [N] for the measured `xbar`
+    /// at time `t` [s], then advances the estimates over [t, t + dt] by one RK4 step of the
+    /// adaptive laws with `xbar` held (as a sampled controller sees it). Hold u until the next call.
+    ///
+    /// ```
+    /// use panto_core::{AdaptiveFtc, AdaptiveGains, AdaptiveState};
+    /// use nalgebra::{Matrix5, Vector5};
+    /// let p = Matrix5::<f32>::identity();
+    /// let b_bar1 = Vector5::new(0.0, 0.0, 1.0 / 13.0, 0.0, 0.0);
+    /// let ctrl = AdaptiveFtc::new(&p, &b_bar1, AdaptiveGains::paper()).unwrap();
+    /// let mut state = AdaptiveState::paper();
+    /// // Each control period: read sensors into xbar, compute, apply u.
+    /// let xbar = Vector5::new(0.0, 0.0, 0.0, 0.0143, 0.0354);
+    /// let u = ctrl.step(&mut state, 0.0, &xbar, 1e-4);
+    /// assert!(u.is_finite());
+    /// ```
+    pub fn step(&self, st: &mut AdaptiveState<T>, t: T, xbar: &SVector<T, 5>, dt: T) -> T {
+        let half: T = c(0.5);
+        let rate = |tt: T, z: &SVector<T, 7>| -> SVector<T, 7> {
+            self.output_and_rates(tt, xbar, &AdaptiveState::from_vector(z)).1.to_vector()
+        };
+        let (u, r1) = self.output_and_rates(t, xbar, st);
+        let z0 = st.to_vector();
+        let k1 = r1.to_vector();
+        let k2 = rate(t + half * dt, &(z0 + k1 * (half * dt)));
+        let k3 = rate(t + half * dt, &(z0 + k2 * (half * dt)));
+        let k4 = rate(t + dt, &(z0 + k3 * dt));
+        let z1 = z0 + (k1 + (k2 + k3) * c::<T>(2.0) + k4) * (dt / c::<T>(6.0));
+        *st = AdaptiveState::from_vector(&z1);
+        u
+    }
+}
+
+/// The adaptive FTC with its initial estimates, as the simulation drives it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveController {
+    /// Gains and P Bbar1.
+    pub ftc: AdaptiveFtc<f64>,
+    /// Estimates at t = 0.
+    pub initial: AdaptiveState<f64>,
+}
+
+impl Controller for AdaptiveController {
+    fn initial_state(&self) -> ControllerState {
+        self.initial.to_vector()
+    }
+
+    #[inline]
+    fn evaluate(&self, m: &Measurement, z: &ControllerState) -> (f64, ControllerState) {
+        let (u, rates) = self.ftc.output_and_rates(m.t, &m.xbar, &AdaptiveState::from_vector(z));
+        (u, rates.to_vector())
+    }
+}

@@ -1,0 +1,96 @@
+//! Pantograph and catenary parameters, Table 1 of the paper.
+
+use alloc::format;
+
+use crate::error::{CoreError, finite, non_negative, positive};
+
+/// Two-mass pantograph on a periodically varying catenary (eqs. 1-2). SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PantographParams {
+    /// Head mass m1 [kg].
+    pub m1: f64,
+    /// Head suspension damping b1 [N s/m].
+    pub b1: f64,
+    /// Head suspension stiffness k1 [N/m].
+    pub k1: f64,
+    /// Frame mass m2 [kg].
+    pub m2: f64,
+    /// Frame-to-vehicle damping b2 [N s/m].
+    pub b2: f64,
+    /// Mean catenary stiffness kc0 [N/m].
+    pub kc0: f64,
+    /// Amplitude of the catenary stiffness variation kc1 [N/m].
+    pub kc1: f64,
+    /// Mean catenary damping bc0 [N s/m].
+    pub bc0: f64,
+    /// Amplitude of the catenary damping variation bc1 [N s/m].
+    pub bc1: f64,
+    /// delta_1..delta_8 of Delta A1 (x1'' row) and Delta A2 (x2'' row) [1/s or 1/s^2].
+    pub deltas: [f64; 8],
+    /// Train speed v [m/s].
+    pub speed: f64,
+    /// Span length L [m].
+    pub span_length: f64,
+    /// Drop Delta A1(t) and Delta A2 (constant catenary, no deltas).
+    pub nominal: bool,
+}
+
+impl Default for PantographParams {
+    /// Table 1 with Section 4's values: kc1 = kc0, bc1 = bc0, deltas 1, 360 km/h, L = 65 m.
+    fn default() -> Self {
+        PantographParams {
+            m1: 12.0,
+            b1: 70.0,
+            k1: 4740.0,
+            m2: 13.0,
+            b2: 70.0,
+            kc0: 7000.0,
+            kc1: 7000.0,
+            bc0: 240.0,
+            bc1: 240.0,
+            deltas: [1.0; 8],
+            speed: 100.0,
+            span_length: 65.0,
+            nominal: false,
+        }
+    }
+}
+
+impl PantographParams {
+    /// Refuses non-finite values, masses or span <= 0, stiffness, damping or speed < 0.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        positive("params.m1", self.m1)?;
+        positive("params.m2", self.m2)?;
+        positive("params.span_length", self.span_length)?;
+        for (name, v) in [
+            ("params.b1", self.b1),
+            ("params.k1", self.k1),
+            ("params.b2", self.b2),
+            ("params.kc0", self.kc0),
+            ("params.kc1", self.kc1),
+            ("params.bc0", self.bc0),
+            ("params.bc1", self.bc1),
+            ("params.speed", self.speed),
+        ] {
+            non_negative(name, v)?;
+        }
+        for (i, d) in self.deltas.iter().enumerate() {
+            finite(&format!("params.deltas[{i}]"), *d)?;
+        }
+        Ok(())
+    }
+
+    /// Angular frequency of the catenary's variation 2 pi v / L [rad/s].
+    pub fn span_frequency(&self) -> f64 {
+        2.0 * core::f64::consts::PI * self.speed / self.span_length
+    }
+
+    /// The parameters the plant actually uses: with `nominal`, kc1 = bc1 = 0 and no deltas.
+    pub fn effective(&self) -> PantographParams {
+        if self.nominal {
+            PantographParams { kc1: 0.0, bc1: 0.0, deltas: [0.0; 8], ..*self }
+        } else {
+            *self
+        }
+    }
+}

@@ -1,0 +1,290 @@
+//! The simulation loop: plant, faults, noise and controller integrated together by RK4,
+//! decimated recording, divergence detection.
+
+use alloc::format;
+use alloc::vec::Vec;
+
+use nalgebra::{SVector, Vector5};
+
+use crate::control::adaptive::AdaptiveController;
+use crate::control::{CONTROLLER_STATES, Controller, ControllerState, FixedGain, Measurement, Passive, Pi};
+use crate::error::{CoreError, finite, positive};
+use crate::fault::FaultProfile;
+use crate::integrate::rk4_step;
+use crate::noise::{NoiseConfig, NoiseSource};
+use crate::params::PantographParams;
+use crate::plant::{Plant, plant_part};
+
+/// Size of the joined state: xbar (5) and the controller's own state.
+pub const JOINED_STATES: usize = 5 + CONTROLLER_STATES;
+
+type Joined = SVector<f64, JOINED_STATES>;
+
+/// Number of f64 values recorded per sample (time, xbar, forces, u, rho, f, omega, controller).
+pub const RECORDED_VALUES_PER_SAMPLE: usize = 1 + 5 + 2 + 2 + 2 + 2 + CONTROLLER_STATES;
+
+/// Which controller closes the loop.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ControllerSpec {
+    /// Constant uplift.
+    Passive(Passive),
+    /// u = K xbar + u0.
+    FixedGain(FixedGain),
+    /// PI on the contact force.
+    Pi(Pi),
+    /// The paper's adaptive robust FTC.
+    Adaptive(AdaptiveController),
+}
+
+/// Everything one run needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Plant parameters.
+    pub params: PantographParams,
+    /// Actuator faults.
+    pub fault: FaultProfile,
+    /// Aerodynamic noise.
+    pub noise: NoiseConfig,
+    /// The controller.
+    pub controller: ControllerSpec,
+    /// Reference contact force y_r [N].
+    pub reference: f64,
+    /// Initial augmented state [chi, x1', x2', x1, x2].
+    pub x0: [f64; 5],
+    /// End time [s]; a whole number of steps.
+    pub t_end: f64,
+    /// RK4 step [s].
+    pub dt: f64,
+    /// Record every this many steps (>= 1).
+    pub record_every: usize,
+    /// A run diverges when |x1| or |x2| exceeds this [m], or any state is not finite.
+    pub divergence_bound: f64,
+    /// Largest recording allowed [bytes].
+    pub max_output_bytes: u64,
+}
+
+impl Scenario {
+    /// Section 4's setting around a given controller: paper params, fault and noise (power 100,
+    /// Ts = 0.01 s, seed 0), y_r = 100 N, x0 = [0, 0, 0, 0, 1], 20 s at dt = 1e-4 s, record every 10.
+    pub fn paper(controller: ControllerSpec) -> Self {
+        Scenario {
+            params: PantographParams::default(),
+            fault: FaultProfile::paper(),
+            noise: NoiseConfig { power: 100.0, sample_time: 0.01, seed: 0 },
+            controller,
+            reference: 100.0,
+            x0: [0.0, 0.0, 0.0, 0.0, 1.0],
+            t_end: 20.0,
+            dt: 1e-4,
+            record_every: 10,
+            divergence_bound: 10.0,
+            max_output_bytes: 2 << 30,
+        }
+    }
+
+    /// Number of RK4 steps.
+    pub fn n_steps(&self) -> usize {
+        libm::round(self.t_end / self.dt) as usize
+    }
+
+    /// Number of recorded samples (steps 0, r, 2r, ... <= n).
+    pub fn n_records(&self) -> usize {
+        self.n_steps() / self.record_every + 1
+    }
+
+    /// Bytes the recording will take.
+    pub fn output_bytes(&self) -> u64 {
+        self.n_records() as u64 * (RECORDED_VALUES_PER_SAMPLE as u64) * 8
+    }
+
+    fn steps_per_noise_sample(&self) -> usize {
+        libm::round(self.noise.sample_time / self.dt) as usize
+    }
+
+    /// Checks every field; the error names the field and the value.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        self.params.validate()?;
+        self.noise.validate()?;
+        finite("reference", self.reference)?;
+        for (i, v) in self.x0.iter().enumerate() {
+            finite(&format!("x0[{i}]"), *v)?;
+        }
+        positive("t_end", self.t_end)?;
+        positive("dt", self.dt)?;
+        if self.dt > self.t_end {
+            return Err(CoreError::value("dt", self.dt, "<= t_end"));
+        }
+        let steps = self.t_end / self.dt;
+        if (steps - libm::round(steps)).abs() > 1e-6 * steps.max(1.0) {
+            return Err(CoreError::invalid(
+                "t_end",
+                format!("must be a whole number of steps dt = {:?}, got t_end = {:?}", self.dt, self.t_end),
+            ));
+        }
+        if self.record_every < 1 {
+            return Err(CoreError::value("record_every", self.record_every as f64, ">= 1"));
+        }
+        positive("divergence_bound", self.divergence_bound)?;
+        let per_sample = self.noise.sample_time / self.dt;
+        if libm::round(per_sample) < 1.0 || (per_sample - libm::round(per_sample)).abs() > 1e-6 * per_sample {
+            return Err(CoreError::invalid(
+                "noise.sample_time",
+                format!(
+                    "must be a whole number of steps dt = {:?}, got {:?} ({per_sample} steps)",
+                    self.dt, self.noise.sample_time
+                ),
+            ));
+        }
+        let bytes = self.output_bytes();
+        if bytes > self.max_output_bytes {
+            return Err(CoreError::invalid(
+                "record_every",
+                format!(
+                    "the recording would take {bytes} bytes ({} samples), over the budget of {} bytes; \
+                     raise record_every (now {}) or shorten t_end",
+                    self.n_records(),
+                    self.max_output_bytes,
+                    self.record_every
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Recorded channels, one entry per recorded sample (matrices flattened row by row).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SimOutput {
+    /// Time [s].
+    pub time: Vec<f64>,
+    /// xbar = [chi, x1', x2', x1, x2], 5 per sample.
+    pub states: Vec<f64>,
+    /// max(C x, 0) [N].
+    pub contact_force: Vec<f64>,
+    /// C x [N].
+    pub contact_force_raw: Vec<f64>,
+    /// Commanded uplift u [N].
+    pub u: Vec<f64>,
+    /// Force the faulty actuator delivers, rho u + f [N].
+    pub u_applied: Vec<f64>,
+    /// Loss of effectiveness rho.
+    pub rho: Vec<f64>,
+    /// Bias f [N].
+    pub bias: Vec<f64>,
+    /// Held aerodynamic forces [omega_1, omega_2] [N], 2 per sample.
+    pub omega: Vec<f64>,
+    /// The controller's own state, CONTROLLER_STATES per sample.
+    pub controller_states: Vec<f64>,
+    /// Time of the first step whose state was not finite or out of bounds [s].
+    pub diverged_at: Option<f64>,
+}
+
+impl SimOutput {
+    fn with_capacity(n: usize) -> Self {
+        SimOutput {
+            time: Vec::with_capacity(n),
+            states: Vec::with_capacity(5 * n),
+            contact_force: Vec::with_capacity(n),
+            contact_force_raw: Vec::with_capacity(n),
+            u: Vec::with_capacity(n),
+            u_applied: Vec::with_capacity(n),
+            rho: Vec::with_capacity(n),
+            bias: Vec::with_capacity(n),
+            omega: Vec::with_capacity(2 * n),
+            controller_states: Vec::with_capacity(CONTROLLER_STATES * n),
+            diverged_at: None,
+        }
+    }
+
+    /// Number of recorded samples.
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    /// True when nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+}
+
+/// Runs a validated scenario.
+pub fn simulate(sc: &Scenario) -> Result<SimOutput, CoreError> {
+    sc.validate()?;
+    Ok(match &sc.controller {
+        ControllerSpec::Passive(c) => run(sc, c),
+        ControllerSpec::FixedGain(c) => run(sc, c),
+        ControllerSpec::Pi(c) => run(sc, c),
+        ControllerSpec::Adaptive(c) => run(sc, c),
+    })
+}
+
+/// The loop, monomorphised per controller so the step has no dynamic dispatch.
+fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
+    let plant = Plant::new(&sc.params);
+    let fault = &sc.fault;
+    let reference = sc.reference;
+    let n = sc.n_steps();
+    let dt = sc.dt;
+    let every = sc.record_every;
+    let per_sample = sc.steps_per_noise_sample();
+    let bound = sc.divergence_bound;
+    let mut noise = NoiseSource::new(&sc.noise);
+    let mut out = SimOutput::with_capacity(sc.n_records());
+
+    let mut y = Joined::zeros();
+    for i in 0..5 {
+        y[i] = sc.x0[i];
+    }
+    y.fixed_rows_mut::<CONTROLLER_STATES>(5).copy_from(&ctrl.initial_state());
+
+    // Joined derivative: returns the rate and, for recording, (u, rho, f).
+    let eval = |t: f64, y: &Joined, w: (f64, f64)| -> (Joined, f64, f64, f64) {
+        let xbar: Vector5<f64> = y.fixed_rows::<5>(0).into_owned();
+        let z: ControllerState = y.fixed_rows::<CONTROLLER_STATES>(5).into_owned();
+        let x = plant_part(&xbar);
+        let raw = plant.contact_force_raw(&x);
+        let m = Measurement { t, xbar, reference, contact_force_raw: raw };
+        let (u, dz) = ctrl.evaluate(&m, &z);
+        let (rho, f) = fault.at(t);
+        let dx = plant.derivative(t, &x, rho * u + f, w.0, w.1);
+        let mut d = Joined::zeros();
+        d[0] = reference - raw;
+        d.fixed_rows_mut::<4>(1).copy_from(&dx);
+        d.fixed_rows_mut::<CONTROLLER_STATES>(5).copy_from(&dz);
+        (d, u, rho, f)
+    };
+
+    let mut w = (0.0, 0.0);
+    for k in 0..=n {
+        let t = k as f64 * dt;
+        if k % per_sample == 0 {
+            w = noise.next_pair();
+        }
+        if k % every == 0 {
+            let (_, u, rho, f) = eval(t, &y, w);
+            let x = plant_part(&y.fixed_rows::<5>(0).into_owned());
+            let raw = plant.contact_force_raw(&x);
+            out.time.push(t);
+            out.states.extend_from_slice(&y.as_slice()[..5]);
+            out.contact_force.push(raw.max(0.0));
+            out.contact_force_raw.push(raw);
+            out.u.push(u);
+            out.u_applied.push(rho * u + f);
+            out.rho.push(rho);
+            out.bias.push(f);
+            out.omega.push(w.0);
+            out.omega.push(w.1);
+            out.controller_states.extend_from_slice(&y.as_slice()[5..]);
+        }
+        if k == n {
+            break;
+        }
+        y = rk4_step(t, dt, &y, |tt, yy| eval(tt, yy, w).0);
+        let sane = y.iter().all(|v| v.is_finite()) && y[3].abs() <= bound && y[4].abs() <= bound;
+        if !sane {
+            out.diverged_at = Some((k + 1) as f64 * dt);
+            break;
+        }
+    }
+    out
+}

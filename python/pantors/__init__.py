@@ -1,0 +1,48 @@
+"""pantors: pantograph-catenary contact-force simulation and adaptive fault-tolerant control.
+
+The plant, faults, noise and controllers run in a Rust core (``pantors._core``) with fixed-step
+RK4; this package holds the scenario dataclasses, the LMI design of Lemma 2 (cvxpy + Clarabel),
+results, plots and the ``pantors`` command. SI units throughout.
+"""
+
+from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
+from .faults import FaultProfile
+from .lmi import (
+    LmiDesign,
+    LmiInfeasibleError,
+    design_lmi,
+    max_feasible_uncertainty_scale,
+    robustness_report,
+)
+from .model import plant_matrices, plant_statespace
+from .noise import Noise
+from .params import PantographParams
+from .results import Metrics, SimResult
+from .scenario import Scenario
+from .simulate import DivergenceWarning, simulate, simulate_batch
+
+__all__ = [
+    "PI",
+    "AdaptiveFtc",
+    "AdaptiveGains",
+    "DivergenceWarning",
+    "FaultProfile",
+    "FixedGain",
+    "LmiDesign",
+    "LmiInfeasibleError",
+    "Metrics",
+    "Noise",
+    "PantographParams",
+    "Passive",
+    "Scenario",
+    "SimResult",
+    "design_lmi",
+    "max_feasible_uncertainty_scale",
+    "plant_matrices",
+    "plant_statespace",
+    "robustness_report",
+    "simulate",
+    "simulate_batch",
+]
+
+__version__ = "0.1.0"

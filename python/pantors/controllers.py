@@ -1,0 +1,199 @@
+"""Controllers of the uplift u [N]: the paper's adaptive robust FTC and the baselines."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _validate as check
+
+
+class HasP(Protocol):
+    """Anything carrying a Lyapunov matrix P (5x5), such as an LmiDesign."""
+
+    P: NDArray[np.float64]
+
+
+def _spd(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    m = check.finite_array(name, value, (5, 5))
+    scale = max(float(np.max(np.abs(m))), 1e-300)
+    asym = float(np.max(np.abs(m - m.T)))
+    if asym > 1e-9 * scale:
+        raise ValueError(f"{name} must be symmetric, but max |{name} - {name}^T| = {asym:.3e}")
+    eig = np.linalg.eigvalsh(0.5 * (m + m.T))
+    if eig[0] <= 0.0:
+        raise ValueError(f"{name} must be positive definite, but its smallest eigenvalue is "
+                         f"{eig[0]:.3e}")
+    return m
+
+
+@dataclass(frozen=True)
+class Passive:
+    """The passive pantograph: a constant static uplift [N] (air spring or spring loading)."""
+
+    uplift: float = 100.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "uplift", check.finite("controller.uplift", self.uplift))
+
+    def to_core(self, params: Any = None) -> dict[str, Any]:
+        """Plain dict handed to the Rust core."""
+        return {"kind": "passive", "uplift": self.uplift}
+
+
+@dataclass(frozen=True, eq=False)
+class FixedGain:
+    """Fixed state feedback u = K xbar + u0 on xbar = [chi, x1', x2', x1, x2].
+
+    With the LMI gain K1 of Lemma 2 this is the paper's u_c with integral action through chi and
+    no adaptation. K units: [1/s, N s/m, N s/m, N/m, N/m]; u0 [N].
+    """
+
+    K: NDArray[np.float64]
+    u0: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "K", check.finite_array("controller.K", self.K, (5,)))
+        object.__setattr__(self, "u0", check.finite("controller.u0", self.u0))
+
+    @classmethod
+    def from_design(cls, design: Any, u0: float = 0.0) -> FixedGain:
+        """The LMI gain K1 of a design (``design.K1``)."""
+        return cls(K=np.asarray(design.K1, float).reshape(5), u0=u0)
+
+    def to_core(self, params: Any = None) -> dict[str, Any]:
+        """Plain dict handed to the Rust core."""
+        return {"kind": "fixed_gain", "K": self.K.tolist(), "u0": self.u0}
+
+
+@dataclass(frozen=True)
+class PI:
+    """PI on the contact force: u = u0 + kp e + ki chi, e = y_r - C x, chi = integral of e.
+
+    Attributes:
+        kp: proportional gain [N/N] (>= 0).
+        ki: integral gain [1/s] (>= 0).
+        u0: feedforward [N].
+    """
+
+    kp: float = 0.5
+    ki: float = 5.0
+    u0: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kp", check.non_negative("controller.kp", self.kp))
+        object.__setattr__(self, "ki", check.non_negative("controller.ki", self.ki))
+        object.__setattr__(self, "u0", check.finite("controller.u0", self.u0))
+
+    def to_core(self, params: Any = None) -> dict[str, Any]:
+        """Plain dict handed to the Rust core."""
+        return {"kind": "pi", "kp": self.kp, "ki": self.ki, "u0": self.u0}
+
+
+def _paper_gamma() -> NDArray[np.float64]:
+    return 5.0 * np.eye(5)
+
+
+@dataclass(frozen=True, eq=False)
+class AdaptiveGains:
+    """Gains of the adaptive laws (31), (33), (35) and of K2, K3 (32), (34).
+
+    Attributes:
+        Gamma: Gamma of (31), 5x5 symmetric positive definite (a scalar means scalar * I).
+        gamma1: gamma_1 of (33), > 0.
+        gamma2: gamma_2 of (35), > 0.
+        eta: eta of (34)-(35), > 0.
+        rho0: rho_0 of (31) (leakage; the bound of Assumption 2), >= 0.
+        epsilon: epsilon of (32)-(35), > 0 (Section 4 prints "alpha = 2": read as epsilon).
+        beta: beta of (32)-(35) [1/s], >= 0.
+    """
+
+    Gamma: NDArray[np.float64] = field(default_factory=_paper_gamma)
+    gamma1: float = 1000.0
+    gamma2: float = 1000.0
+    eta: float = 500.0
+    rho0: float = 3.0
+    epsilon: float = 2.0
+    beta: float = 0.01
+
+    def __post_init__(self) -> None:
+        g = np.asarray(self.Gamma, dtype=float) if not np.isscalar(self.Gamma) else (
+            check.positive("gains.Gamma", float(self.Gamma)) * np.eye(5))  # type: ignore[arg-type]
+        object.__setattr__(self, "Gamma", _spd("gains.Gamma", g))
+        for name in ("gamma1", "gamma2", "eta", "epsilon"):
+            object.__setattr__(self, name, check.positive(f"gains.{name}", getattr(self, name)))
+        for name in ("rho0", "beta"):
+            object.__setattr__(self, name, check.non_negative(f"gains.{name}", getattr(self, name)))
+
+    @classmethod
+    def paper(cls) -> AdaptiveGains:
+        """Section 4: Gamma = 5 I, gamma1 = gamma2 = 1000, eta = 500, rho0 = 3, epsilon = 2,
+        beta = 0.01."""
+        return cls()
+
+    def replace(self, **changes: Any) -> AdaptiveGains:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_core(self) -> dict[str, Any]:
+        """Plain dict handed to the Rust core."""
+        return {"Gamma": self.Gamma.tolist(), "gamma1": self.gamma1, "gamma2": self.gamma2,
+                "eta": self.eta, "rho0": self.rho0, "epsilon": self.epsilon, "beta": self.beta}
+
+
+PAPER_K1_HAT0 = (3.0, 2.0, 0.0, 1.0, 0.0)
+
+
+class AdaptiveFtc:
+    """The adaptive robust fault-tolerant controller (18), (25), (31)-(35).
+
+    u = K1hat xbar + K2 + K3 with s = Bbar1^T P xbar, e_t = epsilon exp(-beta t):
+    K2 = -s k4hat^2 / (|s| k4hat + e_t), K3 = -eta k5hat s / 2, and the adaptive laws
+    K1hat' = -Gamma xbar s - rho0 K1hat, k4hat' = gamma1 |s| - gamma1 e_t k4hat / 2,
+    k5hat' = -gamma2 e_t k5hat / 2 + gamma2 eta s^2 / 2, integrated with the plant.
+
+    Args:
+        design: an LmiDesign (or anything with ``.P``, 5x5 symmetric positive definite), or P.
+        gains: the adaptive gains (Section 4's by default).
+        k1_hat0: K1hat(0) (Section 4: [3, 2, 0, 1, 0]).
+        k4_hat0: k4hat(0) [N] (Section 4: 1).
+        k5_hat0: k5hat(0) (Section 4: 2).
+    """
+
+    def __init__(self, design: HasP | ArrayLike, gains: AdaptiveGains | None = None,
+                 k1_hat0: ArrayLike = PAPER_K1_HAT0, k4_hat0: float = 1.0,
+                 k5_hat0: float = 2.0) -> None:
+        p = design.P if hasattr(design, "P") else design
+        self.design = design if hasattr(design, "P") else None
+        self.P: NDArray[np.float64] = _spd("controller.P", p)
+        self.gains = gains if gains is not None else AdaptiveGains.paper()
+        if not isinstance(self.gains, AdaptiveGains):
+            raise ValueError(f"gains must be an AdaptiveGains, got {type(self.gains).__name__}")
+        self.k1_hat0 = check.finite_array("controller.k1_hat0", k1_hat0, (5,))
+        self.k4_hat0 = check.finite("controller.k4_hat0", k4_hat0)
+        self.k5_hat0 = check.finite("controller.k5_hat0", k5_hat0)
+
+    def __repr__(self) -> str:
+        return (f"AdaptiveFtc(P=<5x5>, gains={self.gains!r}, k1_hat0={self.k1_hat0.tolist()}, "
+                f"k4_hat0={self.k4_hat0}, k5_hat0={self.k5_hat0})")
+
+    def replace(self, **changes: Any) -> AdaptiveFtc:
+        """A copy with some of design, gains, k1_hat0, k4_hat0, k5_hat0 changed."""
+        args: dict[str, Any] = {"design": self.design if self.design is not None else self.P,
+                                "gains": self.gains, "k1_hat0": self.k1_hat0,
+                                "k4_hat0": self.k4_hat0, "k5_hat0": self.k5_hat0}
+        args.update(changes)
+        return AdaptiveFtc(**args)
+
+    def to_core(self, params: Any = None) -> dict[str, Any]:
+        """Plain dict handed to the Rust core."""
+        return {"kind": "adaptive", "P": self.P.tolist(), "gains": self.gains.to_core(),
+                "k1_hat0": self.k1_hat0.tolist(), "k4_hat0": self.k4_hat0,
+                "k5_hat0": self.k5_hat0}
+
+
+Controller = Passive | FixedGain | PI | AdaptiveFtc

@@ -1,0 +1,144 @@
+"""Actuator faults, eq. (5): the actuator delivers rho(t) u + f(t)."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _validate as check
+
+Interp = Literal["linear", "hold"]
+
+
+def _interp_name(name: str, value: str) -> str:
+    if value not in ("linear", "hold"):
+        raise ValueError(f"{name} must be 'linear' or 'hold', got {value!r}")
+    return value
+
+
+def _piecewise(t: NDArray[np.float64], times: tuple[float, ...], values: tuple[float, ...],
+               interp: str) -> NDArray[np.float64]:
+    ts = np.asarray(times)
+    vs = np.asarray(values)
+    if interp == "linear":
+        return np.interp(t, ts, vs)
+    idx = np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(ts) - 1)
+    return vs[idx]
+
+
+@dataclass(frozen=True)
+class FaultProfile:
+    """Loss of effectiveness rho(t) in (0, 1] and bias f(t) [N].
+
+    rho(t) runs through the breakpoints (rho_times [s], rho_values), held at the first value
+    before the first time and at the last after the last; between breakpoints it is linear
+    (``rho_interp="linear"``) or a zero-order hold (``"hold"``).
+
+    f(t) = bias_constant + sum(amp * sin(omega t + phase) for amp [N], omega [rad/s], phase [rad]
+    in bias_sinusoids) + the piecewise profile (bias_times, bias_values) if given.
+    """
+
+    rho_times: tuple[float, ...] = (0.0,)
+    rho_values: tuple[float, ...] = (1.0,)
+    bias_constant: float = 0.0
+    bias_sinusoids: tuple[tuple[float, float, float], ...] = ()
+    bias_times: tuple[float, ...] = ()
+    bias_values: tuple[float, ...] = ()
+    rho_interp: Interp = "linear"
+    bias_interp: Interp = "linear"
+
+    def __post_init__(self) -> None:
+        times, values = check.breakpoints("fault.rho", self.rho_times, self.rho_values)
+        for i, r in enumerate(values):
+            if not 0.0 < r <= 1.0:
+                raise ValueError(f"fault.rho_values[{i}] must be in (0, 1], got {r!r}")
+        object.__setattr__(self, "rho_times", times)
+        object.__setattr__(self, "rho_values", values)
+        object.__setattr__(self, "bias_constant",
+                           check.finite("fault.bias_constant", self.bias_constant))
+        sins = []
+        for i, s in enumerate(self.bias_sinusoids):
+            if len(s) != 3:
+                raise ValueError(
+                    f"fault.bias_sinusoids[{i}] must be (amplitude, omega, phase), got {s!r}")
+            sins.append(tuple(check.finite(f"fault.bias_sinusoids[{i}][{j}]", x)
+                              for j, x in enumerate(s)))
+        object.__setattr__(self, "bias_sinusoids", tuple(sins))
+        if len(self.bias_times) or len(self.bias_values):
+            bt, bv = check.breakpoints("fault.bias", self.bias_times, self.bias_values)
+            object.__setattr__(self, "bias_times", bt)
+            object.__setattr__(self, "bias_values", bv)
+        _interp_name("fault.rho_interp", self.rho_interp)
+        _interp_name("fault.bias_interp", self.bias_interp)
+
+    @classmethod
+    def paper(cls) -> FaultProfile:
+        """Section 4: rho = 1 until 10 s, linear to 0.2 at 10.2 s, then 0.2; f = 20 sin(3 t) N."""
+        return cls(rho_times=(0.0, 10.0, 10.2), rho_values=(1.0, 1.0, 0.2),
+                   bias_sinusoids=((20.0, 3.0, 0.0),))
+
+    @classmethod
+    def none(cls) -> FaultProfile:
+        """A healthy actuator: rho = 1, f = 0."""
+        return cls()
+
+    @classmethod
+    def constant(cls, rho: float, bias: float = 0.0) -> FaultProfile:
+        """Constant loss of effectiveness rho and constant bias [N]."""
+        return cls(rho_values=(rho,), bias_constant=bias)
+
+    @classmethod
+    def step(cls, t_fault: float, rho: float, bias: float = 0.0) -> FaultProfile:
+        """rho = 1 before t_fault [s], `rho` from t_fault on; a constant bias [N] throughout."""
+        t = check.positive("fault.t_fault", t_fault)
+        return cls(rho_times=(0.0, t), rho_values=(1.0, rho), rho_interp="hold",
+                   bias_constant=bias)
+
+    @classmethod
+    def from_breakpoints(cls, times: ArrayLike, values: ArrayLike, *, interp: Interp = "linear",
+                         **bias: Any) -> FaultProfile:
+        """rho through arbitrary breakpoints; bias fields as keywords."""
+        return cls(rho_times=tuple(np.asarray(times, float).tolist()),
+                   rho_values=tuple(np.asarray(values, float).tolist()), rho_interp=interp, **bias)
+
+    @property
+    def fault_time(self) -> float | None:
+        """First time [s] at which rho starts to leave 1, or None if it never does."""
+        for i in range(len(self.rho_values)):
+            if self.rho_values[i] < 1.0:
+                if i == 0:
+                    return 0.0  # faulty from the start: rho is held before the first breakpoint
+                return self.rho_times[i - 1] if self.rho_interp == "linear" else self.rho_times[i]
+        return None
+
+    def rho_at(self, t: ArrayLike) -> NDArray[np.float64]:
+        """rho at times t [s]."""
+        return _piecewise(np.asarray(t, float), self.rho_times, self.rho_values, self.rho_interp)
+
+    def bias_at(self, t: ArrayLike) -> NDArray[np.float64]:
+        """f at times t [s], in N."""
+        tt = np.asarray(t, float)
+        f = np.full_like(tt, self.bias_constant)
+        for amp, omega, phase in self.bias_sinusoids:
+            f = f + amp * np.sin(omega * tt + phase)
+        if self.bias_times:
+            f = f + _piecewise(tt, self.bias_times, self.bias_values, self.bias_interp)
+        return f
+
+    def replace(self, **changes: Any) -> FaultProfile:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_core(self) -> dict[str, Any]:
+        """Plain dict handed to the Rust core."""
+        return {
+            "rho_times": list(self.rho_times), "rho_values": list(self.rho_values),
+            "rho_interp": self.rho_interp, "bias_constant": self.bias_constant,
+            "bias_sinusoids": [tuple(s) for s in self.bias_sinusoids],
+            "bias_times": list(self.bias_times), "bias_values": list(self.bias_values),
+            "bias_interp": self.bias_interp,
+        }

@@ -1,0 +1,88 @@
+"""Pantograph and catenary parameters (Table 1 of the paper), SI units."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+from . import _validate as check
+
+
+def _paper_deltas() -> tuple[float, ...]:
+    return (1.0,) * 8
+
+
+@dataclass(frozen=True)
+class PantographParams:
+    """Two-mass pantograph on a catenary with periodic stiffness and damping, eqs. (1)-(4).
+
+    Defaults are Table 1 of the paper with Section 4's uncertainty values.
+
+    Attributes:
+        m1: head mass [kg].
+        b1: head suspension damping [N s/m].
+        k1: head suspension stiffness [N/m].
+        m2: frame mass [kg].
+        b2: frame-to-vehicle damping [N s/m].
+        kc0: mean catenary stiffness [N/m].
+        kc1: amplitude of the catenary stiffness variation over a span [N/m].
+        bc0: mean catenary damping [N s/m].
+        bc1: amplitude of the catenary damping variation over a span [N s/m].
+        deltas: delta_1..delta_8 of Delta A1 (row of x1'') and Delta A2 (row of x2''),
+            [1/s for delta_1,2,5,6; 1/s^2 for delta_3,4,7,8].
+        speed: train speed v [m/s] (100 m/s = 360 km/h).
+        span_length: span length L [m]; the paper gives none, 65 m is a usual span.
+        nominal: if True the plant drops Delta A1(t) and Delta A2 (constant catenary kc0, bc0,
+            no deltas): the nominal plant (4) the LMI is designed on.
+    """
+
+    m1: float = 12.0
+    b1: float = 70.0
+    k1: float = 4740.0
+    m2: float = 13.0
+    b2: float = 70.0
+    kc0: float = 7000.0
+    kc1: float = 7000.0
+    bc0: float = 240.0
+    bc1: float = 240.0
+    deltas: tuple[float, ...] = field(default_factory=_paper_deltas)
+    speed: float = 100.0
+    span_length: float = 65.0
+    nominal: bool = False
+
+    def __post_init__(self) -> None:
+        for name in ("m1", "m2", "span_length"):
+            object.__setattr__(self, name, check.positive(name, getattr(self, name)))
+        for name in ("b1", "k1", "b2", "kc0", "kc1", "bc0", "bc1", "speed"):
+            object.__setattr__(self, name, check.non_negative(name, getattr(self, name)))
+        deltas = tuple(self.deltas)
+        if len(deltas) != 8:
+            raise ValueError(f"deltas must have 8 entries (delta_1..delta_8), got {len(deltas)}")
+        deltas = tuple(check.finite(f"deltas[{i}]", d) for i, d in enumerate(deltas))
+        object.__setattr__(self, "deltas", deltas)
+        if not isinstance(self.nominal, bool):
+            raise ValueError(f"nominal must be a bool, got {self.nominal!r}")
+
+    @classmethod
+    def paper(cls) -> PantographParams:
+        """Table 1 with Section 4's values (kc1 = kc0, bc1 = bc0, all deltas 1, 360 km/h)."""
+        return cls()
+
+    @property
+    def speed_kmh(self) -> float:
+        """Train speed [km/h]."""
+        return self.speed * 3.6
+
+    def replace(self, **changes: Any) -> PantographParams:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_core(self) -> dict[str, Any]:
+        """Plain dict handed to the Rust core."""
+        return {
+            "m1": self.m1, "b1": self.b1, "k1": self.k1, "m2": self.m2, "b2": self.b2,
+            "kc0": self.kc0, "kc1": self.kc1, "bc0": self.bc0, "bc1": self.bc1,
+            "deltas": list(self.deltas), "speed": self.speed,
+            "span_length": self.span_length, "nominal": self.nominal,
+        }

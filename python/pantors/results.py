@@ -1,0 +1,155 @@
+"""Simulation results as numpy arrays, their metrics, and exports to pandas and python-control."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import _core
+from .model import AUGMENTED_STATE_NAMES
+
+if TYPE_CHECKING:
+    from .scenario import Scenario
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Contact-force statistics over a window (EN 50367 / EN 50318 style).
+
+    Attributes:
+        mean, std, min, max: of the clipped contact force F_c [N] (std: population).
+        stat_max, stat_min: mean +/- 3 std [N].
+        loss_of_contact_pct: share of samples with C x <= 0 [%].
+        rms_error: RMS of y_r - F_c [N].
+        iae: integral of |y_r - F_c| over the window [N s].
+        samples: number of samples in the window.
+        t_from, t_to: the window [s].
+    """
+
+    mean: float
+    std: float
+    min: float
+    max: float
+    stat_max: float
+    stat_min: float
+    loss_of_contact_pct: float
+    rms_error: float
+    iae: float
+    samples: int
+    t_from: float
+    t_to: float
+
+    def as_dict(self) -> dict[str, float]:
+        """The fields as a plain dict."""
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True, eq=False)
+class SimResult:
+    """One run, recorded every ``scenario.record_every`` steps (N samples).
+
+    Attributes:
+        time: sample times [s], (N,).
+        states: xbar = [chi (N s), x1' (m/s), x2' (m/s), x1 (m), x2 (m)], (N, 5).
+        contact_force: max(C x, 0) [N], (N,).
+        contact_force_raw: C x [N] (negative = contact would be lost), (N,).
+        u: commanded uplift [N], (N,).
+        u_applied: force the faulty actuator delivers, rho u + f [N], (N,).
+        rho: loss of effectiveness, (N,).
+        bias: bias fault f [N], (N,).
+        omega: held aerodynamic forces [omega_1 (frame), omega_2 (head)] [N], (N, 2).
+        k1_hat, k4_hat, k5_hat: the adaptive estimates (zeros for other controllers).
+        diverged: the run stopped early because the state left its bounds or became non-finite.
+        diverged_at: time of that step [s], or None.
+        scenario: the scenario that was run.
+    """
+
+    time: Array
+    states: Array
+    contact_force: Array
+    contact_force_raw: Array
+    u: Array
+    u_applied: Array
+    rho: Array
+    bias: Array
+    omega: Array
+    k1_hat: Array
+    k4_hat: Array
+    k5_hat: Array
+    diverged: bool
+    diverged_at: float | None
+    scenario: Scenario
+
+    @classmethod
+    def from_core(cls, raw: dict[str, Any], scenario: Scenario) -> SimResult:
+        """Wraps the dict of arrays the Rust core returns."""
+        ctrl = np.asarray(raw["controller_states"])
+        return cls(
+            time=raw["time"], states=raw["states"], contact_force=raw["contact_force"],
+            contact_force_raw=raw["contact_force_raw"], u=raw["u"], u_applied=raw["u_applied"],
+            rho=raw["rho"], bias=raw["bias"], omega=raw["omega"], k1_hat=ctrl[:, :5],
+            k4_hat=ctrl[:, 5], k5_hat=ctrl[:, 6], diverged=raw["diverged_at"] is not None,
+            diverged_at=raw["diverged_at"], scenario=scenario)
+
+    def __len__(self) -> int:
+        return int(self.time.shape[0])
+
+    @property
+    def x1(self) -> Array:
+        """Head displacement [m]."""
+        return self.states[:, 3]
+
+    @property
+    def x2(self) -> Array:
+        """Frame displacement [m]."""
+        return self.states[:, 4]
+
+    @property
+    def chi(self) -> Array:
+        """Integral of the tracking error [N s]."""
+        return self.states[:, 0]
+
+    @property
+    def error(self) -> Array:
+        """Tracking error y_r - F_c [N]."""
+        return self.scenario.reference - self.contact_force
+
+    def metrics(self, t_from: float = 0.0, t_to: float | None = None) -> Metrics:
+        """Contact-force statistics over t_from <= t <= t_to [s] (t_to: the end of the run)."""
+        end = float(self.time[-1]) if t_to is None else float(t_to)
+        raw = _core.metrics(self.time.tolist(), self.contact_force.tolist(),
+                            self.contact_force_raw.tolist(), self.scenario.reference,
+                            float(t_from), end)
+        return Metrics(t_from=float(t_from), t_to=end, **raw)
+
+    def to_pandas(self) -> Any:
+        """A pandas DataFrame indexed by time [s] (needs pandas)."""
+        import pandas as pd
+
+        cols: dict[str, Array] = {n: self.states[:, i] for i, n in enumerate(AUGMENTED_STATE_NAMES)}
+        cols.update(contact_force=self.contact_force, contact_force_raw=self.contact_force_raw,
+                    u=self.u, u_applied=self.u_applied, rho=self.rho, bias=self.bias,
+                    omega1=self.omega[:, 0], omega2=self.omega[:, 1], k4_hat=self.k4_hat,
+                    k5_hat=self.k5_hat)
+        for i in range(5):
+            cols[f"k1_hat_{i}"] = self.k1_hat[:, i]
+        return pd.DataFrame(cols, index=pd.Index(self.time, name="time"))
+
+    def to_control(self) -> Any:
+        """A ``control.TimeResponseData`` with labelled states, inputs [u, u_applied, omega1,
+        omega2] and outputs [contact_force, contact_force_raw] (needs python-control)."""
+        import control
+
+        inputs = np.vstack([self.u, self.u_applied, self.omega[:, 0], self.omega[:, 1]])
+        outputs = np.vstack([self.contact_force, self.contact_force_raw])
+        return control.TimeResponseData(
+            self.time, outputs, self.states.T, inputs,
+            output_labels=["contact_force", "contact_force_raw"],
+            state_labels=list(AUGMENTED_STATE_NAMES),
+            input_labels=["u", "u_applied", "omega1", "omega2"],
+            title="pantors simulation", sysname="pantograph")

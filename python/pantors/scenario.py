@@ -1,0 +1,144 @@
+"""A scenario: plant, faults, noise, controller and the run settings, as plain data."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _validate as check
+from .controllers import PI, AdaptiveFtc, Controller, FixedGain, Passive
+from .faults import FaultProfile
+from .noise import Noise
+from .params import PantographParams
+
+#: Recorded float64 values per sample: time, xbar (5), F_c, C x, u, rho u + f, rho, f, omega (2),
+#: controller states (7).
+VALUES_PER_SAMPLE = 21
+#: Default budget for one run's recording [bytes].
+DEFAULT_MAX_OUTPUT_BYTES = 2 * 2**30
+
+
+def _paper_x0() -> tuple[float, ...]:
+    return (0.0, 0.0, 0.0, 0.0, 1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """Everything one simulation needs.
+
+    Attributes:
+        params: plant parameters.
+        fault: actuator faults rho(t), f(t).
+        noise: aerodynamic noise.
+        controller: Passive, FixedGain, PI or AdaptiveFtc.
+        reference: reference contact force y_r [N].
+        x0: initial augmented state [chi (N s), x1' (m/s), x2' (m/s), x1 (m), x2 (m)]; the paper's
+            x(0) = [0, 0, 0, 0, 1].
+        t_end: end time [s], a whole number of steps.
+        dt: fixed RK4 step [s].
+        record_every: record every this many steps (10 at dt = 1e-4 s records at 1 kHz).
+        divergence_bound: the run stops as diverged when |x1| or |x2| exceeds this [m] or any
+            state is not finite.
+        max_output_bytes: refuse runs whose recording would exceed this [bytes].
+    """
+
+    params: PantographParams = field(default_factory=PantographParams)
+    fault: FaultProfile = field(default_factory=FaultProfile.none)
+    noise: Noise = field(default_factory=Noise.off)
+    controller: Controller = field(default_factory=Passive)
+    reference: float = 100.0
+    x0: tuple[float, ...] = field(default_factory=_paper_x0)
+    t_end: float = 20.0
+    dt: float = 1e-4
+    record_every: int = 10
+    divergence_bound: float = 10.0
+    max_output_bytes: int = DEFAULT_MAX_OUTPUT_BYTES
+
+    def __post_init__(self) -> None:
+        for name, kind in (("params", PantographParams), ("fault", FaultProfile),
+                           ("noise", Noise)):
+            if not isinstance(getattr(self, name), kind):
+                raise ValueError(f"{name} must be a {kind.__name__}, got "
+                                 f"{type(getattr(self, name)).__name__}")
+        if not isinstance(self.controller, (Passive, FixedGain, PI, AdaptiveFtc)):
+            raise ValueError("controller must be Passive, FixedGain, PI or AdaptiveFtc, got "
+                             f"{type(self.controller).__name__}")
+        object.__setattr__(self, "reference", check.finite("reference", self.reference))
+        x0 = check.finite_array("x0", self.x0, (5,))
+        object.__setattr__(self, "x0", tuple(float(v) for v in x0))
+        t_end = check.positive("t_end", self.t_end)
+        dt = check.positive("dt", self.dt)
+        if dt > t_end:
+            raise ValueError(f"dt must be <= t_end = {t_end!r}, got {dt!r}")
+        steps = t_end / dt
+        if abs(steps - round(steps)) > 1e-6 * max(steps, 1.0):
+            raise ValueError(f"t_end must be a whole number of steps dt = {dt!r}, got {t_end!r}")
+        per_sample = self.noise.sample_time / dt
+        if round(per_sample) < 1 or abs(per_sample - round(per_sample)) > 1e-6 * per_sample:
+            raise ValueError(
+                f"noise.sample_time must be a whole number of steps dt = {dt!r}, got "
+                f"{self.noise.sample_time!r} ({per_sample:g} steps)")
+        object.__setattr__(self, "t_end", t_end)
+        object.__setattr__(self, "dt", dt)
+        object.__setattr__(self, "record_every",
+                           check.integer("record_every", self.record_every, 1))
+        object.__setattr__(self, "divergence_bound",
+                           check.positive("divergence_bound", self.divergence_bound))
+        object.__setattr__(self, "max_output_bytes",
+                           check.integer("max_output_bytes", self.max_output_bytes, 1))
+        if self.output_bytes > self.max_output_bytes:
+            raise ValueError(
+                f"record_every: the recording would take {self.output_bytes} bytes "
+                f"({self.n_records} samples), over the budget of {self.max_output_bytes} bytes; "
+                f"raise record_every (now {self.record_every}) or shorten t_end")
+
+    @classmethod
+    def paper(cls, controller: Controller | None = None, **changes: Any) -> Scenario:
+        """Section 4: 360 km/h, noise power 100 (Ts = 0.01 s, seed 0), the paper's rho(t) and
+        f(t) = 20 sin(3 t), y_r = 100 N, x0 = [0, 0, 0, 0, 1], 20 s at dt = 1e-4 s, and the
+        adaptive controller with Section 4's gains and P from the cached LMI design of the paper
+        plant (see ``pantors.lmi.paper_design``)."""
+        if controller is None:
+            from .lmi import paper_design
+
+            controller = AdaptiveFtc(paper_design())
+        sc = cls(params=PantographParams.paper(), fault=FaultProfile.paper(),
+                 noise=Noise(power=100.0, sample_time=0.01, seed=0), controller=controller)
+        return sc.replace(**changes) if changes else sc
+
+    @property
+    def n_steps(self) -> int:
+        """Number of RK4 steps."""
+        return int(round(self.t_end / self.dt))
+
+    @property
+    def n_records(self) -> int:
+        """Number of recorded samples (steps 0, r, 2r, ... <= n_steps)."""
+        return self.n_steps // self.record_every + 1
+
+    @property
+    def output_bytes(self) -> int:
+        """Size of the recording [bytes]."""
+        return self.n_records * VALUES_PER_SAMPLE * 8
+
+    def replace(self, **changes: Any) -> Scenario:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_core(self) -> dict[str, Any]:
+        """Plain dict handed to the Rust core."""
+        return {
+            "params": self.params.to_core(), "fault": self.fault.to_core(),
+            "noise": self.noise.to_core(), "controller": self.controller.to_core(self.params),
+            "reference": self.reference, "x0": list(self.x0), "t_end": self.t_end,
+            "dt": self.dt, "record_every": self.record_every,
+            "divergence_bound": self.divergence_bound,
+            "max_output_bytes": int(self.max_output_bytes),
+        }
+
+    def time_grid(self) -> np.ndarray:
+        """The recorded sample times [s]."""
+        return np.arange(self.n_records) * self.record_every * self.dt

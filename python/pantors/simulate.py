@@ -1,0 +1,82 @@
+"""Running scenarios: one, or many in parallel with a progress bar."""
+
+from __future__ import annotations
+
+import os
+import warnings
+from collections.abc import Sequence
+
+from . import _core
+from .results import SimResult
+from .scenario import Scenario
+
+
+class DivergenceWarning(RuntimeWarning):
+    """A run stopped because its state became non-finite or left its bounds."""
+
+
+def _warn_if_diverged(res: SimResult, label: str = "") -> SimResult:
+    if res.diverged:
+        warnings.warn(f"simulation{label} diverged at t = {res.diverged_at:.6g} s (state not "
+                      f"finite or |x1|, |x2| > {res.scenario.divergence_bound} m); the result "
+                      f"stops there", DivergenceWarning, stacklevel=3)
+    return res
+
+
+def simulate(scenario: Scenario) -> SimResult:
+    """Runs one scenario in the Rust core (GIL released) and returns its recorded result."""
+    if not isinstance(scenario, Scenario):
+        raise ValueError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    return _warn_if_diverged(SimResult.from_core(_core.simulate(scenario.to_core()), scenario))
+
+
+def default_workers() -> int:
+    """One worker per core this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def simulate_batch(scenarios: Sequence[Scenario], workers: int | None = None,
+                   progress: bool = True, chunk: int | None = None) -> list[SimResult]:
+    """Runs many scenarios on `workers` threads (default: all cores) in the Rust core.
+
+    Results are in input order and do not depend on `workers` (each scenario carries its own
+    seed). A diverged scenario is marked (``diverged``) and the rest go on. `progress` shows a
+    tqdm bar over chunks of `chunk` scenarios (default: 4 per worker).
+    """
+    items = list(scenarios)
+    for i, sc in enumerate(items):
+        if not isinstance(sc, Scenario):
+            raise ValueError(f"scenarios[{i}] must be a Scenario, got {type(sc).__name__}")
+    n_workers = default_workers() if workers is None else int(workers)
+    if n_workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers!r}")
+    size = chunk if chunk is not None else 4 * n_workers
+    if size < 1:
+        raise ValueError(f"chunk must be >= 1, got {chunk!r}")
+    specs = [sc.to_core() for sc in items]
+    results: list[SimResult] = []
+    bar = None
+    if progress and len(items) > size:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(items), unit="scenario", desc="pantors batch")
+    try:
+        for start in range(0, len(items), size):
+            raws = _core.simulate_batch(specs[start:start + size], n_workers)
+            for j, raw in enumerate(raws):
+                sc = items[start + j]
+                results.append(SimResult.from_core(raw, sc))
+            if bar is not None:
+                bar.update(len(raws))
+    finally:
+        if bar is not None:
+            bar.close()
+    diverged = [i for i, r in enumerate(results) if r.diverged]
+    if diverged:
+        warnings.warn(f"{len(diverged)} of {len(results)} scenarios diverged (indices "
+                      f"{diverged[:10]}{'...' if len(diverged) > 10 else ''})", DivergenceWarning,
+                      stacklevel=2)
+    return results

@@ -1,0 +1,220 @@
+"""Cross-check of the Rust core (pantors.simulate) against the pure-NumPy reference.
+
+Every scenario runs 2 s (or 1 s) at dt = 1e-4 with the noise off and, for the controller runs,
+a fault whose rho ramps from 1 to 0.3 between 0.5 s and 0.7 s plus the paper's bias
+f(t) = 20 sin(3t) N. Each recorded channel must agree to 1e-9 in the norm-wise relative error
+max|a - b| / max(max|b|, tiny), taken per column for 2-D channels.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+import pantors
+import pytest
+import reference_numpy as ref
+import scipy.linalg as sla
+
+RTOL = 1e-9
+TINY = np.finfo(float).tiny
+DT = 1e-4
+T_END = 2.0
+RECORD_EVERY = 10
+PAPER_X0 = (0.0, 0.0, 0.0, 0.0, 1.0)  # [chi, x1', x2', x1, x2]: x2 = 1 m
+MILD_X0 = (0.0, 0.0, 0.0, 0.0, 0.01)  # x2 = 1 cm
+CHANNELS = (
+    "time", "states", "contact_force", "contact_force_raw", "u", "u_applied",
+    "rho", "bias", "omega", "k1_hat", "k4_hat", "k5_hat",
+)  # fmt: skip
+
+# rho ramps 1 -> 0.3 on [0.5, 0.7] s; f(t) = 20 sin(3 t) N.
+FAULT_TIMES = (0.0, 0.5, 0.7)
+FAULT_VALUES = (1.0, 1.0, 0.3)
+FAULT_SINUSOIDS = ((20.0, 3.0, 0.0),)
+
+# Distinct values everywhere so that swapped masses, dampings or delta indices show up.
+SCRAMBLED = {
+    "m1": 11.0, "b1": 60.0, "k1": 5000.0, "m2": 14.0, "b2": 80.0, "kc0": 6500.0,
+    "kc1": 3000.0, "bc0": 200.0, "bc1": 100.0,
+    "deltas": (0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7, -0.8), "speed": 80.0, "span_length": 50.0,
+}  # fmt: skip
+
+
+def rel_err(a: np.ndarray, b: np.ndarray) -> float:
+    """max|a - b| / max(max|b|, tiny) per column (2-D) or overall (1-D); the worst column."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    assert a.shape == b.shape, f"shape {a.shape} != {b.shape}"
+    if a.ndim == 1:
+        a, b = a[:, None], b[:, None]
+    errs = [
+        np.max(np.abs(a[:, j] - b[:, j])) / max(np.max(np.abs(b[:, j])), TINY)
+        for j in range(a.shape[1])
+    ]
+    return float(max(errs))
+
+
+def compare(result: Any, expected: dict[str, np.ndarray]) -> dict[str, float]:
+    """Relative error of every recorded channel of a pantors SimResult against the reference."""
+    return {name: rel_err(getattr(result, name), expected[name]) for name in CHANNELS}
+
+
+def assert_agrees(result: Any, expected: dict[str, np.ndarray], label: str) -> None:
+    """All channels within RTOL, the run not flagged diverged."""
+    assert not result.diverged, f"{label}: core flagged divergence at {result.diverged_at}"
+    errs = compare(result, expected)
+    bad = {k: f"{v:.3e}" for k, v in errs.items() if not v <= RTOL}
+    assert not bad, f"{label}: channels off by more than {RTOL:g}: {bad}"
+
+
+def fault_pair() -> tuple[Any, ref.RefFault]:
+    """The same fault for the core and the reference."""
+    core = pantors.FaultProfile(
+        rho_times=FAULT_TIMES, rho_values=FAULT_VALUES, bias_sinusoids=FAULT_SINUSOIDS
+    )
+    mine = ref.RefFault(
+        rho_times=FAULT_TIMES, rho_values=FAULT_VALUES, bias_sinusoids=FAULT_SINUSOIDS
+    )
+    return core, mine
+
+
+def run_core(
+    params: Any, fault: Any, controller: Any, x0: tuple[float, ...], t_end: float = T_END
+) -> Any:
+    """pantors.simulate on one scenario (noise off, y_r = 100 N)."""
+    scenario = pantors.Scenario(
+        params=params,
+        fault=fault,
+        noise=pantors.Noise.off(),
+        controller=controller,
+        reference=100.0,
+        x0=x0,
+        t_end=t_end,
+        dt=DT,
+        record_every=RECORD_EVERY,
+    )
+    return pantors.simulate(scenario)
+
+
+def run_ref(
+    params: Any, fault: ref.RefFault, controller: Any, x0: tuple[float, ...], t_end: float = T_END
+) -> dict[str, np.ndarray]:
+    """The reference on the same scenario."""
+    return ref.simulate(
+        ref.ref_params(params), fault, controller, reference=100.0, x0=x0, t_end=t_end,
+        dt=DT, record_every=RECORD_EVERY,
+    )  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def params() -> Any:
+    """The paper's parameters (Table 1, Section 4)."""
+    return pantors.PantographParams.paper()
+
+
+@pytest.fixture(scope="module")
+def design(params: Any) -> Any:
+    """An object with .K1 (5,) and .P (5x5 SPD): the LMI design when the package has one, else
+    an LQR gain on the nominal augmented plant with P from a Lyapunov equation."""
+    if hasattr(pantors, "design_lmi"):
+        return pantors.design_lmi(params, uncertainty_scale=0.1)
+    mats = ref.plant_matrices(ref.ref_params(params))
+    abar, bbar = mats["Abar"], mats["Bbar1"]
+    q = np.diag([1.0, 1.0, 1.0, 1e4, 1e4])
+    r = np.array([[1e-4]])
+    x = sla.solve_continuous_are(abar, bbar, q, r)
+    k1 = -np.linalg.solve(r, bbar.T @ x)[0]
+    acl = abar + bbar @ k1[None, :]
+    p = sla.solve_continuous_lyapunov(acl.T, -np.eye(5))
+    return SimpleNamespace(K1=k1, P=p)
+
+
+def gain_of(design: Any) -> np.ndarray:
+    """K1 of the design as a 5-vector."""
+    return np.asarray(design.K1, dtype=float).reshape(5)
+
+
+def test_design_is_usable(params: Any, design: Any) -> None:
+    """The K1 used below stabilises the nominal augmented plant and P is SPD."""
+    mats = ref.plant_matrices(ref.ref_params(params))
+    acl = mats["Abar"] + mats["Bbar1"] @ gain_of(design)[None, :]
+    assert np.max(np.linalg.eigvals(acl).real) < 0.0
+    p = np.asarray(design.P, dtype=float)
+    assert p.shape == (5, 5)
+    assert np.allclose(p, p.T, rtol=1e-12, atol=0.0)
+    assert np.min(np.linalg.eigvalsh(0.5 * (p + p.T))) > 0.0
+
+
+@pytest.mark.parametrize("values", [{}, SCRAMBLED, {"nominal": True}], ids=["paper", "scr", "nom"])
+def test_plant_matrices(values: dict[str, Any]) -> None:
+    """pantors.plant_matrices agrees with the matrices derived from eq. (2)."""
+    params = pantors.PantographParams(**values)
+    core = pantors.plant_matrices(params)
+    mine = ref.plant_matrices(ref.ref_params(params))
+    for key, expected in mine.items():
+        got = np.asarray(core[key], dtype=float)
+        assert got.shape == expected.shape, f"{key}: shape {got.shape} != {expected.shape}"
+        scale = max(np.max(np.abs(expected)), TINY)
+        err = np.max(np.abs(got - expected)) / scale
+        assert err <= 1e-12, f"{key}: relative error {err:.3e}\n{got}\n!=\n{expected}"
+
+
+def test_passive_paper(params: Any) -> None:
+    """Passive uplift of 100 N on the paper's plant with the ramping fault."""
+    core_fault, ref_fault = fault_pair()
+    got = run_core(params, core_fault, pantors.Passive(uplift=100.0), PAPER_X0)
+    want = run_ref(params, ref_fault, ref.RefPassive(uplift=100.0), PAPER_X0)
+    assert_agrees(got, want, "passive")
+
+
+@pytest.mark.parametrize("values", [SCRAMBLED, {"nominal": True}], ids=["scrambled", "nominal"])
+def test_passive_other_plants(values: dict[str, Any]) -> None:
+    """Passive runs (1 s) on a plant with all-distinct parameters and on the nominal switch."""
+    params = pantors.PantographParams(**values)
+    core_fault, ref_fault = fault_pair()
+    got = run_core(params, core_fault, pantors.Passive(uplift=90.0), MILD_X0, t_end=1.0)
+    want = run_ref(params, ref_fault, ref.RefPassive(uplift=90.0), MILD_X0, t_end=1.0)
+    assert_agrees(got, want, f"passive {values}")
+
+
+def test_fixed_gain(params: Any, design: Any) -> None:
+    """u = K1 xbar + 50 N with the stabilising K1 of the design."""
+    k = gain_of(design)
+    core_fault, ref_fault = fault_pair()
+    got = run_core(params, core_fault, pantors.FixedGain(k, u0=50.0), PAPER_X0)
+    want = run_ref(params, ref_fault, ref.RefFixedGain(tuple(k), u0=50.0), PAPER_X0)
+    assert_agrees(got, want, "fixed gain")
+
+
+def test_pi(params: Any) -> None:
+    """u = 100 + 0.5 e + 20 chi (this PI is stabilising on the nominal plant)."""
+    mats = ref.plant_matrices(ref.ref_params(params))
+    k_equiv = np.concatenate([[20.0], -0.5 * mats["C"][0]])
+    acl = mats["Abar"] + mats["Bbar1"] @ k_equiv[None, :]
+    assert np.max(np.linalg.eigvals(acl).real) < 0.0
+    core_fault, ref_fault = fault_pair()
+    got = run_core(params, core_fault, pantors.PI(0.5, 20.0, u0=100.0), PAPER_X0)
+    want = run_ref(params, ref_fault, ref.RefPI(kp=0.5, ki=20.0, u0=100.0), PAPER_X0)
+    assert_agrees(got, want, "PI")
+
+
+@pytest.mark.parametrize("x0", [PAPER_X0, MILD_X0], ids=["paper_x0", "mild_x0"])
+def test_adaptive(params: Any, design: Any, x0: tuple[float, ...]) -> None:
+    """The adaptive FTC with the paper's gains, P of the design, paper's initial estimates."""
+    core_fault, ref_fault = fault_pair()
+    controller = pantors.AdaptiveFtc(
+        design, gains=pantors.AdaptiveGains.paper(), k1_hat0=(3.0, 2.0, 0.0, 1.0, 0.0),
+        k4_hat0=1.0, k5_hat0=2.0,
+    )  # fmt: skip
+    mine = ref.RefAdaptive(
+        P=np.asarray(design.P, dtype=float), Gamma=5.0, gamma1=1000.0, gamma2=1000.0,
+        eta=500.0, rho0=3.0, epsilon=2.0, beta=0.01, k1_hat0=(3.0, 2.0, 0.0, 1.0, 0.0),
+        k4_hat0=1.0, k5_hat0=2.0,
+    )  # fmt: skip
+    got = run_core(params, core_fault, controller, x0)
+    want = run_ref(params, ref_fault, mine, x0)
+    assert np.all(np.isfinite(want["states"])), "reference run is not finite"
+    assert np.ptp(want["k5_hat"]) > 1e-2 and np.ptp(want["k4_hat"]) > 1e-2, "no adaptation"
+    assert_agrees(got, want, f"adaptive x0={x0}")

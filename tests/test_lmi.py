@@ -130,7 +130,7 @@ def test_impossible_uncertainty_raises_with_largest_feasible_scale() -> None:
     assert err.max_feasible_scale is not None and 0.9 < err.max_feasible_scale < 1.0
     msg = str(err)
     assert "infeasible" in msg and "5.0" in msg
-    assert f"largest feasible uncertainty_scale: {err.max_feasible_scale:.2f}" in msg
+    assert f"largest feasible uncertainty_scale: {err.max_feasible_scale:.6g}" in msg
     assert max_feasible_uncertainty_scale(p) == pytest.approx(err.max_feasible_scale)
 
 

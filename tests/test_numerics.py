@@ -10,9 +10,12 @@ import pantors
 import pytest
 import reference_numpy as ref
 
-CONSTANT_CATENARY = {"kc1": 0.0, "bc1": 0.0, "deltas": (0.0,) * 8}
+CONSTANT_CATENARY: dict[str, Any] = {"kc1": 0.0, "bc1": 0.0, "deltas": (0.0,) * 8}
 ZERO_X0 = (0.0, 0.0, 0.0, 0.0, 0.0)
 ORDER_DTS = (4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4)  # [s]; all divide the 0.1 s record period
+# Scenario insists that noise.sample_time is a whole number of steps even with the noise off
+# (Noise.off() keeps sample_time = 0.01 s, 2.5 steps of 4e-3 s): a silent noise every 0.02 s.
+NOISE_OFF_ORDER: dict[str, Any] = {"power": 0.0, "sample_time": 0.02, "seed": 0}
 
 
 def scenario(
@@ -54,15 +57,18 @@ def observed_orders(finals: list[np.ndarray], scale: np.ndarray) -> list[float]:
 @pytest.mark.parametrize("which", ["passive", "pi"])
 def test_rk4_order_core(which: str) -> None:
     """State at t = 1 s on the paper's time-varying plant converges with order 4 in dt."""
+    controller: Any
     if which == "passive":
         controller = pantors.Passive(uplift=100.0)
     else:
         controller = pantors.PI(0.5, 20.0, u0=100.0)
-    finals, scale = [], None
+    finals: list[np.ndarray] = []
+    scale = np.ones(5)
     for dt in ORDER_DTS:
         res = pantors.simulate(
-            scenario(controller, dt=dt, t_end=1.0, record_every=int(round(0.1 / dt)))
-        )
+            scenario(controller, noise=pantors.Noise(**NOISE_OFF_ORDER), dt=dt, t_end=1.0,
+                     record_every=int(round(0.1 / dt)))
+        )  # fmt: skip
         assert res.time[-1] == pytest.approx(1.0, abs=1e-12)
         finals.append(np.asarray(res.states[-1], dtype=float))
         scale = np.max(np.abs(res.states), axis=0)
@@ -73,7 +79,8 @@ def test_rk4_order_core(which: str) -> None:
 def test_rk4_order_reference() -> None:
     """The reference itself is fourth order (guards the yardstick of the cross-checks)."""
     p = ref.RefParams()
-    finals, scale = [], None
+    finals: list[np.ndarray] = []
+    scale = np.ones(5)
     for dt in ORDER_DTS:
         res = ref.simulate(p, ref.RefFault(), ref.RefPassive(100.0), x0=ZERO_X0, t_end=1.0,
                            dt=dt, record_every=int(round(0.1 / dt)))  # fmt: skip
@@ -152,7 +159,7 @@ def test_none_and_constant_profiles() -> None:
 
 
 @pytest.mark.parametrize("interp", ["linear", "hold"])
-def test_general_fault_profile(interp: str) -> None:
+def test_general_fault_profile(interp: Any) -> None:
     """Breakpoints (1, 0.9), (2, 0.5), (4, 0.7) and a bias of 3 + 2 sin(5t + 0.3) plus breakpoints
     (1, 0), (3, 10): before, at, between and after the breakpoints, against hand values."""
     fault = pantors.FaultProfile(

@@ -63,6 +63,7 @@ def compare(result: Any, expected: dict[str, np.ndarray]) -> dict[str, float]:
 
 def assert_agrees(result: Any, expected: dict[str, np.ndarray], label: str) -> None:
     """All channels within RTOL, the run not flagged diverged."""
+    assert expected["diverged_at"] is None, f"{label}: reference diverged"
     assert not result.diverged, f"{label}: core flagged divergence at {result.diverged_at}"
     errs = compare(result, expected)
     bad = {k: f"{v:.3e}" for k, v in errs.items() if not v <= RTOL}
@@ -166,7 +167,9 @@ def test_passive_paper(params: Any) -> None:
     core_fault, ref_fault = fault_pair()
     got = run_core(params, core_fault, pantors.Passive(uplift=100.0), PAPER_X0)
     want = run_ref(params, ref_fault, ref.RefPassive(uplift=100.0), PAPER_X0)
+    assert np.min(want["contact_force_raw"]) < 0.0  # the clip of (3) is exercised
     assert_agrees(got, want, "passive")
+    assert np.min(got.contact_force) == 0.0
 
 
 @pytest.mark.parametrize("values", [SCRAMBLED, {"nominal": True}], ids=["scrambled", "nominal"])
@@ -200,11 +203,10 @@ def test_pi(params: Any) -> None:
     assert_agrees(got, want, "PI")
 
 
-@pytest.mark.parametrize("x0", [PAPER_X0, MILD_X0], ids=["paper_x0", "mild_x0"])
-def test_adaptive(params: Any, design: Any, x0: tuple[float, ...]) -> None:
-    """The adaptive FTC with the paper's gains, P of the design, paper's initial estimates."""
-    core_fault, ref_fault = fault_pair()
-    controller = pantors.AdaptiveFtc(
+def adaptive_pair(design: Any) -> tuple[Any, ref.RefAdaptive]:
+    """The adaptive FTC with Section 4's gains and initial estimates, P of the design, for the
+    core (gains from AdaptiveGains.paper()) and the reference (the same numbers typed in)."""
+    core = pantors.AdaptiveFtc(
         design, gains=pantors.AdaptiveGains.paper(), k1_hat0=(3.0, 2.0, 0.0, 1.0, 0.0),
         k4_hat0=1.0, k5_hat0=2.0,
     )  # fmt: skip
@@ -213,8 +215,51 @@ def test_adaptive(params: Any, design: Any, x0: tuple[float, ...]) -> None:
         eta=500.0, rho0=3.0, epsilon=2.0, beta=0.01, k1_hat0=(3.0, 2.0, 0.0, 1.0, 0.0),
         k4_hat0=1.0, k5_hat0=2.0,
     )  # fmt: skip
-    got = run_core(params, core_fault, controller, x0)
-    want = run_ref(params, ref_fault, mine, x0)
-    assert np.all(np.isfinite(want["states"])), "reference run is not finite"
+    return core, mine
+
+
+@pytest.mark.parametrize(
+    ("x0", "dt", "t_end"),
+    [(MILD_X0, 1e-4, 2.0), (PAPER_X0, 5e-5, 1.0)],
+    ids=["mild_x0_dt1e-4", "paper_x0_dt5e-5"],
+)
+def test_adaptive(params: Any, design: Any, x0: tuple[float, ...], dt: float, t_end: float) -> None:
+    """Adaptive FTC through the fault ramp. With the paper's x0 (x2 = 1 m) the first
+    milliseconds are so stiff (k5hat' ~ 1e8 1/s, |u| ~ 1e7 N) that dt = 1e-4 s is RK4-unstable
+    (see test_adaptive_paper_x0_diverges_at_dt_1e4); at dt = 5e-5 s the run is bounded."""
+    core_ctrl, mine = adaptive_pair(design)
+    every = int(round(1e-3 / dt))
+    scenario = pantors.Scenario(
+        params=params, fault=fault_pair()[0], noise=pantors.Noise.off(), controller=core_ctrl,
+        reference=100.0, x0=x0, t_end=t_end, dt=dt, record_every=every,
+    )  # fmt: skip
+    got = pantors.simulate(scenario)
+    want = ref.simulate(ref.ref_params(params), fault_pair()[1], mine, reference=100.0, x0=x0,
+                        t_end=t_end, dt=dt, record_every=every)  # fmt: skip
+    assert want["diverged_at"] is None, "reference run diverged"
     assert np.ptp(want["k5_hat"]) > 1e-2 and np.ptp(want["k4_hat"]) > 1e-2, "no adaptation"
-    assert_agrees(got, want, f"adaptive x0={x0}")
+    assert_agrees(got, want, f"adaptive x0={x0} dt={dt}")
+
+
+def test_adaptive_paper_x0_diverges_at_dt_1e4(params: Any, design: Any) -> None:
+    """Paper's x0 and gains at dt = 1e-4 s: RK4 blows up on the second step in the reference
+    (k5hat ~ 8e4 after one step); the core must flag divergence at the same step and agree on
+    the samples recorded before it. (One step of slack on diverged_at: the contract does not fix
+    whether it is the start or the end time of the offending step.)"""
+    core_ctrl, mine = adaptive_pair(design)
+    scenario = pantors.Scenario(
+        params=params, fault=fault_pair()[0], noise=pantors.Noise.off(), controller=core_ctrl,
+        reference=100.0, x0=PAPER_X0, t_end=0.01, dt=1e-4, record_every=1,
+    )  # fmt: skip
+    with pytest.warns(pantors.DivergenceWarning):
+        got = pantors.simulate(scenario)
+    want = ref.simulate(ref.ref_params(params), fault_pair()[1], mine, reference=100.0,
+                        x0=PAPER_X0, t_end=0.01, dt=1e-4, record_every=1)  # fmt: skip
+    assert want["diverged_at"] is not None and want["diverged_at"] < 1e-3
+    assert got.diverged
+    assert abs(got.diverged_at - want["diverged_at"]) <= 1e-4 + 1e-12
+    n = min(len(got.time), len(want["time"]))
+    assert n >= 1
+    for name in CHANNELS:
+        err = rel_err(np.asarray(getattr(got, name))[:n], want[name][:n])
+        assert err <= RTOL, f"{name} before divergence: relative error {err:.3e}"

@@ -474,7 +474,8 @@ def _solve(prob: cp.Problem, solver: str) -> str:
             warnings.simplefilter("ignore", UserWarning)
             prob.solve(solver=solver)
     except cp.error.SolverError as exc:
-        return f"solver_error: {exc}"
+        # keep the first sentence; cvxpy's generic advice does not help the reader
+        return f"solver_error: {str(exc).split('.')[0]}"
     return str(prob.status)
 
 
@@ -861,7 +862,7 @@ def design_lmi(
         try:
             best: float | None = max_feasible_uncertainty_scale(
                 params, Q=Q, R=R, gamma=gamma, tau=tau, split=split, solver=solver)
-            best_txt = f"{best:.2f}"
+            best_txt = f"{best:.6g}"
         except LmiInfeasibleError:
             best, best_txt = None, "none (infeasible even at scale 0)"
         raise LmiInfeasibleError(

@@ -98,15 +98,18 @@ class Scenario:
     @classmethod
     def paper(cls, controller: Controller | None = None, **changes: Any) -> Scenario:
         """Section 4: 360 km/h, noise power 100 (Ts = 0.01 s, seed 0), the paper's rho(t) and
-        f(t) = 20 sin(3 t), y_r = 100 N, x0 = [0, 0, 0, 0, 1], 20 s at dt = 1e-4 s, and the
-        adaptive controller with Section 4's gains and P from the cached LMI design of the paper
-        plant (see ``pantors.lmi.paper_design``)."""
-        if controller is None:
-            from .lmi import paper_design
+        f(t) = 20 sin(3 t), y_r = 100 N, x0 = [0, 0, 0, 0, 1], 20 s, and the adaptive controller
+        with Section 4's gains and P from the cached LMI design of the paper plant
+        (``pantors.paper.paper_design``: full uncertainty if feasible, else the largest
+        feasible scale). dt = 1e-5 s, recorded every 100 steps (1 kHz): the paper's x0 makes
+        the adaptive laws too stiff for RK4 at 1e-4 s in the first milliseconds."""
+        from .paper import PAPER_DT, PAPER_RECORD_EVERY, paper_design
 
+        if controller is None:
             controller = AdaptiveFtc(paper_design())
         sc = cls(params=PantographParams.paper(), fault=FaultProfile.paper(),
-                 noise=Noise(power=100.0, sample_time=0.01, seed=0), controller=controller)
+                 noise=Noise(power=100.0, sample_time=0.01, seed=0), controller=controller,
+                 dt=PAPER_DT, record_every=PAPER_RECORD_EVERY)
         return sc.replace(**changes) if changes else sc
 
     @property

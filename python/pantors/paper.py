@@ -1,0 +1,29 @@
+"""Section 4 of the paper: its LMI design, cached, and the integration step its transient needs."""
+
+from __future__ import annotations
+
+import functools
+
+from .lmi import LmiDesign, design_lmi
+from .params import PantographParams
+
+#: RK4 step of the paper scenario [s]. The paper's x(0) = [0, 0, 0, 0, 1] (frame 1 m off) makes
+#: the adaptive laws stiff for the first milliseconds (u reaches ~2 MN, k5hat ~2e3): RK4 at
+#: 1e-4 s is unstable there and diverges at t = 0.2 ms; 1e-5 s agrees with 2e-6 s (docs/paper.md).
+PAPER_DT = 1e-5
+#: Record every this many steps in the paper scenario (1 kHz).
+PAPER_RECORD_EVERY = 100
+#: Uncertainty scale of the paper design. LMIs (22)-(23) are infeasible at the paper's full
+#: uncertainty (scale 1: kc(t) touches 0 once a span, where the integrator loses
+#: stabilizability); the feasibility limit is 0.977. Near it P Bbar1 grows ~10x (scale 0.97:
+#: |P Bbar1| ~ 1e3) and the paper's adaptive gains with its x0 are then too stiff for RK4 even
+#: at 2e-6 s; 0.9 is the largest 0.1-step below the limit that the paper scenario integrates at
+#: PAPER_DT (tests/test_paper.py checks both facts).
+PAPER_UNCERTAINTY_SCALE = 0.9
+
+
+@functools.lru_cache(maxsize=1)
+def paper_design() -> LmiDesign:
+    """The LMI design behind ``Scenario.paper()``: Lemma 2 with the default Q, R on the paper
+    plant at PAPER_UNCERTAINTY_SCALE (0.9) of its catenary uncertainty. Cached."""
+    return design_lmi(PantographParams.paper(), uncertainty_scale=PAPER_UNCERTAINTY_SCALE)

@@ -1,0 +1,105 @@
+"""Figures of a run (matplotlib, Agg backend): the paper's Figs. 2-4 and the adaptive estimates."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+
+from .results import SimResult  # noqa: E402
+
+
+def _mark_fault(ax: Axes, res: SimResult) -> None:
+    t_fault = res.scenario.fault.fault_time
+    if t_fault is not None:
+        ax.axvline(t_fault, color="tab:red", ls=":", lw=1.2, label=f"fault at {t_fault:g} s")
+
+
+def _save(fig: plt.Figure, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_displacements(res: SimResult, path: Path) -> Path:
+    """Fig. 2: displacements x1 (head) and x2 (frame) [mm]."""
+    fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    for ax, col, name in zip(axes, (3, 4), ("x1 (head)", "x2 (frame)"), strict=True):
+        ax.plot(res.time, 1e3 * res.states[:, col], lw=0.6)
+        ax.set_ylabel(f"{name} [mm]")
+        _mark_fault(ax, res)
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper right")
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Displacements of the masses (paper Fig. 2)")
+    return _save(fig, path)
+
+
+def plot_velocities(res: SimResult, path: Path) -> Path:
+    """Fig. 3: velocities x1' and x2' [m/s]."""
+    fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    for ax, col, name in zip(axes, (1, 2), ("x1' (head)", "x2' (frame)"), strict=True):
+        ax.plot(res.time, res.states[:, col], lw=0.6)
+        ax.set_ylabel(f"{name} [m/s]")
+        _mark_fault(ax, res)
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper right")
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Velocities of the masses (paper Fig. 3)")
+    return _save(fig, path)
+
+
+def plot_contact_force(results: Mapping[str, SimResult], path: Path,
+                       t_min: float = 0.0) -> Path:
+    """Fig. 4: the contact force of each run against the reference, fault instant marked;
+    below it the same filtered by a 0.5 s moving average to show the mean level."""
+    first = next(iter(results.values()))
+    fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+    for name, res in results.items():
+        keep = res.time >= t_min
+        axes[0].plot(res.time[keep], res.contact_force[keep], lw=0.5, label=name, alpha=0.8)
+        n = max(1, int(round(0.5 / (res.time[1] - res.time[0]))))
+        kernel = np.ones(n) / n
+        smooth = np.convolve(res.contact_force, kernel, mode="same")
+        axes[1].plot(res.time[keep], smooth[keep], lw=1.2, label=name)
+    for ax in axes:
+        ax.axhline(first.scenario.reference, color="k", ls="--", lw=1,
+                   label=f"reference {first.scenario.reference:g} N")
+        _mark_fault(ax, first)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("contact force F_c [N]")
+    axes[1].set_ylabel("0.5 s moving mean of F_c [N]")
+    axes[1].set_xlabel("time [s]")
+    axes[0].legend(loc="upper right", fontsize=8, ncol=2)
+    fig.suptitle("Contact force (paper Fig. 4)")
+    return _save(fig, path)
+
+
+def plot_adaptive(res: SimResult, path: Path) -> Path:
+    """The adaptive estimates K1hat, k4hat, k5hat and the loss of effectiveness rho(t)."""
+    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
+    labels = ("chi", "x1'", "x2'", "x1", "x2")
+    for i in range(5):
+        axes[0].plot(res.time, res.k1_hat[:, i], lw=0.8, label=f"K1hat[{labels[i]}]")
+    axes[0].set_ylabel("K1hat")
+    axes[0].legend(fontsize=7, ncol=5, loc="upper right")
+    axes[1].plot(res.time, res.k4_hat, lw=0.8)
+    axes[1].set_ylabel("k4hat")
+    axes[2].plot(res.time, res.k5_hat, lw=0.8)
+    axes[2].set_ylabel("k5hat")
+    axes[2].set_yscale("symlog", linthresh=1.0)
+    axes[3].plot(res.time, res.rho, lw=1.2, color="tab:red")
+    axes[3].set_ylabel("rho(t)")
+    axes[3].set_ylim(0, 1.05)
+    axes[3].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.suptitle("Adaptive estimates and the actuator's loss of effectiveness")
+    return _save(fig, path)

@@ -1,0 +1,108 @@
+"""`pantors reproduce`: Section 4 of the paper with the baselines beside it, figures and metrics."""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from . import plots
+from .controllers import PI, AdaptiveFtc, FixedGain, Passive
+from .paper import paper_design
+from .results import SimResult
+from .scenario import Scenario
+from .simulate import simulate_batch
+
+#: Windows of the metrics table [s]: before the fault (after the start-up transient) and after.
+PRE_FAULT = (5.0, 10.0)
+POST_FAULT = (15.0, 20.0)
+#: PI baseline: u = 100 N + 0.5 e + 5 chi (a hand-tuned, well-damped PI on the contact force).
+PI_BASELINE = PI(kp=0.5, ki=5.0, u0=100.0)
+METRIC_COLUMNS = ("mean", "std", "min", "max", "stat_min", "stat_max", "loss_of_contact_pct",
+                  "rms_error")
+
+
+@dataclass
+class Reproduction:
+    """What `reproduce` made: the runs, the metrics rows and the files written."""
+
+    results: dict[str, SimResult]
+    rows: list[dict[str, Any]]
+    files: list[Path]
+    seconds: float
+
+
+def paper_runs(seed: int = 0) -> dict[str, Scenario]:
+    """The paper scenario with the adaptive FTC and three baselines on the same plant, faults
+    and noise: the passive pantograph (100 N), the LMI gain K1 without adaptation, and a PI."""
+    design = paper_design()
+    base = Scenario.paper(controller=AdaptiveFtc(design))
+    base = base.replace(noise=base.noise.replace(seed=seed))
+    return {
+        "adaptive FTC": base,
+        "passive 100 N": base.replace(controller=Passive(100.0)),
+        "fixed LMI gain K1": base.replace(controller=FixedGain.from_design(design)),
+        "PI": base.replace(controller=PI_BASELINE),
+    }
+
+
+def metrics_rows(results: dict[str, SimResult]) -> list[dict[str, Any]]:
+    """One row per controller and window."""
+    rows = []
+    for name, res in results.items():
+        for label, (a, b) in (("before fault", PRE_FAULT), ("after fault", POST_FAULT)):
+            row: dict[str, Any] = {"controller": name, "window": f"{label} [{a:g}, {b:g}] s",
+                                   "diverged_at": res.diverged_at}
+            if res.diverged and (res.diverged_at or 0.0) < b:
+                row.update({c: None for c in METRIC_COLUMNS})
+            else:
+                row.update({c: getattr(res.metrics(a, b), c) for c in METRIC_COLUMNS})
+            rows.append(row)
+    return rows
+
+
+def markdown_table(rows: list[dict[str, Any]]) -> str:
+    """The metrics as a markdown table (forces in N, loss of contact in %)."""
+    head = ["controller", "window", "mean [N]", "std [N]", "min [N]", "max [N]",
+            "mean-3s [N]", "mean+3s [N]", "loss of contact [%]", "RMS error [N]"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        vals = ["diverged" if r[c] is None else f"{r[c]:.2f}" for c in METRIC_COLUMNS]
+        lines.append(f"| {r['controller']} | {r['window']} | " + " | ".join(vals) + " |")
+    return "\n".join(lines)
+
+
+def reproduce(out: Path, seed: int = 0, progress: bool = True) -> Reproduction:
+    """Runs the paper scenario and the baselines, writes the PNGs, metrics.md and metrics.json
+    into `out`, and returns what it made."""
+    start = time.perf_counter()
+    out.mkdir(parents=True, exist_ok=True)
+    scenarios = paper_runs(seed)
+    runs = simulate_batch(list(scenarios.values()), progress=progress, chunk=1)
+    results = dict(zip(scenarios.keys(), runs, strict=True))
+    adaptive = results["adaptive FTC"]
+    files = [
+        plots.plot_displacements(adaptive, out / "fig2_displacements.png"),
+        plots.plot_velocities(adaptive, out / "fig3_velocities.png"),
+        plots.plot_contact_force({k: results[k] for k in ("adaptive FTC", "passive 100 N")},
+                                 out / "fig4_contact_force.png", t_min=0.5),
+        plots.plot_contact_force(results, out / "contact_force_all_controllers.png", t_min=0.5),
+        plots.plot_adaptive(adaptive, out / "adaptive_parameters.png"),
+    ]
+    rows = metrics_rows(results)
+    design = paper_design()
+    md = ("# pantors reproduce: Section 4 of the paper\n\n"
+          f"Scenario: 360 km/h, span 65 m, kc1 = kc0 = 7000 N/m, bc1 = bc0 = 240 N s/m, deltas 1, "
+          f"noise power 100 (Ts = 0.01 s, seed {seed}), rho(t) 1 -> 0.2 over 10-10.2 s, "
+          f"f = 20 sin(3t) N, y_r = 100 N, x0 = [0, 0, 0, 0, 1], RK4 dt = "
+          f"{adaptive.scenario.dt:g} s.\n"
+          f"LMI design (Lemma 2) at uncertainty scale {design.uncertainty_scale:g}.\n\n"
+          + markdown_table(rows) + "\n")
+    (out / "metrics.md").write_text(md)
+    (out / "metrics.json").write_text(json.dumps(
+        {"seed": seed, "lmi_uncertainty_scale": design.uncertainty_scale, "rows": rows},
+        indent=2))
+    files += [out / "metrics.md", out / "metrics.json"]
+    return Reproduction(results, rows, files, time.perf_counter() - start)

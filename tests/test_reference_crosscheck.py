@@ -1,8 +1,9 @@
 """Cross-check of the Rust core (pantors.simulate) against the pure-NumPy reference.
 
-Every scenario runs 2 s (or 1 s) at dt = 1e-4 with the noise off and, for the controller runs,
-a fault whose rho ramps from 1 to 0.3 between 0.5 s and 0.7 s plus the paper's bias
-f(t) = 20 sin(3t) N. Each recorded channel must agree to 1e-9 in the norm-wise relative error
+Every scenario runs 2 s (or 1 s) at dt = 1e-4 s (the adaptive run from the paper's x0: 1 s at
+5e-5 s, since dt = 1e-4 s is RK4-unstable there) with the noise off and a fault whose rho ramps
+from 1 to 0.3 between 0.5 s and 0.7 s plus the paper's bias f(t) = 20 sin(3t) N.
+Each recorded channel must agree to 1e-9 in the norm-wise relative error
 max|a - b| / max(max|b|, tiny), taken per column for 2-D channels.
 """
 

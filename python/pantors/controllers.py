@@ -19,6 +19,7 @@ class HasP(Protocol):
 
 
 def _spd(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    """A finite, symmetric (to 1e-9 relative), positive definite 5x5 matrix, as the core wants."""
     m = check.finite_array(name, value, (5, 5))
     scale = max(float(np.max(np.abs(m))), 1e-300)
     asym = float(np.max(np.abs(m - m.T)))
@@ -28,6 +29,12 @@ def _spd(name: str, value: ArrayLike) -> NDArray[np.float64]:
     if eig[0] <= 0.0:
         raise ValueError(f"{name} must be positive definite, but its smallest eigenvalue is "
                          f"{eig[0]:.3e}")
+    try:
+        # The core tests definiteness by Cholesky; refuse here what it would refuse there.
+        np.linalg.cholesky(m)
+    except np.linalg.LinAlgError:
+        raise ValueError(f"{name} must be positive definite, but its Cholesky factorisation "
+                         f"fails (smallest eigenvalue {eig[0]:.3e})") from None
     return m
 
 
@@ -121,8 +128,9 @@ class AdaptiveGains:
     beta: float = 0.01
 
     def __post_init__(self) -> None:
-        g = np.asarray(self.Gamma, dtype=float) if not np.isscalar(self.Gamma) else (
-            check.positive("gains.Gamma", float(self.Gamma)) * np.eye(5))  # type: ignore[arg-type]
+        g: ArrayLike = self.Gamma
+        if np.isscalar(g) or np.ndim(g) == 0:
+            g = check.positive("gains.Gamma", g) * np.eye(5)
         object.__setattr__(self, "Gamma", _spd("gains.Gamma", g))
         for name in ("gamma1", "gamma2", "eta", "epsilon"):
             object.__setattr__(self, name, check.positive(f"gains.{name}", getattr(self, name)))
@@ -160,8 +168,8 @@ class AdaptiveFtc:
         design: an LmiDesign (or anything with ``.P``, 5x5 symmetric positive definite), or P.
         gains: the adaptive gains (Section 4's by default).
         k1_hat0: K1hat(0) (Section 4: [3, 2, 0, 1, 0]).
-        k4_hat0: k4hat(0) [N] (Section 4: 1).
-        k5_hat0: k5hat(0) (Section 4: 2).
+        k4_hat0: k4hat(0) [N] (Section 4: 1), >= 0.
+        k5_hat0: k5hat(0) (Section 4: 2), >= 0.
     """
 
     def __init__(self, design: HasP | ArrayLike, gains: AdaptiveGains | None = None,
@@ -174,8 +182,10 @@ class AdaptiveFtc:
         if not isinstance(self.gains, AdaptiveGains):
             raise ValueError(f"gains must be an AdaptiveGains, got {type(self.gains).__name__}")
         self.k1_hat0 = check.finite_array("controller.k1_hat0", k1_hat0, (5,))
-        self.k4_hat0 = check.finite("controller.k4_hat0", k4_hat0)
-        self.k5_hat0 = check.finite("controller.k5_hat0", k5_hat0)
+        # k4hat, k5hat estimate bounds (>= 0); the laws keep them >= 0 only from a start >= 0,
+        # and a negative k4hat can zero the denominator |s| k4hat + e_t of K2.
+        self.k4_hat0 = check.non_negative("controller.k4_hat0", k4_hat0)
+        self.k5_hat0 = check.non_negative("controller.k5_hat0", k5_hat0)
 
     def __repr__(self) -> str:
         return (f"AdaptiveFtc(P=<5x5>, gains={self.gains!r}, k1_hat0={self.k1_hat0.tolist()}, "

@@ -61,14 +61,16 @@ class FaultProfile:
         object.__setattr__(self, "bias_constant",
                            check.finite("fault.bias_constant", self.bias_constant))
         sins = []
-        for i, s in enumerate(self.bias_sinusoids):
-            if len(s) != 3:
+        for i, s in enumerate(check.sequence("fault.bias_sinusoids", self.bias_sinusoids)):
+            entry = check.sequence(f"fault.bias_sinusoids[{i}]", s)
+            if len(entry) != 3:
                 raise ValueError(
                     f"fault.bias_sinusoids[{i}] must be (amplitude, omega, phase), got {s!r}")
             sins.append(tuple(check.finite(f"fault.bias_sinusoids[{i}][{j}]", x)
-                              for j, x in enumerate(s)))
+                              for j, x in enumerate(entry)))
         object.__setattr__(self, "bias_sinusoids", tuple(sins))
-        if len(self.bias_times) or len(self.bias_values):
+        if (len(check.sequence("fault.bias_times", self.bias_times))
+                or len(check.sequence("fault.bias_values", self.bias_values))):
             bt, bv = check.breakpoints("fault.bias", self.bias_times, self.bias_values)
             object.__setattr__(self, "bias_times", bt)
             object.__setattr__(self, "bias_values", bv)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -10,6 +11,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _validate as check
+
+#: Most pairs ``Noise.samples`` returns: 2 GiB of float64 pairs (16 bytes each).
+MAX_NOISE_SAMPLES = 2 * 2**30 // 16
 
 
 @dataclass(frozen=True)
@@ -33,10 +37,11 @@ class Noise:
         object.__setattr__(self, "power", check.non_negative("noise.power", self.power))
         object.__setattr__(self, "sample_time",
                            check.positive("noise.sample_time", self.sample_time))
-        seed = check.integer("noise.seed", self.seed, 0)
-        if seed >= 2**64:
-            raise ValueError(f"noise.seed must be < 2**64, got {seed!r}")
-        object.__setattr__(self, "seed", seed)
+        object.__setattr__(self, "seed", check.integer("noise.seed", self.seed, 0, 2**64 - 1))
+        # power / sample_time overflows for a huge power over a tiny sample time (1e300 / 1e-10).
+        if not math.isfinite(self.power / self.sample_time):
+            raise ValueError(f"noise.power / noise.sample_time (the sample variance) must be "
+                             f"finite, got power={self.power!r}, sample_time={self.sample_time!r}")
 
     @classmethod
     def off(cls) -> Noise:
@@ -49,10 +54,11 @@ class Noise:
         return float(np.sqrt(self.power / self.sample_time))
 
     def samples(self, n: int) -> NDArray[np.float64]:
-        """The first n held pairs (omega_1, omega_2) [N] as the simulator draws them, shape (n, 2)."""
+        """The first n held pairs (omega_1, omega_2) [N] as the simulator draws them, (n, 2)."""
         from . import _core
 
-        return np.asarray(_core.noise_samples(self.to_core(), check.integer("n", n, 0)))
+        count = check.integer("n", n, 0, MAX_NOISE_SAMPLES)
+        return np.asarray(_core.noise_samples(self.to_core(), count))
 
     def replace(self, **changes: Any) -> Noise:
         """A copy with some fields changed (validated again)."""

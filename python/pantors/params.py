@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -56,13 +57,17 @@ class PantographParams:
             object.__setattr__(self, name, check.positive(name, getattr(self, name)))
         for name in ("b1", "k1", "b2", "kc0", "kc1", "bc0", "bc1", "speed"):
             object.__setattr__(self, name, check.non_negative(name, getattr(self, name)))
-        deltas = tuple(self.deltas)
+        deltas = check.sequence("deltas", self.deltas)
         if len(deltas) != 8:
             raise ValueError(f"deltas must have 8 entries (delta_1..delta_8), got {len(deltas)}")
         deltas = tuple(check.finite(f"deltas[{i}]", d) for i, d in enumerate(deltas))
         object.__setattr__(self, "deltas", deltas)
         if not isinstance(self.nominal, bool):
             raise ValueError(f"nominal must be a bool, got {self.nominal!r}")
+        # speed / span_length can overflow (1e300 / 1e-10): sin(inf t) would poison the plant.
+        if not math.isfinite(self.speed / self.span_length):
+            raise ValueError(f"speed / span_length must be finite, got speed={self.speed!r} and "
+                             f"span_length={self.span_length!r}")
 
     @classmethod
     def paper(cls) -> PantographParams:

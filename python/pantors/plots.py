@@ -65,10 +65,11 @@ def plot_contact_force(results: Mapping[str, SimResult], path: Path,
     for name, res in results.items():
         keep = res.time >= t_min
         axes[0].plot(res.time[keep], res.contact_force[keep], lw=0.5, label=name, alpha=0.8)
-        n = max(1, int(round(0.5 / (res.time[1] - res.time[0]))))
-        kernel = np.ones(n) / n
-        smooth = np.convolve(res.contact_force, kernel, mode="same")
-        axes[1].plot(res.time[keep], smooth[keep], lw=1.2, label=name)
+        # Full windows only ("valid"), each plotted at its centre: no edge artefacts.
+        n = min(len(res), max(1, int(round(0.5 / (res.time[1] - res.time[0])))))
+        smooth = np.convolve(res.contact_force, np.ones(n) / n, mode="valid")
+        centre = res.time[(n - 1) // 2:(n - 1) // 2 + len(smooth)]
+        axes[1].plot(centre[centre >= t_min], smooth[centre >= t_min], lw=1.2, label=name)
     for ax in axes:
         ax.axhline(first.scenario.reference, color="k", ls="--", lw=1,
                    label=f"reference {first.scenario.reference:g} N")

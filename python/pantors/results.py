@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _core
+from . import _validate as check
 from .model import AUGMENTED_STATE_NAMES
 
 if TYPE_CHECKING:
@@ -121,11 +122,11 @@ class SimResult:
 
     def metrics(self, t_from: float = 0.0, t_to: float | None = None) -> Metrics:
         """Contact-force statistics over t_from <= t <= t_to [s] (t_to: the end of the run)."""
-        end = float(self.time[-1]) if t_to is None else float(t_to)
+        start = check.finite("t_from", t_from)
+        end = float(self.time[-1]) if t_to is None else check.finite("t_to", t_to)
         raw = _core.metrics(self.time.tolist(), self.contact_force.tolist(),
-                            self.contact_force_raw.tolist(), self.scenario.reference,
-                            float(t_from), end)
-        return Metrics(t_from=float(t_from), t_to=end, **raw)
+                            self.contact_force_raw.tolist(), self.scenario.reference, start, end)
+        return Metrics(t_from=start, t_to=end, **raw)
 
     def to_pandas(self) -> Any:
         """A pandas DataFrame indexed by time [s] (needs pandas)."""

@@ -77,7 +77,9 @@ class Scenario:
         if abs(steps - round(steps)) > 1e-6 * max(steps, 1.0):
             raise ValueError(f"t_end must be a whole number of steps dt = {dt!r}, got {t_end!r}")
         per_sample = self.noise.sample_time / dt
-        if round(per_sample) < 1 or abs(per_sample - round(per_sample)) > 1e-6 * per_sample:
+        # Without noise the hold time is never used, so any sample time is accepted.
+        if self.noise.power > 0 and (round(per_sample) < 1
+                                     or abs(per_sample - round(per_sample)) > 1e-6 * per_sample):
             raise ValueError(
                 f"noise.sample_time must be a whole number of steps dt = {dt!r}, got "
                 f"{self.noise.sample_time!r} ({per_sample:g} steps)")

@@ -7,8 +7,12 @@ import warnings
 from collections.abc import Sequence
 
 from . import _core
+from . import _validate as check
 from .results import SimResult
 from .scenario import Scenario
+
+#: Most worker threads simulate_batch starts (each costs a thread stack).
+MAX_WORKERS = 1024
 
 
 class DivergenceWarning(RuntimeWarning):
@@ -46,16 +50,16 @@ def simulate_batch(scenarios: Sequence[Scenario], workers: int | None = None,
     seed). A diverged scenario is marked (``diverged``) and the rest go on. `progress` shows a
     tqdm bar over chunks of `chunk` scenarios (default: 4 per worker).
     """
-    items = list(scenarios)
+    if isinstance(scenarios, Scenario):
+        raise ValueError("scenarios must be a sequence of Scenario, got one Scenario (use "
+                         "simulate, or pass [scenario])")
+    items = list(check.sequence("scenarios", scenarios))
     for i, sc in enumerate(items):
         if not isinstance(sc, Scenario):
             raise ValueError(f"scenarios[{i}] must be a Scenario, got {type(sc).__name__}")
-    n_workers = default_workers() if workers is None else int(workers)
-    if n_workers < 1:
-        raise ValueError(f"workers must be >= 1, got {workers!r}")
-    size = chunk if chunk is not None else 4 * n_workers
-    if size < 1:
-        raise ValueError(f"chunk must be >= 1, got {chunk!r}")
+    n_workers = default_workers() if workers is None else check.integer(
+        "workers", workers, 1, MAX_WORKERS)
+    size = 4 * n_workers if chunk is None else check.integer("chunk", chunk, 1)
     specs = [sc.to_core() for sc in items]
     results: list[SimResult] = []
     bar = None

@@ -26,6 +26,7 @@ pub mod fault;
 pub mod integrate;
 pub mod metrics;
 pub mod noise;
+pub mod paper;
 pub mod params;
 pub mod plant;
 pub mod sim;

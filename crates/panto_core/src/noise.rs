@@ -25,10 +25,20 @@ impl NoiseConfig {
         NoiseConfig { power: 0.0, sample_time: 0.01, seed: 0 }
     }
 
-    /// Refuses negative or non-finite power and a non-positive sample time.
+    /// Refuses negative or non-finite power, a non-positive sample time and a sample variance
+    /// power / sample_time that overflows.
     pub fn validate(&self) -> Result<(), CoreError> {
         non_negative("noise.power", self.power)?;
         positive("noise.sample_time", self.sample_time)?;
+        // 1e300 / 1e-10 overflows: every held sample would be infinite.
+        let variance = self.power / self.sample_time;
+        if !variance.is_finite() {
+            return Err(CoreError::value(
+                "noise.power / noise.sample_time",
+                variance,
+                "finite (the sample variance)",
+            ));
+        }
         Ok(())
     }
 

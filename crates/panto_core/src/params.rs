@@ -57,7 +57,8 @@ impl Default for PantographParams {
 }
 
 impl PantographParams {
-    /// Refuses non-finite values, masses or span <= 0, stiffness, damping or speed < 0.
+    /// Refuses non-finite values, masses or span <= 0, stiffness, damping or speed < 0, and a
+    /// span frequency v / L that overflows.
     pub fn validate(&self) -> Result<(), CoreError> {
         positive("params.m1", self.m1)?;
         positive("params.m2", self.m2)?;
@@ -76,6 +77,11 @@ impl PantographParams {
         }
         for (i, d) in self.deltas.iter().enumerate() {
             finite(&format!("params.deltas[{i}]"), *d)?;
+        }
+        // speed / span_length overflows for a huge speed over a tiny span: sin(inf t) is NaN.
+        let ratio = self.speed / self.span_length;
+        if !ratio.is_finite() {
+            return Err(CoreError::value("params.speed / params.span_length", ratio, "finite"));
         }
         Ok(())
     }

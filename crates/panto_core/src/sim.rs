@@ -98,7 +98,7 @@ impl Scenario {
     }
 
     fn steps_per_noise_sample(&self) -> usize {
-        libm::round(self.noise.sample_time / self.dt) as usize
+        (libm::round(self.noise.sample_time / self.dt) as usize).max(1)
     }
 
     /// Checks every field; the error names the field and the value.
@@ -126,7 +126,9 @@ impl Scenario {
         }
         positive("divergence_bound", self.divergence_bound)?;
         let per_sample = self.noise.sample_time / self.dt;
-        if libm::round(per_sample) < 1.0 || (per_sample - libm::round(per_sample)).abs() > 1e-6 * per_sample {
+        let whole = libm::round(per_sample) >= 1.0 && (per_sample - libm::round(per_sample)).abs() <= 1e-6 * per_sample;
+        // Without noise the hold time is never used, so any sample time is accepted.
+        if self.noise.power > 0.0 && !whole {
             return Err(CoreError::invalid(
                 "noise.sample_time",
                 format!(

@@ -1,5 +1,9 @@
 //! Thin pyo3 layer over panto_core: converts plain Python dicts and lists into core types,
 //! releases the GIL around every run, and maps core errors to ValueError.
+//!
+//! Every argument is taken as a plain Python object and converted here, so a wrong type, a
+//! missing key or an out-of-range value is a ValueError naming the field, never a TypeError,
+//! an OverflowError or a Rust panic.
 
 use nalgebra::{Matrix5, Vector5};
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
@@ -13,10 +17,40 @@ use panto_core::{
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict};
+
+/// Largest step count accepted: step times k dt are exact multiples up to 2^53, and the core
+/// counts steps in usize (t_end / dt = inf would saturate and overflow its record count).
+const MAX_STEPS: f64 = 9_007_199_254_740_992.0;
+
+/// Budget of `noise_samples` [bytes], as for a run's recording.
+const MAX_NOISE_BYTES: u64 = 2 << 30;
+
+/// Most worker threads a batch starts (each costs a thread stack).
+const MAX_WORKERS: usize = 1024;
 
 fn core_err(e: CoreError) -> PyErr {
     PyValueError::new_err(e.to_string())
+}
+
+fn shown(v: &Bound<'_, PyAny>) -> String {
+    v.repr().map(|r| r.to_string()).unwrap_or_else(|_| "?".into())
+}
+
+/// Converts one argument; a mistyped value is a ValueError naming `field` and the value.
+/// Bools are refused: Python would turn True into 1 or 1.0 without a word.
+fn arg<'py, T>(v: &Bound<'py, PyAny>, field: &str) -> PyResult<T>
+where
+    T: for<'a> FromPyObject<'a, 'py>,
+{
+    if v.is_instance_of::<PyBool>() {
+        return Err(PyValueError::new_err(format!("{field} has the wrong type: {}", shown(v))));
+    }
+    v.extract::<T>().map_err(|_| PyValueError::new_err(format!("{field} has the wrong type: {}", shown(v))))
+}
+
+fn get<'py>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<Bound<'py, PyAny>> {
+    d.get_item(key)?.ok_or_else(|| PyValueError::new_err(format!("{ctx}.{key} is missing")))
 }
 
 /// Reads `key` from a spec dict; a missing or mistyped entry is a ValueError naming `ctx.key`.
@@ -24,20 +58,26 @@ fn item<'py, T>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<T>
 where
     T: for<'a> FromPyObject<'a, 'py>,
 {
-    let v = d
-        .get_item(key)?
-        .ok_or_else(|| PyValueError::new_err(format!("{ctx}.{key} is missing")))?;
-    v.extract::<T>().map_err(|_| {
-        let shown = v.repr().map(|r| r.to_string()).unwrap_or_else(|_| "?".into());
-        PyValueError::new_err(format!("{ctx}.{key} has the wrong type: {shown}"))
-    })
+    arg(&get(d, ctx, key)?, &format!("{ctx}.{key}"))
+}
+
+/// Reads a bool flag (the one place a bool is the right type).
+fn flag(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<bool> {
+    let v = get(d, ctx, key)?;
+    v.cast::<PyBool>()
+        .map(|b| b.is_true())
+        .map_err(|_| PyValueError::new_err(format!("{ctx}.{key} must be a bool, got {}", shown(&v))))
+}
+
+/// A dict argument, or a ValueError naming `field`.
+fn as_dict<'py>(v: &Bound<'py, PyAny>, field: &str) -> PyResult<Bound<'py, PyDict>> {
+    v.cast::<PyDict>()
+        .map(|d| d.clone())
+        .map_err(|_| PyValueError::new_err(format!("{field} must be a dict, got {}", shown(v))))
 }
 
 fn sub<'py>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<Bound<'py, PyDict>> {
-    let v = d
-        .get_item(key)?
-        .ok_or_else(|| PyValueError::new_err(format!("{ctx}.{key} is missing")))?;
-    v.cast_into::<PyDict>().map_err(|_| PyValueError::new_err(format!("{ctx}.{key} must be a dict")))
+    as_dict(&get(d, ctx, key)?, &format!("{ctx}.{key}"))
 }
 
 fn fixed<const N: usize>(v: Vec<f64>, field: &str) -> PyResult<[f64; N]> {
@@ -75,7 +115,7 @@ fn params_from(d: &Bound<'_, PyDict>) -> PyResult<PantographParams> {
         deltas: fixed::<8>(item(d, c, "deltas")?, "params.deltas")?,
         speed: item(d, c, "speed")?,
         span_length: item(d, c, "span_length")?,
-        nominal: item(d, c, "nominal")?,
+        nominal: flag(d, c, "nominal")?,
     };
     p.validate().map_err(core_err)?;
     Ok(p)
@@ -146,6 +186,13 @@ fn controller_from(d: &Bound<'_, PyDict>, params: &PantographParams) -> PyResult
                 k5_hat: item(d, c, "k5_hat0")?,
             };
             initial.validate().map_err(core_err)?;
+            // k4hat and k5hat estimate bounds: the laws keep them >= 0 only from a start >= 0,
+            // and a negative k4hat can zero the denominator |s| k4hat + e_t of K2.
+            for (name, v) in [("controller.k4_hat0", initial.k4_hat), ("controller.k5_hat0", initial.k5_hat)] {
+                if v < 0.0 {
+                    return Err(PyValueError::new_err(format!("{name} must be >= 0, got {v:?}")));
+                }
+            }
             ControllerSpec::Adaptive(AdaptiveController { ftc, initial })
         }
         other => return Err(PyValueError::new_err(format!("controller.kind {other:?} is not one of passive, fixed_gain, pi, adaptive"))),
@@ -173,8 +220,26 @@ fn scenario_from(d: &Bound<'_, PyDict>) -> PyResult<Scenario> {
         divergence_bound: item(d, c, "divergence_bound")?,
         max_output_bytes: item(d, c, "max_output_bytes")?,
     };
+    check_steps(&sc)?;
     sc.validate().map_err(core_err)?;
     Ok(sc)
+}
+
+/// Refuses a step count the core cannot count (t_end / dt non-finite or > 2^53) before
+/// `Scenario::validate` computes it: there it saturates in usize and the record count overflows.
+fn check_steps(sc: &Scenario) -> PyResult<()> {
+    let sane = |v: f64| v.is_finite() && v > 0.0;
+    if !(sane(sc.t_end) && sane(sc.dt)) {
+        return Ok(()); // validate names the bad t_end or dt
+    }
+    let steps = sc.t_end / sc.dt;
+    if steps.is_finite() && steps <= MAX_STEPS {
+        return Ok(());
+    }
+    Err(PyValueError::new_err(format!(
+        "t_end: t_end / dt = {steps:e} steps (t_end = {:?}, dt = {:?}) is more than the 2^53 steps a run can take",
+        sc.t_end, sc.dt
+    )))
 }
 
 fn output_dict<'py>(py: Python<'py>, out: SimOutput) -> PyResult<Bound<'py, PyDict>> {
@@ -203,40 +268,57 @@ mod _core {
 
     /// Checks a scenario dict without running it (raises ValueError naming the field).
     #[pyfunction]
-    fn validate_scenario(spec: &Bound<'_, PyDict>) -> PyResult<()> {
-        scenario_from(spec).map(|_| ())
+    fn validate_scenario(spec: &Bound<'_, PyAny>) -> PyResult<()> {
+        scenario_from(&as_dict(spec, "scenario")?).map(|_| ())
     }
 
     /// Checks a params dict (raises ValueError naming the field).
     #[pyfunction]
-    fn validate_params(spec: &Bound<'_, PyDict>) -> PyResult<()> {
-        params_from(spec).map(|_| ())
+    fn validate_params(spec: &Bound<'_, PyAny>) -> PyResult<()> {
+        params_from(&as_dict(spec, "params")?).map(|_| ())
     }
 
     /// Runs one scenario dict; returns a dict of numpy arrays.
     #[pyfunction]
-    fn simulate<'py>(py: Python<'py>, spec: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyDict>> {
-        let sc = scenario_from(spec)?;
+    fn simulate<'py>(py: Python<'py>, spec: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        let sc = scenario_from(&as_dict(spec, "scenario")?)?;
         let out = py.detach(|| panto_core::simulate(&sc)).map_err(core_err)?;
         output_dict(py, out)
     }
 
-    /// Runs many scenario dicts on `workers` threads (0 = all cores).
+    /// Runs many scenario dicts on `workers` threads (0 = all cores, at most 1024).
     #[pyfunction]
     fn simulate_batch<'py>(
         py: Python<'py>,
-        specs: Vec<Bound<'py, PyDict>>,
-        workers: usize,
+        specs: &Bound<'py, PyAny>,
+        workers: &Bound<'py, PyAny>,
     ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        let scenarios = specs.iter().map(scenario_from).collect::<PyResult<Vec<_>>>()?;
+        let items: Vec<Bound<'py, PyAny>> = arg(specs, "specs")?;
+        let scenarios = items
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                scenario_from(&as_dict(s, &format!("specs[{i}]"))?)
+                    .map_err(|e| PyValueError::new_err(format!("specs[{i}]: {}", e.value(py))))
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        let workers: i64 = arg(workers, "workers")?;
+        if !(0..=MAX_WORKERS as i64).contains(&workers) {
+            return Err(PyValueError::new_err(format!("workers must be in 0..={MAX_WORKERS}, got {workers}")));
+        }
+        // More threads than scenarios only costs stacks; results do not depend on the count.
+        let workers = (workers as usize).min(scenarios.len().max(1));
         let outs = py.detach(|| panto_core::batch::simulate_batch(&scenarios, workers));
-        outs.into_iter().map(|r| output_dict(py, r.map_err(core_err)?)).collect()
+        outs.into_iter()
+            .enumerate()
+            .map(|(i, r)| output_dict(py, r.map_err(|e| PyValueError::new_err(format!("specs[{i}]: {e}")))?))
+            .collect()
     }
 
     /// A, B1, B2, C, Abar, Bbar1, Bbar2 of the nominal plant as nested lists.
     #[pyfunction]
-    fn plant_matrices<'py>(py: Python<'py>, params: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyDict>> {
-        let p = params_from(params)?;
+    fn plant_matrices<'py>(py: Python<'py>, params: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        let p = params_from(&as_dict(params, "params")?)?;
         let m = PlantMatrices::new(&p);
         let aug = AugmentedMatrices::new(&p);
         let rows = |r: usize, c: usize, f: &dyn Fn(usize, usize) -> f64| -> Vec<Vec<f64>> {
@@ -257,13 +339,18 @@ mod _core {
     #[pyfunction]
     fn metrics<'py>(
         py: Python<'py>,
-        time: Vec<f64>,
-        contact_force: Vec<f64>,
-        contact_force_raw: Vec<f64>,
-        reference: f64,
-        t_from: f64,
-        t_to: f64,
+        time: &Bound<'py, PyAny>,
+        contact_force: &Bound<'py, PyAny>,
+        contact_force_raw: &Bound<'py, PyAny>,
+        reference: &Bound<'py, PyAny>,
+        t_from: &Bound<'py, PyAny>,
+        t_to: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let time: Vec<f64> = arg(time, "time")?;
+        let contact_force: Vec<f64> = arg(contact_force, "contact_force")?;
+        let contact_force_raw: Vec<f64> = arg(contact_force_raw, "contact_force_raw")?;
+        let (reference, t_from, t_to): (f64, f64, f64) =
+            (arg(reference, "reference")?, arg(t_from, "t_from")?, arg(t_to, "t_to")?);
         let m = contact_force_metrics(&time, &contact_force, &contact_force_raw, reference, t_from, t_to)
             .map_err(core_err)?;
         let d = PyDict::new(py);
@@ -282,8 +369,21 @@ mod _core {
 
     /// `n` held noise pairs (omega_1, omega_2) [N] of a noise dict, shape (n, 2).
     #[pyfunction]
-    fn noise_samples<'py>(py: Python<'py>, noise: &Bound<'py, PyDict>, n: usize) -> PyResult<Bound<'py, PyAny>> {
-        let cfg = noise_from(noise)?;
+    fn noise_samples<'py>(
+        py: Python<'py>,
+        noise: &Bound<'py, PyAny>,
+        n: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let cfg = noise_from(&as_dict(noise, "noise")?)?;
+        let n: i64 = arg(n, "n")?;
+        // 16 bytes a pair; refuse before allocating (a failed allocation aborts the process).
+        let max = (MAX_NOISE_BYTES / 16) as i64;
+        if !(0..=max).contains(&n) {
+            return Err(PyValueError::new_err(format!(
+                "n must be in 0..={max} (16 bytes a pair, budget {MAX_NOISE_BYTES} bytes), got {n}"
+            )));
+        }
+        let n = n as usize;
         let mut src = NoiseSource::new(&cfg);
         let mut v = Vec::with_capacity(2 * n);
         for _ in 0..n {

@@ -1,0 +1,38 @@
+//! Section 4 of the paper as ready-made values, for Rust users and firmware without Python.
+
+use nalgebra::Matrix5;
+
+use crate::augmented::b_bar1;
+use crate::control::adaptive::{AdaptiveController, AdaptiveFtc, AdaptiveGains, AdaptiveState};
+use crate::params::PantographParams;
+use crate::sim::{ControllerSpec, Scenario};
+
+/// P of the LMI design (22)-(23) of the paper plant at uncertainty scale 0.9, as
+/// `pantors.paper.paper_design().P` computes it (Python's tests check that the two agree).
+/// Units follow xbar = [chi (N s), x1' (m/s), x2' (m/s), x1 (m), x2 (m)].
+#[rustfmt::skip]
+pub const PAPER_P: [[f64; 5]; 5] = [
+    [23.803038525109677, 127.17934183333507, -13.08122176964425, -2715.441690453918, -1183.5499646631763],
+    [127.17934183333507, 713.9396835638673, -67.11346841282695, -14174.8818428986, -6095.25394310525],
+    [-13.08122176964425, -67.11346841282695, 9.493792549513985, 1485.004539905891, 705.6996489932708],
+    [-2715.441690453918, -14174.8818428986, 1485.004539905891, 324704.01723516226, 133336.17644958865],
+    [-1183.5499646631763, -6095.25394310525, 705.6996489932708, 133336.17644958865, 65036.83162282022],
+];
+
+/// P of [`PAPER_P`] as a matrix.
+pub fn paper_p() -> Matrix5<f64> {
+    Matrix5::from_fn(|i, j| PAPER_P[i][j])
+}
+
+/// The adaptive FTC with Section 4's gains, initial estimates and [`PAPER_P`].
+pub fn paper_adaptive() -> AdaptiveController {
+    let ftc = AdaptiveFtc::new(&paper_p(), &b_bar1(&PantographParams::default()), AdaptiveGains::paper())
+        .expect("PAPER_P is symmetric positive definite");
+    AdaptiveController { ftc, initial: AdaptiveState::paper() }
+}
+
+/// Section 4's scenario with the adaptive FTC, at dt = 1e-5 s (the paper's x0 makes the first
+/// milliseconds too stiff for RK4 at 1e-4 s), recorded at 1 kHz.
+pub fn paper_scenario() -> Scenario {
+    Scenario { dt: 1e-5, record_every: 100, ..Scenario::paper(ControllerSpec::Adaptive(paper_adaptive())) }
+}

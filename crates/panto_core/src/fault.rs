@@ -71,9 +71,9 @@ impl Piecewise {
     pub fn at(&self, t: f64) -> f64 {
         let ts = &self.times;
         let n = ts.len();
-        // `!(t > ts[0])` also takes a NaN t here: partition_point would return 0 for it and the
-        // index below would underflow.
-        if !(t > ts[0]) {
+        // A NaN t goes here too: partition_point would return 0 for it and the index below
+        // would underflow.
+        if t.is_nan() || t <= ts[0] {
             // Hold and linear agree before the first breakpoint.
             return self.values[0];
         }

@@ -30,6 +30,10 @@ pub struct Metrics {
 }
 
 /// Statistics of the samples with t_from <= time <= t_to. `time` must be uniformly spaced.
+///
+/// Refuses non-finite inputs (a diverged run records only its finite part). The mean is taken
+/// first and the variance from the deviations about it (two passes: no cancellation), and the
+/// mean is clamped to [min, max], which rounding in the sum could otherwise leave by an ulp.
 pub fn contact_force_metrics(
     time: &[f64],
     contact_force: &[f64],
@@ -47,17 +51,19 @@ pub fn contact_force_metrics(
     if contact_force.len() != time.len() || contact_force_raw.len() != time.len() {
         return Err(CoreError::invalid("contact_force", "must have one value per time sample"));
     }
-    let dt = if time.len() > 1 { time[1] - time[0] } else { 0.0 };
-    let (mut n, mut sum, mut sum2, mut lost, mut err2, mut iae) = (0usize, 0.0, 0.0, 0usize, 0.0, 0.0);
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for i in 0..time.len() {
-        if time[i] < t_from || time[i] > t_to {
-            continue;
+    for (name, values) in [("time", time), ("contact_force", contact_force), ("contact_force_raw", contact_force_raw)] {
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            finite(&alloc::format!("{name}[{i}]"), values[i])?;
         }
+    }
+    let dt = if time.len() > 1 { time[1] - time[0] } else { 0.0 };
+    let in_window = |i: &usize| time[*i] >= t_from && time[*i] <= t_to;
+    let (mut n, mut sum, mut lost, mut err2, mut iae) = (0usize, 0.0, 0usize, 0.0, 0.0);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in (0..time.len()).filter(in_window) {
         let f = contact_force[i];
         n += 1;
         sum += f;
-        sum2 += f * f;
         lo = lo.min(f);
         hi = hi.max(f);
         if contact_force_raw[i] <= 0.0 {
@@ -74,8 +80,9 @@ pub fn contact_force_metrics(
         ));
     }
     let nf = n as f64;
-    let mean = sum / nf;
-    let std = libm::sqrt((sum2 / nf - mean * mean).max(0.0));
+    let mean = (sum / nf).clamp(lo, hi);
+    let var = (0..time.len()).filter(in_window).map(|i| (contact_force[i] - mean) * (contact_force[i] - mean)).sum::<f64>();
+    let std = libm::sqrt(var / nf);
     Ok(Metrics {
         mean,
         std,

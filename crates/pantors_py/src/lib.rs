@@ -367,6 +367,12 @@ mod _core {
         Ok(d)
     }
 
+    /// P of the paper design baked into the Rust core (panto_core::paper::PAPER_P), 5x5 lists.
+    #[pyfunction]
+    fn paper_p() -> Vec<Vec<f64>> {
+        panto_core::paper::PAPER_P.iter().map(|r| r.to_vec()).collect()
+    }
+
     /// `n` held noise pairs (omega_1, omega_2) [N] of a noise dict, shape (n, 2).
     #[pyfunction]
     fn noise_samples<'py>(

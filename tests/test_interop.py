@@ -1,0 +1,41 @@
+"""Exports to python-control and pandas, and the state-space models."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pantors as pt
+
+control = pytest.importorskip("control")
+
+
+def _short() -> pt.SimResult:
+    return pt.simulate(pt.Scenario(t_end=0.2, fault=pt.FaultProfile.paper()))
+
+
+def test_to_control_has_labelled_signals() -> None:
+    res = _short()
+    resp = res.to_control()
+    assert list(resp.state_labels) == ["chi", "x1_dot", "x2_dot", "x1", "x2"]
+    assert list(resp.output_labels) == ["contact_force", "contact_force_raw"]
+    np.testing.assert_array_equal(resp.outputs[0], res.contact_force)
+    np.testing.assert_array_equal(resp.states[3], res.x1)
+
+
+def test_plant_statespace_matches_plant_matrices() -> None:
+    params = pt.PantographParams()
+    ss = pt.plant_statespace(params)
+    m = pt.plant_matrices(params)
+    np.testing.assert_array_equal(ss["plant"].A, m["A"])
+    np.testing.assert_array_equal(ss["augmented"].A, m["Abar"])
+    # DC gain from the uplift to the contact force of the constant-catenary plant is 1: the
+    # static force balance passes the whole uplift to the wire.
+    assert control.dcgain(ss["plant"][0, 0]) == pytest.approx(1.0)
+
+
+def test_to_pandas_columns() -> None:
+    pytest.importorskip("pandas")
+    df = _short().to_pandas()
+    assert {"chi", "x1", "contact_force", "u_applied", "k1_hat_4"} <= set(df.columns)
+    assert df.index.name == "time"

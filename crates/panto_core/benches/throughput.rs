@@ -7,12 +7,16 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Matrix5, Vector5};
 use panto_core::control::adaptive::AdaptiveController;
 use panto_core::{
-    AdaptiveFtc, AdaptiveGains, AdaptiveState, ControllerSpec, FixedGain, Passive, PantographParams, Scenario,
-    augmented::b_bar1, batch::simulate_batch, simulate,
+    AdaptiveFtc, AdaptiveGains, AdaptiveState, ControllerSpec, FixedGain, PantographParams,
+    Passive, Scenario, augmented::b_bar1, batch::simulate_batch, simulate,
 };
 
 fn paper_scenario(controller: ControllerSpec, t_end: f64) -> Scenario {
-    Scenario { t_end, record_every: 100, ..Scenario::paper(controller) }
+    Scenario {
+        t_end,
+        record_every: 100,
+        ..Scenario::paper(controller)
+    }
 }
 
 fn adaptive() -> ControllerSpec {
@@ -20,15 +24,27 @@ fn adaptive() -> ControllerSpec {
     let p = Matrix5::from_diagonal(&Vector5::new(1e-4, 1e-3, 1e-2, 1.0, 1.0));
     let b = b_bar1(&PantographParams::default());
     let ftc = AdaptiveFtc::new(&p, &b, AdaptiveGains::paper()).expect("valid P");
-    ControllerSpec::Adaptive(AdaptiveController { ftc, initial: AdaptiveState::paper() })
+    ControllerSpec::Adaptive(AdaptiveController {
+        ftc,
+        initial: AdaptiveState::paper(),
+    })
 }
 
 fn single(c: &mut Criterion) {
     let t_end = 1.0;
     let mut g = c.benchmark_group("single_trajectory_1s");
     let controllers = [
-        ("passive", ControllerSpec::Passive(Passive { uplift: 100.0 })),
-        ("fixed_gain", ControllerSpec::FixedGain(FixedGain { k: Vector5::new(10.0, -50.0, -50.0, 0.0, 0.0), u0: 100.0 })),
+        (
+            "passive",
+            ControllerSpec::Passive(Passive { uplift: 100.0 }),
+        ),
+        (
+            "fixed_gain",
+            ControllerSpec::FixedGain(FixedGain {
+                k: Vector5::new(10.0, -50.0, -50.0, 0.0, 0.0),
+                u0: 100.0,
+            }),
+        ),
         ("adaptive", adaptive()),
     ];
     for (name, ctrl) in controllers {
@@ -51,8 +67,12 @@ fn batch(c: &mut Criterion) {
         .collect();
     let steps: usize = scenarios.iter().map(Scenario::n_steps).sum();
     g.throughput(Throughput::Elements(steps as u64));
-    g.bench_function("all_cores", |b| b.iter(|| simulate_batch(black_box(&scenarios), 0)));
-    g.bench_function("one_core", |b| b.iter(|| simulate_batch(black_box(&scenarios), 1)));
+    g.bench_function("all_cores", |b| {
+        b.iter(|| simulate_batch(black_box(&scenarios), 0))
+    });
+    g.bench_function("one_core", |b| {
+        b.iter(|| simulate_batch(black_box(&scenarios), 1))
+    });
     g.finish();
 }
 

@@ -34,7 +34,11 @@ impl AugmentedMatrices {
             b_bar1[1 + i] = m.b1[i];
             b_bar2[(1 + i, 1)] = m.b2[i];
         }
-        AugmentedMatrices { a_bar, b_bar1, b_bar2 }
+        AugmentedMatrices {
+            a_bar,
+            b_bar1,
+            b_bar2,
+        }
     }
 }
 

@@ -26,11 +26,18 @@ pub enum CoreError {
 
 impl CoreError {
     pub(crate) fn value(field: impl Into<String>, value: f64, expected: &'static str) -> Self {
-        CoreError::InvalidValue { field: field.into(), value, expected }
+        CoreError::InvalidValue {
+            field: field.into(),
+            value,
+            expected,
+        }
     }
 
     pub(crate) fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
-        CoreError::Invalid { field: field.into(), message: message.into() }
+        CoreError::Invalid {
+            field: field.into(),
+            message: message.into(),
+        }
     }
 
     /// The field the error is about.
@@ -44,7 +51,11 @@ impl CoreError {
 impl fmt::Display for CoreError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            CoreError::InvalidValue { field, value, expected } => {
+            CoreError::InvalidValue {
+                field,
+                value,
+                expected,
+            } => {
                 write!(f, "{field} must be {expected}, got {value:?}")
             }
             CoreError::Invalid { field, message } => write!(f, "{field}: {message}"),
@@ -56,7 +67,11 @@ impl core::error::Error for CoreError {}
 
 /// Checks that `value` is finite.
 pub(crate) fn finite(field: &str, value: f64) -> Result<f64, CoreError> {
-    if value.is_finite() { Ok(value) } else { Err(CoreError::value(field, value, "finite")) }
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(CoreError::value(field, value, "finite"))
+    }
 }
 
 /// Checks that `value` is finite and > 0.

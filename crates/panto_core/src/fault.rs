@@ -26,9 +26,17 @@ pub struct Piecewise {
 
 impl Piecewise {
     /// Validates: at least one point, equal lengths, finite, times strictly increasing.
-    pub fn new(field: &str, times: Vec<f64>, values: Vec<f64>, interp: Interp) -> Result<Self, CoreError> {
+    pub fn new(
+        field: &str,
+        times: Vec<f64>,
+        values: Vec<f64>,
+        interp: Interp,
+    ) -> Result<Self, CoreError> {
         if times.is_empty() {
-            return Err(CoreError::invalid(format!("{field}.times"), "needs at least one breakpoint"));
+            return Err(CoreError::invalid(
+                format!("{field}.times"),
+                "needs at least one breakpoint",
+            ));
         }
         if times.len() != values.len() {
             return Err(CoreError::invalid(
@@ -53,12 +61,20 @@ impl Piecewise {
                 ));
             }
         }
-        Ok(Piecewise { times, values, interp })
+        Ok(Piecewise {
+            times,
+            values,
+            interp,
+        })
     }
 
     /// A constant profile.
     pub fn constant(value: f64) -> Self {
-        Piecewise { times: alloc::vec![0.0], values: alloc::vec![value], interp: Interp::Hold }
+        Piecewise {
+            times: alloc::vec![0.0],
+            values: alloc::vec![value],
+            interp: Interp::Hold,
+        }
     }
 
     /// The breakpoint values.
@@ -117,7 +133,11 @@ pub struct BiasProfile {
 impl BiasProfile {
     /// No bias.
     pub fn none() -> Self {
-        BiasProfile { constant: 0.0, sinusoids: Vec::new(), piecewise: None }
+        BiasProfile {
+            constant: 0.0,
+            sinusoids: Vec::new(),
+            piecewise: None,
+        }
     }
 
     /// The bias at time t [s], in N.
@@ -159,7 +179,11 @@ impl FaultProfile {
         for (i, &r) in rho.values().iter().enumerate() {
             positive(&format!("fault.rho_values[{i}]"), r)?;
             if r > 1.0 {
-                return Err(CoreError::value(format!("fault.rho_values[{i}]"), r, "in (0, 1]"));
+                return Err(CoreError::value(
+                    format!("fault.rho_values[{i}]"),
+                    r,
+                    "in (0, 1]",
+                ));
             }
         }
         bias.validate()?;
@@ -168,7 +192,10 @@ impl FaultProfile {
 
     /// No fault: rho = 1, f = 0.
     pub fn none() -> Self {
-        FaultProfile { rho: Piecewise::constant(1.0), bias: BiasProfile::none() }
+        FaultProfile {
+            rho: Piecewise::constant(1.0),
+            bias: BiasProfile::none(),
+        }
     }
 
     /// Section 4: rho = 1 until 10 s, linear to 0.2 at 10.2 s, then 0.2; f = 20 sin(3 t).
@@ -180,7 +207,11 @@ impl FaultProfile {
         };
         let bias = BiasProfile {
             constant: 0.0,
-            sinusoids: alloc::vec![Sinusoid { amplitude: 20.0, omega: 3.0, phase: 0.0 }],
+            sinusoids: alloc::vec![Sinusoid {
+                amplitude: 20.0,
+                omega: 3.0,
+                phase: 0.0
+            }],
             piecewise: None,
         };
         FaultProfile { rho, bias }

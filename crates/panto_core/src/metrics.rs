@@ -49,14 +49,25 @@ pub fn contact_force_metrics(
         return Err(CoreError::value("t_to", t_to, ">= t_from"));
     }
     if contact_force.len() != time.len() || contact_force_raw.len() != time.len() {
-        return Err(CoreError::invalid("contact_force", "must have one value per time sample"));
+        return Err(CoreError::invalid(
+            "contact_force",
+            "must have one value per time sample",
+        ));
     }
-    for (name, values) in [("time", time), ("contact_force", contact_force), ("contact_force_raw", contact_force_raw)] {
+    for (name, values) in [
+        ("time", time),
+        ("contact_force", contact_force),
+        ("contact_force_raw", contact_force_raw),
+    ] {
         if let Some(i) = values.iter().position(|v| !v.is_finite()) {
             finite(&alloc::format!("{name}[{i}]"), values[i])?;
         }
     }
-    let dt = if time.len() > 1 { time[1] - time[0] } else { 0.0 };
+    let dt = if time.len() > 1 {
+        time[1] - time[0]
+    } else {
+        0.0
+    };
     let in_window = |i: &usize| time[*i] >= t_from && time[*i] <= t_to;
     let (mut n, mut sum, mut lost, mut err2, mut iae) = (0usize, 0.0, 0usize, 0.0, 0.0);
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -81,7 +92,10 @@ pub fn contact_force_metrics(
     }
     let nf = n as f64;
     let mean = (sum / nf).clamp(lo, hi);
-    let var = (0..time.len()).filter(in_window).map(|i| (contact_force[i] - mean) * (contact_force[i] - mean)).sum::<f64>();
+    let var = (0..time.len())
+        .filter(in_window)
+        .map(|i| (contact_force[i] - mean) * (contact_force[i] - mean))
+        .sum::<f64>();
     let std = libm::sqrt(var / nf);
     Ok(Metrics {
         mean,

@@ -22,7 +22,11 @@ pub struct NoiseConfig {
 impl NoiseConfig {
     /// No noise.
     pub fn off() -> Self {
-        NoiseConfig { power: 0.0, sample_time: 0.01, seed: 0 }
+        NoiseConfig {
+            power: 0.0,
+            sample_time: 0.01,
+            seed: 0,
+        }
     }
 
     /// Refuses negative or non-finite power, a non-positive sample time and a sample variance

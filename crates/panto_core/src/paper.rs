@@ -26,13 +26,24 @@ pub fn paper_p() -> Matrix5<f64> {
 
 /// The adaptive FTC with Section 4's gains, initial estimates and [`PAPER_P`].
 pub fn paper_adaptive() -> AdaptiveController {
-    let ftc = AdaptiveFtc::new(&paper_p(), &b_bar1(&PantographParams::default()), AdaptiveGains::paper())
-        .expect("PAPER_P is symmetric positive definite");
-    AdaptiveController { ftc, initial: AdaptiveState::paper() }
+    let ftc = AdaptiveFtc::new(
+        &paper_p(),
+        &b_bar1(&PantographParams::default()),
+        AdaptiveGains::paper(),
+    )
+    .expect("PAPER_P is symmetric positive definite");
+    AdaptiveController {
+        ftc,
+        initial: AdaptiveState::paper(),
+    }
 }
 
 /// Section 4's scenario with the adaptive FTC, at dt = 1e-5 s (the paper's x0 makes the first
 /// milliseconds too stiff for RK4 at 1e-4 s), recorded at 1 kHz.
 pub fn paper_scenario() -> Scenario {
-    Scenario { dt: 1e-5, record_every: 100, ..Scenario::paper(ControllerSpec::Adaptive(paper_adaptive())) }
+    Scenario {
+        dt: 1e-5,
+        record_every: 100,
+        ..Scenario::paper(ControllerSpec::Adaptive(paper_adaptive()))
+    }
 }

@@ -81,7 +81,11 @@ impl PantographParams {
         // speed / span_length overflows for a huge speed over a tiny span: sin(inf t) is NaN.
         let ratio = self.speed / self.span_length;
         if !ratio.is_finite() {
-            return Err(CoreError::value("params.speed / params.span_length", ratio, "finite"));
+            return Err(CoreError::value(
+                "params.speed / params.span_length",
+                ratio,
+                "finite",
+            ));
         }
         Ok(())
     }
@@ -94,7 +98,12 @@ impl PantographParams {
     /// The parameters the plant actually uses: with `nominal`, kc1 = bc1 = 0 and no deltas.
     pub fn effective(&self) -> PantographParams {
         if self.nominal {
-            PantographParams { kc1: 0.0, bc1: 0.0, deltas: [0.0; 8], ..*self }
+            PantographParams {
+                kc1: 0.0,
+                bc1: 0.0,
+                deltas: [0.0; 8],
+                ..*self
+            }
         } else {
             *self
         }

@@ -74,7 +74,10 @@ impl Plant {
     /// The plant of `params` (with `params.nominal` honoured).
     pub fn new(params: &PantographParams) -> Self {
         let params = params.effective();
-        Plant { params, omega_span: params.span_frequency() }
+        Plant {
+            params,
+            omega_span: params.span_frequency(),
+        }
     }
 
     /// The parameters in force (kc1, bc1, deltas zeroed for the nominal plant).
@@ -106,7 +109,14 @@ impl Plant {
     /// dx/dt of eq. (6) at time t [s] for the actuator force on the frame `u_applied` = rho u + f
     /// [N] and the aerodynamic forces `w1` (frame) and `w2` (head) [N].
     #[inline]
-    pub fn derivative(&self, t: f64, x: &Vector4<f64>, u_applied: f64, w1: f64, w2: f64) -> Vector4<f64> {
+    pub fn derivative(
+        &self,
+        t: f64,
+        x: &Vector4<f64>,
+        u_applied: f64,
+        w1: f64,
+        w2: f64,
+    ) -> Vector4<f64> {
         let p = &self.params;
         let (v1, v2, x1, x2) = (x[0], x[1], x[2], x[3]);
         let (kc, bc) = self.catenary(t);

@@ -7,7 +7,9 @@ use alloc::vec::Vec;
 use nalgebra::{SVector, Vector5};
 
 use crate::control::adaptive::AdaptiveController;
-use crate::control::{CONTROLLER_STATES, Controller, ControllerState, FixedGain, Measurement, Passive, Pi};
+use crate::control::{
+    CONTROLLER_STATES, Controller, ControllerState, FixedGain, Measurement, Passive, Pi,
+};
 use crate::error::{CoreError, finite, positive};
 use crate::fault::FaultProfile;
 use crate::integrate::rk4_step;
@@ -24,6 +26,8 @@ type Joined = SVector<f64, JOINED_STATES>;
 pub const RECORDED_VALUES_PER_SAMPLE: usize = 1 + 5 + 2 + 2 + 2 + 2 + CONTROLLER_STATES;
 
 /// Which controller closes the loop.
+// Built once per run and never moved in the loop, so the adaptive variant's size costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum ControllerSpec {
     /// Constant uplift.
@@ -70,7 +74,11 @@ impl Scenario {
         Scenario {
             params: PantographParams::default(),
             fault: FaultProfile::paper(),
-            noise: NoiseConfig { power: 100.0, sample_time: 0.01, seed: 0 },
+            noise: NoiseConfig {
+                power: 100.0,
+                sample_time: 0.01,
+                seed: 0,
+            },
             controller,
             reference: 100.0,
             x0: [0.0, 0.0, 0.0, 0.0, 1.0],
@@ -118,15 +126,23 @@ impl Scenario {
         if (steps - libm::round(steps)).abs() > 1e-6 * steps.max(1.0) {
             return Err(CoreError::invalid(
                 "t_end",
-                format!("must be a whole number of steps dt = {:?}, got t_end = {:?}", self.dt, self.t_end),
+                format!(
+                    "must be a whole number of steps dt = {:?}, got t_end = {:?}",
+                    self.dt, self.t_end
+                ),
             ));
         }
         if self.record_every < 1 {
-            return Err(CoreError::value("record_every", self.record_every as f64, ">= 1"));
+            return Err(CoreError::value(
+                "record_every",
+                self.record_every as f64,
+                ">= 1",
+            ));
         }
         positive("divergence_bound", self.divergence_bound)?;
         let per_sample = self.noise.sample_time / self.dt;
-        let whole = libm::round(per_sample) >= 1.0 && (per_sample - libm::round(per_sample)).abs() <= 1e-6 * per_sample;
+        let whole = libm::round(per_sample) >= 1.0
+            && (per_sample - libm::round(per_sample)).abs() <= 1e-6 * per_sample;
         // Without noise the hold time is never used, so any sample time is accepted.
         if self.noise.power > 0.0 && !whole {
             return Err(CoreError::invalid(
@@ -237,7 +253,8 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
     for i in 0..5 {
         y[i] = sc.x0[i];
     }
-    y.fixed_rows_mut::<CONTROLLER_STATES>(5).copy_from(&ctrl.initial_state());
+    y.fixed_rows_mut::<CONTROLLER_STATES>(5)
+        .copy_from(&ctrl.initial_state());
 
     // Joined derivative: returns the rate and, for recording, (u, rho, f).
     let eval = |t: f64, y: &Joined, w: (f64, f64)| -> (Joined, f64, f64, f64) {
@@ -245,7 +262,12 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
         let z: ControllerState = y.fixed_rows::<CONTROLLER_STATES>(5).into_owned();
         let x = plant_part(&xbar);
         let raw = plant.contact_force_raw(&x);
-        let m = Measurement { t, xbar, reference, contact_force_raw: raw };
+        let m = Measurement {
+            t,
+            xbar,
+            reference,
+            contact_force_raw: raw,
+        };
         let (u, dz) = ctrl.evaluate(&m, &z);
         let (rho, f) = fault.at(t);
         let dx = plant.derivative(t, &x, rho * u + f, w.0, w.1);

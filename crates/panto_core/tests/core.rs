@@ -3,8 +3,8 @@
 use nalgebra::Vector5;
 use panto_core::batch::simulate_batch;
 use panto_core::{
-    ControllerSpec, FaultProfile, FixedGain, Interp, NoiseConfig, NoiseSource, PantographParams, Passive, Piecewise,
-    Scenario, simulate,
+    ControllerSpec, FaultProfile, FixedGain, Interp, NoiseConfig, NoiseSource, PantographParams,
+    Passive, Piecewise, Scenario, simulate,
 };
 
 fn passive(t_end: f64) -> Scenario {
@@ -18,12 +18,22 @@ fn passive(t_end: f64) -> Scenario {
 #[test]
 fn paper_fault_profile_at_and_between_breakpoints() {
     let f = FaultProfile::paper();
-    for (t, rho) in [(0.0, 1.0), (5.0, 1.0), (10.0, 1.0), (10.1, 0.6), (10.2, 0.2), (15.0, 0.2)] {
+    for (t, rho) in [
+        (0.0, 1.0),
+        (5.0, 1.0),
+        (10.0, 1.0),
+        (10.1, 0.6),
+        (10.2, 0.2),
+        (15.0, 0.2),
+    ] {
         assert!((f.at(t).0 - rho).abs() < 1e-12, "rho({t})");
     }
     assert!((f.at(0.5).1 - 20.0 * (1.5f64).sin()).abs() < 1e-12);
     let hold = Piecewise::new("rho", vec![0.0, 2.0], vec![1.0, 0.5], Interp::Hold).unwrap();
-    assert_eq!((hold.at(1.999), hold.at(2.0), hold.at(9.0)), (1.0, 0.5, 0.5));
+    assert_eq!(
+        (hold.at(1.999), hold.at(2.0), hold.at(9.0)),
+        (1.0, 0.5, 0.5)
+    );
 }
 
 #[test]
@@ -47,10 +57,21 @@ fn bad_inputs_name_the_field_and_value() {
     sc.record_every = 0;
     assert_eq!(simulate(&sc).unwrap_err().field(), "record_every");
 
-    let e = Piecewise::new("fault.rho", vec![0.0, 1.0, 1.0], vec![1.0, 0.5, 0.4], Interp::Linear).unwrap_err();
+    let e = Piecewise::new(
+        "fault.rho",
+        vec![0.0, 1.0, 1.0],
+        vec![1.0, 0.5, 0.4],
+        Interp::Linear,
+    )
+    .unwrap_err();
     assert_eq!(e.field(), "fault.rho.times");
     let rho = Piecewise::new("fault.rho", vec![0.0], vec![1.5], Interp::Linear).unwrap();
-    assert_eq!(FaultProfile::new(rho, FaultProfile::none().bias).unwrap_err().field(), "fault.rho_values[0]");
+    assert_eq!(
+        FaultProfile::new(rho, FaultProfile::none().bias)
+            .unwrap_err()
+            .field(),
+        "fault.rho_values[0]"
+    );
 
     let mut sc = passive(20.0);
     sc.record_every = 1;
@@ -61,7 +82,11 @@ fn bad_inputs_name_the_field_and_value() {
 
 #[test]
 fn noise_streams_are_seeded_and_scaled() {
-    let cfg = NoiseConfig { power: 100.0, sample_time: 0.01, seed: 7 };
+    let cfg = NoiseConfig {
+        power: 100.0,
+        sample_time: 0.01,
+        seed: 7,
+    };
     let draw = |cfg: &NoiseConfig| {
         let mut s = NoiseSource::new(cfg);
         (0..20_000).map(|_| s.next_pair()).collect::<Vec<_>>()
@@ -71,13 +96,22 @@ fn noise_streams_are_seeded_and_scaled() {
     assert_ne!(a, draw(&NoiseConfig { seed: 8, ..cfg }));
     let var: f64 = a.iter().map(|p| p.0 * p.0).sum::<f64>() / a.len() as f64;
     assert!((var / 1e4 - 1.0).abs() < 0.05, "variance {var}");
-    assert!(draw(&NoiseConfig { power: 0.0, ..cfg }).iter().all(|p| *p == (0.0, 0.0)));
+    assert!(
+        draw(&NoiseConfig { power: 0.0, ..cfg })
+            .iter()
+            .all(|p| *p == (0.0, 0.0))
+    );
 }
 
 #[test]
 fn constant_catenary_passive_settles_to_the_uplift() {
     let mut sc = passive(10.0);
-    sc.params = PantographParams { kc1: 0.0, bc1: 0.0, deltas: [0.0; 8], ..Default::default() };
+    sc.params = PantographParams {
+        kc1: 0.0,
+        bc1: 0.0,
+        deltas: [0.0; 8],
+        ..Default::default()
+    };
     sc.fault = FaultProfile::none();
     sc.noise = NoiseConfig::off();
     sc.x0 = [0.0; 5];
@@ -89,7 +123,10 @@ fn constant_catenary_passive_settles_to_the_uplift() {
 #[test]
 fn destabilising_gain_is_flagged_as_diverged() {
     let mut sc = passive(5.0);
-    sc.controller = ControllerSpec::FixedGain(FixedGain { k: Vector5::new(0.0, 0.0, 0.0, 0.0, 1e5), u0: 0.0 });
+    sc.controller = ControllerSpec::FixedGain(FixedGain {
+        k: Vector5::new(0.0, 0.0, 0.0, 0.0, 1e5),
+        u0: 0.0,
+    });
     let out = simulate(&sc).unwrap();
     let t = out.diverged_at.expect("diverges");
     assert!(t > 0.0 && t < 5.0);

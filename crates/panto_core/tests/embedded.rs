@@ -4,7 +4,9 @@
 use nalgebra::{Vector4, Vector5};
 use panto_core::integrate::rk4_step;
 use panto_core::paper::paper_adaptive;
-use panto_core::{AdaptiveState, ControllerSpec, FaultProfile, NoiseConfig, Plant, Scenario, simulate};
+use panto_core::{
+    AdaptiveState, ControllerSpec, FaultProfile, NoiseConfig, Plant, Scenario, simulate,
+};
 
 const DT: f64 = 1e-5;
 const T_END: f64 = 2.0;
@@ -14,12 +16,24 @@ const REFERENCE: f64 = 100.0;
 const X0: [f64; 5] = [0.0, 0.0, 0.0, 0.0143, 0.0454];
 
 /// Plant and integral state under a held command u, integrated by RK4 over one control period.
-fn plant_step(plant: &Plant, fault: &FaultProfile, t: f64, xbar: &Vector5<f64>, u: f64) -> Vector5<f64> {
+fn plant_step(
+    plant: &Plant,
+    fault: &FaultProfile,
+    t: f64,
+    xbar: &Vector5<f64>,
+    u: f64,
+) -> Vector5<f64> {
     rk4_step(t, DT, xbar, |tt, y| {
         let x = Vector4::new(y[1], y[2], y[3], y[4]);
         let (rho, f) = fault.at(tt);
         let dx = plant.derivative(tt, &x, rho * u + f, 0.0, 0.0);
-        Vector5::new(REFERENCE - plant.contact_force_raw(&x), dx[0], dx[1], dx[2], dx[3])
+        Vector5::new(
+            REFERENCE - plant.contact_force_raw(&x),
+            dx[0],
+            dx[1],
+            dx[2],
+            dx[3],
+        )
     })
 }
 
@@ -27,7 +41,13 @@ fn plant_step(plant: &Plant, fault: &FaultProfile, t: f64, xbar: &Vector5<f64>, 
 fn firmware_stepping_matches_integrated_simulation() {
     let ctrl = paper_adaptive();
     let fault = FaultProfile::new(
-        panto_core::Piecewise::new("rho", vec![0.0, 0.5, 0.7], vec![1.0, 1.0, 0.3], panto_core::Interp::Linear).unwrap(),
+        panto_core::Piecewise::new(
+            "rho",
+            vec![0.0, 0.5, 0.7],
+            vec![1.0, 1.0, 0.3],
+            panto_core::Interp::Linear,
+        )
+        .unwrap(),
         FaultProfile::paper().bias,
     )
     .unwrap();
@@ -63,7 +83,10 @@ fn firmware_stepping_matches_integrated_simulation() {
         xbar = plant_step(&plant, &fault, t, &xbar, u);
     }
     // Holding u for 10 us instead of integrating it continuously: a first-order difference.
-    assert!(worst < 0.5, "firmware and integrated contact forces differ by {worst} N");
+    assert!(
+        worst < 0.5,
+        "firmware and integrated contact forces differ by {worst} N"
+    );
     println!("max |F_c firmware - F_c integrated| = {worst:.3e} N over {T_END} s");
 }
 
@@ -72,9 +95,12 @@ fn f32_controller_agrees_with_f64() {
     let c64 = paper_adaptive();
     let p32 = panto_core::paper::paper_p().map(|v| v as f32);
     let b32 = panto_core::augmented::b_bar1(&Default::default()).map(|v| v as f32);
-    let c32 = panto_core::AdaptiveFtc::new(&p32, &b32, panto_core::AdaptiveGains::<f32>::paper()).unwrap();
+    let c32 = panto_core::AdaptiveFtc::new(&p32, &b32, panto_core::AdaptiveGains::<f32>::paper())
+        .unwrap();
     let xbar = Vector5::new(0.5, 0.01, -0.02, 0.0143, 0.0354);
-    let (u64_, _) = c64.ftc.output_and_rates(1.0, &xbar, &AdaptiveState::paper());
+    let (u64_, _) = c64
+        .ftc
+        .output_and_rates(1.0, &xbar, &AdaptiveState::paper());
     let (u32_, _) = c32.output_and_rates(1.0f32, &xbar.map(|v| v as f32), &AdaptiveState::paper());
     let rel = ((u32_ as f64) - u64_).abs() / u64_.abs().max(1.0);
     assert!(rel < 1e-3, "f32 u = {u32_}, f64 u = {u64_}");

@@ -12,8 +12,9 @@ use panto_core::control::adaptive::AdaptiveController;
 use panto_core::metrics::contact_force_metrics;
 use panto_core::sim::SimOutput;
 use panto_core::{
-    AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, CoreError, FaultProfile, FixedGain,
-    Interp, NoiseConfig, NoiseSource, PantographParams, Passive, Pi, Piecewise, PlantMatrices, Scenario, Sinusoid,
+    AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, CoreError,
+    FaultProfile, FixedGain, Interp, NoiseConfig, NoiseSource, PantographParams, Passive, Pi,
+    Piecewise, PlantMatrices, Scenario, Sinusoid,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -34,7 +35,9 @@ fn core_err(e: CoreError) -> PyErr {
 }
 
 fn shown(v: &Bound<'_, PyAny>) -> String {
-    v.repr().map(|r| r.to_string()).unwrap_or_else(|_| "?".into())
+    v.repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| "?".into())
 }
 
 /// Converts one argument; a mistyped value is a ValueError naming `field` and the value.
@@ -44,13 +47,18 @@ where
     T: for<'a> FromPyObject<'a, 'py>,
 {
     if v.is_instance_of::<PyBool>() {
-        return Err(PyValueError::new_err(format!("{field} has the wrong type: {}", shown(v))));
+        return Err(PyValueError::new_err(format!(
+            "{field} has the wrong type: {}",
+            shown(v)
+        )));
     }
-    v.extract::<T>().map_err(|_| PyValueError::new_err(format!("{field} has the wrong type: {}", shown(v))))
+    v.extract::<T>()
+        .map_err(|_| PyValueError::new_err(format!("{field} has the wrong type: {}", shown(v))))
 }
 
 fn get<'py>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<Bound<'py, PyAny>> {
-    d.get_item(key)?.ok_or_else(|| PyValueError::new_err(format!("{ctx}.{key} is missing")))
+    d.get_item(key)?
+        .ok_or_else(|| PyValueError::new_err(format!("{ctx}.{key} is missing")))
 }
 
 /// Reads `key` from a spec dict; a missing or mistyped entry is a ValueError naming `ctx.key`.
@@ -64,15 +72,15 @@ where
 /// Reads a bool flag (the one place a bool is the right type).
 fn flag(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<bool> {
     let v = get(d, ctx, key)?;
-    v.cast::<PyBool>()
-        .map(|b| b.is_true())
-        .map_err(|_| PyValueError::new_err(format!("{ctx}.{key} must be a bool, got {}", shown(&v))))
+    v.cast::<PyBool>().map(|b| b.is_true()).map_err(|_| {
+        PyValueError::new_err(format!("{ctx}.{key} must be a bool, got {}", shown(&v)))
+    })
 }
 
 /// A dict argument, or a ValueError naming `field`.
 fn as_dict<'py>(v: &Bound<'py, PyAny>, field: &str) -> PyResult<Bound<'py, PyDict>> {
     v.cast::<PyDict>()
-        .map(|d| d.clone())
+        .cloned()
         .map_err(|_| PyValueError::new_err(format!("{field} must be a dict, got {}", shown(v))))
 }
 
@@ -82,12 +90,15 @@ fn sub<'py>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<Bound<'py,
 
 fn fixed<const N: usize>(v: Vec<f64>, field: &str) -> PyResult<[f64; N]> {
     let n = v.len();
-    v.try_into().map_err(|_| PyValueError::new_err(format!("{field} must have {N} entries, got {n}")))
+    v.try_into()
+        .map_err(|_| PyValueError::new_err(format!("{field} must have {N} entries, got {n}")))
 }
 
 fn matrix5(rows: Vec<Vec<f64>>, field: &str) -> PyResult<Matrix5<f64>> {
     if rows.len() != 5 || rows.iter().any(|r| r.len() != 5) {
-        return Err(PyValueError::new_err(format!("{field} must have shape (5, 5)")));
+        return Err(PyValueError::new_err(format!(
+            "{field} must have shape (5, 5)"
+        )));
     }
     Ok(Matrix5::from_fn(|i, j| rows[i][j]))
 }
@@ -96,7 +107,9 @@ fn interp(name: &str, field: &str) -> PyResult<Interp> {
     match name {
         "linear" => Ok(Interp::Linear),
         "hold" => Ok(Interp::Hold),
-        other => Err(PyValueError::new_err(format!("{field} must be 'linear' or 'hold', got {other:?}"))),
+        other => Err(PyValueError::new_err(format!(
+            "{field} must be 'linear' or 'hold', got {other:?}"
+        ))),
     }
 }
 
@@ -137,21 +150,38 @@ fn fault_from(d: &Bound<'_, PyDict>) -> PyResult<FaultProfile> {
         None
     } else {
         Some(
-            Piecewise::new("fault.bias", bias_times, item(d, c, "bias_values")?, interp(&bias_interp, "fault.bias_interp")?)
-                .map_err(core_err)?,
+            Piecewise::new(
+                "fault.bias",
+                bias_times,
+                item(d, c, "bias_values")?,
+                interp(&bias_interp, "fault.bias_interp")?,
+            )
+            .map_err(core_err)?,
         )
     };
     let sinusoids = item::<Vec<(f64, f64, f64)>>(d, c, "bias_sinusoids")?
         .into_iter()
-        .map(|(amplitude, omega, phase)| Sinusoid { amplitude, omega, phase })
+        .map(|(amplitude, omega, phase)| Sinusoid {
+            amplitude,
+            omega,
+            phase,
+        })
         .collect();
-    let bias = BiasProfile { constant: item(d, c, "bias_constant")?, sinusoids, piecewise };
+    let bias = BiasProfile {
+        constant: item(d, c, "bias_constant")?,
+        sinusoids,
+        piecewise,
+    };
     FaultProfile::new(rho, bias).map_err(core_err)
 }
 
 fn noise_from(d: &Bound<'_, PyDict>) -> PyResult<NoiseConfig> {
     let c = "noise";
-    let n = NoiseConfig { power: item(d, c, "power")?, sample_time: item(d, c, "sample_time")?, seed: item(d, c, "seed")? };
+    let n = NoiseConfig {
+        power: item(d, c, "power")?,
+        sample_time: item(d, c, "sample_time")?,
+        seed: item(d, c, "seed")?,
+    };
     n.validate().map_err(core_err)?;
     Ok(n)
 }
@@ -160,12 +190,18 @@ fn controller_from(d: &Bound<'_, PyDict>, params: &PantographParams) -> PyResult
     let c = "controller";
     let kind: String = item(d, c, "kind")?;
     let spec = match kind.as_str() {
-        "passive" => ControllerSpec::Passive(Passive::new(item(d, c, "uplift")?).map_err(core_err)?),
+        "passive" => {
+            ControllerSpec::Passive(Passive::new(item(d, c, "uplift")?).map_err(core_err)?)
+        }
         "fixed_gain" => {
             let k = fixed::<5>(item(d, c, "K")?, "controller.K")?;
-            ControllerSpec::FixedGain(FixedGain::new(Vector5::from(k), item(d, c, "u0")?).map_err(core_err)?)
+            ControllerSpec::FixedGain(
+                FixedGain::new(Vector5::from(k), item(d, c, "u0")?).map_err(core_err)?,
+            )
         }
-        "pi" => ControllerSpec::Pi(Pi::new(item(d, c, "kp")?, item(d, c, "ki")?, item(d, c, "u0")?).map_err(core_err)?),
+        "pi" => ControllerSpec::Pi(
+            Pi::new(item(d, c, "kp")?, item(d, c, "ki")?, item(d, c, "u0")?).map_err(core_err)?,
+        ),
         "adaptive" => {
             let p = matrix5(item(d, c, "P")?, "controller.P")?;
             let g = sub(d, c, "gains")?;
@@ -188,14 +224,23 @@ fn controller_from(d: &Bound<'_, PyDict>, params: &PantographParams) -> PyResult
             initial.validate().map_err(core_err)?;
             // k4hat and k5hat estimate bounds: the laws keep them >= 0 only from a start >= 0,
             // and a negative k4hat can zero the denominator |s| k4hat + e_t of K2.
-            for (name, v) in [("controller.k4_hat0", initial.k4_hat), ("controller.k5_hat0", initial.k5_hat)] {
+            for (name, v) in [
+                ("controller.k4_hat0", initial.k4_hat),
+                ("controller.k5_hat0", initial.k5_hat),
+            ] {
                 if v < 0.0 {
-                    return Err(PyValueError::new_err(format!("{name} must be >= 0, got {v:?}")));
+                    return Err(PyValueError::new_err(format!(
+                        "{name} must be >= 0, got {v:?}"
+                    )));
                 }
             }
             ControllerSpec::Adaptive(AdaptiveController { ftc, initial })
         }
-        other => return Err(PyValueError::new_err(format!("controller.kind {other:?} is not one of passive, fixed_gain, pi, adaptive"))),
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "controller.kind {other:?} is not one of passive, fixed_gain, pi, adaptive"
+            )));
+        }
     };
     Ok(spec)
 }
@@ -205,7 +250,9 @@ fn scenario_from(d: &Bound<'_, PyDict>) -> PyResult<Scenario> {
     let params = params_from(&sub(d, c, "params")?)?;
     let record_every: i64 = item(d, c, "record_every")?;
     if record_every < 1 {
-        return Err(PyValueError::new_err(format!("record_every must be >= 1, got {record_every}")));
+        return Err(PyValueError::new_err(format!(
+            "record_every must be >= 1, got {record_every}"
+        )));
     }
     let sc = Scenario {
         params,
@@ -256,7 +303,9 @@ fn output_dict<'py>(py: Python<'py>, out: SimOutput) -> PyResult<Bound<'py, PyDi
     d.set_item("omega", out.omega.into_pyarray(py).reshape([n, 2])?)?;
     d.set_item(
         "controller_states",
-        out.controller_states.into_pyarray(py).reshape([n, panto_core::control::CONTROLLER_STATES])?,
+        out.controller_states
+            .into_pyarray(py)
+            .reshape([n, panto_core::control::CONTROLLER_STATES])?,
     )?;
     d.set_item("diverged_at", out.diverged_at)?;
     Ok(d)
@@ -304,20 +353,30 @@ mod _core {
             .collect::<PyResult<Vec<_>>>()?;
         let workers: i64 = arg(workers, "workers")?;
         if !(0..=MAX_WORKERS as i64).contains(&workers) {
-            return Err(PyValueError::new_err(format!("workers must be in 0..={MAX_WORKERS}, got {workers}")));
+            return Err(PyValueError::new_err(format!(
+                "workers must be in 0..={MAX_WORKERS}, got {workers}"
+            )));
         }
         // More threads than scenarios only costs stacks; results do not depend on the count.
         let workers = (workers as usize).min(scenarios.len().max(1));
         let outs = py.detach(|| panto_core::batch::simulate_batch(&scenarios, workers));
         outs.into_iter()
             .enumerate()
-            .map(|(i, r)| output_dict(py, r.map_err(|e| PyValueError::new_err(format!("specs[{i}]: {e}")))?))
+            .map(|(i, r)| {
+                output_dict(
+                    py,
+                    r.map_err(|e| PyValueError::new_err(format!("specs[{i}]: {e}")))?,
+                )
+            })
             .collect()
     }
 
     /// A, B1, B2, C, Abar, Bbar1, Bbar2 of the nominal plant as nested lists.
     #[pyfunction]
-    fn plant_matrices<'py>(py: Python<'py>, params: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    fn plant_matrices<'py>(
+        py: Python<'py>,
+        params: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let p = params_from(&as_dict(params, "params")?)?;
         let m = PlantMatrices::new(&p);
         let aug = AugmentedMatrices::new(&p);
@@ -349,10 +408,20 @@ mod _core {
         let time: Vec<f64> = arg(time, "time")?;
         let contact_force: Vec<f64> = arg(contact_force, "contact_force")?;
         let contact_force_raw: Vec<f64> = arg(contact_force_raw, "contact_force_raw")?;
-        let (reference, t_from, t_to): (f64, f64, f64) =
-            (arg(reference, "reference")?, arg(t_from, "t_from")?, arg(t_to, "t_to")?);
-        let m = contact_force_metrics(&time, &contact_force, &contact_force_raw, reference, t_from, t_to)
-            .map_err(core_err)?;
+        let (reference, t_from, t_to): (f64, f64, f64) = (
+            arg(reference, "reference")?,
+            arg(t_from, "t_from")?,
+            arg(t_to, "t_to")?,
+        );
+        let m = contact_force_metrics(
+            &time,
+            &contact_force,
+            &contact_force_raw,
+            reference,
+            t_from,
+            t_to,
+        )
+        .map_err(core_err)?;
         let d = PyDict::new(py);
         d.set_item("mean", m.mean)?;
         d.set_item("std", m.std)?;
@@ -370,7 +439,10 @@ mod _core {
     /// P of the paper design baked into the Rust core (panto_core::paper::PAPER_P), 5x5 lists.
     #[pyfunction]
     fn paper_p() -> Vec<Vec<f64>> {
-        panto_core::paper::PAPER_P.iter().map(|r| r.to_vec()).collect()
+        panto_core::paper::PAPER_P
+            .iter()
+            .map(|r| r.to_vec())
+            .collect()
     }
 
     /// `n` held noise pairs (omega_1, omega_2) [N] of a noise dict, shape (n, 2).

@@ -73,7 +73,15 @@ impl<T: RealField + Copy> AdaptiveGains<T> {
             let x = to_f64(v);
             let ok = x.is_finite() && if strict { x > 0.0 } else { x >= 0.0 };
             if !ok {
-                return Err(CoreError::value(name, x, if strict { "finite and > 0" } else { "finite and >= 0" }));
+                return Err(CoreError::value(
+                    name,
+                    x,
+                    if strict {
+                        "finite and > 0"
+                    } else {
+                        "finite and >= 0"
+                    },
+                ));
             }
         }
         check_spd("gains.Gamma", &self.gamma)
@@ -96,13 +104,18 @@ pub fn check_spd<T: RealField + Copy>(field: &str, m: &SMatrix<T, 5, 5>) -> Resu
             if d > 1e-9 * scale {
                 return Err(CoreError::invalid(
                     field,
-                    alloc::format!("must be symmetric, but entry ({i},{j}) differs from ({j},{i}) by {d:e}"),
+                    alloc::format!(
+                        "must be symmetric, but entry ({i},{j}) differs from ({j},{i}) by {d:e}"
+                    ),
                 ));
             }
         }
     }
     if m.cholesky().is_none() {
-        return Err(CoreError::invalid(field, "must be positive definite (Cholesky failed)"));
+        return Err(CoreError::invalid(
+            field,
+            "must be positive definite (Cholesky failed)",
+        ));
     }
     Ok(())
 }
@@ -148,8 +161,20 @@ impl<T: RealField + Copy> AdaptiveState<T> {
         for (i, v) in self.to_vector().iter().enumerate() {
             let x = to_f64(*v);
             if !x.is_finite() {
-                let name = ["k1_hat0[0]", "k1_hat0[1]", "k1_hat0[2]", "k1_hat0[3]", "k1_hat0[4]", "k4_hat0", "k5_hat0"][i];
-                return Err(CoreError::value(alloc::format!("controller.{name}"), x, "finite"));
+                let name = [
+                    "k1_hat0[0]",
+                    "k1_hat0[1]",
+                    "k1_hat0[2]",
+                    "k1_hat0[3]",
+                    "k1_hat0[4]",
+                    "k4_hat0",
+                    "k5_hat0",
+                ][i];
+                return Err(CoreError::value(
+                    alloc::format!("controller.{name}"),
+                    x,
+                    "finite",
+                ));
             }
         }
         Ok(())
@@ -166,10 +191,17 @@ pub struct AdaptiveFtc<T: RealField + Copy> {
 
 impl<T: RealField + Copy> AdaptiveFtc<T> {
     /// From P (5x5, symmetric positive definite, from LMIs 22-23) and Bbar1 = [0, 0, 1/m2, 0, 0].
-    pub fn new(p: &SMatrix<T, 5, 5>, b_bar1: &SVector<T, 5>, gains: AdaptiveGains<T>) -> Result<Self, CoreError> {
+    pub fn new(
+        p: &SMatrix<T, 5, 5>,
+        b_bar1: &SVector<T, 5>,
+        gains: AdaptiveGains<T>,
+    ) -> Result<Self, CoreError> {
         check_spd("controller.P", p)?;
         gains.validate()?;
-        Ok(AdaptiveFtc { gains, p_b1: p * b_bar1 })
+        Ok(AdaptiveFtc {
+            gains,
+            p_b1: p * b_bar1,
+        })
     }
 
     /// The gains.
@@ -185,7 +217,12 @@ impl<T: RealField + Copy> AdaptiveFtc<T> {
 
     /// Commanded u [N] at time t [s] and the rates of the estimates (31), (33), (35).
     #[inline]
-    pub fn output_and_rates(&self, t: T, xbar: &SVector<T, 5>, st: &AdaptiveState<T>) -> (T, AdaptiveState<T>) {
+    pub fn output_and_rates(
+        &self,
+        t: T,
+        xbar: &SVector<T, 5>,
+        st: &AdaptiveState<T>,
+    ) -> (T, AdaptiveState<T>) {
         let g = &self.gains;
         let half: T = c(0.5);
         let s = self.sliding_variable(xbar);
@@ -221,7 +258,9 @@ impl<T: RealField + Copy> AdaptiveFtc<T> {
     pub fn step(&self, st: &mut AdaptiveState<T>, t: T, xbar: &SVector<T, 5>, dt: T) -> T {
         let half: T = c(0.5);
         let rate = |tt: T, z: &SVector<T, 7>| -> SVector<T, 7> {
-            self.output_and_rates(tt, xbar, &AdaptiveState::from_vector(z)).1.to_vector()
+            self.output_and_rates(tt, xbar, &AdaptiveState::from_vector(z))
+                .1
+                .to_vector()
         };
         let (u, r1) = self.output_and_rates(t, xbar, st);
         let z0 = st.to_vector();
@@ -251,7 +290,9 @@ impl Controller for AdaptiveController {
 
     #[inline]
     fn evaluate(&self, m: &Measurement, z: &ControllerState) -> (f64, ControllerState) {
-        let (u, rates) = self.ftc.output_and_rates(m.t, &m.xbar, &AdaptiveState::from_vector(z));
+        let (u, rates) = self
+            .ftc
+            .output_and_rates(m.t, &m.xbar, &AdaptiveState::from_vector(z));
         (u, rates.to_vector())
     }
 }

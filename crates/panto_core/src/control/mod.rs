@@ -50,7 +50,9 @@ pub struct Passive {
 impl Passive {
     /// Validated constant uplift [N].
     pub fn new(uplift: f64) -> Result<Self, CoreError> {
-        Ok(Passive { uplift: finite("controller.uplift", uplift)? })
+        Ok(Passive {
+            uplift: finite("controller.uplift", uplift)?,
+        })
     }
 }
 
@@ -77,7 +79,10 @@ impl FixedGain {
         for i in 0..5 {
             finite(&alloc::format!("controller.K[{i}]"), k[i])?;
         }
-        Ok(FixedGain { k, u0: finite("controller.u0", u0)? })
+        Ok(FixedGain {
+            k,
+            u0: finite("controller.u0", u0)?,
+        })
     }
 }
 
@@ -115,6 +120,9 @@ impl Controller for Pi {
     #[inline]
     fn evaluate(&self, m: &Measurement, _z: &ControllerState) -> (f64, ControllerState) {
         let e = m.reference - m.contact_force_raw;
-        (self.u0 + self.kp * e + self.ki * m.xbar[0], ControllerState::zeros())
+        (
+            self.u0 + self.kp * e + self.ki * m.xbar[0],
+            ControllerState::zeros(),
+        )
     }
 }

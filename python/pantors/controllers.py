@@ -15,7 +15,10 @@ from . import _validate as check
 class HasP(Protocol):
     """Anything carrying a Lyapunov matrix P (5x5), such as an LmiDesign."""
 
-    P: NDArray[np.float64]
+    @property
+    def P(self) -> NDArray[np.float64]:  # noqa: N802 - the paper's name
+        """Lyapunov matrix P (5x5)."""
+        ...
 
 
 def _spd(name: str, value: ArrayLike) -> NDArray[np.float64]:

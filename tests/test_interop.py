@@ -39,3 +39,13 @@ def test_to_pandas_columns() -> None:
     df = _short().to_pandas()
     assert {"chi", "x1", "contact_force", "u_applied", "k1_hat_4"} <= set(df.columns)
     assert df.index.name == "time"
+
+
+def test_lqr_with_integral_action_tracks_the_reference() -> None:
+    params = pt.PantographParams(kc1=0.0, bc1=0.0)
+    gain = pt.FixedGain.lqr(params)
+    m = pt.plant_matrices(params)
+    assert np.linalg.eigvals(m["Abar"] + m["Bbar1"] @ gain.K.reshape(1, 5)).real.max() < 0
+    res = pt.simulate(pt.Scenario(params=params, controller=gain, x0=(0, 0, 0, 0, 0),
+                                  t_end=5.0))
+    assert res.metrics(4.0, 5.0).mean == pytest.approx(100.0, abs=0.5)

@@ -169,7 +169,8 @@ fn controller(u: &mut Unstructured<'_>, p: &PantographParams) -> Result<Option<C
     match spec {
         Ok(s) => Ok(Some(s)),
         Err(e) => {
-            assert!(e.field().starts_with("controller."), "{e}");
+            // The adaptive gains name themselves `gains.*` (control/adaptive.rs).
+            assert!(e.field().starts_with("controller.") || e.field().starts_with("gains."), "{e}");
             Ok(None)
         }
     }

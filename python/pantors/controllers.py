@@ -75,6 +75,26 @@ class FixedGain:
         """The LMI gain K1 of a design (``design.K1``)."""
         return cls(K=np.asarray(design.K1, float).reshape(5), u0=u0)
 
+    @classmethod
+    def lqr(cls, params: Any = None, Q: ArrayLike | None = None, R: float = 1e-4,
+            u0: float = 0.0) -> FixedGain:
+        """LQR with integral action on the nominal augmented plant (7), by python-control:
+        minimises the integral of xbar' Q xbar + R u^2, u = -K_lqr xbar (so K = -K_lqr).
+
+        Q defaults to the LMI's Bryson weights diag(1, 100, 100, 1e4, 1e4) (chi ~ 1 N s,
+        velocities ~ 0.1 m/s, displacements ~ 1 cm); R [1/N^2] to 1e-4 (u ~ 100 N).
+        """
+        import control
+
+        from .model import plant_matrices
+        from .params import PantographParams
+
+        m = plant_matrices(params if params is not None else PantographParams())
+        q = np.diag([1.0, 100.0, 100.0, 1e4, 1e4]) if Q is None else check.finite_array(
+            "Q", Q, (5, 5))
+        k, _, _ = control.lqr(m["Abar"], m["Bbar1"], q, check.positive("R", R))
+        return cls(K=-np.asarray(k, float).reshape(5), u0=u0)
+
     def to_core(self, params: Any = None) -> dict[str, Any]:
         """Plain dict handed to the Rust core."""
         return {"kind": "fixed_gain", "K": self.K.tolist(), "u0": self.u0}

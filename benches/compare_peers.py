@@ -11,13 +11,14 @@ shared 1 kHz recording times):
 
 Times are medians of ``--repeats`` runs (time.perf_counter) after one warm-up run. Run as
 ``python benches/compare_peers.py [--write] [--repeats N]``; ``--write`` also writes
-BENCHMARKS.md's peer section (between the ``<!-- peers -->`` markers) at the repo root.
+BENCHMARKS.md's peer section (between the ``peers:begin``/``peers:end`` markers).
 """
 
 from __future__ import annotations
 
 import argparse
 import datetime as dt_mod
+import functools
 import math
 import os
 import platform
@@ -30,11 +31,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pantors
 from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+
+import pantors
 from pantors.paper import paper_design
 from pantors.simulate import DivergenceWarning
-from scipy.integrate import solve_ivp
 
 Array = NDArray[np.float64]
 ROOT = Path(__file__).resolve().parent.parent
@@ -229,9 +231,9 @@ def control_forced(sc: pantors.Scenario, grid_dt: float) -> tuple[Array, Array]:
     import control
 
     sys = control.ss(*lti_system(sc))
-    t = np.arange(int(round(sc.t_end / grid_dt)) + 1) * grid_dt
+    t: Array = np.arange(int(round(sc.t_end / grid_dt)) + 1, dtype=float) * grid_dt
     r = control.forced_response(sys, t, lti_inputs(sc, t), X0=np.asarray(sc.x0))
-    y = np.maximum(np.asarray(r.outputs).ravel(), 0.0)
+    y: Array = np.maximum(np.asarray(r.outputs, dtype=float).ravel(), 0.0)
     step = int(round(sc.record_every * sc.dt / grid_dt))
     return t[::step], y[::step]
 
@@ -271,7 +273,7 @@ def single_case(name: str, sc: pantors.Scenario, repeats: int, rows: list[Row]) 
     t_np, out = measure(lambda: numpy_rk4(sc), repeats)
     rows.append(Row(name, "NumPy RK4, Python loop", t_np, n, t_ref, max_diff(ref, out)))
     for method in ("RK45", "DOP853"):
-        t_s, out = measure(lambda m=method: scipy_ivp(sc, m), repeats)
+        t_s, out = measure(functools.partial(scipy_ivp, sc, method), repeats)
         rows.append(Row(name, f"solve_ivp {method}", t_s, None, t_ref, max_diff(ref, out),
                         f"{out[2]} RHS evals"))
 
@@ -297,25 +299,41 @@ def lti_case(sc: pantors.Scenario, repeats: int, rows: list[Row]) -> None:
 
 
 def batch_case(n: int, repeats: int, rows: list[Row]) -> None:
-    """n paper scenarios (noise seeds 0..n-1): simulate_batch on 1 and 2 workers, a loop."""
+    """n paper scenarios (noise seeds 0..n-1): simulate_batch on 1 and 2 workers, a loop.
+
+    The three variants are timed round-robin (one warm-up round, then `repeats` rounds) so that
+    load from other jobs drifts over all of them alike; the note gives process CPU time / wall
+    time (about 2 when two cores were really used)."""
     base = pantors.Scenario.paper(t_end=2.0)
     scs = [base.replace(noise=pantors.Noise(base.noise.power, base.noise.sample_time, seed=i))
            for i in range(n)]
     steps = sum(s.n_steps for s in scs)
     name = f"batch: {n} paper scenarios x 2 s (adaptive, dt 1e-5, noise on)"
-    t_loop, loop = measure(lambda: [pantors.simulate(s) for s in scs], repeats)
-    res: dict[int, float] = {}
-    for w in (1, 2):
-        t_w, out = measure(lambda w=w: pantors.simulate_batch(scs, workers=w, progress=False),
-                           repeats)
+    variants: dict[str, Callable[[], list[pantors.SimResult]]] = {
+        "**pantors.simulate_batch, workers=1**":
+            lambda: pantors.simulate_batch(scs, workers=1, progress=False),
+        "pantors.simulate_batch, workers=2":
+            lambda: pantors.simulate_batch(scs, workers=2, progress=False),
+        "Python loop of pantors.simulate": lambda: [pantors.simulate(s) for s in scs],
+    }
+    wall: dict[str, list[float]] = {k: [] for k in variants}
+    cpu: dict[str, list[float]] = {k: [] for k in variants}
+    outs: dict[str, list[pantors.SimResult]] = {}
+    for rep in range(repeats + 1):
+        for key, fn in variants.items():
+            c0, t0 = time.process_time(), time.perf_counter()
+            outs[key] = fn()
+            t1, c1 = time.perf_counter(), time.process_time()
+            if rep > 0:
+                wall[key].append(t1 - t0)
+                cpu[key].append((c1 - c0) / (t1 - t0))
+    loop = outs["Python loop of pantors.simulate"]
+    ref = statistics.median(wall["**pantors.simulate_batch, workers=1**"])
+    for key in variants:
         diff = max(float(np.max(np.abs(a.contact_force - b.contact_force)))
-                   for a, b in zip(out, loop, strict=True))
-        res[w] = t_w
-        rows.append(Row(name, f"**pantors.simulate_batch, workers={w}**" if w == 1 else
-                        f"pantors.simulate_batch, workers={w}", t_w, steps, 0.0, diff))
-    rows.append(Row(name, "Python loop of pantors.simulate", t_loop, steps, 0.0, 0.0))
-    for r in rows[-3:]:
-        r.ref_seconds = res[1]
+                   for a, b in zip(outs[key], loop, strict=True))
+        rows.append(Row(name, key, statistics.median(wall[key]), steps, ref, diff,
+                        f"CPU/wall {statistics.median(cpu[key]):.2f}"))
 
 
 def machine() -> str:
@@ -331,7 +349,9 @@ def machine() -> str:
     import control
     import scipy
 
-    return (f"{os.cpu_count()} logical CPUs ({cpu}), shared with other jobs; Python "
+    load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
+    return (f"{os.cpu_count()} logical CPUs ({cpu}), shared with other jobs (load average at "
+            f"the end {load}); Python "
             f"{platform.python_version()}, NumPy {np.__version__}, SciPy {scipy.__version__}, "
             f"python-control {control.__version__}")
 
@@ -362,6 +382,7 @@ def main() -> None:
     ap.add_argument("--write", action="store_true", help="write the table to BENCHMARKS.md")
     ap.add_argument("--repeats", type=int, default=5, help="timed runs per measurement")
     ap.add_argument("--batch", type=int, default=64, help="scenarios in the batch case")
+    ap.add_argument("--only-batch", action="store_true", help="run only the batch case")
     args = ap.parse_args()
     warnings.simplefilter("ignore", DivergenceWarning)
     t_start = time.perf_counter()
@@ -371,6 +392,11 @@ def main() -> None:
                             noise=pantors.Noise.off(), t_end=2.0, dt=1e-4, record_every=10)
     design = paper_design()
     rows: list[Row] = []
+    if args.only_batch:
+        batch_case(args.batch, args.repeats, rows)
+        print(table(rows))
+        print(machine())
+        return
     single_case("paper plant, fault, passive, 2 s @ 1e-4", base, args.repeats, rows)
     single_case("paper plant, fault, LMI fixed gain, 2 s @ 1e-4",
                 base.replace(controller=pantors.FixedGain.from_design(design)), args.repeats,
@@ -386,8 +412,8 @@ def main() -> None:
     text = (f"Peer comparison ({stamp}; `python benches/compare_peers.py`, median of "
             f"{args.repeats} runs after a warm-up; {machine()}).\n"
             f"All single-trajectory cases record at 1 kHz; noise off except in the batch. "
-            f"'time vs ref' = median time / median time of the bold row (> 1: slower than "
-            f"pantors). solve_ivp: rtol {RTOL:g}, atol 1e-8 (chi), 1e-9 (velocities), "
+            f"'time vs ref' = median time / median time of the bold row of its case (> 1: "
+            f"slower). solve_ivp: rtol {RTOL:g}, atol 1e-8 (chi), 1e-9 (velocities), "
             f"1e-10 (displacements), 1e-8 (adaptive estimates).\n\n{table(rows)}\n")
     print(text)
     print(f"total runtime {time.perf_counter() - t_start:.1f} s")

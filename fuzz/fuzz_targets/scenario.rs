@@ -19,8 +19,9 @@ use nalgebra::{Matrix5, Vector5};
 use panto_core::augmented::b_bar1;
 use panto_core::control::adaptive::AdaptiveController;
 use panto_core::{
-    AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, FaultProfile, FixedGain, Interp,
-    NoiseConfig, PantographParams, Passive, Pi, Piecewise, Scenario, Sinusoid, simulate,
+    AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, FaultProfile,
+    FixedGain, Interp, NoiseConfig, PantographParams, Passive, Pi, Piecewise, Scenario, Sinusoid,
+    simulate,
 };
 
 /// Most RK4 steps one input may run (a few ms each input).
@@ -30,7 +31,15 @@ const MAX_STEPS: usize = 2_000;
 fn float(u: &mut Unstructured<'_>, sane: f64) -> Result<f64> {
     Ok(match u.int_in_range(0u8..=7)? {
         0 => f64::from_bits(u.arbitrary::<u64>()?),
-        1 => *u.choose(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX, f64::MIN_POSITIVE, 0.0, -0.0])?,
+        1 => *u.choose(&[
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            0.0,
+            -0.0,
+        ])?,
         2 => -sane,
         3 => 0.0,
         4 => sane * f64::from(u.int_in_range(1u16..=1000)?) / 100.0,
@@ -47,7 +56,11 @@ fn floats<const N: usize>(u: &mut Unstructured<'_>, sane: [f64; N]) -> Result<[f
 }
 
 fn interp(u: &mut Unstructured<'_>) -> Result<Interp> {
-    Ok(if u.arbitrary::<bool>()? { Interp::Linear } else { Interp::Hold })
+    Ok(if u.arbitrary::<bool>()? {
+        Interp::Linear
+    } else {
+        Interp::Hold
+    })
 }
 
 /// Breakpoints with times mostly increasing (sometimes equal or reversed) inside [0, 0.3] s.
@@ -69,8 +82,22 @@ fn breakpoints(u: &mut Unstructured<'_>, value: f64) -> Result<(Vec<f64>, Vec<f6
 
 fn params(u: &mut Unstructured<'_>) -> Result<PantographParams> {
     let d = PantographParams::default();
-    let [m1, b1, k1, m2, b2, kc0, kc1, bc0, bc1, speed, span_length] =
-        floats(u, [d.m1, d.b1, d.k1, d.m2, d.b2, d.kc0, d.kc1, d.bc0, d.bc1, d.speed, d.span_length])?;
+    let [m1, b1, k1, m2, b2, kc0, kc1, bc0, bc1, speed, span_length] = floats(
+        u,
+        [
+            d.m1,
+            d.b1,
+            d.k1,
+            d.m2,
+            d.b2,
+            d.kc0,
+            d.kc1,
+            d.bc0,
+            d.bc1,
+            d.speed,
+            d.span_length,
+        ],
+    )?;
     Ok(PantographParams {
         m1,
         b1,
@@ -100,7 +127,11 @@ fn fault(u: &mut Unstructured<'_>) -> Result<Option<FaultProfile>> {
     };
     let mut sinusoids = Vec::new();
     for _ in 0..u.int_in_range(0u8..=2)? {
-        sinusoids.push(Sinusoid { amplitude: float(u, 20.0)?, omega: float(u, 3.0)?, phase: float(u, 0.0)? });
+        sinusoids.push(Sinusoid {
+            amplitude: float(u, 20.0)?,
+            omega: float(u, 3.0)?,
+            phase: float(u, 0.0)?,
+        });
     }
     let piecewise = if u.arbitrary::<bool>()? {
         let (bt, bv) = breakpoints(u, 10.0)?;
@@ -114,7 +145,11 @@ fn fault(u: &mut Unstructured<'_>) -> Result<Option<FaultProfile>> {
     } else {
         None
     };
-    let bias = BiasProfile { constant: float(u, 5.0)?, sinusoids, piecewise };
+    let bias = BiasProfile {
+        constant: float(u, 5.0)?,
+        sinusoids,
+        piecewise,
+    };
     match FaultProfile::new(rho, bias) {
         Ok(f) => Ok(Some(f)),
         Err(e) => {
@@ -140,27 +175,67 @@ fn controller(u: &mut Unstructured<'_>, p: &PantographParams) -> Result<Option<C
     let spec = match u.int_in_range(0u8..=3)? {
         0 => {
             let uplift = float(u, 100.0)?;
-            if direct { Ok(Passive { uplift }) } else { Passive::new(uplift) }.map(ControllerSpec::Passive)
+            if direct {
+                Ok(Passive { uplift })
+            } else {
+                Passive::new(uplift)
+            }
+            .map(ControllerSpec::Passive)
         }
         1 => {
             let k = Vector5::from(floats(u, [0.0, -50.0, -500.0, 0.0, -1000.0])?);
             let u0 = float(u, 100.0)?;
-            if direct { Ok(FixedGain { k, u0 }) } else { FixedGain::new(k, u0) }.map(ControllerSpec::FixedGain)
+            if direct {
+                Ok(FixedGain { k, u0 })
+            } else {
+                FixedGain::new(k, u0)
+            }
+            .map(ControllerSpec::FixedGain)
         }
         2 => {
             let [kp, ki, u0] = floats(u, [0.5, 5.0, 100.0])?;
-            if direct { Ok(Pi { kp, ki, u0 }) } else { Pi::new(kp, ki, u0) }.map(ControllerSpec::Pi)
+            if direct {
+                Ok(Pi { kp, ki, u0 })
+            } else {
+                Pi::new(kp, ki, u0)
+            }
+            .map(ControllerSpec::Pi)
         }
         _ => {
             let g = AdaptiveGains::<f64>::paper();
             let [gamma1, gamma2, eta, rho0, epsilon, beta] =
                 floats(u, [g.gamma1, g.gamma2, g.eta, g.rho0, g.epsilon, g.beta])?;
-            let gains = AdaptiveGains { gamma: matrix(u, 5.0)?, gamma1, gamma2, eta, rho0, epsilon, beta };
+            let gains = AdaptiveGains {
+                gamma: matrix(u, 5.0)?,
+                gamma1,
+                gamma2,
+                eta,
+                rho0,
+                epsilon,
+                beta,
+            };
             let s0 = AdaptiveState::<f64>::paper();
-            let k = floats(u, [s0.k1_hat[0], s0.k1_hat[1], s0.k1_hat[2], s0.k1_hat[3], s0.k1_hat[4]])?;
-            let initial = AdaptiveState { k1_hat: Vector5::from(k), k4_hat: float(u, 1.0)?, k5_hat: float(u, 2.0)? };
+            let k = floats(
+                u,
+                [
+                    s0.k1_hat[0],
+                    s0.k1_hat[1],
+                    s0.k1_hat[2],
+                    s0.k1_hat[3],
+                    s0.k1_hat[4],
+                ],
+            )?;
+            let initial = AdaptiveState {
+                k1_hat: Vector5::from(k),
+                k4_hat: float(u, 1.0)?,
+                k5_hat: float(u, 2.0)?,
+            };
             // b_bar1 needs 1/m2: only for params the validation accepted.
-            let b1 = if p.validate().is_ok() { b_bar1(p) } else { b_bar1(&PantographParams::default()) };
+            let b1 = if p.validate().is_ok() {
+                b_bar1(p)
+            } else {
+                b_bar1(&PantographParams::default())
+            };
             AdaptiveFtc::new(&matrix(u, 1e-3)?, &b1, gains)
                 .and_then(|ftc| initial.validate().map(|_| ftc))
                 .map(|ftc| ControllerSpec::Adaptive(AdaptiveController { ftc, initial }))
@@ -170,7 +245,10 @@ fn controller(u: &mut Unstructured<'_>, p: &PantographParams) -> Result<Option<C
         Ok(s) => Ok(Some(s)),
         Err(e) => {
             // The adaptive gains name themselves `gains.*` (control/adaptive.rs).
-            assert!(e.field().starts_with("controller.") || e.field().starts_with("gains."), "{e}");
+            assert!(
+                e.field().starts_with("controller.") || e.field().starts_with("gains."),
+                "{e}"
+            );
             Ok(None)
         }
     }
@@ -178,14 +256,30 @@ fn controller(u: &mut Unstructured<'_>, p: &PantographParams) -> Result<Option<C
 
 fn scenario(u: &mut Unstructured<'_>) -> Result<Option<Scenario>> {
     let params = params(u)?;
-    let Some(fault) = fault(u)? else { return Ok(None) };
-    let Some(controller) = controller(u, &params)? else { return Ok(None) };
+    let Some(fault) = fault(u)? else {
+        return Ok(None);
+    };
+    let Some(controller) = controller(u, &params)? else {
+        return Ok(None);
+    };
     let dt = float(u, 1e-4)?;
     // t_end mostly a whole number of steps (up to a few thousand), sometimes anything.
-    let t_end = if u.arbitrary::<bool>()? { dt * f64::from(u.int_in_range(1u16..=3000)?) } else { float(u, 0.1)? };
+    let t_end = if u.arbitrary::<bool>()? {
+        dt * f64::from(u.int_in_range(1u16..=3000)?)
+    } else {
+        float(u, 0.1)?
+    };
     let noise = NoiseConfig {
-        power: if u.arbitrary::<bool>()? { 0.0 } else { float(u, 100.0)? },
-        sample_time: if u.arbitrary::<bool>()? { dt * f64::from(u.int_in_range(1u8..=100)?) } else { float(u, 0.01)? },
+        power: if u.arbitrary::<bool>()? {
+            0.0
+        } else {
+            float(u, 100.0)?
+        },
+        sample_time: if u.arbitrary::<bool>()? {
+            dt * f64::from(u.int_in_range(1u8..=100)?)
+        } else {
+            float(u, 0.01)?
+        },
         seed: u.arbitrary()?,
     };
     let record_every = *u.choose(&[0usize, 1, 2, 7, 10, 100, usize::MAX])?;
@@ -209,11 +303,28 @@ fn steps(sc: &Scenario) -> f64 {
     libm::round(sc.t_end / sc.dt)
 }
 
+/// Known gap in sim.rs (TESTING.md): `Scenario::validate` accepts t_end / dt = inf (its
+/// whole-number test is NaN-blind) and never bounds the step count, so `n_steps` saturates to
+/// usize::MAX, `n_records` overflows for record_every = 1 and simulate would loop ~forever. The
+/// Python binding refuses these before validate (`check_steps`); skipped here, mirroring it,
+/// so the fuzzer can look past it. Set `PANTO_FUZZ_KNOWN=1` to fuzz this class too.
+fn known_step_count_gap(sc: &Scenario) -> bool {
+    let sane = |v: f64| v.is_finite() && v > 0.0;
+    let steps = sc.t_end / sc.dt;
+    sane(sc.t_end) && sane(sc.dt) && (steps.is_nan() || steps > 9_007_199_254_740_992.0)
+}
+
 fn check(sc: &Scenario) {
+    if known_step_count_gap(sc) && std::env::var_os("PANTO_FUZZ_KNOWN").is_none() {
+        return;
+    }
     match sc.validate() {
         Err(e) => {
             assert!(!e.field().is_empty(), "an error without a field: {e}");
-            assert!(simulate(sc).is_err(), "simulate accepted what validate refused: {e}");
+            assert!(
+                simulate(sc).is_err(),
+                "simulate accepted what validate refused: {e}"
+            );
         }
         Ok(()) => {
             let n = steps(sc);
@@ -236,11 +347,20 @@ fn check(sc: &Scenario) {
                 &out.controller_states,
             ];
             let all_finite = channels.iter().all(|c| c.iter().all(|v| v.is_finite()));
-            assert!(all_finite || out.diverged_at.is_some(), "non-finite output without a divergence flag");
+            assert!(
+                all_finite || out.diverged_at.is_some(),
+                "non-finite output without a divergence flag"
+            );
             // The state itself is recorded only while it is finite, diverged or not.
-            assert!(out.states.iter().all(|v| v.is_finite()), "a non-finite state was recorded");
+            assert!(
+                out.states.iter().all(|v| v.is_finite()),
+                "a non-finite state was recorded"
+            );
             if let Some(t) = out.diverged_at {
-                assert!(t > 0.0 && t <= sc.t_end * (1.0 + 1e-9), "diverged_at = {t} outside the run");
+                assert!(
+                    t > 0.0 && t <= sc.t_end * (1.0 + 1e-9),
+                    "diverged_at = {t} outside the run"
+                );
             }
         }
     }

@@ -9,9 +9,9 @@ import numpy as np
 
 
 def finite(name: str, value: object) -> float:
-    """`value` as a finite float; bools and non-numbers are refused."""
-    # bool is an int subclass: True would silently become 1.0.
-    if isinstance(value, (bool, np.bool_)):
+    """`value` as a finite float; bools, strings and non-numbers are refused."""
+    # bool is an int subclass: True would silently become 1.0; float("1e3") would parse text.
+    if isinstance(value, (bool, np.bool_, str, bytes)):
         raise ValueError(f"{name} must be a real number, got {value!r}")
     try:
         v = float(value)  # type: ignore[arg-type]

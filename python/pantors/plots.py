@@ -28,12 +28,27 @@ def _save(fig: plt.Figure, path: Path) -> Path:
     return path
 
 
+def _zoom_past_start(ax: Axes, res: SimResult, values: np.ndarray, unit: str) -> None:
+    """Scale the axis to the run after its first 0.2 s when the start-up transient (the paper's
+    x2(0) = 1 m) would flatten the rest, and say how far the transient went."""
+    split = res.time >= min(0.2, float(res.time[-1]))
+    late, early = values[split], values[~split]
+    lo, hi = float(late.min()), float(late.max())
+    pad = 0.1 * (hi - lo) if hi > lo else 1.0
+    if early.size and (early.min() < lo - 3 * pad or early.max() > hi + 3 * pad):
+        ax.set_ylim(lo - pad, hi + pad)
+        ax.annotate(f"first 0.2 s off scale: {early.min():.4g} to {early.max():.4g} {unit}",
+                    xy=(0.01, 0.9), xycoords="axes fraction", fontsize=8)
+
+
 def plot_displacements(res: SimResult, path: Path) -> Path:
     """Fig. 2: displacements x1 (head) and x2 (frame) [mm]."""
     fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
     for ax, col, name in zip(axes, (3, 4), ("x1 (head)", "x2 (frame)"), strict=True):
-        ax.plot(res.time, 1e3 * res.states[:, col], lw=0.6)
+        values = 1e3 * res.states[:, col]
+        ax.plot(res.time, values, lw=0.6)
         ax.set_ylabel(f"{name} [mm]")
+        _zoom_past_start(ax, res, values, "mm")
         _mark_fault(ax, res)
         ax.grid(alpha=0.3)
     axes[0].legend(loc="upper right")
@@ -48,6 +63,7 @@ def plot_velocities(res: SimResult, path: Path) -> Path:
     for ax, col, name in zip(axes, (1, 2), ("x1' (head)", "x2' (frame)"), strict=True):
         ax.plot(res.time, res.states[:, col], lw=0.6)
         ax.set_ylabel(f"{name} [m/s]")
+        _zoom_past_start(ax, res, res.states[:, col], "m/s")
         _mark_fault(ax, res)
         ax.grid(alpha=0.3)
     axes[0].legend(loc="upper right")

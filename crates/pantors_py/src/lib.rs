@@ -18,7 +18,7 @@ use panto_core::{
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict};
+use pyo3::types::{PyBool, PyByteArray, PyBytes, PyDict, PyString};
 
 /// Largest step count accepted: step times k dt are exact multiples up to 2^53, and the core
 /// counts steps in usize (t_end / dt = inf would saturate and overflow its record count).
@@ -94,7 +94,37 @@ fn fixed<const N: usize>(v: Vec<f64>, field: &str) -> PyResult<[f64; N]> {
         .map_err(|_| PyValueError::new_err(format!("{field} must have {N} entries, got {n}")))
 }
 
-fn matrix5(rows: Vec<Vec<f64>>, field: &str) -> PyResult<Matrix5<f64>> {
+/// A list of floats. Text, bytes and bools are refused (pyo3 alone would read b"abcde" as
+/// [97.0, 98.0, ...] and True as 1.0), and a bad entry is named by its index.
+fn float_list(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<f64>> {
+    if v.is_instance_of::<PyString>()
+        || v.is_instance_of::<PyBytes>()
+        || v.is_instance_of::<PyByteArray>()
+    {
+        return Err(PyValueError::new_err(format!(
+            "{field} must be a list of numbers, got {}",
+            shown(v)
+        )));
+    }
+    let items: Vec<Bound<'_, PyAny>> = arg(v, field)?;
+    items
+        .iter()
+        .enumerate()
+        .map(|(i, x)| arg::<f64>(x, &format!("{field}[{i}]")))
+        .collect()
+}
+
+/// Reads a list of floats from a spec dict.
+fn floats(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<Vec<f64>> {
+    float_list(&get(d, ctx, key)?, &format!("{ctx}.{key}"))
+}
+
+fn matrix5(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Matrix5<f64>> {
+    let rows = arg::<Vec<Bound<'_, PyAny>>>(v, field)?
+        .iter()
+        .enumerate()
+        .map(|(i, r)| float_list(r, &format!("{field}[{i}]")))
+        .collect::<PyResult<Vec<_>>>()?;
     if rows.len() != 5 || rows.iter().any(|r| r.len() != 5) {
         return Err(PyValueError::new_err(format!(
             "{field} must have shape (5, 5)"
@@ -125,7 +155,7 @@ fn params_from(d: &Bound<'_, PyDict>) -> PyResult<PantographParams> {
         kc1: item(d, c, "kc1")?,
         bc0: item(d, c, "bc0")?,
         bc1: item(d, c, "bc1")?,
-        deltas: fixed::<8>(item(d, c, "deltas")?, "params.deltas")?,
+        deltas: fixed::<8>(floats(d, c, "deltas")?, "params.deltas")?,
         speed: item(d, c, "speed")?,
         span_length: item(d, c, "span_length")?,
         nominal: flag(d, c, "nominal")?,
@@ -139,12 +169,12 @@ fn fault_from(d: &Bound<'_, PyDict>) -> PyResult<FaultProfile> {
     let rho_interp: String = item(d, c, "rho_interp")?;
     let rho = Piecewise::new(
         "fault.rho",
-        item(d, c, "rho_times")?,
-        item(d, c, "rho_values")?,
+        floats(d, c, "rho_times")?,
+        floats(d, c, "rho_values")?,
         interp(&rho_interp, "fault.rho_interp")?,
     )
     .map_err(core_err)?;
-    let bias_times: Vec<f64> = item(d, c, "bias_times")?;
+    let bias_times = floats(d, c, "bias_times")?;
     let bias_interp: String = item(d, c, "bias_interp")?;
     let piecewise = if bias_times.is_empty() {
         None
@@ -153,20 +183,23 @@ fn fault_from(d: &Bound<'_, PyDict>) -> PyResult<FaultProfile> {
             Piecewise::new(
                 "fault.bias",
                 bias_times,
-                item(d, c, "bias_values")?,
+                floats(d, c, "bias_values")?,
                 interp(&bias_interp, "fault.bias_interp")?,
             )
             .map_err(core_err)?,
         )
     };
-    let sinusoids = item::<Vec<(f64, f64, f64)>>(d, c, "bias_sinusoids")?
-        .into_iter()
-        .map(|(amplitude, omega, phase)| Sinusoid {
+    let entries: Vec<Bound<'_, PyAny>> = item(d, c, "bias_sinusoids")?;
+    let mut sinusoids = Vec::with_capacity(entries.len());
+    for (i, e) in entries.iter().enumerate() {
+        let field = format!("fault.bias_sinusoids[{i}]");
+        let [amplitude, omega, phase] = fixed::<3>(float_list(e, &field)?, &field)?;
+        sinusoids.push(Sinusoid {
             amplitude,
             omega,
             phase,
-        })
-        .collect();
+        });
+    }
     let bias = BiasProfile {
         constant: item(d, c, "bias_constant")?,
         sinusoids,
@@ -194,7 +227,7 @@ fn controller_from(d: &Bound<'_, PyDict>, params: &PantographParams) -> PyResult
             ControllerSpec::Passive(Passive::new(item(d, c, "uplift")?).map_err(core_err)?)
         }
         "fixed_gain" => {
-            let k = fixed::<5>(item(d, c, "K")?, "controller.K")?;
+            let k = fixed::<5>(floats(d, c, "K")?, "controller.K")?;
             ControllerSpec::FixedGain(
                 FixedGain::new(Vector5::from(k), item(d, c, "u0")?).map_err(core_err)?,
             )
@@ -203,11 +236,11 @@ fn controller_from(d: &Bound<'_, PyDict>, params: &PantographParams) -> PyResult
             Pi::new(item(d, c, "kp")?, item(d, c, "ki")?, item(d, c, "u0")?).map_err(core_err)?,
         ),
         "adaptive" => {
-            let p = matrix5(item(d, c, "P")?, "controller.P")?;
+            let p = matrix5(&get(d, c, "P")?, "controller.P")?;
             let g = sub(d, c, "gains")?;
             let gc = "controller.gains";
             let gains = AdaptiveGains {
-                gamma: matrix5(item(&g, gc, "Gamma")?, "controller.gains.Gamma")?,
+                gamma: matrix5(&get(&g, gc, "Gamma")?, "controller.gains.Gamma")?,
                 gamma1: item(&g, gc, "gamma1")?,
                 gamma2: item(&g, gc, "gamma2")?,
                 eta: item(&g, gc, "eta")?,
@@ -217,7 +250,7 @@ fn controller_from(d: &Bound<'_, PyDict>, params: &PantographParams) -> PyResult
             };
             let ftc = AdaptiveFtc::new(&p, &b_bar1(params), gains).map_err(core_err)?;
             let initial = AdaptiveState {
-                k1_hat: Vector5::from(fixed::<5>(item(d, c, "k1_hat0")?, "controller.k1_hat0")?),
+                k1_hat: Vector5::from(fixed::<5>(floats(d, c, "k1_hat0")?, "controller.k1_hat0")?),
                 k4_hat: item(d, c, "k4_hat0")?,
                 k5_hat: item(d, c, "k5_hat0")?,
             };
@@ -260,7 +293,7 @@ fn scenario_from(d: &Bound<'_, PyDict>) -> PyResult<Scenario> {
         noise: noise_from(&sub(d, c, "noise")?)?,
         controller: controller_from(&sub(d, c, "controller")?, &params)?,
         reference: item(d, c, "reference")?,
-        x0: fixed::<5>(item(d, c, "x0")?, "x0")?,
+        x0: fixed::<5>(floats(d, c, "x0")?, "x0")?,
         t_end: item(d, c, "t_end")?,
         dt: item(d, c, "dt")?,
         record_every: record_every as usize,
@@ -405,9 +438,9 @@ mod _core {
         t_from: &Bound<'py, PyAny>,
         t_to: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let time: Vec<f64> = arg(time, "time")?;
-        let contact_force: Vec<f64> = arg(contact_force, "contact_force")?;
-        let contact_force_raw: Vec<f64> = arg(contact_force_raw, "contact_force_raw")?;
+        let time = float_list(time, "time")?;
+        let contact_force = float_list(contact_force, "contact_force")?;
+        let contact_force_raw = float_list(contact_force_raw, "contact_force_raw")?;
         let (reference, t_from, t_to): (f64, f64, f64) = (
             arg(reference, "reference")?,
             arg(t_from, "t_from")?,

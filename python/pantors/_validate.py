@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 
@@ -54,10 +54,9 @@ def sequence(name: str, value: object) -> tuple[object, ...]:
     """`value` as a tuple; strings, dicts and non-iterables are refused."""
     if isinstance(value, (str, bytes, dict)):
         raise ValueError(f"{name} must be a sequence of numbers, got {value!r}")
-    try:
-        return tuple(value)  # type: ignore[call-overload, no-any-return]
-    except TypeError:
-        raise ValueError(f"{name} must be a sequence, got {value!r}") from None
+    if not isinstance(value, Iterable):
+        raise ValueError(f"{name} must be a sequence, got {value!r}")
+    return tuple(value)
 
 
 def finite_array(name: str, value: object, shape: tuple[int, ...]) -> np.ndarray:

@@ -18,7 +18,33 @@ def main(argv: Sequence[str] | None = None) -> int:
                      help="output directory (default: ./reproduce-out)")
     rep.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
     rep.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    mc = sub.add_parser("montecarlo", help="the paper scenario over many noise seeds (and "
+                        "optionally random plants) for the adaptive FTC and the baselines")
+    mc.add_argument("--runs", type=int, default=50, help="runs per controller (default 50)")
+    mc.add_argument("--seed", type=int, default=0, help="first noise seed (default 0)")
+    mc.add_argument("--spread", type=float, default=0.0,
+                    help="relative spread of m1, b1, k1, m2, b2, kc0, bc0 (e.g. 0.1 = +/-10 %%)")
+    mc.add_argument("--t-end", type=float, default=20.0, help="simulated time [s]")
+    mc.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
+    mc.add_argument("--out", type=Path, default=Path("montecarlo-out"))
+    mc.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     args = parser.parse_args(argv)
+
+    if args.command == "montecarlo":
+        from .montecarlo import run_monte_carlo, write_monte_carlo
+        from .reproduce import paper_runs
+
+        scenarios = paper_runs()
+        base = next(iter(scenarios.values())).replace(t_end=args.t_end)
+        window = (max(0.0, args.t_end - 5.0), args.t_end)
+        result = run_monte_carlo(base, {k: v.controller for k, v in scenarios.items()},
+                                 args.runs, window=window, seed=args.seed,
+                                 params_spread=args.spread, workers=args.workers,
+                                 progress=not args.no_progress)
+        print(result.markdown())
+        for f in write_monte_carlo(result, args.out):
+            print(f"  wrote {f}")
+        return 0
 
     if args.command == "reproduce":
         from .reproduce import markdown_table, reproduce

@@ -53,10 +53,11 @@ def simulate_batch(scenarios: Sequence[Scenario], workers: int | None = None,
     if isinstance(scenarios, Scenario):
         raise ValueError("scenarios must be a sequence of Scenario, got one Scenario (use "
                          "simulate, or pass [scenario])")
-    items = list(check.sequence("scenarios", scenarios))
-    for i, sc in enumerate(items):
+    items: list[Scenario] = []
+    for i, sc in enumerate(check.sequence("scenarios", scenarios)):
         if not isinstance(sc, Scenario):
             raise ValueError(f"scenarios[{i}] must be a Scenario, got {type(sc).__name__}")
+        items.append(sc)
     n_workers = default_workers() if workers is None else check.integer(
         "workers", workers, 1, MAX_WORKERS)
     size = 4 * n_workers if chunk is None else check.integer("chunk", chunk, 1)

@@ -1,0 +1,133 @@
+"""Monte Carlo over noise seeds (and optionally random plant parameters) for several
+controllers: per-run contact-force metrics, their spread across runs, and a box plot."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import _validate as check
+from .controllers import Controller
+from .results import Metrics
+from .scenario import Scenario
+from .simulate import simulate_batch
+
+#: Metrics summarised across runs.
+SUMMARY_FIELDS = ("mean", "std", "stat_min", "stat_max", "loss_of_contact_pct", "rms_error")
+
+
+@dataclass(frozen=True)
+class MonteCarloResult:
+    """Per-run metrics of each controller over one window.
+
+    Attributes:
+        metrics: controller name -> one Metrics per run (None where the run diverged first).
+        seeds: the noise seed of each run.
+        window: (t_from, t_to) [s] of the metrics.
+        params_spread: relative spread of the random plant parameters (0 = nominal plant).
+    """
+
+    metrics: dict[str, list[Metrics | None]]
+    seeds: list[int]
+    window: tuple[float, float]
+    params_spread: float
+
+    def summary(self) -> dict[str, dict[str, Any]]:
+        """Per controller: the median and the 5-95 % range of each metric across runs, and
+        the number of diverged runs."""
+        out: dict[str, dict[str, Any]] = {}
+        for name, runs in self.metrics.items():
+            ok = [m for m in runs if m is not None]
+            row: dict[str, Any] = {"runs": len(runs), "diverged": len(runs) - len(ok)}
+            for f in SUMMARY_FIELDS:
+                v = np.array([getattr(m, f) for m in ok])
+                row[f] = ({"median": float(np.median(v)), "p5": float(np.percentile(v, 5)),
+                           "p95": float(np.percentile(v, 95))} if v.size else None)
+            out[name] = row
+        return out
+
+    def markdown(self) -> str:
+        """The summary as a markdown table: median [5 %, 95 %] across runs."""
+        head = ["controller", "runs", "diverged"] + [f.replace("_", " ") for f in SUMMARY_FIELDS]
+        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for name, row in self.summary().items():
+            cells = [name, str(row["runs"]), str(row["diverged"])]
+            for f in SUMMARY_FIELDS:
+                s = row[f]
+                cells.append("-" if s is None else
+                             f"{s['median']:.1f} [{s['p5']:.1f}, {s['p95']:.1f}]")
+            lines.append("| " + " | ".join(cells) + " |")
+        return "\n".join(lines)
+
+
+def _perturbed(base: Scenario, rng: np.random.Generator, spread: float) -> Scenario:
+    """The base plant with m1, b1, k1, m2, b2, kc0, bc0 each scaled by U(1 - spread, 1 + spread)."""
+    if spread == 0.0:
+        return base
+    p = base.params
+    changes = {n: getattr(p, n) * float(rng.uniform(1 - spread, 1 + spread))
+               for n in ("m1", "b1", "k1", "m2", "b2", "kc0", "bc0")}
+    return base.replace(params=p.replace(**changes))
+
+
+def run_monte_carlo(base: Scenario, controllers: dict[str, Controller], runs: int, *,
+                    window: tuple[float, float], seed: int = 0, params_spread: float = 0.0,
+                    workers: int | None = None, progress: bool = True) -> MonteCarloResult:
+    """`runs` noise seeds (seed, seed + 1, ...) per controller on `base`; with params_spread > 0
+    each run also draws its plant (the same plant for every controller in that run, from
+    numpy's default_rng(seed)). All runs go to the Rust core in one parallel batch."""
+    n = check.integer("runs", runs, 1)
+    spread = check.non_negative("params_spread", params_spread)
+    if spread >= 1.0:
+        raise ValueError(f"params_spread must be < 1, got {params_spread!r}")
+    rng = np.random.default_rng(check.integer("seed", seed, 0))
+    seeds = [seed + i for i in range(n)]
+    plants = [_perturbed(base, rng, spread).replace(noise=base.noise.replace(seed=s))
+              for s in seeds]
+    names = list(controllers)
+    scenarios = [sc.replace(controller=controllers[name]) for name in names for sc in plants]
+    results = simulate_batch(scenarios, workers=workers, progress=progress)
+    t_from, t_to = window
+    metrics: dict[str, list[Metrics | None]] = {}
+    for i, name in enumerate(names):
+        chunk = results[i * n:(i + 1) * n]
+        metrics[name] = [None if r.diverged and (r.diverged_at or 0.0) < t_to
+                         else r.metrics(t_from, t_to) for r in chunk]
+    return MonteCarloResult(metrics, seeds, (t_from, t_to), spread)
+
+
+def plot_monte_carlo(mc: MonteCarloResult, path: Path) -> Path:
+    """Box plots across runs of the mean and the standard deviation of the contact force."""
+    from . import plots
+
+    fig, axes = plots.plt.subplots(1, 2, figsize=(11, 4.5))
+    names = list(mc.metrics)
+    for ax, field, label in zip(axes, ("mean", "std"), ("mean F_c [N]", "std of F_c [N]"),
+                                strict=True):
+        data = [[getattr(m, field) for m in mc.metrics[n] if m is not None] for n in names]
+        ax.boxplot(data, tick_labels=names)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.tick_params(axis="x", labelrotation=15)
+    axes[0].axhline(100.0, color="k", ls="--", lw=1)
+    fig.suptitle(f"Monte Carlo: {len(mc.seeds)} runs per controller, window "
+                 f"{mc.window[0]:g}-{mc.window[1]:g} s, plant spread +/-{100 * mc.params_spread:g} %")
+    return plots._save(fig, path)
+
+
+def write_monte_carlo(mc: MonteCarloResult, out: Path) -> list[Path]:
+    """montecarlo.md, montecarlo.json (every run's metrics) and montecarlo.png in `out`."""
+    out.mkdir(parents=True, exist_ok=True)
+    md = out / "montecarlo.md"
+    md.write_text("# pantors Monte Carlo\n\n" + mc.markdown() + "\n")
+    js = out / "montecarlo.json"
+    js.write_text(json.dumps({
+        "seeds": mc.seeds, "window": mc.window, "params_spread": mc.params_spread,
+        "summary": mc.summary(),
+        "runs": {n: [None if m is None else m.as_dict() for m in ms]
+                 for n, ms in mc.metrics.items()}}, indent=1))
+    return [md, js, plot_monte_carlo(mc, out / "montecarlo.png")]

@@ -1,0 +1,47 @@
+"""Monte Carlo over seeds and plants: shapes, reproducibility, the CLI."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+import pantors as pt
+from pantors.cli import main
+from pantors.montecarlo import run_monte_carlo
+
+
+def _base() -> pt.Scenario:
+    return pt.Scenario(fault=pt.FaultProfile.step(1.0, 0.5), noise=pt.Noise(seed=3), t_end=2.0,
+                       x0=(0, 0, 0, 0.0143, 0.0354))
+
+
+def test_monte_carlo_is_reproducible_and_summarised() -> None:
+    ctrls = {"passive": pt.Passive(100.0), "pi": pt.PI(0.5, 5.0, 100.0)}
+    a = run_monte_carlo(_base(), ctrls, 4, window=(1.5, 2.0), seed=5, params_spread=0.1,
+                        progress=False)
+    b = run_monte_carlo(_base(), ctrls, 4, window=(1.5, 2.0), seed=5, params_spread=0.1,
+                        workers=1, progress=False)
+    assert a.metrics == b.metrics and a.seeds == [5, 6, 7, 8]
+    s = a.summary()
+    assert s["passive"]["runs"] == 4 and s["passive"]["diverged"] == 0
+    assert s["passive"]["mean"]["p5"] <= s["passive"]["mean"]["median"] <= s["passive"]["mean"]["p95"]
+    # Different seeds give different runs.
+    means = {m.mean for m in a.metrics["passive"] if m is not None}
+    assert len(means) == 4
+
+
+def test_monte_carlo_rejects_bad_settings() -> None:
+    with pytest.raises(ValueError, match="runs"):
+        run_monte_carlo(_base(), {"p": pt.Passive()}, 0, window=(0.0, 1.0))
+    with pytest.raises(ValueError, match="params_spread"):
+        run_monte_carlo(_base(), {"p": pt.Passive()}, 2, window=(0.0, 1.0), params_spread=1.5)
+
+
+def test_montecarlo_cli(tmp_path: Path) -> None:
+    assert main(["montecarlo", "--runs", "2", "--t-end", "2", "--out", str(tmp_path),
+                 "--no-progress"]) == 0
+    data = json.loads((tmp_path / "montecarlo.json").read_text())
+    assert set(data["summary"]) == {"adaptive FTC", "passive 100 N", "fixed LMI gain K1", "PI"}
+    assert (tmp_path / "montecarlo.png").stat().st_size > 1000

@@ -9,10 +9,18 @@
 # code, so AddressSanitizer finds nothing there, while debug assertions (overflow checks) stay
 # on and libFuzzer still reports every panic as a crash. Crashing inputs land in
 # fuzz/artifacts/scenario/; replay one with `scripts/fuzz.sh 0 fuzz/artifacts/scenario/<file>`.
+# fuzz/known/ keeps the inputs of crashes found and fixed (TESTING.md), for replay:
+#   scripts/fuzz.sh 0 fuzz/known/*
 set -euo pipefail
 
 seconds="${1:-60}"
 shift || true
+# Paths given for replay are taken from where the script was called, before the cd below.
+args=()
+for a in "$@"; do
+    if [[ -e "$a" ]]; then args+=("$(realpath "$a")"); else args+=("$a"); fi
+done
+set -- "${args[@]+"${args[@]}"}"
 cd "$(dirname "$0")/../fuzz"
 mkdir -p corpus/scenario
 export RUSTC_BOOTSTRAP=1

@@ -7,6 +7,7 @@ import time
 import numpy as np
 import pytest
 import scipy.linalg as sla
+
 from pantors.lmi import (
     LmiDesign,
     LmiInfeasibleError,

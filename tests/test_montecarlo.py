@@ -26,7 +26,8 @@ def test_monte_carlo_is_reproducible_and_summarised() -> None:
     assert a.metrics == b.metrics and a.seeds == [5, 6, 7, 8]
     s = a.summary()
     assert s["passive"]["runs"] == 4 and s["passive"]["diverged"] == 0
-    assert s["passive"]["mean"]["p5"] <= s["passive"]["mean"]["median"] <= s["passive"]["mean"]["p95"]
+    spread = s["passive"]["mean"]
+    assert spread["p5"] <= spread["median"] <= spread["p95"]
     # Different seeds give different runs.
     means = {m.mean for m in a.metrics["passive"] if m is not None}
     assert len(means) == 4

@@ -6,8 +6,9 @@ import math
 from typing import Any
 
 import numpy as np
-import pantors
 import pytest
+
+import pantors
 import reference_numpy as ref
 
 CONSTANT_CATENARY: dict[str, Any] = {"kc1": 0.0, "bc1": 0.0, "deltas": (0.0,) * 8}

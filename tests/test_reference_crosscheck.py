@@ -13,10 +13,11 @@ from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
-import pantors
 import pytest
-import reference_numpy as ref
 import scipy.linalg as sla
+
+import pantors
+import reference_numpy as ref
 
 RTOL = 1e-9
 TINY = np.finfo(float).tiny

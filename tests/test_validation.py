@@ -254,10 +254,11 @@ def test_memory_budget_refused_with_size_and_hint() -> None:
     assert _small(t_end=1e4, dt=1e-5, record_every=1000).output_bytes < 2 * 2**30
 
 
-@pytest.mark.xfail(strict=True, reason="scenario.py: round(t_end / dt) raises OverflowError when "
-                   "t_end / dt overflows (fix described in TESTING.md, gap 1)")
 def test_step_count_overflow_refused() -> None:
-    refused(lambda: _small(t_end=1e300, dt=1e-300), "t_end")
+    """t_end / dt = inf once made round() raise OverflowError; now a ValueError, as is a finite
+    count beyond the cap (1e11 steps)."""
+    refused(lambda: _small(t_end=1e300, dt=1e-300), "t_end / dt", "inf")
+    refused(lambda: _small(t_end=1e8, dt=1e-4, record_every=10**9), "t_end / dt", "1e+12")
 
 
 def test_simulate_entry_points_refused() -> None:
@@ -283,10 +284,10 @@ def test_metrics_refused() -> None:
     refused(lambda: res.metrics(1.0, 2.0), "t_from", "no samples")
 
 
-@pytest.mark.xfail(strict=True, reason="model.py: plant_matrices calls params.to_core() without a "
-                   "type check, so a non-params argument raises AttributeError (TESTING.md, gap 2)")
 def test_plant_matrices_refused() -> None:
-    refused(lambda: pt.plant_matrices("params"), "params")  # type: ignore[arg-type]
+    """Once an AttributeError from params.to_core()."""
+    refused(lambda: pt.plant_matrices("params"), "params", "str")  # type: ignore[arg-type]
+    refused(lambda: pt.plant_matrices({"m1": 1.0}), "params", "dict")  # type: ignore[arg-type]
 
 
 def test_valid_inputs_still_accepted() -> None:
@@ -400,8 +401,9 @@ CORE_CASES: list[tuple[str, str, Any, tuple[str, ...]]] = [
     ("passive", "dt", -1e-4, ("dt", "-0.0001")),
     ("passive", "dt", INF, ("dt", "inf")),
     ("passive", "dt", 0.1, ("dt", "<= t_end", "0.1")),
-    ("passive", "dt", 1e-300, ("t_end", "2^53", "1e-300")),
-    ("passive", "t_end", 1e300, ("t_end", "2^53", "1e300")),
+    ("passive", "dt", 1e-300, ("t_end", "steps", "5e298")),
+    ("passive", "t_end", 1e300, ("t_end", "steps", "1e304")),
+    ("passive", "t_end", 2e7, ("t_end", "steps", "2e11")),
     ("passive", "record_every", 0, ("record_every", "0")),
     ("passive", "record_every", -5, ("record_every", "-5")),
     ("passive", "record_every", 1.5, ("record_every", "1.5")),

@@ -303,21 +303,7 @@ fn steps(sc: &Scenario) -> f64 {
     libm::round(sc.t_end / sc.dt)
 }
 
-/// Known gap in sim.rs (TESTING.md): `Scenario::validate` accepts t_end / dt = inf (its
-/// whole-number test is NaN-blind) and never bounds the step count, so `n_steps` saturates to
-/// usize::MAX, `n_records` overflows for record_every = 1 and simulate would loop ~forever. The
-/// Python binding refuses these before validate (`check_steps`); skipped here, mirroring it,
-/// so the fuzzer can look past it. Set `PANTO_FUZZ_KNOWN=1` to fuzz this class too.
-fn known_step_count_gap(sc: &Scenario) -> bool {
-    let sane = |v: f64| v.is_finite() && v > 0.0;
-    let steps = sc.t_end / sc.dt;
-    sane(sc.t_end) && sane(sc.dt) && (steps.is_nan() || steps > 9_007_199_254_740_992.0)
-}
-
 fn check(sc: &Scenario) {
-    if known_step_count_gap(sc) && std::env::var_os("PANTO_FUZZ_KNOWN").is_none() {
-        return;
-    }
     match sc.validate() {
         Err(e) => {
             assert!(!e.field().is_empty(), "an error without a field: {e}");

@@ -21,6 +21,8 @@ def plant_matrices(params: PantographParams | None = None) -> dict[str, NDArray[
     State x = [x1', x2', x1, x2] [m/s, m/s, m, m]; xbar = [chi, x] with chi [N s].
     """
     p = params if params is not None else PantographParams()
+    if not isinstance(p, PantographParams):
+        raise ValueError(f"params must be a PantographParams, got {type(p).__name__}")
     raw = _core.plant_matrices(p.to_core())
     return {k: np.asarray(v, dtype=float) for k, v in raw.items()}
 

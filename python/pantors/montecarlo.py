@@ -114,8 +114,9 @@ def plot_monte_carlo(mc: MonteCarloResult, path: Path) -> Path:
         ax.grid(alpha=0.3)
         ax.tick_params(axis="x", labelrotation=15)
     axes[0].axhline(100.0, color="k", ls="--", lw=1)
+    spread = 100 * mc.params_spread
     fig.suptitle(f"Monte Carlo: {len(mc.seeds)} runs per controller, window "
-                 f"{mc.window[0]:g}-{mc.window[1]:g} s, plant spread +/-{100 * mc.params_spread:g} %")
+                 f"{mc.window[0]:g}-{mc.window[1]:g} s, plant spread +/-{spread:g} %")
     return plots._save(fig, path)
 
 

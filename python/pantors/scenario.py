@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -17,6 +18,8 @@ from .params import PantographParams
 #: Recorded float64 values per sample: time, xbar (5), F_c, C x, u, rho u + f, rho, f, omega (2),
 #: controller states (7).
 VALUES_PER_SAMPLE = 21
+#: Most RK4 steps one run may take (a day of simulated time at 1 us).
+MAX_STEPS = 1e11
 #: Default budget for one run's recording [bytes].
 DEFAULT_MAX_OUTPUT_BYTES = 2 * 2**30
 
@@ -74,6 +77,9 @@ class Scenario:
         if dt > t_end:
             raise ValueError(f"dt must be <= t_end = {t_end!r}, got {dt!r}")
         steps = t_end / dt
+        if not math.isfinite(steps) or steps > MAX_STEPS:
+            raise ValueError(f"t_end / dt must be at most {MAX_STEPS:.0e} steps, got t_end = "
+                             f"{t_end!r}, dt = {dt!r} ({steps:.3g} steps)")
         if abs(steps - round(steps)) > 1e-6 * max(steps, 1.0):
             raise ValueError(f"t_end must be a whole number of steps dt = {dt!r}, got {t_end!r}")
         per_sample = self.noise.sample_time / dt

@@ -176,7 +176,15 @@ pub struct FaultProfile {
 impl FaultProfile {
     /// Builds and validates: every rho breakpoint value in (0, 1].
     pub fn new(rho: Piecewise, bias: BiasProfile) -> Result<Self, CoreError> {
-        for (i, &r) in rho.values().iter().enumerate() {
+        let fault = FaultProfile { rho, bias };
+        fault.validate()?;
+        Ok(fault)
+    }
+
+    /// Refuses rho breakpoint values outside (0, 1] and a non-finite bias (the fields are public,
+    /// so a profile built by hand is checked again before a run).
+    pub fn validate(&self) -> Result<(), CoreError> {
+        for (i, &r) in self.rho.values().iter().enumerate() {
             positive(&format!("fault.rho_values[{i}]"), r)?;
             if r > 1.0 {
                 return Err(CoreError::value(
@@ -186,8 +194,7 @@ impl FaultProfile {
                 ));
             }
         }
-        bias.validate()?;
-        Ok(FaultProfile { rho, bias })
+        self.bias.validate()
     }
 
     /// No fault: rho = 1, f = 0.

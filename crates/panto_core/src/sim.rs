@@ -12,7 +12,7 @@ use crate::control::{
 };
 use crate::error::{CoreError, finite, positive};
 use crate::fault::FaultProfile;
-use crate::integrate::rk4_step;
+use crate::integrate::rk4_step_from_k1;
 use crate::noise::{NoiseConfig, NoiseSource};
 use crate::params::PantographParams;
 use crate::plant::{Plant, plant_part};
@@ -24,6 +24,9 @@ type Joined = SVector<f64, JOINED_STATES>;
 
 /// Number of f64 values recorded per sample (time, xbar, forces, u, rho, f, omega, controller).
 pub const RECORDED_VALUES_PER_SAMPLE: usize = 1 + 5 + 2 + 2 + 2 + 2 + CONTROLLER_STATES;
+
+/// Most RK4 steps one run may take (a day of simulated time at 1 us).
+pub const MAX_STEPS: f64 = 1e11;
 
 /// Which controller closes the loop.
 // Built once per run and never moved in the loop, so the adaptive variant's size costs nothing.
@@ -38,6 +41,19 @@ pub enum ControllerSpec {
     Pi(Pi),
     /// The paper's adaptive robust FTC.
     Adaptive(AdaptiveController),
+}
+
+impl ControllerSpec {
+    /// Checks the controller's configuration (its fields are public, so a spec built by hand is
+    /// checked again before a run).
+    pub fn validate(&self) -> Result<(), CoreError> {
+        match self {
+            ControllerSpec::Passive(c) => c.validate(),
+            ControllerSpec::FixedGain(c) => c.validate(),
+            ControllerSpec::Pi(c) => c.validate(),
+            ControllerSpec::Adaptive(c) => c.validate(),
+        }
+    }
 }
 
 /// Everything one run needs.
@@ -112,7 +128,9 @@ impl Scenario {
     /// Checks every field; the error names the field and the value.
     pub fn validate(&self) -> Result<(), CoreError> {
         self.params.validate()?;
+        self.fault.validate()?;
         self.noise.validate()?;
+        self.controller.validate()?;
         finite("reference", self.reference)?;
         for (i, v) in self.x0.iter().enumerate() {
             finite(&format!("x0[{i}]"), *v)?;
@@ -123,6 +141,12 @@ impl Scenario {
             return Err(CoreError::value("dt", self.dt, "<= t_end"));
         }
         let steps = self.t_end / self.dt;
+        if !steps.is_finite() || steps > MAX_STEPS {
+            return Err(CoreError::invalid(
+                "t_end",
+                format!("t_end / dt must be at most {MAX_STEPS:e} steps, got {steps:e}"),
+            ));
+        }
         if (steps - libm::round(steps)).abs() > 1e-6 * steps.max(1.0) {
             return Err(CoreError::invalid(
                 "t_end",
@@ -284,8 +308,9 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
         if k % per_sample == 0 {
             w = noise.next_pair();
         }
+        // The first RK4 stage is also what the record needs (u, rho, f at t).
+        let (k1, u, rho, f) = eval(t, &y, w);
         if k % every == 0 {
-            let (_, u, rho, f) = eval(t, &y, w);
             let x = plant_part(&y.fixed_rows::<5>(0).into_owned());
             let raw = plant.contact_force_raw(&x);
             out.time.push(t);
@@ -303,7 +328,7 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
         if k == n {
             break;
         }
-        y = rk4_step(t, dt, &y, |tt, yy| eval(tt, yy, w).0);
+        y = rk4_step_from_k1(t, dt, &y, &k1, |tt, yy| eval(tt, yy, w).0);
         let sane = y.iter().all(|v| v.is_finite()) && y[3].abs() <= bound && y[4].abs() <= bound;
         if !sane {
             out.diverged_at = Some((k + 1) as f64 * dt);

@@ -149,3 +149,23 @@ fn batch_results_do_not_depend_on_worker_count() {
     }
     assert_eq!(one[0].as_ref().unwrap(), &simulate(&scenarios[0]).unwrap());
 }
+
+#[test]
+fn hand_built_controllers_and_faults_are_checked_before_a_run() {
+    let mut sc = passive(1.0);
+    sc.controller = ControllerSpec::FixedGain(FixedGain {
+        k: Vector5::new(f64::NAN, 0.0, 0.0, 0.0, 0.0),
+        u0: 0.0,
+    });
+    assert_eq!(simulate(&sc).unwrap_err().field(), "controller.K[0]");
+
+    let mut sc = passive(1.0);
+    let mut ctrl = panto_core::paper::paper_adaptive();
+    ctrl.initial.k4_hat = -1.0;
+    sc.controller = ControllerSpec::Adaptive(ctrl);
+    assert_eq!(simulate(&sc).unwrap_err().field(), "controller.k4_hat0");
+
+    let mut sc = passive(1.0);
+    sc.fault.rho = Piecewise::constant(0.0);
+    assert_eq!(simulate(&sc).unwrap_err().field(), "fault.rho_values[0]");
+}

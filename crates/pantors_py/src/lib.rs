@@ -20,10 +20,6 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyByteArray, PyBytes, PyDict, PyString};
 
-/// Largest step count accepted: step times k dt are exact multiples up to 2^53, and the core
-/// counts steps in usize (t_end / dt = inf would saturate and overflow its record count).
-const MAX_STEPS: f64 = 9_007_199_254_740_992.0;
-
 /// Budget of `noise_samples` [bytes], as for a run's recording.
 const MAX_NOISE_BYTES: u64 = 2 << 30;
 
@@ -300,26 +296,8 @@ fn scenario_from(d: &Bound<'_, PyDict>) -> PyResult<Scenario> {
         divergence_bound: item(d, c, "divergence_bound")?,
         max_output_bytes: item(d, c, "max_output_bytes")?,
     };
-    check_steps(&sc)?;
     sc.validate().map_err(core_err)?;
     Ok(sc)
-}
-
-/// Refuses a step count the core cannot count (t_end / dt non-finite or > 2^53) before
-/// `Scenario::validate` computes it: there it saturates in usize and the record count overflows.
-fn check_steps(sc: &Scenario) -> PyResult<()> {
-    let sane = |v: f64| v.is_finite() && v > 0.0;
-    if !(sane(sc.t_end) && sane(sc.dt)) {
-        return Ok(()); // validate names the bad t_end or dt
-    }
-    let steps = sc.t_end / sc.dt;
-    if steps.is_finite() && steps <= MAX_STEPS {
-        return Ok(());
-    }
-    Err(PyValueError::new_err(format!(
-        "t_end: t_end / dt = {steps:e} steps (t_end = {:?}, dt = {:?}) is more than the 2^53 steps a run can take",
-        sc.t_end, sc.dt
-    )))
 }
 
 fn output_dict<'py>(py: Python<'py>, out: SimOutput) -> PyResult<Bound<'py, PyDict>> {

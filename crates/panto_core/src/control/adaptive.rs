@@ -63,12 +63,12 @@ impl<T: RealField + Copy> AdaptiveGains<T> {
     /// positive definite.
     pub fn validate(&self) -> Result<(), CoreError> {
         for (name, v, strict) in [
-            ("gains.gamma1", self.gamma1, true),
-            ("gains.gamma2", self.gamma2, true),
-            ("gains.eta", self.eta, true),
-            ("gains.epsilon", self.epsilon, true),
-            ("gains.rho0", self.rho0, false),
-            ("gains.beta", self.beta, false),
+            ("controller.gains.gamma1", self.gamma1, true),
+            ("controller.gains.gamma2", self.gamma2, true),
+            ("controller.gains.eta", self.eta, true),
+            ("controller.gains.epsilon", self.epsilon, true),
+            ("controller.gains.rho0", self.rho0, false),
+            ("controller.gains.beta", self.beta, false),
         ] {
             let x = to_f64(v);
             let ok = x.is_finite() && if strict { x > 0.0 } else { x >= 0.0 };
@@ -84,7 +84,7 @@ impl<T: RealField + Copy> AdaptiveGains<T> {
                 ));
             }
         }
-        check_spd("gains.Gamma", &self.gamma)
+        check_spd("controller.gains.Gamma", &self.gamma)
     }
 }
 
@@ -156,10 +156,19 @@ impl<T: RealField + Copy> AdaptiveState<T> {
         }
     }
 
-    /// Refuses non-finite estimates.
+    /// Refuses non-finite estimates and negative k4hat, k5hat (Remark 4: they stay positive
+    /// from a positive start; a negative k4hat can zero the denominator of K2).
     pub fn validate(&self) -> Result<(), CoreError> {
         for (i, v) in self.to_vector().iter().enumerate() {
             let x = to_f64(*v);
+            if i >= 5 && x.is_finite() && x < 0.0 {
+                let name = if i == 5 {
+                    "controller.k4_hat0"
+                } else {
+                    "controller.k5_hat0"
+                };
+                return Err(CoreError::value(name, x, "finite and >= 0"));
+            }
             if !x.is_finite() {
                 let name = [
                     "k1_hat0[0]",
@@ -281,6 +290,17 @@ pub struct AdaptiveController {
     pub ftc: AdaptiveFtc<f64>,
     /// Estimates at t = 0.
     pub initial: AdaptiveState<f64>,
+}
+
+impl AdaptiveController {
+    /// Checks the gains, P Bbar1 and the initial estimates (the fields are public).
+    pub fn validate(&self) -> Result<(), CoreError> {
+        self.ftc.gains.validate()?;
+        for (i, v) in self.ftc.p_b1.iter().enumerate() {
+            crate::error::finite(&alloc::format!("controller.P_Bbar1[{i}]"), *v)?;
+        }
+        self.initial.validate()
+    }
 }
 
 impl Controller for AdaptiveController {

@@ -50,9 +50,14 @@ pub struct Passive {
 impl Passive {
     /// Validated constant uplift [N].
     pub fn new(uplift: f64) -> Result<Self, CoreError> {
-        Ok(Passive {
-            uplift: finite("controller.uplift", uplift)?,
-        })
+        let c = Passive { uplift };
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Refuses a non-finite uplift.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        finite("controller.uplift", self.uplift).map(|_| ())
     }
 }
 
@@ -76,13 +81,17 @@ pub struct FixedGain {
 impl FixedGain {
     /// Validated fixed gain.
     pub fn new(k: Vector5<f64>, u0: f64) -> Result<Self, CoreError> {
+        let c = FixedGain { k, u0 };
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Refuses a non-finite gain or offset.
+    pub fn validate(&self) -> Result<(), CoreError> {
         for i in 0..5 {
-            finite(&alloc::format!("controller.K[{i}]"), k[i])?;
+            finite(&alloc::format!("controller.K[{i}]"), self.k[i])?;
         }
-        Ok(FixedGain {
-            k,
-            u0: finite("controller.u0", u0)?,
-        })
+        finite("controller.u0", self.u0).map(|_| ())
     }
 }
 
@@ -108,11 +117,16 @@ pub struct Pi {
 impl Pi {
     /// Validated PI gains: kp, ki >= 0.
     pub fn new(kp: f64, ki: f64, u0: f64) -> Result<Self, CoreError> {
-        Ok(Pi {
-            kp: crate::error::non_negative("controller.kp", kp)?,
-            ki: crate::error::non_negative("controller.ki", ki)?,
-            u0: finite("controller.u0", u0)?,
-        })
+        let c = Pi { kp, ki, u0 };
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Refuses negative or non-finite gains and a non-finite offset.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        crate::error::non_negative("controller.kp", self.kp)?;
+        crate::error::non_negative("controller.ki", self.ki)?;
+        finite("controller.u0", self.u0).map(|_| ())
     }
 }
 

@@ -39,16 +39,8 @@ fn main() {
         let u = ctrl.step(&mut estimates, t as f32, &xbar.map(|v| v as f32), PERIOD) as f64;
         // 2. The actuator holds u for one period while the plant moves on.
         xbar = rk4_step(t, dt, &xbar, |tt, y| {
-            let x = Vector4::new(y[1], y[2], y[3], y[4]);
             let (rho, f) = fault.at(tt);
-            let dx = plant.derivative(tt, &x, rho * u + f, 0.0, 0.0);
-            Vector5::new(
-                REFERENCE - plant.contact_force_raw(&x),
-                dx[0],
-                dx[1],
-                dx[2],
-                dx[3],
-            )
+            plant.augmented_derivative(tt, y, REFERENCE, rho * u + f, 0.0, 0.0)
         });
         let fc = plant.contact_force(&Vector4::new(xbar[1], xbar[2], xbar[3], xbar[4]));
         if t >= 11.0 {

@@ -12,6 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 
+from .model import AUGMENTED_STATE_NAMES  # noqa: E402
 from .results import SimResult  # noqa: E402
 
 
@@ -41,35 +42,32 @@ def _zoom_past_start(ax: Axes, res: SimResult, values: np.ndarray, unit: str) ->
                     xy=(0.01, 0.9), xycoords="axes fraction", fontsize=8)
 
 
-def plot_displacements(res: SimResult, path: Path) -> Path:
-    """Fig. 2: displacements x1 (head) and x2 (frame) [mm]."""
+def _two_masses(res: SimResult, path: Path, cols: tuple[int, int], scale: float, unit: str,
+                title: str) -> Path:
+    """Head (top) and frame (bottom) state columns of xbar, times `scale`, in `unit`."""
     fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
-    for ax, col, name in zip(axes, (3, 4), ("x1 (head)", "x2 (frame)"), strict=True):
-        values = 1e3 * res.states[:, col]
+    names = ("head", "frame")
+    for ax, col, name in zip(axes, cols, names, strict=True):
+        values = scale * res.states[:, col]
         ax.plot(res.time, values, lw=0.6)
-        ax.set_ylabel(f"{name} [mm]")
-        _zoom_past_start(ax, res, values, "mm")
+        ax.set_ylabel(f"{AUGMENTED_STATE_NAMES[col]} ({name}) [{unit}]")
+        _zoom_past_start(ax, res, values, unit)
         _mark_fault(ax, res)
         ax.grid(alpha=0.3)
     axes[0].legend(loc="upper right")
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle("Displacements of the masses (paper Fig. 2)")
+    fig.suptitle(title)
     return _save(fig, path)
+
+
+def plot_displacements(res: SimResult, path: Path) -> Path:
+    """Fig. 2: displacements x1 (head) and x2 (frame) [mm]."""
+    return _two_masses(res, path, (3, 4), 1e3, "mm", "Displacements of the masses (paper Fig. 2)")
 
 
 def plot_velocities(res: SimResult, path: Path) -> Path:
     """Fig. 3: velocities x1' and x2' [m/s]."""
-    fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
-    for ax, col, name in zip(axes, (1, 2), ("x1' (head)", "x2' (frame)"), strict=True):
-        ax.plot(res.time, res.states[:, col], lw=0.6)
-        ax.set_ylabel(f"{name} [m/s]")
-        _zoom_past_start(ax, res, res.states[:, col], "m/s")
-        _mark_fault(ax, res)
-        ax.grid(alpha=0.3)
-    axes[0].legend(loc="upper right")
-    axes[-1].set_xlabel("time [s]")
-    fig.suptitle("Velocities of the masses (paper Fig. 3)")
-    return _save(fig, path)
+    return _two_masses(res, path, (1, 2), 1.0, "m/s", "Velocities of the masses (paper Fig. 3)")
 
 
 def plot_contact_force(results: Mapping[str, SimResult], path: Path,

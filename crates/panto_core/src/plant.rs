@@ -131,6 +131,31 @@ impl Plant {
     }
 }
 
+impl Plant {
+    /// d/dt of the augmented state xbar = [chi, x] (eq. 7): chi' = y_r - C x and eq. (6) for x,
+    /// under the actuator force `u_applied` = rho u + f [N] and the aerodynamic forces [N].
+    #[inline]
+    pub fn augmented_derivative(
+        &self,
+        t: f64,
+        xbar: &SVector<f64, 5>,
+        reference: f64,
+        u_applied: f64,
+        w1: f64,
+        w2: f64,
+    ) -> SVector<f64, 5> {
+        let x = plant_part(xbar);
+        let dx = self.derivative(t, &x, u_applied, w1, w2);
+        SVector::<f64, 5>::new(
+            reference - self.contact_force_raw(&x),
+            dx[0],
+            dx[1],
+            dx[2],
+            dx[3],
+        )
+    }
+}
+
 /// Views the plant part [x1', x2', x1, x2] of an augmented state [chi, x1', x2', x1, x2].
 #[inline]
 pub fn plant_part(xbar: &SVector<f64, 5>) -> Vector4<f64> {

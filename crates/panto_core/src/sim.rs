@@ -284,8 +284,7 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
     let eval = |t: f64, y: &Joined, w: (f64, f64)| -> (Joined, f64, f64, f64) {
         let xbar: Vector5<f64> = y.fixed_rows::<5>(0).into_owned();
         let z: ControllerState = y.fixed_rows::<CONTROLLER_STATES>(5).into_owned();
-        let x = plant_part(&xbar);
-        let raw = plant.contact_force_raw(&x);
+        let raw = plant.contact_force_raw(&plant_part(&xbar));
         let m = Measurement {
             t,
             xbar,
@@ -294,10 +293,9 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
         };
         let (u, dz) = ctrl.evaluate(&m, &z);
         let (rho, f) = fault.at(t);
-        let dx = plant.derivative(t, &x, rho * u + f, w.0, w.1);
         let mut d = Joined::zeros();
-        d[0] = reference - raw;
-        d.fixed_rows_mut::<4>(1).copy_from(&dx);
+        d.fixed_rows_mut::<5>(0)
+            .copy_from(&plant.augmented_derivative(t, &xbar, reference, rho * u + f, w.0, w.1));
         d.fixed_rows_mut::<CONTROLLER_STATES>(5).copy_from(&dz);
         (d, u, rho, f)
     };

@@ -24,16 +24,8 @@ fn plant_step(
     u: f64,
 ) -> Vector5<f64> {
     rk4_step(t, DT, xbar, |tt, y| {
-        let x = Vector4::new(y[1], y[2], y[3], y[4]);
         let (rho, f) = fault.at(tt);
-        let dx = plant.derivative(tt, &x, rho * u + f, 0.0, 0.0);
-        Vector5::new(
-            REFERENCE - plant.contact_force_raw(&x),
-            dx[0],
-            dx[1],
-            dx[2],
-            dx[3],
-        )
+        plant.augmented_derivative(tt, y, REFERENCE, rho * u + f, 0.0, 0.0)
     })
 }
 

@@ -222,6 +222,20 @@ class AdaptiveFtc:
         args.update(changes)
         return AdaptiveFtc(**args)
 
+    def stepper(self, params: Any = None) -> Any:
+        """A fixed-rate stepper of this controller, as firmware runs it (Rust
+        ``AdaptiveFtc::step``): ``u = stepper.step(t, xbar, dt)`` returns the command [N] for the
+        measured xbar at time t [s] and advances the estimates over dt [s] with xbar held;
+        ``stepper.k1_hat``, ``.k4_hat``, ``.k5_hat`` read them. Bbar1 comes from `params`
+        (the paper's plant by default)."""
+        from . import _core
+        from .params import PantographParams
+
+        p = params if params is not None else PantographParams()
+        if not isinstance(p, PantographParams):
+            raise ValueError(f"params must be a PantographParams, got {type(p).__name__}")
+        return _core.AdaptiveStepper(self.to_core(), p.to_core())
+
     def to_core(self, params: Any = None) -> dict[str, Any]:
         """Plain dict handed to the Rust core."""
         return {"kind": "adaptive", "P": self.P.tolist(), "gains": self.gains.to_core(),

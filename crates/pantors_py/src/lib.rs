@@ -251,18 +251,6 @@ fn controller_from(d: &Bound<'_, PyDict>, params: &PantographParams) -> PyResult
                 k5_hat: item(d, c, "k5_hat0")?,
             };
             initial.validate().map_err(core_err)?;
-            // k4hat and k5hat estimate bounds: the laws keep them >= 0 only from a start >= 0,
-            // and a negative k4hat can zero the denominator |s| k4hat + e_t of K2.
-            for (name, v) in [
-                ("controller.k4_hat0", initial.k4_hat),
-                ("controller.k5_hat0", initial.k5_hat),
-            ] {
-                if v < 0.0 {
-                    return Err(PyValueError::new_err(format!(
-                        "{name} must be >= 0, got {v:?}"
-                    )));
-                }
-            }
             ControllerSpec::Adaptive(AdaptiveController { ftc, initial })
         }
         other => {
@@ -325,6 +313,92 @@ fn output_dict<'py>(py: Python<'py>, out: SimOutput) -> PyResult<Bound<'py, PyDi
 #[pymodule]
 mod _core {
     use super::*;
+
+    /// The adaptive FTC stepped at a fixed rate from a measured xbar, the way firmware runs it
+    /// (panto_core's AdaptiveFtc::step): each call returns u for (t, xbar) and advances the
+    /// estimates over [t, t + dt] with xbar held. Hold u until the next call.
+    #[pyclass(module = "pantors._core")]
+    struct AdaptiveStepper {
+        ftc: AdaptiveFtc<f64>,
+        state: AdaptiveState<f64>,
+    }
+
+    fn xbar_from(xbar: Vec<f64>) -> PyResult<Vector5<f64>> {
+        let v = fixed::<5>(xbar, "xbar")?;
+        for (i, x) in v.iter().enumerate() {
+            if !x.is_finite() {
+                return Err(PyValueError::new_err(format!(
+                    "xbar[{i}] must be finite, got {x:?}"
+                )));
+            }
+        }
+        Ok(Vector5::from(v))
+    }
+
+    fn time_from(t: f64) -> PyResult<f64> {
+        if t.is_finite() {
+            Ok(t)
+        } else {
+            Err(PyValueError::new_err(format!(
+                "t must be finite, got {t:?}"
+            )))
+        }
+    }
+
+    #[pymethods]
+    impl AdaptiveStepper {
+        /// From an adaptive controller dict and a params dict (AdaptiveFtc.to_core(), params.to_core()).
+        #[new]
+        fn new(controller: &Bound<'_, PyAny>, params: &Bound<'_, PyAny>) -> PyResult<Self> {
+            let p = params_from(&as_dict(params, "params")?)?;
+            match controller_from(&as_dict(controller, "controller")?, &p)? {
+                ControllerSpec::Adaptive(c) => Ok(AdaptiveStepper {
+                    ftc: c.ftc,
+                    state: c.initial,
+                }),
+                _ => Err(PyValueError::new_err(
+                    "controller.kind must be 'adaptive' for a stepper",
+                )),
+            }
+        }
+
+        /// Command u [N] for the measured xbar at time t [s]; then advance the estimates by dt [s].
+        fn step(&mut self, t: f64, xbar: Vec<f64>, dt: f64) -> PyResult<f64> {
+            let x = xbar_from(xbar)?;
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(PyValueError::new_err(format!(
+                    "dt must be finite and > 0, got {dt:?}"
+                )));
+            }
+            Ok(self.ftc.step(&mut self.state, time_from(t)?, &x, dt))
+        }
+
+        /// Command u [N] for xbar at time t [s], without advancing the estimates.
+        fn output(&self, t: f64, xbar: Vec<f64>) -> PyResult<f64> {
+            Ok(self
+                .ftc
+                .output_and_rates(time_from(t)?, &xbar_from(xbar)?, &self.state)
+                .0)
+        }
+
+        /// K1hat (5 entries).
+        #[getter]
+        fn k1_hat(&self) -> Vec<f64> {
+            self.state.k1_hat.iter().copied().collect()
+        }
+
+        /// k4hat.
+        #[getter]
+        fn k4_hat(&self) -> f64 {
+            self.state.k4_hat
+        }
+
+        /// k5hat.
+        #[getter]
+        fn k5_hat(&self) -> f64 {
+            self.state.k5_hat
+        }
+    }
 
     /// Checks a scenario dict without running it (raises ValueError naming the field).
     #[pyfunction]

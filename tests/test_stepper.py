@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import reference_numpy as ref
 
 import pantors as pt
+import reference_numpy as ref
 
 
 @pytest.fixture(scope="module")

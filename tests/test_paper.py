@@ -52,6 +52,11 @@ def test_adaptive_holds_the_mean_after_the_fault_and_passive_does_not(paper_runs
     assert abs(adaptive.mean - 100.0) < 5.0
     # The passive uplift drops with rho = 0.2.
     assert passive.mean < 60.0
+    # Averaged over whole spans (which removes the catenary ripple) the adaptive force returns
+    # to within 10 N of the reference within a few seconds; the passive one never does.
+    recovery = paper_runs["adaptive"].recovery_time(10.0)
+    assert recovery is not None and recovery < 5.0
+    assert paper_runs["passive"].recovery_time(10.0) is None
 
 
 def test_milder_catenary_keeps_the_force_spread_small() -> None:

@@ -30,6 +30,7 @@ class Reproduction:
 
     results: dict[str, SimResult]
     rows: list[dict[str, Any]]
+    recovery: list[dict[str, Any]]
     files: list[Path]
     seconds: float
 
@@ -63,6 +64,27 @@ def metrics_rows(results: dict[str, SimResult]) -> list[dict[str, Any]]:
     return rows
 
 
+#: Band [N] around the reference within which the span-averaged force counts as recovered.
+RECOVERY_BAND = 10.0
+
+
+def recovery_rows(results: dict[str, SimResult]) -> list[dict[str, Any]]:
+    """Per controller: seconds from the fault onset until the contact force averaged over one
+    span passage stays within RECOVERY_BAND of the reference (None: never)."""
+    return [{"controller": name, "band_N": RECOVERY_BAND,
+             "recovery_s": res.recovery_time(RECOVERY_BAND)} for name, res in results.items()]
+
+
+def recovery_table(rows: list[dict[str, Any]]) -> str:
+    """The recovery times as a markdown table."""
+    lines = [f"| controller | recovery to +/-{RECOVERY_BAND:g} N (span-averaged F_c) [s] |",
+             "|---|---|"]
+    for r in rows:
+        v = "never" if r["recovery_s"] is None else f"{r['recovery_s']:.2f}"
+        lines.append(f"| {r['controller']} | {v} |")
+    return "\n".join(lines)
+
+
 def markdown_table(rows: list[dict[str, Any]]) -> str:
     """The metrics as a markdown table (forces in N, loss of contact in %)."""
     head = ["controller", "window", "mean [N]", "std [N]", "min [N]", "max [N]",
@@ -92,6 +114,7 @@ def reproduce(out: Path, seed: int = 0, progress: bool = True) -> Reproduction:
         plots.plot_adaptive(adaptive, out / "adaptive_parameters.png"),
     ]
     rows = metrics_rows(results)
+    recovery = recovery_rows(results)
     design = paper_design()
     md = ("# pantors reproduce: Section 4 of the paper\n\n"
           f"Scenario: 360 km/h, span 65 m, kc1 = kc0 = 7000 N/m, bc1 = bc0 = 240 N s/m, deltas 1, "
@@ -99,10 +122,11 @@ def reproduce(out: Path, seed: int = 0, progress: bool = True) -> Reproduction:
           f"f = 20 sin(3t) N, y_r = 100 N, x0 = [0, 0, 0, 0, 1], RK4 dt = "
           f"{adaptive.scenario.dt:g} s.\n"
           f"LMI design (Lemma 2) at uncertainty scale {design.uncertainty_scale:g}.\n\n"
-          + markdown_table(rows) + "\n")
+          + markdown_table(rows) + "\n\n" + recovery_table(recovery) + "\n")
     (out / "metrics.md").write_text(md)
     (out / "metrics.json").write_text(json.dumps(
-        {"seed": seed, "lmi_uncertainty_scale": design.uncertainty_scale, "rows": rows},
+        {"seed": seed, "lmi_uncertainty_scale": design.uncertainty_scale, "rows": rows,
+         "recovery": recovery},
         indent=2))
     files += [out / "metrics.md", out / "metrics.json"]
-    return Reproduction(results, rows, files, time.perf_counter() - start)
+    return Reproduction(results, rows, recovery, files, time.perf_counter() - start)

@@ -128,6 +128,35 @@ class SimResult:
                             self.contact_force_raw.tolist(), self.scenario.reference, start, end)
         return Metrics(t_from=start, t_to=end, **raw)
 
+    def span_mean(self) -> tuple[Array, Array]:
+        """The contact force averaged over one span passage L / v (trailing window), which
+        removes the catenary's periodic ripple: (times [s], means [N]) for every sample with a
+        full window behind it."""
+        p = self.scenario.params
+        dt = float(self.time[1] - self.time[0]) if len(self) > 1 else 0.0
+        n = int(round(p.span_length / p.speed / dt)) if dt > 0 and p.speed > 0 else 1
+        n = max(1, min(n, len(self)))
+        c = np.concatenate([[0.0], np.cumsum(self.contact_force)])
+        return self.time[n - 1:], (c[n:] - c[:-n]) / n
+
+    def recovery_time(self, band: float = 10.0) -> float | None:
+        """Seconds from the fault onset (``scenario.fault.fault_time``) until the span-averaged
+        contact force (``span_mean``) enters reference +/- band [N] and stays there to the end
+        of the run; 0 if it never leaves the band, None if there is no fault or it does not
+        recover (or the run diverged)."""
+        t_fault = self.scenario.fault.fault_time
+        if t_fault is None or self.diverged:
+            return None
+        t, m = self.span_mean()
+        after = t >= t_fault
+        outside = np.abs(m[after] - self.scenario.reference) > float(band)
+        if not outside.any():
+            return 0.0
+        last = int(np.flatnonzero(outside)[-1])
+        if last == outside.size - 1:
+            return None
+        return float(t[after][last + 1] - t_fault)
+
     def to_pandas(self) -> Any:
         """A pandas DataFrame indexed by time [s] (needs pandas)."""
         import pandas as pd

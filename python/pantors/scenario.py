@@ -108,9 +108,13 @@ class Scenario:
         """Section 4: 360 km/h, noise power 100 (Ts = 0.01 s, seed 0), the paper's rho(t) and
         f(t) = 20 sin(3 t), y_r = 100 N, x0 = [0, 0, 0, 0, 1], 20 s, and the adaptive controller
         with Section 4's gains and P from the cached LMI design of the paper plant
-        (``pantors.paper.paper_design``: full uncertainty if feasible, else the largest
-        feasible scale). dt = 1e-5 s, recorded every 100 steps (1 kHz): the paper's x0 makes
-        the adaptive laws too stiff for RK4 at 1e-4 s in the first milliseconds."""
+        (``pantors.paper.paper_design``). LMIs (22)-(23) are infeasible at the paper's full
+        uncertainty (scale 1; the feasibility limit is 0.977), so the design is made at
+        uncertainty scale 0.9, the largest 0.1 step below the limit whose P keeps the paper's
+        adaptive laws integrable (README, "What the paper claims and what we measured").
+        dt = 1e-5 s, recorded every 100 steps (1 kHz): the paper's x0 makes the adaptive laws
+        too stiff for RK4 at 1e-4 s in the first milliseconds. Any field can be overridden
+        through ``changes``."""
         from .paper import PAPER_DT, PAPER_RECORD_EVERY, paper_design
 
         if controller is None:

@@ -99,3 +99,12 @@ def test_reproduce_writes_figures_and_metrics(tmp_path, capsys) -> None:  # type
     rows = {(r["controller"], r["window"].split(" [")[0]): r for r in data["rows"]}
     assert abs(rows[("adaptive FTC", "after fault")]["mean"] - 100.0) < 5.0
     assert "| adaptive FTC |" in capsys.readouterr().out
+
+
+def test_designs_near_the_feasibility_limit_are_too_stiff_for_the_paper_gains() -> None:
+    near = pt.design_lmi(pt.PantographParams.paper(), uncertainty_scale=0.95)
+    b1 = np.array([0.0, 0.0, 1.0 / 13.0, 0.0, 0.0])
+    assert np.linalg.norm(near.P @ b1) > 2.0 * np.linalg.norm(paper_design().P @ b1)
+    with pytest.warns(pt.DivergenceWarning):
+        res = pt.simulate(pt.Scenario.paper(controller=pt.AdaptiveFtc(near), t_end=0.01))
+    assert res.diverged_at is not None and res.diverged_at < 1e-3

@@ -15,10 +15,10 @@ PAPER_DT = 1e-5
 PAPER_RECORD_EVERY = 100
 #: Uncertainty scale of the paper design. LMIs (22)-(23) are infeasible at the paper's full
 #: uncertainty (scale 1: kc(t) touches 0 once a span, where the integrator loses
-#: stabilizability); the feasibility limit is 0.977. Near it P Bbar1 grows ~10x (scale 0.97:
-#: |P Bbar1| ~ 1e3) and the paper's adaptive gains with its x0 are then too stiff for RK4 even
-#: at 2e-6 s; 0.9 is the largest 0.1-step below the limit that the paper scenario integrates at
-#: PAPER_DT (tests/test_paper.py checks both facts).
+#: stabilizability); the feasibility limit is 0.977. Towards it |P Bbar1| grows fast (127 at
+#: 0.9, 202 at 0.93, 252 at 0.94, ~1e3 at 0.97) and the paper's adaptive gains with its x0 get
+#: stiffer: at PAPER_DT designs up to 0.93 integrate, 0.94 and above diverge within 40 us (0.97
+#: even at 2e-6 s). 0.9 keeps a margin from that edge (tests/test_paper.py checks the facts).
 PAPER_UNCERTAINTY_SCALE = 0.9
 
 

@@ -110,8 +110,9 @@ class Scenario:
         with Section 4's gains and P from the cached LMI design of the paper plant
         (``pantors.paper.paper_design``). LMIs (22)-(23) are infeasible at the paper's full
         uncertainty (scale 1; the feasibility limit is 0.977), so the design is made at
-        uncertainty scale 0.9, the largest 0.1 step below the limit whose P keeps the paper's
-        adaptive laws integrable (README, "What the paper claims and what we measured").
+        uncertainty scale 0.9: designs closer to the limit make the paper's adaptive laws so
+        stiff that RK4 diverges from scale 0.94 on (README, "What the paper claims and what we
+        measured").
         dt = 1e-5 s, recorded every 100 steps (1 kHz): the paper's x0 makes the adaptive laws
         too stiff for RK4 at 1e-4 s in the first milliseconds. Any field can be overridden
         through ``changes``."""

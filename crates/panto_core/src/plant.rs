@@ -117,9 +117,22 @@ impl Plant {
         w1: f64,
         w2: f64,
     ) -> Vector4<f64> {
+        self.derivative_on(self.catenary(t), x, u_applied, w1, w2)
+    }
+
+    /// [`Plant::derivative`] for a catenary (kc [N/m], bc [N s/m]) already evaluated at the
+    /// time in question (the simulation shares it between RK4 stages at the same time).
+    #[inline]
+    pub fn derivative_on(
+        &self,
+        (kc, bc): (f64, f64),
+        x: &Vector4<f64>,
+        u_applied: f64,
+        w1: f64,
+        w2: f64,
+    ) -> Vector4<f64> {
         let p = &self.params;
         let (v1, v2, x1, x2) = (x[0], x[1], x[2], x[3]);
-        let (kc, bc) = self.catenary(t);
         let d = &p.deltas;
         // Suspension force on the head (the raw contact force) acts on both masses.
         let suspension = p.k1 * (x2 - x1) + p.b1 * (v2 - v1);
@@ -144,8 +157,22 @@ impl Plant {
         w1: f64,
         w2: f64,
     ) -> SVector<f64, 5> {
+        self.augmented_derivative_on(self.catenary(t), xbar, reference, u_applied, w1, w2)
+    }
+
+    /// [`Plant::augmented_derivative`] for a catenary (kc, bc) already evaluated.
+    #[inline]
+    pub fn augmented_derivative_on(
+        &self,
+        catenary: (f64, f64),
+        xbar: &SVector<f64, 5>,
+        reference: f64,
+        u_applied: f64,
+        w1: f64,
+        w2: f64,
+    ) -> SVector<f64, 5> {
         let x = plant_part(xbar);
-        let dx = self.derivative(t, &x, u_applied, w1, w2);
+        let dx = self.derivative_on(catenary, &x, u_applied, w1, w2);
         SVector::<f64, 5>::new(
             reference - self.contact_force_raw(&x),
             dx[0],

@@ -280,8 +280,21 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
     y.fixed_rows_mut::<CONTROLLER_STATES>(5)
         .copy_from(&ctrl.initial_state());
 
+    // What depends on time alone (catenary, rho, f): RK4's two middle stages share a time, so
+    // the last evaluation is kept and reused.
+    let mut last_time = f64::NAN;
+    let mut last_terms = ((0.0, 0.0), 0.0, 0.0);
+    let mut time_terms = |t: f64| {
+        if t != last_time {
+            let (rho, f) = fault.at(t);
+            last_terms = (plant.catenary(t), rho, f);
+            last_time = t;
+        }
+        last_terms
+    };
+
     // Joined derivative: returns the rate and, for recording, (u, rho, f).
-    let eval = |t: f64, y: &Joined, w: (f64, f64)| -> (Joined, f64, f64, f64) {
+    let mut eval = |t: f64, y: &Joined, w: (f64, f64)| -> (Joined, f64, f64, f64) {
         let xbar: Vector5<f64> = y.fixed_rows::<5>(0).into_owned();
         let z: ControllerState = y.fixed_rows::<CONTROLLER_STATES>(5).into_owned();
         let raw = plant.contact_force_raw(&plant_part(&xbar));
@@ -292,10 +305,17 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
             contact_force_raw: raw,
         };
         let (u, dz) = ctrl.evaluate(&m, &z);
-        let (rho, f) = fault.at(t);
+        let (catenary, rho, f) = time_terms(t);
         let mut d = Joined::zeros();
         d.fixed_rows_mut::<5>(0)
-            .copy_from(&plant.augmented_derivative(t, &xbar, reference, rho * u + f, w.0, w.1));
+            .copy_from(&plant.augmented_derivative_on(
+                catenary,
+                &xbar,
+                reference,
+                rho * u + f,
+                w.0,
+                w.1,
+            ));
         d.fixed_rows_mut::<CONTROLLER_STATES>(5).copy_from(&dz);
         (d, u, rho, f)
     };

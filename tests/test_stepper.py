@@ -49,5 +49,11 @@ def test_stepper_refuses_bad_input(design: pt.LmiDesign) -> None:
         stepper.step(0.0, [0.0, 0.0, float("nan"), 0.0, 0.0], 1e-4)
     with pytest.raises(ValueError, match="dt"):
         stepper.step(0.0, [0.0] * 5, 0.0)
+    with pytest.raises(ValueError, match="xbar"):
+        stepper.step(0.0, "abcde", 1e-4)
+    with pytest.raises(ValueError, match="t has the wrong type"):
+        stepper.output("now", [0.0] * 5)
+    with pytest.raises(ValueError, match="dt"):
+        stepper.step(0.0, [0.0] * 5, None)
     with pytest.raises(ValueError, match="params"):
         pt.AdaptiveFtc(design).stepper("paper")

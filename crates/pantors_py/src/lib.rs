@@ -323,8 +323,8 @@ mod _core {
         state: AdaptiveState<f64>,
     }
 
-    fn xbar_from(xbar: Vec<f64>) -> PyResult<Vector5<f64>> {
-        let v = fixed::<5>(xbar, "xbar")?;
+    fn xbar_from(xbar: &Bound<'_, PyAny>) -> PyResult<Vector5<f64>> {
+        let v = fixed::<5>(float_list(xbar, "xbar")?, "xbar")?;
         for (i, x) in v.iter().enumerate() {
             if !x.is_finite() {
                 return Err(PyValueError::new_err(format!(
@@ -335,7 +335,8 @@ mod _core {
         Ok(Vector5::from(v))
     }
 
-    fn time_from(t: f64) -> PyResult<f64> {
+    fn time_from(t: &Bound<'_, PyAny>) -> PyResult<f64> {
+        let t: f64 = arg(t, "t")?;
         if t.is_finite() {
             Ok(t)
         } else {
@@ -363,8 +364,14 @@ mod _core {
         }
 
         /// Command u [N] for the measured xbar at time t [s]; then advance the estimates by dt [s].
-        fn step(&mut self, t: f64, xbar: Vec<f64>, dt: f64) -> PyResult<f64> {
+        fn step(
+            &mut self,
+            t: &Bound<'_, PyAny>,
+            xbar: &Bound<'_, PyAny>,
+            dt: &Bound<'_, PyAny>,
+        ) -> PyResult<f64> {
             let x = xbar_from(xbar)?;
+            let dt: f64 = arg(dt, "dt")?;
             if !(dt.is_finite() && dt > 0.0) {
                 return Err(PyValueError::new_err(format!(
                     "dt must be finite and > 0, got {dt:?}"
@@ -374,7 +381,7 @@ mod _core {
         }
 
         /// Command u [N] for xbar at time t [s], without advancing the estimates.
-        fn output(&self, t: f64, xbar: Vec<f64>) -> PyResult<f64> {
+        fn output(&self, t: &Bound<'_, PyAny>, xbar: &Bound<'_, PyAny>) -> PyResult<f64> {
             Ok(self
                 .ftc
                 .output_and_rates(time_from(t)?, &xbar_from(xbar)?, &self.state)

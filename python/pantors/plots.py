@@ -19,7 +19,8 @@ from .results import SimResult  # noqa: E402
 def _mark_fault(ax: Axes, res: SimResult) -> None:
     t_fault = res.scenario.fault.fault_time
     if t_fault is not None:
-        ax.axvline(t_fault, color="tab:red", ls=":", lw=1.2, label=f"fault at {t_fault:g} s")
+        ax.axvline(t_fault, color="tab:purple", ls="-", lw=1.0, alpha=0.6,
+                   label=f"fault at {t_fault:g} s")
 
 
 def _save(fig: plt.Figure, path: Path) -> Path:
@@ -70,29 +71,34 @@ def plot_velocities(res: SimResult, path: Path) -> Path:
     return _two_masses(res, path, (1, 2), 1.0, "m/s", "Velocities of the masses (paper Fig. 3)")
 
 
+#: Line styles cycled over the runs, so runs that nearly coincide stay distinguishable.
+_STYLES = ("-", "--", "-.", ":")
+
+
 def plot_contact_force(results: Mapping[str, SimResult], path: Path,
                        t_min: float = 0.0) -> Path:
     """Fig. 4: the contact force of each run against the reference, fault instant marked;
-    below it the same filtered by a 0.5 s moving average to show the mean level."""
+    below it the force averaged over one span passage L / v (``SimResult.span_mean``), which
+    removes the catenary's ripple and shows the mean level the controllers hold."""
     first = next(iter(results.values()))
     fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
-    for name, res in results.items():
+    for i, (name, res) in enumerate(results.items()):
+        style = _STYLES[i % len(_STYLES)]
         keep = res.time >= t_min
-        axes[0].plot(res.time[keep], res.contact_force[keep], lw=0.5, label=name, alpha=0.8)
-        # Full windows only ("valid"), each plotted at its centre: no edge artefacts.
-        n = min(len(res), max(1, int(round(0.5 / (res.time[1] - res.time[0])))))
-        smooth = np.convolve(res.contact_force, np.ones(n) / n, mode="valid")
-        centre = res.time[(n - 1) // 2:(n - 1) // 2 + len(smooth)]
-        axes[1].plot(centre[centre >= t_min], smooth[centre >= t_min], lw=1.2, label=name)
+        axes[0].plot(res.time[keep], res.contact_force[keep], lw=0.5, ls=style, label=name,
+                     alpha=0.8)
+        t, mean = res.span_mean()
+        axes[1].plot(t[t >= t_min], mean[t >= t_min], lw=1.3, ls=style, label=name)
     for ax in axes:
         ax.axhline(first.scenario.reference, color="k", ls="--", lw=1,
                    label=f"reference {first.scenario.reference:g} N")
         _mark_fault(ax, first)
         ax.grid(alpha=0.3)
+    p = first.scenario.params
     axes[0].set_ylabel("contact force F_c [N]")
-    axes[1].set_ylabel("0.5 s moving mean of F_c [N]")
+    axes[1].set_ylabel(f"F_c averaged over a span ({p.span_length / p.speed:.2f} s) [N]")
     axes[1].set_xlabel("time [s]")
-    axes[0].legend(loc="upper right", fontsize=8, ncol=2)
+    axes[1].legend(loc="upper right", fontsize=8, ncol=2)
     fig.suptitle("Contact force (paper Fig. 4)")
     return _save(fig, path)
 

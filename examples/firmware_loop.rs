@@ -9,7 +9,8 @@ use panto_core::augmented::b_bar1;
 use panto_core::integrate::rk4_step;
 use panto_core::paper::paper_p;
 use panto_core::{
-    AdaptiveFtc, AdaptiveGains, AdaptiveState, FaultProfile, PantographParams, Plant,
+    AdaptiveFtc, AdaptiveGains, AdaptiveState, AeroForces, FaultProfile, PantographParams, Plant,
+    PlantInputs,
 };
 
 const PERIOD: f32 = 1e-5; // control period [s] (100 kHz)
@@ -17,14 +18,15 @@ const REFERENCE: f64 = 100.0; // N
 
 fn main() {
     let params = PantographParams::default();
-    // Configuration (flash): gains and P Bbar1. State (RAM): the estimates.
+    // Configuration (flash): gains, P Bbar1, initial estimates. State (RAM): the estimates.
     let ctrl = AdaptiveFtc::new(
         &paper_p().map(|v| v as f32),
         &b_bar1(&params).map(|v| v as f32),
         AdaptiveGains::paper(),
+        AdaptiveState::paper(),
     )
     .expect("valid design");
-    let mut estimates = AdaptiveState::<f32>::paper();
+    let mut estimates = *ctrl.initial();
 
     let plant = Plant::new(&params);
     let fault = FaultProfile::paper();
@@ -40,7 +42,11 @@ fn main() {
         // 2. The actuator holds u for one period while the plant moves on.
         xbar = rk4_step(t, dt, &xbar, |tt, y| {
             let (rho, f) = fault.at(tt);
-            plant.augmented_derivative(tt, y, REFERENCE, rho * u + f, 0.0, 0.0)
+            let inputs = PlantInputs {
+                actuator: rho * u + f,
+                aero: AeroForces::default(),
+            };
+            plant.augmented_derivative(tt, y, REFERENCE, &inputs)
         });
         let fc = plant.contact_force(&Vector4::new(xbar[1], xbar[2], xbar[3], xbar[4]));
         if t >= 11.0 {

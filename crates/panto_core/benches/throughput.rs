@@ -5,7 +5,6 @@ use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Matrix5, Vector5};
-use panto_core::control::adaptive::AdaptiveController;
 use panto_core::{
     AdaptiveFtc, AdaptiveGains, AdaptiveState, ControllerSpec, FixedGain, PantographParams,
     Passive, Scenario, augmented::b_bar1, batch::simulate_batch, simulate,
@@ -14,6 +13,7 @@ use panto_core::{
 fn paper_scenario(controller: ControllerSpec, t_end: f64) -> Scenario {
     Scenario {
         t_end,
+        dt: 1e-4,
         record_every: 100,
         ..Scenario::paper(controller)
     }
@@ -23,11 +23,9 @@ fn adaptive() -> ControllerSpec {
     // A fixed SPD P keeps the benchmark independent of the Python LMI design.
     let p = Matrix5::from_diagonal(&Vector5::new(1e-4, 1e-3, 1e-2, 1.0, 1.0));
     let b = b_bar1(&PantographParams::default());
-    let ftc = AdaptiveFtc::new(&p, &b, AdaptiveGains::paper()).expect("valid P");
-    ControllerSpec::Adaptive(AdaptiveController {
-        ftc,
-        initial: AdaptiveState::paper(),
-    })
+    let ftc =
+        AdaptiveFtc::new(&p, &b, AdaptiveGains::paper(), AdaptiveState::paper()).expect("valid P");
+    ControllerSpec::AdaptiveFtc(ftc)
 }
 
 fn single(c: &mut Criterion) {

@@ -6,11 +6,11 @@ use alloc::vec::Vec;
 use rayon::prelude::*;
 
 use crate::error::CoreError;
-use crate::sim::{Scenario, SimOutput, simulate};
+use crate::sim::{Scenario, SimResult, simulate};
 
 /// Runs every scenario on a pool of `workers` threads (0 = one per core). A refused scenario
 /// gives its error in its slot; the others still run.
-pub fn simulate_batch(scenarios: &[Scenario], workers: usize) -> Vec<Result<SimOutput, CoreError>> {
+pub fn simulate_batch(scenarios: &[Scenario], workers: usize) -> Vec<Result<SimResult, CoreError>> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(workers).build();
     match pool {
         Ok(pool) => pool.install(|| scenarios.par_iter().map(simulate).collect()),

@@ -2,10 +2,9 @@
 //!
 //! rho(t) is a loss of effectiveness in (0, 1]; f(t) a bias force [N].
 
-use alloc::format;
 use alloc::vec::Vec;
 
-use crate::error::{CoreError, finite, positive};
+use crate::error::{CoreError, Rule, all_finite, finite};
 
 /// How a piecewise profile is read between breakpoints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -16,6 +15,27 @@ pub enum Interp {
     Hold,
 }
 
+/// The field paths of one breakpoint profile, as the user spells them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BreakpointFields {
+    /// Path of the times, e.g. `fault.rho_times`.
+    pub times: &'static str,
+    /// Path of the values, e.g. `fault.rho_values`.
+    pub values: &'static str,
+}
+
+/// rho(t)'s breakpoints.
+pub const RHO_FIELDS: BreakpointFields = BreakpointFields {
+    times: "fault.rho_times",
+    values: "fault.rho_values",
+};
+
+/// The piecewise bias's breakpoints.
+pub const BIAS_FIELDS: BreakpointFields = BreakpointFields {
+    times: "fault.bias_times",
+    values: "fault.bias_values",
+};
+
 /// A profile through breakpoints (t_i, v_i), constant before the first and after the last.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Piecewise {
@@ -25,42 +45,15 @@ pub struct Piecewise {
 }
 
 impl Piecewise {
-    /// Validates: at least one point, equal lengths, finite, times strictly increasing.
+    /// Validates: at least one point, equal lengths, finite, times strictly increasing. Errors
+    /// name `fields`.
     pub fn new(
-        field: &str,
+        fields: BreakpointFields,
         times: Vec<f64>,
         values: Vec<f64>,
         interp: Interp,
     ) -> Result<Self, CoreError> {
-        if times.is_empty() {
-            return Err(CoreError::invalid(
-                format!("{field}.times"),
-                "needs at least one breakpoint",
-            ));
-        }
-        if times.len() != values.len() {
-            return Err(CoreError::invalid(
-                field,
-                format!("{} times but {} values", times.len(), values.len()),
-            ));
-        }
-        for (i, (t, v)) in times.iter().zip(&values).enumerate() {
-            finite(&format!("{field}.times[{i}]"), *t)?;
-            finite(&format!("{field}.values[{i}]"), *v)?;
-        }
-        for i in 1..times.len() {
-            if times[i] <= times[i - 1] {
-                return Err(CoreError::invalid(
-                    format!("{field}.times"),
-                    format!(
-                        "must be strictly increasing (no duplicates), got times[{}]={:?} and times[{i}]={:?}",
-                        i - 1,
-                        times[i - 1],
-                        times[i]
-                    ),
-                ));
-            }
-        }
+        check_breakpoints(fields, &times, &values)?;
         Ok(Piecewise {
             times,
             values,
@@ -77,9 +70,19 @@ impl Piecewise {
         }
     }
 
+    /// The breakpoint times [s].
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
     /// The breakpoint values.
     pub fn values(&self) -> &[f64] {
         &self.values
+    }
+
+    /// How the profile is read between breakpoints.
+    pub fn interp(&self) -> Interp {
+        self.interp
     }
 
     /// The value at time t [s].
@@ -156,11 +159,20 @@ impl BiasProfile {
     fn validate(&self) -> Result<(), CoreError> {
         finite("fault.bias_constant", self.constant)?;
         for (i, s) in self.sinusoids.iter().enumerate() {
-            finite(&format!("fault.bias_sinusoids[{i}].amplitude"), s.amplitude)?;
-            finite(&format!("fault.bias_sinusoids[{i}].omega"), s.omega)?;
-            finite(&format!("fault.bias_sinusoids[{i}].phase"), s.phase)?;
+            for (field, v) in [
+                ("fault.bias_sinusoids[].amplitude", s.amplitude),
+                ("fault.bias_sinusoids[].omega", s.omega),
+                ("fault.bias_sinusoids[].phase", s.phase),
+            ] {
+                if !v.is_finite() {
+                    return Err(CoreError::at(field, i, v, Rule::Finite));
+                }
+            }
         }
-        Ok(())
+        match &self.piecewise {
+            Some(p) => check_breakpoints(BIAS_FIELDS, &p.times, &p.values),
+            None => Ok(()),
+        }
     }
 }
 
@@ -184,14 +196,10 @@ impl FaultProfile {
     /// Refuses rho breakpoint values outside (0, 1] and a non-finite bias (the fields are public,
     /// so a profile built by hand is checked again before a run).
     pub fn validate(&self) -> Result<(), CoreError> {
+        check_breakpoints(RHO_FIELDS, &self.rho.times, &self.rho.values)?;
         for (i, &r) in self.rho.values().iter().enumerate() {
-            positive(&format!("fault.rho_values[{i}]"), r)?;
-            if r > 1.0 {
-                return Err(CoreError::value(
-                    format!("fault.rho_values[{i}]"),
-                    r,
-                    "in (0, 1]",
-                ));
+            if !(r > 0.0 && r <= 1.0) {
+                return Err(CoreError::at(RHO_FIELDS.values, i, r, Rule::UnitInterval));
             }
         }
         self.bias.validate()
@@ -229,4 +237,41 @@ impl FaultProfile {
     pub fn at(&self, t: f64) -> (f64, f64) {
         (self.rho.at(t), self.bias.at(t))
     }
+}
+
+/// The rule of every breakpoint profile: at least one point, as many values as times, all
+/// finite, times strictly increasing.
+pub fn check_breakpoints(
+    fields: BreakpointFields,
+    times: &[f64],
+    values: &[f64],
+) -> Result<(), CoreError> {
+    if times.is_empty() {
+        return Err(CoreError::new(fields.times, 0.0, Rule::NotEmpty));
+    }
+    if times.len() != values.len() {
+        return Err(CoreError::new(
+            fields.values,
+            values.len() as f64,
+            Rule::SameLength {
+                other: fields.times,
+                len: times.len(),
+            },
+        ));
+    }
+    all_finite(fields.times, times)?;
+    all_finite(fields.values, values)?;
+    for i in 1..times.len() {
+        if times[i] <= times[i - 1] {
+            return Err(CoreError::at(
+                fields.times,
+                i,
+                times[i],
+                Rule::StrictlyIncreasing {
+                    previous: times[i - 1],
+                },
+            ));
+        }
+    }
+    Ok(())
 }

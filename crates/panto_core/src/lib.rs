@@ -10,11 +10,17 @@
 //!
 //! SI units throughout: m, m/s, N, kg, s.
 //!
-//! `no_std`: build with `default-features = false`. The plant, fault, noise, controller and
-//! integrator code never allocates; the simulation loop allocates only its recording buffers
-//! (through `alloc`), never inside a step. The `std` feature adds the thread-parallel batch runner.
+//! Features:
+//! - none (`default-features = false`): `no_std` without an allocator. The plant, the noise,
+//!   every controller, RK4 and the metrics; nothing allocates, errors included.
+//! - `alloc`: adds the fault profiles (their breakpoints) and the simulation loop (its
+//!   recording buffers, allocated before the first step, never inside one).
+//! - `std` (default): adds the thread-parallel batch runner and the platform's maths.
+//! - `deterministic`: libm's maths everywhere (nalgebra's `libm-force`, a libm normal sampler),
+//!   so std and no_std builds give the same bits. Its noise stream differs from the default's.
 #![cfg_attr(not(feature = "std"), no_std)]
 
+#[cfg(feature = "alloc")]
 extern crate alloc;
 
 pub mod augmented;
@@ -22,6 +28,7 @@ pub mod augmented;
 pub mod batch;
 pub mod control;
 pub mod error;
+#[cfg(feature = "alloc")]
 pub mod fault;
 pub mod integrate;
 pub mod metrics;
@@ -29,13 +36,16 @@ pub mod noise;
 pub mod paper;
 pub mod params;
 pub mod plant;
+#[cfg(feature = "alloc")]
 pub mod sim;
 
 pub use control::adaptive::{AdaptiveFtc, AdaptiveGains, AdaptiveState};
-pub use control::{Controller, ControllerState, FixedGain, Measurement, Passive, Pi};
-pub use error::CoreError;
+pub use control::{Controller, ControllerState, FixedGain, Measurement, PI, Passive};
+pub use error::{CoreError, Rule};
+#[cfg(feature = "alloc")]
 pub use fault::{BiasProfile, FaultProfile, Interp, Piecewise, Sinusoid};
-pub use noise::{NoiseConfig, NoiseSource};
+pub use noise::{AeroForces, Noise, NoiseSource};
 pub use params::PantographParams;
-pub use plant::{Plant, PlantMatrices};
-pub use sim::{ControllerSpec, Scenario, SimOutput, simulate};
+pub use plant::{Catenary, Plant, PlantInputs, PlantMatrices};
+#[cfg(feature = "alloc")]
+pub use sim::{ControllerSpec, Scenario, SimResult, simulate};

@@ -2,7 +2,7 @@
 //! statistical extremes mean +/- 3 sigma, actual extremes, share of lost contact, and the
 //! tracking error against the reference.
 
-use crate::error::{CoreError, finite};
+use crate::error::{CoreError, Rule, all_finite, finite};
 
 /// Statistics of the contact force over a time window.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,23 +46,30 @@ pub fn contact_force_metrics(
     finite("t_to", t_to)?;
     finite("reference", reference)?;
     if t_to < t_from {
-        return Err(CoreError::value("t_to", t_to, ">= t_from"));
-    }
-    if contact_force.len() != time.len() || contact_force_raw.len() != time.len() {
-        return Err(CoreError::invalid(
-            "contact_force",
-            "must have one value per time sample",
+        return Err(CoreError::new(
+            "t_to",
+            t_to,
+            Rule::AtLeast { limit: t_from },
         ));
     }
     for (name, values) in [
-        ("time", time),
         ("contact_force", contact_force),
         ("contact_force_raw", contact_force_raw),
     ] {
-        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-            finite(&alloc::format!("{name}[{i}]"), values[i])?;
+        if values.len() != time.len() {
+            return Err(CoreError::new(
+                name,
+                values.len() as f64,
+                Rule::SameLength {
+                    other: "time",
+                    len: time.len(),
+                },
+            ));
         }
     }
+    all_finite("time", time)?;
+    all_finite("contact_force", contact_force)?;
+    all_finite("contact_force_raw", contact_force_raw)?;
     let dt = if time.len() > 1 {
         time[1] - time[0]
     } else {
@@ -85,9 +92,10 @@ pub fn contact_force_metrics(
         iae += e.abs() * dt;
     }
     if n == 0 {
-        return Err(CoreError::invalid(
+        return Err(CoreError::new(
             "t_from",
-            alloc::format!("no samples between t_from = {t_from:?} and t_to = {t_to:?}"),
+            t_from,
+            Rule::SamplesInWindow { t_to },
         ));
     }
     let nf = n as f64;

@@ -3,14 +3,22 @@
 //! omega_1 (on the frame, beside the uplift) and omega_2 (on the head).
 
 use rand::SeedableRng;
-use rand_distr::{Distribution, StandardNormal};
 use rand_pcg::Pcg64Mcg;
 
-use crate::error::{CoreError, non_negative, positive};
+use crate::error::{CoreError, Rule, non_negative, positive};
+
+/// The aerodynamic forces held over one noise sample [N].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AeroForces {
+    /// omega_1, on the frame beside the uplift [N].
+    pub frame: f64,
+    /// omega_2, on the head [N].
+    pub head: f64,
+}
 
 /// Noise settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NoiseConfig {
+pub struct Noise {
     /// Noise power [N^2 s]; the held samples have variance power / sample_time. 0 = off.
     pub power: f64,
     /// Hold time Ts [s]; must be a whole number of integration steps.
@@ -19,10 +27,10 @@ pub struct NoiseConfig {
     pub seed: u64,
 }
 
-impl NoiseConfig {
+impl Noise {
     /// No noise.
     pub fn off() -> Self {
-        NoiseConfig {
+        Noise {
             power: 0.0,
             sample_time: 0.01,
             seed: 0,
@@ -37,10 +45,10 @@ impl NoiseConfig {
         // 1e300 / 1e-10 overflows: every held sample would be infinite.
         let variance = self.power / self.sample_time;
         if !variance.is_finite() {
-            return Err(CoreError::value(
+            return Err(CoreError::new(
                 "noise.power / noise.sample_time",
                 variance,
-                "finite (the sample variance)",
+                Rule::Finite,
             ));
         }
         Ok(())
@@ -70,7 +78,7 @@ pub struct NoiseSource {
 
 impl NoiseSource {
     /// Both streams, seeded from `config.seed` (stream 1 and stream 2 get different seeds).
-    pub fn new(config: &NoiseConfig) -> Self {
+    pub fn new(config: &Noise) -> Self {
         NoiseSource {
             frame: Pcg64Mcg::seed_from_u64(mix(config.seed)),
             head: Pcg64Mcg::seed_from_u64(mix(config.seed ^ 0xA5A5_A5A5_5A5A_5A5A)),
@@ -78,14 +86,44 @@ impl NoiseSource {
         }
     }
 
-    /// The next held pair (omega_1, omega_2) [N]; (0, 0) without drawing when the power is 0.
+    /// The next held pair (omega_1, omega_2) [N]; zero without drawing when the power is 0.
     #[inline]
-    pub fn next_pair(&mut self) -> (f64, f64) {
+    pub fn next_pair(&mut self) -> AeroForces {
         if self.std == 0.0 {
-            return (0.0, 0.0);
+            return AeroForces::default();
         }
-        let a: f64 = StandardNormal.sample(&mut self.frame);
-        let b: f64 = StandardNormal.sample(&mut self.head);
-        (self.std * a, self.std * b)
+        let a = standard_normal(&mut self.frame);
+        let b = standard_normal(&mut self.head);
+        AeroForces {
+            frame: self.std * a,
+            head: self.std * b,
+        }
+    }
+}
+
+/// One N(0, 1) draw: rand_distr's ziggurat (its tails use the platform's exp and ln when std
+/// is on, libm's without).
+#[cfg(not(feature = "deterministic"))]
+#[inline]
+fn standard_normal(rng: &mut Pcg64Mcg) -> f64 {
+    use rand_distr::{Distribution, StandardNormal};
+    StandardNormal.sample(rng)
+}
+
+/// One N(0, 1) draw under `deterministic`: Marsaglia's polar method on libm's `log` and `sqrt`
+/// (the second variate is dropped), so std and no_std builds draw the same bits. rand_distr's
+/// ziggurat cannot promise that: its tails follow num-traits, which std switches to the
+/// platform's maths. This stream differs from the default build's.
+#[cfg(feature = "deterministic")]
+#[inline]
+fn standard_normal(rng: &mut Pcg64Mcg) -> f64 {
+    use rand_distr::{Distribution, StandardUniform};
+    loop {
+        let (a, b): (f64, f64) = (StandardUniform.sample(rng), StandardUniform.sample(rng));
+        let (u, v) = (2.0 * a - 1.0, 2.0 * b - 1.0);
+        let s = u * u + v * v;
+        if s > 0.0 && s < 1.0 {
+            return u * libm::sqrt(-2.0 * libm::log(s) / s);
+        }
     }
 }

@@ -3,8 +3,9 @@
 use nalgebra::Matrix5;
 
 use crate::augmented::b_bar1;
-use crate::control::adaptive::{AdaptiveController, AdaptiveFtc, AdaptiveGains, AdaptiveState};
+use crate::control::adaptive::{AdaptiveFtc, AdaptiveGains, AdaptiveState};
 use crate::params::PantographParams;
+#[cfg(feature = "alloc")]
 use crate::sim::{ControllerSpec, Scenario};
 
 /// P of the LMI design (22)-(23) of the paper plant at uncertainty scale 0.9, as
@@ -25,25 +26,18 @@ pub fn paper_p() -> Matrix5<f64> {
 }
 
 /// The adaptive FTC with Section 4's gains, initial estimates and [`PAPER_P`].
-pub fn paper_adaptive() -> AdaptiveController {
-    let ftc = AdaptiveFtc::new(
+pub fn paper_adaptive() -> AdaptiveFtc<f64> {
+    AdaptiveFtc::new(
         &paper_p(),
         &b_bar1(&PantographParams::default()),
         AdaptiveGains::paper(),
+        AdaptiveState::paper(),
     )
-    .expect("PAPER_P is symmetric positive definite");
-    AdaptiveController {
-        ftc,
-        initial: AdaptiveState::paper(),
-    }
+    .expect("PAPER_P is symmetric positive definite")
 }
 
-/// Section 4's scenario with the adaptive FTC, at dt = 1e-5 s (the paper's x0 makes the first
-/// milliseconds too stiff for RK4 at 1e-4 s), recorded at 1 kHz.
+/// Section 4's scenario with the adaptive FTC ([`Scenario::paper`]: dt = 1e-5 s, 1 kHz).
+#[cfg(feature = "alloc")]
 pub fn paper_scenario() -> Scenario {
-    Scenario {
-        dt: 1e-5,
-        record_every: 100,
-        ..Scenario::paper(ControllerSpec::Adaptive(paper_adaptive()))
-    }
+    Scenario::paper(ControllerSpec::AdaptiveFtc(paper_adaptive()))
 }

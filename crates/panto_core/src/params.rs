@@ -1,8 +1,6 @@
 //! Pantograph and catenary parameters, Table 1 of the paper.
 
-use alloc::format;
-
-use crate::error::{CoreError, finite, non_negative, positive};
+use crate::error::{CoreError, Rule, all_finite, non_negative, positive};
 
 /// Two-mass pantograph on a periodically varying catenary (eqs. 1-2). SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,16 +73,14 @@ impl PantographParams {
         ] {
             non_negative(name, v)?;
         }
-        for (i, d) in self.deltas.iter().enumerate() {
-            finite(&format!("params.deltas[{i}]"), *d)?;
-        }
+        all_finite("params.deltas", &self.deltas)?;
         // speed / span_length overflows for a huge speed over a tiny span: sin(inf t) is NaN.
         let ratio = self.speed / self.span_length;
         if !ratio.is_finite() {
-            return Err(CoreError::value(
+            return Err(CoreError::new(
                 "params.speed / params.span_length",
                 ratio,
-                "finite",
+                Rule::Finite,
             ));
         }
         Ok(())

@@ -6,7 +6,26 @@
 
 use nalgebra::{Matrix1x4, Matrix4, SVector, Vector4};
 
+use crate::noise::AeroForces;
 use crate::params::PantographParams;
+
+/// The catenary at the contact point at one instant, eq. (1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Catenary {
+    /// kc(t) [N/m].
+    pub stiffness: f64,
+    /// bc(t) [N s/m].
+    pub damping: f64,
+}
+
+/// The forces that drive the plant at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlantInputs {
+    /// What the (faulty) actuator delivers to the frame, rho u + f [N].
+    pub actuator: f64,
+    /// The aerodynamic forces [N].
+    pub aero: AeroForces,
+}
 
 /// The nominal linear model (4): xdot = A x + B1 (u + w1) + B2 w2, y = C x.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,10 +106,13 @@ impl Plant {
 
     /// Catenary stiffness kc(t) [N/m] and damping bc(t) [N s/m] at the contact point, eq. (1).
     #[inline]
-    pub fn catenary(&self, t: f64) -> (f64, f64) {
+    pub fn catenary(&self, t: f64) -> Catenary {
         let p = &self.params;
         let s = libm::sin(self.omega_span * t);
-        (p.kc0 + p.kc1 * s, p.bc0 + p.bc1 * s)
+        Catenary {
+            stiffness: p.kc0 + p.kc1 * s,
+            damping: p.bc0 + p.bc1 * s,
+        }
     }
 
     /// Unclipped contact force C x [N] (head-suspension force).
@@ -106,73 +128,59 @@ impl Plant {
         self.contact_force_raw(x).max(0.0)
     }
 
-    /// dx/dt of eq. (6) at time t [s] for the actuator force on the frame `u_applied` = rho u + f
-    /// [N] and the aerodynamic forces `w1` (frame) and `w2` (head) [N].
+    /// dx/dt of eq. (6) at time t [s] under the actuator and aerodynamic forces `inputs`.
     #[inline]
-    pub fn derivative(
-        &self,
-        t: f64,
-        x: &Vector4<f64>,
-        u_applied: f64,
-        w1: f64,
-        w2: f64,
-    ) -> Vector4<f64> {
-        self.derivative_on(self.catenary(t), x, u_applied, w1, w2)
+    pub fn derivative(&self, t: f64, x: &Vector4<f64>, inputs: &PlantInputs) -> Vector4<f64> {
+        self.derivative_on(&self.catenary(t), x, inputs)
     }
 
-    /// [`Plant::derivative`] for a catenary (kc [N/m], bc [N s/m]) already evaluated at the
-    /// time in question (the simulation shares it between RK4 stages at the same time).
+    /// [`Plant::derivative`] for a catenary already evaluated at the time in question (the
+    /// simulation shares it between RK4 stages at the same time).
     #[inline]
     pub fn derivative_on(
         &self,
-        (kc, bc): (f64, f64),
+        catenary: &Catenary,
         x: &Vector4<f64>,
-        u_applied: f64,
-        w1: f64,
-        w2: f64,
+        inputs: &PlantInputs,
     ) -> Vector4<f64> {
         let p = &self.params;
+        let (kc, bc) = (catenary.stiffness, catenary.damping);
+        let (w1, w2) = (inputs.aero.frame, inputs.aero.head);
         let (v1, v2, x1, x2) = (x[0], x[1], x[2], x[3]);
         let d = &p.deltas;
         // Suspension force on the head (the raw contact force) acts on both masses.
         let suspension = p.k1 * (x2 - x1) + p.b1 * (v2 - v1);
         let acc1 = (-bc * v1 - kc * x1 + suspension + w2) / p.m1
             + (d[0] * v1 + d[1] * v2 + d[2] * x1 + d[3] * x2);
-        let acc2 = (-p.b2 * v2 - suspension + u_applied + w1) / p.m2
+        let acc2 = (-p.b2 * v2 - suspension + inputs.actuator + w1) / p.m2
             + (d[4] * v1 + d[5] * v2 + d[6] * x1 + d[7] * x2);
         Vector4::new(acc1, acc2, v1, v2)
     }
-}
 
-impl Plant {
     /// d/dt of the augmented state xbar = [chi, x] (eq. 7): chi' = y_r - C x and eq. (6) for x,
-    /// under the actuator force `u_applied` = rho u + f [N] and the aerodynamic forces [N].
+    /// for the reference y_r [N] under `inputs`.
     #[inline]
     pub fn augmented_derivative(
         &self,
         t: f64,
         xbar: &SVector<f64, 5>,
         reference: f64,
-        u_applied: f64,
-        w1: f64,
-        w2: f64,
+        inputs: &PlantInputs,
     ) -> SVector<f64, 5> {
-        self.augmented_derivative_on(self.catenary(t), xbar, reference, u_applied, w1, w2)
+        self.augmented_derivative_on(&self.catenary(t), xbar, reference, inputs)
     }
 
-    /// [`Plant::augmented_derivative`] for a catenary (kc, bc) already evaluated.
+    /// [`Plant::augmented_derivative`] for a catenary already evaluated.
     #[inline]
     pub fn augmented_derivative_on(
         &self,
-        catenary: (f64, f64),
+        catenary: &Catenary,
         xbar: &SVector<f64, 5>,
         reference: f64,
-        u_applied: f64,
-        w1: f64,
-        w2: f64,
+        inputs: &PlantInputs,
     ) -> SVector<f64, 5> {
         let x = plant_part(xbar);
-        let dx = self.derivative_on(catenary, &x, u_applied, w1, w2);
+        let dx = self.derivative_on(catenary, &x, inputs);
         SVector::<f64, 5>::new(
             reference - self.contact_force_raw(&x),
             dx[0],

@@ -1,21 +1,20 @@
 //! The simulation loop: plant, faults, noise and controller integrated together by RK4,
 //! decimated recording, divergence detection.
 
-use alloc::format;
 use alloc::vec::Vec;
 
 use nalgebra::{SVector, Vector5};
 
-use crate::control::adaptive::AdaptiveController;
+use crate::control::adaptive::AdaptiveFtc;
 use crate::control::{
-    CONTROLLER_STATES, Controller, ControllerState, FixedGain, Measurement, Passive, Pi,
+    CONTROLLER_STATES, Controller, ControllerState, FixedGain, Measurement, PI, Passive,
 };
-use crate::error::{CoreError, finite, positive};
+use crate::error::{CoreError, Rule, all_finite, finite, positive};
 use crate::fault::FaultProfile;
 use crate::integrate::rk4_step_from_k1;
-use crate::noise::{NoiseConfig, NoiseSource};
+use crate::noise::{AeroForces, Noise, NoiseSource};
 use crate::params::PantographParams;
-use crate::plant::{Plant, plant_part};
+use crate::plant::{Catenary, Plant, PlantInputs, plant_part};
 
 /// Size of the joined state: xbar (5) and the controller's own state.
 pub const JOINED_STATES: usize = 5 + CONTROLLER_STATES;
@@ -28,6 +27,17 @@ pub const RECORDED_VALUES_PER_SAMPLE: usize = 1 + 5 + 2 + 2 + 2 + 2 + CONTROLLER
 /// Most RK4 steps one run may take (a day of simulated time at 1 us).
 pub const MAX_STEPS: f64 = 1e11;
 
+/// Default budget of one run's recording [bytes] (2 GiB).
+pub const DEFAULT_MAX_OUTPUT_BYTES: u64 = 2 << 30;
+
+/// RK4 step of the paper scenario [s]. The paper's x(0) = [0, 0, 0, 0, 1] (frame 1 m off)
+/// makes the adaptive laws stiff for the first milliseconds: RK4 at 1e-4 s diverges at
+/// t = 0.2 ms; 1e-5 s agrees with 2e-6 s (docs/paper.md).
+pub const PAPER_DT: f64 = 1e-5;
+
+/// Record every this many steps in the paper scenario (1 kHz at [`PAPER_DT`]).
+pub const PAPER_RECORD_EVERY: usize = 100;
+
 /// Which controller closes the loop.
 // Built once per run and never moved in the loop, so the adaptive variant's size costs nothing.
 #[allow(clippy::large_enum_variant)]
@@ -38,9 +48,9 @@ pub enum ControllerSpec {
     /// u = K xbar + u0.
     FixedGain(FixedGain),
     /// PI on the contact force.
-    Pi(Pi),
+    PI(PI),
     /// The paper's adaptive robust FTC.
-    Adaptive(AdaptiveController),
+    AdaptiveFtc(AdaptiveFtc<f64>),
 }
 
 impl ControllerSpec {
@@ -50,8 +60,8 @@ impl ControllerSpec {
         match self {
             ControllerSpec::Passive(c) => c.validate(),
             ControllerSpec::FixedGain(c) => c.validate(),
-            ControllerSpec::Pi(c) => c.validate(),
-            ControllerSpec::Adaptive(c) => c.validate(),
+            ControllerSpec::PI(c) => c.validate(),
+            ControllerSpec::AdaptiveFtc(c) => c.validate(),
         }
     }
 }
@@ -64,7 +74,7 @@ pub struct Scenario {
     /// Actuator faults.
     pub fault: FaultProfile,
     /// Aerodynamic noise.
-    pub noise: NoiseConfig,
+    pub noise: Noise,
     /// The controller.
     pub controller: ControllerSpec,
     /// Reference contact force y_r [N].
@@ -85,12 +95,13 @@ pub struct Scenario {
 
 impl Scenario {
     /// Section 4's setting around a given controller: paper params, fault and noise (power 100,
-    /// Ts = 0.01 s, seed 0), y_r = 100 N, x0 = [0, 0, 0, 0, 1], 20 s at dt = 1e-4 s, record every 10.
+    /// Ts = 0.01 s, seed 0), y_r = 100 N, x0 = [0, 0, 0, 0, 1], 20 s at [`PAPER_DT`] = 1e-5 s,
+    /// recorded every [`PAPER_RECORD_EVERY`] = 100 steps (1 kHz), as Python's `Scenario.paper`.
     pub fn paper(controller: ControllerSpec) -> Self {
         Scenario {
             params: PantographParams::default(),
             fault: FaultProfile::paper(),
-            noise: NoiseConfig {
+            noise: Noise {
                 power: 100.0,
                 sample_time: 0.01,
                 seed: 0,
@@ -99,10 +110,10 @@ impl Scenario {
             reference: 100.0,
             x0: [0.0, 0.0, 0.0, 0.0, 1.0],
             t_end: 20.0,
-            dt: 1e-4,
-            record_every: 10,
+            dt: PAPER_DT,
+            record_every: PAPER_RECORD_EVERY,
             divergence_bound: 10.0,
-            max_output_bytes: 2 << 30,
+            max_output_bytes: DEFAULT_MAX_OUTPUT_BYTES,
         }
     }
 
@@ -132,35 +143,36 @@ impl Scenario {
         self.noise.validate()?;
         self.controller.validate()?;
         finite("reference", self.reference)?;
-        for (i, v) in self.x0.iter().enumerate() {
-            finite(&format!("x0[{i}]"), *v)?;
-        }
+        all_finite("x0", &self.x0)?;
         positive("t_end", self.t_end)?;
         positive("dt", self.dt)?;
         if self.dt > self.t_end {
-            return Err(CoreError::value("dt", self.dt, "<= t_end"));
+            return Err(CoreError::new(
+                "dt",
+                self.dt,
+                Rule::AtMost { limit: self.t_end },
+            ));
         }
         let steps = self.t_end / self.dt;
         if !steps.is_finite() || steps > MAX_STEPS {
-            return Err(CoreError::invalid(
-                "t_end",
-                format!("t_end / dt must be at most {MAX_STEPS:e} steps, got {steps:e}"),
+            return Err(CoreError::new(
+                "t_end / dt",
+                steps,
+                Rule::AtMost { limit: MAX_STEPS },
             ));
         }
         if (steps - libm::round(steps)).abs() > 1e-6 * steps.max(1.0) {
-            return Err(CoreError::invalid(
+            return Err(CoreError::new(
                 "t_end",
-                format!(
-                    "must be a whole number of steps dt = {:?}, got t_end = {:?}",
-                    self.dt, self.t_end
-                ),
+                self.t_end,
+                Rule::WholeSteps { dt: self.dt },
             ));
         }
         if self.record_every < 1 {
-            return Err(CoreError::value(
+            return Err(CoreError::new(
                 "record_every",
                 self.record_every as f64,
-                ">= 1",
+                Rule::AtLeast { limit: 1.0 },
             ));
         }
         positive("divergence_bound", self.divergence_bound)?;
@@ -169,25 +181,22 @@ impl Scenario {
             && (per_sample - libm::round(per_sample)).abs() <= 1e-6 * per_sample;
         // Without noise the hold time is never used, so any sample time is accepted.
         if self.noise.power > 0.0 && !whole {
-            return Err(CoreError::invalid(
+            return Err(CoreError::new(
                 "noise.sample_time",
-                format!(
-                    "must be a whole number of steps dt = {:?}, got {:?} ({per_sample} steps)",
-                    self.dt, self.noise.sample_time
-                ),
+                self.noise.sample_time,
+                Rule::WholeSteps { dt: self.dt },
             ));
         }
         let bytes = self.output_bytes();
         if bytes > self.max_output_bytes {
-            return Err(CoreError::invalid(
+            return Err(CoreError::new(
                 "record_every",
-                format!(
-                    "the recording would take {bytes} bytes ({} samples), over the budget of {} bytes; \
-                     raise record_every (now {}) or shorten t_end",
-                    self.n_records(),
-                    self.max_output_bytes,
-                    self.record_every
-                ),
+                self.record_every as f64,
+                Rule::RecordingBudget {
+                    bytes,
+                    samples: self.n_records() as u64,
+                    budget: self.max_output_bytes,
+                },
             ));
         }
         Ok(())
@@ -196,7 +205,7 @@ impl Scenario {
 
 /// Recorded channels, one entry per recorded sample (matrices flattened row by row).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct SimOutput {
+pub struct SimResult {
     /// Time [s].
     pub time: Vec<f64>,
     /// xbar = [chi, x1', x2', x1, x2], 5 per sample.
@@ -221,9 +230,9 @@ pub struct SimOutput {
     pub diverged_at: Option<f64>,
 }
 
-impl SimOutput {
+impl SimResult {
     fn with_capacity(n: usize) -> Self {
-        SimOutput {
+        SimResult {
             time: Vec::with_capacity(n),
             states: Vec::with_capacity(5 * n),
             contact_force: Vec::with_capacity(n),
@@ -250,18 +259,18 @@ impl SimOutput {
 }
 
 /// Runs a validated scenario.
-pub fn simulate(sc: &Scenario) -> Result<SimOutput, CoreError> {
+pub fn simulate(sc: &Scenario) -> Result<SimResult, CoreError> {
     sc.validate()?;
     Ok(match &sc.controller {
         ControllerSpec::Passive(c) => run(sc, c),
         ControllerSpec::FixedGain(c) => run(sc, c),
-        ControllerSpec::Pi(c) => run(sc, c),
-        ControllerSpec::Adaptive(c) => run(sc, c),
+        ControllerSpec::PI(c) => run(sc, c),
+        ControllerSpec::AdaptiveFtc(c) => run(sc, c),
     })
 }
 
 /// The loop, monomorphised per controller so the step has no dynamic dispatch.
-fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
+fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimResult {
     let plant = Plant::new(&sc.params);
     let fault = &sc.fault;
     let reference = sc.reference;
@@ -271,7 +280,7 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
     let per_sample = sc.steps_per_noise_sample();
     let bound = sc.divergence_bound;
     let mut noise = NoiseSource::new(&sc.noise);
-    let mut out = SimOutput::with_capacity(sc.n_records());
+    let mut out = SimResult::with_capacity(sc.n_records());
 
     let mut y = Joined::zeros();
     for i in 0..5 {
@@ -283,7 +292,14 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
     // What depends on time alone (catenary, rho, f): RK4's two middle stages share a time, so
     // the last evaluation is kept and reused.
     let mut last_time = f64::NAN;
-    let mut last_terms = ((0.0, 0.0), 0.0, 0.0);
+    let mut last_terms = (
+        Catenary {
+            stiffness: 0.0,
+            damping: 0.0,
+        },
+        0.0,
+        0.0,
+    );
     let mut time_terms = |t: f64| {
         if t != last_time {
             let (rho, f) = fault.at(t);
@@ -294,7 +310,7 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
     };
 
     // Joined derivative: returns the rate and, for recording, (u, rho, f).
-    let mut eval = |t: f64, y: &Joined, w: (f64, f64)| -> (Joined, f64, f64, f64) {
+    let mut eval = |t: f64, y: &Joined, aero: AeroForces| -> (Joined, f64, f64, f64) {
         let xbar: Vector5<f64> = y.fixed_rows::<5>(0).into_owned();
         let z: ControllerState = y.fixed_rows::<CONTROLLER_STATES>(5).into_owned();
         let raw = plant.contact_force_raw(&plant_part(&xbar));
@@ -309,18 +325,19 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
         let mut d = Joined::zeros();
         d.fixed_rows_mut::<5>(0)
             .copy_from(&plant.augmented_derivative_on(
-                catenary,
+                &catenary,
                 &xbar,
                 reference,
-                rho * u + f,
-                w.0,
-                w.1,
+                &PlantInputs {
+                    actuator: rho * u + f,
+                    aero,
+                },
             ));
         d.fixed_rows_mut::<CONTROLLER_STATES>(5).copy_from(&dz);
         (d, u, rho, f)
     };
 
-    let mut w = (0.0, 0.0);
+    let mut w = AeroForces::default();
     for k in 0..=n {
         let t = k as f64 * dt;
         if k % per_sample == 0 {
@@ -339,8 +356,8 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimOutput {
             out.u_applied.push(rho * u + f);
             out.rho.push(rho);
             out.bias.push(f);
-            out.omega.push(w.0);
-            out.omega.push(w.1);
+            out.omega.push(w.frame);
+            out.omega.push(w.head);
             out.controller_states.extend_from_slice(&y.as_slice()[5..]);
         }
         if k == n {

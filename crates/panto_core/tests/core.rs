@@ -2,15 +2,22 @@
 
 use nalgebra::Vector5;
 use panto_core::batch::simulate_batch;
+use panto_core::fault::RHO_FIELDS;
 use panto_core::{
-    ControllerSpec, FaultProfile, FixedGain, Interp, NoiseConfig, NoiseSource, PantographParams,
-    Passive, Piecewise, Scenario, simulate,
+    AeroForces, ControllerSpec, CoreError, FaultProfile, FixedGain, Interp, Noise, NoiseSource,
+    PantographParams, Passive, Piecewise, Scenario, simulate,
 };
+
+/// The field path of an error, index filled in.
+fn path(e: CoreError) -> String {
+    e.field_path().to_string()
+}
 
 fn passive(t_end: f64) -> Scenario {
     Scenario {
         t_end,
         dt: 1e-4,
+        record_every: 10,
         ..Scenario::paper(ControllerSpec::Passive(Passive { uplift: 100.0 }))
     }
 }
@@ -29,7 +36,7 @@ fn paper_fault_profile_at_and_between_breakpoints() {
         assert!((f.at(t).0 - rho).abs() < 1e-12, "rho({t})");
     }
     assert!((f.at(0.5).1 - 20.0 * (1.5f64).sin()).abs() < 1e-12);
-    let hold = Piecewise::new("rho", vec![0.0, 2.0], vec![1.0, 0.5], Interp::Hold).unwrap();
+    let hold = Piecewise::new(RHO_FIELDS, vec![0.0, 2.0], vec![1.0, 0.5], Interp::Hold).unwrap();
     assert_eq!(
         (hold.at(1.999), hold.at(2.0), hold.at(9.0)),
         (1.0, 0.5, 0.5)
@@ -41,35 +48,33 @@ fn bad_inputs_name_the_field_and_value() {
     let mut sc = passive(1.0);
     sc.params.m1 = 0.0;
     let e = simulate(&sc).unwrap_err();
-    assert_eq!(e.field(), "params.m1");
+    assert_eq!(path(e), "params.m1");
     assert!(e.to_string().contains("0.0"), "{e}");
 
     let mut sc = passive(1.0);
     sc.params.deltas[3] = f64::NAN;
-    assert_eq!(simulate(&sc).unwrap_err().field(), "params.deltas[3]");
+    assert_eq!(path(simulate(&sc).unwrap_err()), "params.deltas[3]");
 
     let mut sc = passive(1.0);
     sc.dt = 3e-3; // 0.01 s noise hold is not a whole number of 3 ms steps
     sc.t_end = 0.9;
-    assert_eq!(simulate(&sc).unwrap_err().field(), "noise.sample_time");
+    assert_eq!(path(simulate(&sc).unwrap_err()), "noise.sample_time");
 
     let mut sc = passive(1.0);
     sc.record_every = 0;
-    assert_eq!(simulate(&sc).unwrap_err().field(), "record_every");
+    assert_eq!(path(simulate(&sc).unwrap_err()), "record_every");
 
     let e = Piecewise::new(
-        "fault.rho",
+        RHO_FIELDS,
         vec![0.0, 1.0, 1.0],
         vec![1.0, 0.5, 0.4],
         Interp::Linear,
     )
     .unwrap_err();
-    assert_eq!(e.field(), "fault.rho.times");
-    let rho = Piecewise::new("fault.rho", vec![0.0], vec![1.5], Interp::Linear).unwrap();
+    assert_eq!(path(e), "fault.rho_times[2]");
+    let rho = Piecewise::new(RHO_FIELDS, vec![0.0], vec![1.5], Interp::Linear).unwrap();
     assert_eq!(
-        FaultProfile::new(rho, FaultProfile::none().bias)
-            .unwrap_err()
-            .field(),
+        path(FaultProfile::new(rho, FaultProfile::none().bias).unwrap_err()),
         "fault.rho_values[0]"
     );
 
@@ -82,24 +87,24 @@ fn bad_inputs_name_the_field_and_value() {
 
 #[test]
 fn noise_streams_are_seeded_and_scaled() {
-    let cfg = NoiseConfig {
+    let cfg = Noise {
         power: 100.0,
         sample_time: 0.01,
         seed: 7,
     };
-    let draw = |cfg: &NoiseConfig| {
+    let draw = |cfg: &Noise| {
         let mut s = NoiseSource::new(cfg);
         (0..20_000).map(|_| s.next_pair()).collect::<Vec<_>>()
     };
     let a = draw(&cfg);
     assert_eq!(a, draw(&cfg));
-    assert_ne!(a, draw(&NoiseConfig { seed: 8, ..cfg }));
-    let var: f64 = a.iter().map(|p| p.0 * p.0).sum::<f64>() / a.len() as f64;
+    assert_ne!(a, draw(&Noise { seed: 8, ..cfg }));
+    let var: f64 = a.iter().map(|p| p.frame * p.frame).sum::<f64>() / a.len() as f64;
     assert!((var / 1e4 - 1.0).abs() < 0.05, "variance {var}");
     assert!(
-        draw(&NoiseConfig { power: 0.0, ..cfg })
+        draw(&Noise { power: 0.0, ..cfg })
             .iter()
-            .all(|p| *p == (0.0, 0.0))
+            .all(|p| *p == AeroForces::default())
     );
 }
 
@@ -113,7 +118,7 @@ fn constant_catenary_passive_settles_to_the_uplift() {
         ..Default::default()
     };
     sc.fault = FaultProfile::none();
-    sc.noise = NoiseConfig::off();
+    sc.noise = Noise::off();
     sc.x0 = [0.0; 5];
     let out = simulate(&sc).unwrap();
     let last = *out.contact_force.last().unwrap();
@@ -157,15 +162,35 @@ fn hand_built_controllers_and_faults_are_checked_before_a_run() {
         k: Vector5::new(f64::NAN, 0.0, 0.0, 0.0, 0.0),
         u0: 0.0,
     });
-    assert_eq!(simulate(&sc).unwrap_err().field(), "controller.K[0]");
+    assert_eq!(path(simulate(&sc).unwrap_err()), "controller.K[0]");
 
     let mut sc = passive(1.0);
-    let mut ctrl = panto_core::paper::paper_adaptive();
-    ctrl.initial.k4_hat = -1.0;
-    sc.controller = ControllerSpec::Adaptive(ctrl);
-    assert_eq!(simulate(&sc).unwrap_err().field(), "controller.k4_hat0");
+    let ctrl = panto_core::paper::paper_adaptive();
+    let mut initial = *ctrl.initial();
+    initial.k4_hat = -1.0;
+    let e = panto_core::AdaptiveFtc::new(
+        &panto_core::paper::paper_p(),
+        &panto_core::augmented::b_bar1(&PantographParams::default()),
+        *ctrl.gains(),
+        initial,
+    )
+    .unwrap_err();
+    assert_eq!(path(e), "controller.k4_hat0");
+    sc.controller = ControllerSpec::AdaptiveFtc(ctrl);
+    assert!(simulate(&sc).is_ok());
+
+    let mut sc = passive(1.0);
+    sc.fault.bias.sinusoids.push(panto_core::Sinusoid {
+        amplitude: 1.0,
+        omega: f64::INFINITY,
+        phase: 0.0,
+    });
+    assert_eq!(
+        path(simulate(&sc).unwrap_err()),
+        "fault.bias_sinusoids[1].omega"
+    );
 
     let mut sc = passive(1.0);
     sc.fault.rho = Piecewise::constant(0.0);
-    assert_eq!(simulate(&sc).unwrap_err().field(), "fault.rho_values[0]");
+    assert_eq!(path(simulate(&sc).unwrap_err()), "fault.rho_values[0]");
 }

@@ -2,10 +2,12 @@
 //! u held until the next call) gives the same contact force as the integrated simulation.
 
 use nalgebra::{Vector4, Vector5};
+use panto_core::fault::RHO_FIELDS;
 use panto_core::integrate::rk4_step;
+use panto_core::noise::AeroForces;
 use panto_core::paper::paper_adaptive;
 use panto_core::{
-    AdaptiveState, ControllerSpec, FaultProfile, NoiseConfig, Plant, Scenario, simulate,
+    AdaptiveState, ControllerSpec, FaultProfile, Noise, Plant, PlantInputs, Scenario, simulate,
 };
 
 const DT: f64 = 1e-5;
@@ -25,7 +27,11 @@ fn plant_step(
 ) -> Vector5<f64> {
     rk4_step(t, DT, xbar, |tt, y| {
         let (rho, f) = fault.at(tt);
-        plant.augmented_derivative(tt, y, REFERENCE, rho * u + f, 0.0, 0.0)
+        let inputs = PlantInputs {
+            actuator: rho * u + f,
+            aero: AeroForces::default(),
+        };
+        plant.augmented_derivative(tt, y, REFERENCE, &inputs)
     })
 }
 
@@ -34,7 +40,7 @@ fn firmware_stepping_matches_integrated_simulation() {
     let ctrl = paper_adaptive();
     let fault = FaultProfile::new(
         panto_core::Piecewise::new(
-            "rho",
+            RHO_FIELDS,
             vec![0.0, 0.5, 0.7],
             vec![1.0, 1.0, 0.3],
             panto_core::Interp::Linear,
@@ -45,19 +51,19 @@ fn firmware_stepping_matches_integrated_simulation() {
     .unwrap();
     let sc = Scenario {
         fault: fault.clone(),
-        noise: NoiseConfig::off(),
+        noise: Noise::off(),
         x0: X0,
         t_end: T_END,
         dt: DT,
         record_every: 100,
-        ..Scenario::paper(ControllerSpec::Adaptive(ctrl))
+        ..Scenario::paper(ControllerSpec::AdaptiveFtc(ctrl))
     };
     let integrated = simulate(&sc).unwrap();
     assert!(integrated.diverged_at.is_none());
 
     // Firmware loop: one controller call per period, command held (zero-order hold).
     let plant = Plant::new(&sc.params);
-    let mut state: AdaptiveState<f64> = ctrl.initial;
+    let mut state: AdaptiveState<f64> = *ctrl.initial();
     let mut xbar = Vector5::from(X0);
     let n = (T_END / DT).round() as usize;
     let mut worst: f64 = 0.0;
@@ -71,7 +77,7 @@ fn firmware_stepping_matches_integrated_simulation() {
         if k == n {
             break;
         }
-        let u = ctrl.ftc.step(&mut state, t, &xbar, DT);
+        let u = ctrl.step(&mut state, t, &xbar, DT);
         xbar = plant_step(&plant, &fault, t, &xbar, u);
     }
     // Holding u for 10 us instead of integrating it continuously: a first-order difference.
@@ -87,12 +93,15 @@ fn f32_controller_agrees_with_f64() {
     let c64 = paper_adaptive();
     let p32 = panto_core::paper::paper_p().map(|v| v as f32);
     let b32 = panto_core::augmented::b_bar1(&Default::default()).map(|v| v as f32);
-    let c32 = panto_core::AdaptiveFtc::new(&p32, &b32, panto_core::AdaptiveGains::<f32>::paper())
-        .unwrap();
+    let c32 = panto_core::AdaptiveFtc::new(
+        &p32,
+        &b32,
+        panto_core::AdaptiveGains::<f32>::paper(),
+        AdaptiveState::paper(),
+    )
+    .unwrap();
     let xbar = Vector5::new(0.5, 0.01, -0.02, 0.0143, 0.0354);
-    let (u64_, _) = c64
-        .ftc
-        .output_and_rates(1.0, &xbar, &AdaptiveState::paper());
+    let (u64_, _) = c64.output_and_rates(1.0, &xbar, &AdaptiveState::paper());
     let (u32_, _) = c32.output_and_rates(1.0f32, &xbar.map(|v| v as f32), &AdaptiveState::paper());
     let rel = ((u32_ as f64) - u64_).abs() / u64_.abs().max(1.0);
     assert!(rel < 1e-3, "f32 u = {u32_}, f64 u = {u64_}");

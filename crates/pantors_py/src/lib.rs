@@ -1,433 +1,135 @@
-//! Thin pyo3 layer over panto_core: converts plain Python dicts and lists into core types,
-//! releases the GIL around every run, and maps core errors to ValueError.
-//!
-//! Every argument is taken as a plain Python object and converted here, so a wrong type, a
-//! missing key or an out-of-range value is a ValueError naming the field, never a TypeError,
-//! an OverflowError or a Rust panic.
+//! Thin pyo3 layer over panto_core: spec dicts in (converted and checked by `convert`, whose
+//! value rules are the core's), numpy arrays out, the GIL released around every run, and every
+//! refusal a `pantors.errors.InputError` naming the field.
 
-use nalgebra::{Matrix5, Vector5};
-use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
+mod convert;
+mod stepper;
+
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use panto_core::augmented::{AugmentedMatrices, b_bar1};
-use panto_core::control::adaptive::AdaptiveController;
+use panto_core::control::adaptive::check_spd as core_check_spd;
 use panto_core::metrics::contact_force_metrics;
-use panto_core::sim::SimOutput;
-use panto_core::{
-    AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, CoreError,
-    FaultProfile, FixedGain, Interp, NoiseConfig, NoiseSource, PantographParams, Passive, Pi,
-    Piecewise, PlantMatrices, Scenario, Sinusoid,
-};
-use pyo3::exceptions::PyValueError;
+use panto_core::{NoiseSource, PantographParams, PlantMatrices};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyByteArray, PyBytes, PyDict, PyString};
+use pyo3::types::PyDict;
+
+use convert::{
+    arg, as_dict, controller_from, core_err, core_err_in, fault_from, input_error, matrix5,
+    noise_from, params_from, result_dict, scenario_from,
+};
 
 /// Budget of `noise_samples` [bytes], as for a run's recording.
-const MAX_NOISE_BYTES: u64 = 2 << 30;
+const MAX_NOISE_BYTES: u64 = panto_core::sim::DEFAULT_MAX_OUTPUT_BYTES;
 
 /// Most worker threads a batch starts (each costs a thread stack).
 const MAX_WORKERS: usize = 1024;
 
-fn core_err(e: CoreError) -> PyErr {
-    PyValueError::new_err(e.to_string())
-}
-
-fn shown(v: &Bound<'_, PyAny>) -> String {
-    v.repr()
-        .map(|r| r.to_string())
-        .unwrap_or_else(|_| "?".into())
-}
-
-/// Converts one argument; a mistyped value is a ValueError naming `field` and the value.
-/// Bools are refused: Python would turn True into 1 or 1.0 without a word.
-fn arg<'py, T>(v: &Bound<'py, PyAny>, field: &str) -> PyResult<T>
-where
-    T: for<'a> FromPyObject<'a, 'py>,
-{
-    if v.is_instance_of::<PyBool>() {
-        return Err(PyValueError::new_err(format!(
-            "{field} has the wrong type: {}",
-            shown(v)
-        )));
+/// A float64 array argument (contiguous or not), or an InputError naming `field`.
+fn array_arg(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<f64>> {
+    match v.extract::<PyReadonlyArray1<'_, f64>>() {
+        Ok(a) => Ok(a.as_array().iter().copied().collect()),
+        Err(_) => Err(input_error(
+            v.py(),
+            field,
+            v.clone().unbind(),
+            format!(
+                "{field} must be a 1-D float64 numpy array, got {}",
+                v.get_type()
+            ),
+        )),
     }
-    v.extract::<T>()
-        .map_err(|_| PyValueError::new_err(format!("{field} has the wrong type: {}", shown(v))))
-}
-
-fn get<'py>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<Bound<'py, PyAny>> {
-    d.get_item(key)?
-        .ok_or_else(|| PyValueError::new_err(format!("{ctx}.{key} is missing")))
-}
-
-/// Reads `key` from a spec dict; a missing or mistyped entry is a ValueError naming `ctx.key`.
-fn item<'py, T>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<T>
-where
-    T: for<'a> FromPyObject<'a, 'py>,
-{
-    arg(&get(d, ctx, key)?, &format!("{ctx}.{key}"))
-}
-
-/// Reads a bool flag (the one place a bool is the right type).
-fn flag(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<bool> {
-    let v = get(d, ctx, key)?;
-    v.cast::<PyBool>().map(|b| b.is_true()).map_err(|_| {
-        PyValueError::new_err(format!("{ctx}.{key} must be a bool, got {}", shown(&v)))
-    })
-}
-
-/// A dict argument, or a ValueError naming `field`.
-fn as_dict<'py>(v: &Bound<'py, PyAny>, field: &str) -> PyResult<Bound<'py, PyDict>> {
-    v.cast::<PyDict>()
-        .cloned()
-        .map_err(|_| PyValueError::new_err(format!("{field} must be a dict, got {}", shown(v))))
-}
-
-fn sub<'py>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<Bound<'py, PyDict>> {
-    as_dict(&get(d, ctx, key)?, &format!("{ctx}.{key}"))
-}
-
-fn fixed<const N: usize>(v: Vec<f64>, field: &str) -> PyResult<[f64; N]> {
-    let n = v.len();
-    v.try_into()
-        .map_err(|_| PyValueError::new_err(format!("{field} must have {N} entries, got {n}")))
-}
-
-/// A list of floats. Text, bytes and bools are refused (pyo3 alone would read b"abcde" as
-/// [97.0, 98.0, ...] and True as 1.0), and a bad entry is named by its index.
-fn float_list(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<f64>> {
-    if v.is_instance_of::<PyString>()
-        || v.is_instance_of::<PyBytes>()
-        || v.is_instance_of::<PyByteArray>()
-    {
-        return Err(PyValueError::new_err(format!(
-            "{field} must be a list of numbers, got {}",
-            shown(v)
-        )));
-    }
-    let items: Vec<Bound<'_, PyAny>> = arg(v, field)?;
-    items
-        .iter()
-        .enumerate()
-        .map(|(i, x)| arg::<f64>(x, &format!("{field}[{i}]")))
-        .collect()
-}
-
-/// Reads a list of floats from a spec dict.
-fn floats(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<Vec<f64>> {
-    float_list(&get(d, ctx, key)?, &format!("{ctx}.{key}"))
-}
-
-fn matrix5(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Matrix5<f64>> {
-    let rows = arg::<Vec<Bound<'_, PyAny>>>(v, field)?
-        .iter()
-        .enumerate()
-        .map(|(i, r)| float_list(r, &format!("{field}[{i}]")))
-        .collect::<PyResult<Vec<_>>>()?;
-    if rows.len() != 5 || rows.iter().any(|r| r.len() != 5) {
-        return Err(PyValueError::new_err(format!(
-            "{field} must have shape (5, 5)"
-        )));
-    }
-    Ok(Matrix5::from_fn(|i, j| rows[i][j]))
-}
-
-fn interp(name: &str, field: &str) -> PyResult<Interp> {
-    match name {
-        "linear" => Ok(Interp::Linear),
-        "hold" => Ok(Interp::Hold),
-        other => Err(PyValueError::new_err(format!(
-            "{field} must be 'linear' or 'hold', got {other:?}"
-        ))),
-    }
-}
-
-fn params_from(d: &Bound<'_, PyDict>) -> PyResult<PantographParams> {
-    let c = "params";
-    let p = PantographParams {
-        m1: item(d, c, "m1")?,
-        b1: item(d, c, "b1")?,
-        k1: item(d, c, "k1")?,
-        m2: item(d, c, "m2")?,
-        b2: item(d, c, "b2")?,
-        kc0: item(d, c, "kc0")?,
-        kc1: item(d, c, "kc1")?,
-        bc0: item(d, c, "bc0")?,
-        bc1: item(d, c, "bc1")?,
-        deltas: fixed::<8>(floats(d, c, "deltas")?, "params.deltas")?,
-        speed: item(d, c, "speed")?,
-        span_length: item(d, c, "span_length")?,
-        nominal: flag(d, c, "nominal")?,
-    };
-    p.validate().map_err(core_err)?;
-    Ok(p)
-}
-
-fn fault_from(d: &Bound<'_, PyDict>) -> PyResult<FaultProfile> {
-    let c = "fault";
-    let rho_interp: String = item(d, c, "rho_interp")?;
-    let rho = Piecewise::new(
-        "fault.rho",
-        floats(d, c, "rho_times")?,
-        floats(d, c, "rho_values")?,
-        interp(&rho_interp, "fault.rho_interp")?,
-    )
-    .map_err(core_err)?;
-    let bias_times = floats(d, c, "bias_times")?;
-    let bias_interp: String = item(d, c, "bias_interp")?;
-    let piecewise = if bias_times.is_empty() {
-        None
-    } else {
-        Some(
-            Piecewise::new(
-                "fault.bias",
-                bias_times,
-                floats(d, c, "bias_values")?,
-                interp(&bias_interp, "fault.bias_interp")?,
-            )
-            .map_err(core_err)?,
-        )
-    };
-    let entries: Vec<Bound<'_, PyAny>> = item(d, c, "bias_sinusoids")?;
-    let mut sinusoids = Vec::with_capacity(entries.len());
-    for (i, e) in entries.iter().enumerate() {
-        let field = format!("fault.bias_sinusoids[{i}]");
-        let [amplitude, omega, phase] = fixed::<3>(float_list(e, &field)?, &field)?;
-        sinusoids.push(Sinusoid {
-            amplitude,
-            omega,
-            phase,
-        });
-    }
-    let bias = BiasProfile {
-        constant: item(d, c, "bias_constant")?,
-        sinusoids,
-        piecewise,
-    };
-    FaultProfile::new(rho, bias).map_err(core_err)
-}
-
-fn noise_from(d: &Bound<'_, PyDict>) -> PyResult<NoiseConfig> {
-    let c = "noise";
-    let n = NoiseConfig {
-        power: item(d, c, "power")?,
-        sample_time: item(d, c, "sample_time")?,
-        seed: item(d, c, "seed")?,
-    };
-    n.validate().map_err(core_err)?;
-    Ok(n)
-}
-
-fn controller_from(d: &Bound<'_, PyDict>, params: &PantographParams) -> PyResult<ControllerSpec> {
-    let c = "controller";
-    let kind: String = item(d, c, "kind")?;
-    let spec = match kind.as_str() {
-        "passive" => {
-            ControllerSpec::Passive(Passive::new(item(d, c, "uplift")?).map_err(core_err)?)
-        }
-        "fixed_gain" => {
-            let k = fixed::<5>(floats(d, c, "K")?, "controller.K")?;
-            ControllerSpec::FixedGain(
-                FixedGain::new(Vector5::from(k), item(d, c, "u0")?).map_err(core_err)?,
-            )
-        }
-        "pi" => ControllerSpec::Pi(
-            Pi::new(item(d, c, "kp")?, item(d, c, "ki")?, item(d, c, "u0")?).map_err(core_err)?,
-        ),
-        "adaptive" => {
-            let p = matrix5(&get(d, c, "P")?, "controller.P")?;
-            let g = sub(d, c, "gains")?;
-            let gc = "controller.gains";
-            let gains = AdaptiveGains {
-                gamma: matrix5(&get(&g, gc, "Gamma")?, "controller.gains.Gamma")?,
-                gamma1: item(&g, gc, "gamma1")?,
-                gamma2: item(&g, gc, "gamma2")?,
-                eta: item(&g, gc, "eta")?,
-                rho0: item(&g, gc, "rho0")?,
-                epsilon: item(&g, gc, "epsilon")?,
-                beta: item(&g, gc, "beta")?,
-            };
-            let ftc = AdaptiveFtc::new(&p, &b_bar1(params), gains).map_err(core_err)?;
-            let initial = AdaptiveState {
-                k1_hat: Vector5::from(fixed::<5>(floats(d, c, "k1_hat0")?, "controller.k1_hat0")?),
-                k4_hat: item(d, c, "k4_hat0")?,
-                k5_hat: item(d, c, "k5_hat0")?,
-            };
-            initial.validate().map_err(core_err)?;
-            ControllerSpec::Adaptive(AdaptiveController { ftc, initial })
-        }
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "controller.kind {other:?} is not one of passive, fixed_gain, pi, adaptive"
-            )));
-        }
-    };
-    Ok(spec)
-}
-
-fn scenario_from(d: &Bound<'_, PyDict>) -> PyResult<Scenario> {
-    let c = "scenario";
-    let params = params_from(&sub(d, c, "params")?)?;
-    let record_every: i64 = item(d, c, "record_every")?;
-    if record_every < 1 {
-        return Err(PyValueError::new_err(format!(
-            "record_every must be >= 1, got {record_every}"
-        )));
-    }
-    let sc = Scenario {
-        params,
-        fault: fault_from(&sub(d, c, "fault")?)?,
-        noise: noise_from(&sub(d, c, "noise")?)?,
-        controller: controller_from(&sub(d, c, "controller")?, &params)?,
-        reference: item(d, c, "reference")?,
-        x0: fixed::<5>(floats(d, c, "x0")?, "x0")?,
-        t_end: item(d, c, "t_end")?,
-        dt: item(d, c, "dt")?,
-        record_every: record_every as usize,
-        divergence_bound: item(d, c, "divergence_bound")?,
-        max_output_bytes: item(d, c, "max_output_bytes")?,
-    };
-    sc.validate().map_err(core_err)?;
-    Ok(sc)
-}
-
-fn output_dict<'py>(py: Python<'py>, out: SimOutput) -> PyResult<Bound<'py, PyDict>> {
-    let n = out.time.len();
-    let d = PyDict::new(py);
-    d.set_item("time", out.time.into_pyarray(py))?;
-    d.set_item("states", out.states.into_pyarray(py).reshape([n, 5])?)?;
-    d.set_item("contact_force", out.contact_force.into_pyarray(py))?;
-    d.set_item("contact_force_raw", out.contact_force_raw.into_pyarray(py))?;
-    d.set_item("u", out.u.into_pyarray(py))?;
-    d.set_item("u_applied", out.u_applied.into_pyarray(py))?;
-    d.set_item("rho", out.rho.into_pyarray(py))?;
-    d.set_item("bias", out.bias.into_pyarray(py))?;
-    d.set_item("omega", out.omega.into_pyarray(py).reshape([n, 2])?)?;
-    d.set_item(
-        "controller_states",
-        out.controller_states
-            .into_pyarray(py)
-            .reshape([n, panto_core::control::CONTROLLER_STATES])?,
-    )?;
-    d.set_item("diverged_at", out.diverged_at)?;
-    Ok(d)
 }
 
 #[pymodule]
 mod _core {
     use super::*;
 
-    /// The adaptive FTC stepped at a fixed rate from a measured xbar, the way firmware runs it
-    /// (panto_core's AdaptiveFtc::step): each call returns u for (t, xbar) and advances the
-    /// estimates over [t, t + dt] with xbar held. Hold u until the next call.
-    #[pyclass(module = "pantors._core")]
-    struct AdaptiveStepper {
-        ftc: AdaptiveFtc<f64>,
-        state: AdaptiveState<f64>,
+    #[pymodule_export]
+    use crate::stepper::AdaptiveStepper;
+
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        // Look numpy's C API up now, at import: a first lookup later, inside a run, could meet
+        // a pending KeyboardInterrupt and fail.
+        let _ = PyArray1::<f64>::zeros(m.py(), 0, false);
+        m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        m.add(
+            "RECORDED_VALUES_PER_SAMPLE",
+            panto_core::sim::RECORDED_VALUES_PER_SAMPLE,
+        )?;
+        m.add("CONTROLLER_STATES", panto_core::control::CONTROLLER_STATES)?;
+        m.add("MAX_STEPS", panto_core::sim::MAX_STEPS)?;
+        m.add(
+            "DEFAULT_MAX_OUTPUT_BYTES",
+            panto_core::sim::DEFAULT_MAX_OUTPUT_BYTES,
+        )?;
+        m.add("MAX_WORKERS", MAX_WORKERS)?;
+        m.add("MAX_NOISE_SAMPLES", MAX_NOISE_BYTES / 16)?;
+        m.add("PAPER_DT", panto_core::sim::PAPER_DT)?;
+        m.add("PAPER_RECORD_EVERY", panto_core::sim::PAPER_RECORD_EVERY)?;
+        Ok(())
     }
 
-    fn xbar_from(xbar: &Bound<'_, PyAny>) -> PyResult<Vector5<f64>> {
-        let v = fixed::<5>(float_list(xbar, "xbar")?, "xbar")?;
-        for (i, x) in v.iter().enumerate() {
-            if !x.is_finite() {
-                return Err(PyValueError::new_err(format!(
-                    "xbar[{i}] must be finite, got {x:?}"
-                )));
-            }
-        }
-        Ok(Vector5::from(v))
-    }
-
-    fn time_from(t: &Bound<'_, PyAny>) -> PyResult<f64> {
-        let t: f64 = arg(t, "t")?;
-        if t.is_finite() {
-            Ok(t)
-        } else {
-            Err(PyValueError::new_err(format!(
-                "t must be finite, got {t:?}"
-            )))
-        }
-    }
-
-    #[pymethods]
-    impl AdaptiveStepper {
-        /// From an adaptive controller dict and a params dict (AdaptiveFtc.to_core(), params.to_core()).
-        #[new]
-        fn new(controller: &Bound<'_, PyAny>, params: &Bound<'_, PyAny>) -> PyResult<Self> {
-            let p = params_from(&as_dict(params, "params")?)?;
-            match controller_from(&as_dict(controller, "controller")?, &p)? {
-                ControllerSpec::Adaptive(c) => Ok(AdaptiveStepper {
-                    ftc: c.ftc,
-                    state: c.initial,
-                }),
-                _ => Err(PyValueError::new_err(
-                    "controller.kind must be 'adaptive' for a stepper",
-                )),
-            }
-        }
-
-        /// Command u [N] for the measured xbar at time t [s]; then advance the estimates by dt [s].
-        fn step(
-            &mut self,
-            t: &Bound<'_, PyAny>,
-            xbar: &Bound<'_, PyAny>,
-            dt: &Bound<'_, PyAny>,
-        ) -> PyResult<f64> {
-            let x = xbar_from(xbar)?;
-            let dt: f64 = arg(dt, "dt")?;
-            if !(dt.is_finite() && dt > 0.0) {
-                return Err(PyValueError::new_err(format!(
-                    "dt must be finite and > 0, got {dt:?}"
-                )));
-            }
-            Ok(self.ftc.step(&mut self.state, time_from(t)?, &x, dt))
-        }
-
-        /// Command u [N] for xbar at time t [s], without advancing the estimates.
-        fn output(&self, t: &Bound<'_, PyAny>, xbar: &Bound<'_, PyAny>) -> PyResult<f64> {
-            Ok(self
-                .ftc
-                .output_and_rates(time_from(t)?, &xbar_from(xbar)?, &self.state)
-                .0)
-        }
-
-        /// K1hat (5 entries).
-        #[getter]
-        fn k1_hat(&self) -> Vec<f64> {
-            self.state.k1_hat.iter().copied().collect()
-        }
-
-        /// k4hat.
-        #[getter]
-        fn k4_hat(&self) -> f64 {
-            self.state.k4_hat
-        }
-
-        /// k5hat.
-        #[getter]
-        fn k5_hat(&self) -> f64 {
-            self.state.k5_hat
-        }
-    }
-
-    /// Checks a scenario dict without running it (raises ValueError naming the field).
+    /// Checks a params spec (`PantographParams.to_core()`); raises InputError naming the field.
     #[pyfunction]
-    fn validate_scenario(spec: &Bound<'_, PyAny>) -> PyResult<()> {
-        scenario_from(&as_dict(spec, "scenario")?).map(|_| ())
-    }
-
-    /// Checks a params dict (raises ValueError naming the field).
-    #[pyfunction]
-    fn validate_params(spec: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn check_params(spec: &Bound<'_, PyAny>) -> PyResult<()> {
         params_from(&as_dict(spec, "params")?).map(|_| ())
     }
 
-    /// Runs one scenario dict; returns a dict of numpy arrays.
+    /// Checks a fault spec (`FaultProfile.to_core()`).
+    #[pyfunction]
+    fn check_fault(spec: &Bound<'_, PyAny>) -> PyResult<()> {
+        fault_from(&as_dict(spec, "fault")?).map(|_| ())
+    }
+
+    /// Checks a noise spec (`Noise.to_core()`).
+    #[pyfunction]
+    fn check_noise(spec: &Bound<'_, PyAny>) -> PyResult<()> {
+        noise_from(&as_dict(spec, "noise")?).map(|_| ())
+    }
+
+    /// Checks a controller spec (`Passive/FixedGain/PI/AdaptiveFtc.to_core()`).
+    #[pyfunction]
+    fn check_controller(spec: &Bound<'_, PyAny>) -> PyResult<()> {
+        controller_from(&as_dict(spec, "controller")?, &PantographParams::default()).map(|_| ())
+    }
+
+    /// Checks adaptive gains (`AdaptiveGains.to_core()`).
+    #[pyfunction]
+    fn check_gains(spec: &Bound<'_, PyAny>) -> PyResult<()> {
+        convert::gains_from(&as_dict(spec, "controller.gains")?).map(|_| ())
+    }
+
+    /// Checks a whole scenario spec without running it.
+    #[pyfunction]
+    fn check_scenario(spec: &Bound<'_, PyAny>) -> PyResult<()> {
+        scenario_from(&as_dict(spec, "scenario")?).map(|_| ())
+    }
+
+    /// Checks that a 5x5 matrix is finite, symmetric (1e-9 of its largest entry) and positive
+    /// definite: the core's rule for P and Gamma. `field` names it in the error.
+    #[pyfunction]
+    fn check_spd(field: &Bound<'_, PyAny>, matrix: &Bound<'_, PyAny>) -> PyResult<()> {
+        let name: String = arg(field, "field")?;
+        let m = matrix5(matrix, &name)?;
+        core_check_spd("matrix", &m).map_err(|e| {
+            // The core names its own fields statically; this one is the caller's.
+            let msg = e.to_string().replacen("matrix", &name, 1);
+            input_error(matrix.py(), &name, matrix.clone().unbind(), msg)
+        })
+    }
+
+    /// Runs one scenario spec; returns a dict of numpy arrays.
     #[pyfunction]
     fn simulate<'py>(py: Python<'py>, spec: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
         let sc = scenario_from(&as_dict(spec, "scenario")?)?;
-        let out = py.detach(|| panto_core::simulate(&sc)).map_err(core_err)?;
-        output_dict(py, out)
+        let out = py
+            .detach(|| panto_core::simulate(&sc))
+            .map_err(|e| core_err(py, e))?;
+        result_dict(py, out)
     }
 
-    /// Runs many scenario dicts on `workers` threads (0 = all cores, at most 1024).
+    /// Runs many scenario specs on `workers` threads (0 = all cores, at most MAX_WORKERS).
     #[pyfunction]
     fn simulate_batch<'py>(
         py: Python<'py>,
@@ -439,31 +141,40 @@ mod _core {
             .iter()
             .enumerate()
             .map(|(i, s)| {
-                scenario_from(&as_dict(s, &format!("specs[{i}]"))?)
-                    .map_err(|e| PyValueError::new_err(format!("specs[{i}]: {}", e.value(py))))
+                scenario_from(&as_dict(s, &format!("specs[{i}]"))?).map_err(|e| {
+                    let msg = format!("specs[{i}]: {}", e.value(py));
+                    let field = e
+                        .value(py)
+                        .getattr("field")
+                        .and_then(|f| f.extract::<String>())
+                        .unwrap_or_else(|_| format!("specs[{i}]"));
+                    let value = e.value(py).getattr("value").map(|v| v.unbind());
+                    input_error(py, &field, value.unwrap_or_else(|_| py.None()), msg)
+                })
             })
             .collect::<PyResult<Vec<_>>>()?;
-        let workers: i64 = arg(workers, "workers")?;
-        if !(0..=MAX_WORKERS as i64).contains(&workers) {
-            return Err(PyValueError::new_err(format!(
-                "workers must be in 0..={MAX_WORKERS}, got {workers}"
-            )));
+        let n: i64 = arg(workers, "workers")?;
+        if !(0..=MAX_WORKERS as i64).contains(&n) {
+            return Err(input_error(
+                py,
+                "workers",
+                workers.clone().unbind(),
+                format!("workers must be in 0..={MAX_WORKERS}, got {n}"),
+            ));
         }
         // More threads than scenarios only costs stacks; results do not depend on the count.
-        let workers = (workers as usize).min(scenarios.len().max(1));
-        let outs = py.detach(|| panto_core::batch::simulate_batch(&scenarios, workers));
+        let n = (n as usize).min(scenarios.len().max(1));
+        let outs = py.detach(|| panto_core::batch::simulate_batch(&scenarios, n));
         outs.into_iter()
             .enumerate()
             .map(|(i, r)| {
-                output_dict(
-                    py,
-                    r.map_err(|e| PyValueError::new_err(format!("specs[{i}]: {e}")))?,
-                )
+                let out = r.map_err(|e| core_err_in(py, e, &format!("specs[{i}]: ")))?;
+                result_dict(py, out)
             })
             .collect()
     }
 
-    /// A, B1, B2, C, Abar, Bbar1, Bbar2 of the nominal plant as nested lists.
+    /// A, B1, B2, C, Abar, Bbar1, Bbar2 of the nominal plant as numpy arrays.
     #[pyfunction]
     fn plant_matrices<'py>(
         py: Python<'py>,
@@ -472,21 +183,21 @@ mod _core {
         let p = params_from(&as_dict(params, "params")?)?;
         let m = PlantMatrices::new(&p);
         let aug = AugmentedMatrices::new(&p);
-        let rows = |r: usize, c: usize, f: &dyn Fn(usize, usize) -> f64| -> Vec<Vec<f64>> {
-            (0..r).map(|i| (0..c).map(|j| f(i, j)).collect()).collect()
-        };
         let d = PyDict::new(py);
-        d.set_item("A", rows(4, 4, &|i, j| m.a[(i, j)]))?;
-        d.set_item("B1", rows(4, 1, &|i, _| m.b1[i]))?;
-        d.set_item("B2", rows(4, 1, &|i, _| m.b2[i]))?;
-        d.set_item("C", rows(1, 4, &|_, j| m.c[j]))?;
-        d.set_item("Abar", rows(5, 5, &|i, j| aug.a_bar[(i, j)]))?;
-        d.set_item("Bbar1", rows(5, 1, &|i, _| aug.b_bar1[i]))?;
-        d.set_item("Bbar2", rows(5, 2, &|i, j| aug.b_bar2[(i, j)]))?;
+        d.set_item("A", convert::array2(py, 4, 4, |i, j| m.a[(i, j)])?)?;
+        d.set_item("B1", convert::array2(py, 4, 1, |i, _| m.b1[i])?)?;
+        d.set_item("B2", convert::array2(py, 4, 1, |i, _| m.b2[i])?)?;
+        d.set_item("C", convert::array2(py, 1, 4, |_, j| m.c[j])?)?;
+        d.set_item("Abar", convert::array2(py, 5, 5, |i, j| aug.a_bar[(i, j)])?)?;
+        d.set_item("Bbar1", convert::array2(py, 5, 1, |i, _| aug.b_bar1[i])?)?;
+        d.set_item(
+            "Bbar2",
+            convert::array2(py, 5, 2, |i, j| aug.b_bar2[(i, j)])?,
+        )?;
         Ok(d)
     }
 
-    /// Contact-force statistics over [t_from, t_to] (see panto_core::metrics).
+    /// Contact-force statistics over [t_from, t_to] [s] of float64 arrays (panto_core::metrics).
     #[pyfunction]
     fn metrics<'py>(
         py: Python<'py>,
@@ -497,9 +208,9 @@ mod _core {
         t_from: &Bound<'py, PyAny>,
         t_to: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let time = float_list(time, "time")?;
-        let contact_force = float_list(contact_force, "contact_force")?;
-        let contact_force_raw = float_list(contact_force_raw, "contact_force_raw")?;
+        let time = array_arg(time, "time")?;
+        let contact_force = array_arg(contact_force, "contact_force")?;
+        let contact_force_raw = array_arg(contact_force_raw, "contact_force_raw")?;
         let (reference, t_from, t_to): (f64, f64, f64) = (
             arg(reference, "reference")?,
             arg(t_from, "t_from")?,
@@ -513,7 +224,7 @@ mod _core {
             t_from,
             t_to,
         )
-        .map_err(core_err)?;
+        .map_err(|e| core_err(py, e))?;
         let d = PyDict::new(py);
         d.set_item("mean", m.mean)?;
         d.set_item("std", m.std)?;
@@ -528,40 +239,52 @@ mod _core {
         Ok(d)
     }
 
-    /// P of the paper design baked into the Rust core (panto_core::paper::PAPER_P), 5x5 lists.
+    /// P of the paper design baked into the Rust core (panto_core::paper::PAPER_P), (5, 5).
     #[pyfunction]
-    fn paper_p() -> Vec<Vec<f64>> {
-        panto_core::paper::PAPER_P
-            .iter()
-            .map(|r| r.to_vec())
-            .collect()
+    fn paper_p(py: Python<'_>) -> PyResult<Bound<'_, PyArray2<f64>>> {
+        convert::array2(py, 5, 5, |i, j| panto_core::paper::PAPER_P[i][j])
     }
 
-    /// `n` held noise pairs (omega_1, omega_2) [N] of a noise dict, shape (n, 2).
+    /// Bbar1 = [0, 0, 1/m2, 0, 0] of a params spec, (5,).
+    #[pyfunction]
+    fn b_bar1_of<'py>(
+        py: Python<'py>,
+        params: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let p = params_from(&as_dict(params, "params")?)?;
+        Ok(b_bar1(&p).as_slice().to_vec().into_pyarray(py))
+    }
+
+    /// `n` held noise pairs (omega_1, omega_2) [N] of a noise spec, shape (n, 2).
     #[pyfunction]
     fn noise_samples<'py>(
         py: Python<'py>,
         noise: &Bound<'py, PyAny>,
         n: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let cfg = noise_from(&as_dict(noise, "noise")?)?;
-        let n: i64 = arg(n, "n")?;
+        let count: i64 = arg(n, "n")?;
         // 16 bytes a pair; refuse before allocating (a failed allocation aborts the process).
         let max = (MAX_NOISE_BYTES / 16) as i64;
-        if !(0..=max).contains(&n) {
-            return Err(PyValueError::new_err(format!(
-                "n must be in 0..={max} (16 bytes a pair, budget {MAX_NOISE_BYTES} bytes), got {n}"
-            )));
+        if !(0..=max).contains(&count) {
+            return Err(input_error(
+                py,
+                "n",
+                n.clone().unbind(),
+                format!(
+                    "n must be in 0..={max} (16 bytes a pair, budget {MAX_NOISE_BYTES} bytes), \
+                     got {count}"
+                ),
+            ));
         }
-        let n = n as usize;
+        let count = count as usize;
         let mut src = NoiseSource::new(&cfg);
-        let mut v = Vec::with_capacity(2 * n);
-        for _ in 0..n {
-            let (a, b) = src.next_pair();
-            v.push(a);
-            v.push(b);
+        let mut v = Vec::with_capacity(2 * count);
+        for _ in 0..count {
+            let w = src.next_pair();
+            v.push(w.frame);
+            v.push(w.head);
         }
-        let arr: Bound<'py, PyArray1<f64>> = v.into_pyarray(py);
-        Ok(arr.reshape([n, 2])?.into_any())
+        v.into_pyarray(py).reshape([count, 2])
     }
 }

@@ -8,15 +8,16 @@
 //! * k4hat' = gamma1 |s| - gamma1 e_t k4hat / 2                  (33)
 //! * k5hat' = -gamma2 e_t k5hat / 2 + gamma2 eta s^2 / 2          (35)
 //!
-//! Configuration ([`AdaptiveFtc`]: gains and P Bbar1) is kept apart from state
-//! ([`AdaptiveState`]: the estimates), so one configuration can drive many states. The maths is
-//! generic over nalgebra's `RealField` (f64 in the simulator, f32 on a small microcontroller),
-//! allocation-free and `no_std`.
+//! [`AdaptiveFtc`] is the configuration (gains, P Bbar1) with the estimates to start from; the
+//! running estimates are an [`AdaptiveState`] of their own, so one configuration can drive many
+//! states. The maths is generic over nalgebra's `RealField` (f64 in the simulator, f32 on a
+//! small microcontroller), allocation-free and `no_std`.
 
 use nalgebra::{RealField, SMatrix, SVector};
 
 use super::{Controller, ControllerState, Measurement};
-use crate::error::CoreError;
+use crate::error::{CoreError, Rule};
+use crate::integrate::rk4_step_from_k1;
 
 fn to_f64<T: RealField + Copy>(v: T) -> f64 {
     v.to_subset().unwrap_or(f64::NAN)
@@ -71,30 +72,30 @@ impl<T: RealField + Copy> AdaptiveGains<T> {
             ("controller.gains.beta", self.beta, false),
         ] {
             let x = to_f64(v);
-            let ok = x.is_finite() && if strict { x > 0.0 } else { x >= 0.0 };
-            if !ok {
-                return Err(CoreError::value(
-                    name,
-                    x,
-                    if strict {
-                        "finite and > 0"
-                    } else {
-                        "finite and >= 0"
-                    },
-                ));
+            if !(x.is_finite() && if strict { x > 0.0 } else { x >= 0.0 }) {
+                let rule = if strict {
+                    Rule::Positive
+                } else {
+                    Rule::NonNegative
+                };
+                return Err(CoreError::new(name, x, rule));
             }
         }
         check_spd("controller.gains.Gamma", &self.gamma)
     }
 }
 
-/// Checks that a 5x5 matrix is finite, symmetric (to 1e-9 relative) and positive definite.
-pub fn check_spd<T: RealField + Copy>(field: &str, m: &SMatrix<T, 5, 5>) -> Result<(), CoreError> {
+/// Checks that a 5x5 matrix is finite, symmetric (to 1e-9 of its largest entry) and positive
+/// definite (Cholesky succeeds): the one rule for P and Gamma.
+pub fn check_spd<T: RealField + Copy>(
+    field: &'static str,
+    m: &SMatrix<T, 5, 5>,
+) -> Result<(), CoreError> {
     let mut scale = 0.0f64;
     for v in m.iter() {
         let x = to_f64(*v);
         if !x.is_finite() {
-            return Err(CoreError::value(field, x, "a finite matrix"));
+            return Err(CoreError::new(field, x, Rule::Finite));
         }
         scale = scale.max(x.abs());
     }
@@ -102,20 +103,12 @@ pub fn check_spd<T: RealField + Copy>(field: &str, m: &SMatrix<T, 5, 5>) -> Resu
         for j in 0..i {
             let d = to_f64(m[(i, j)] - m[(j, i)]).abs();
             if d > 1e-9 * scale {
-                return Err(CoreError::invalid(
-                    field,
-                    alloc::format!(
-                        "must be symmetric, but entry ({i},{j}) differs from ({j},{i}) by {d:e}"
-                    ),
-                ));
+                return Err(CoreError::new(field, d, Rule::Symmetric { row: i, col: j }));
             }
         }
     }
     if m.cholesky().is_none() {
-        return Err(CoreError::invalid(
-            field,
-            "must be positive definite (Cholesky failed)",
-        ));
+        return Err(CoreError::new(field, f64::NAN, Rule::PositiveDefinite));
     }
     Ok(())
 }
@@ -159,58 +152,68 @@ impl<T: RealField + Copy> AdaptiveState<T> {
     /// Refuses non-finite estimates and negative k4hat, k5hat (Remark 4: they stay positive
     /// from a positive start; a negative k4hat can zero the denominator of K2).
     pub fn validate(&self) -> Result<(), CoreError> {
-        for (i, v) in self.to_vector().iter().enumerate() {
+        for (i, v) in self.k1_hat.iter().enumerate() {
             let x = to_f64(*v);
-            if i >= 5 && x.is_finite() && x < 0.0 {
-                let name = if i == 5 {
-                    "controller.k4_hat0"
-                } else {
-                    "controller.k5_hat0"
-                };
-                return Err(CoreError::value(name, x, "finite and >= 0"));
-            }
             if !x.is_finite() {
-                let name = [
-                    "k1_hat0[0]",
-                    "k1_hat0[1]",
-                    "k1_hat0[2]",
-                    "k1_hat0[3]",
-                    "k1_hat0[4]",
-                    "k4_hat0",
-                    "k5_hat0",
-                ][i];
-                return Err(CoreError::value(
-                    alloc::format!("controller.{name}"),
-                    x,
-                    "finite",
-                ));
+                return Err(CoreError::at("controller.k1_hat0", i, x, Rule::Finite));
+            }
+        }
+        for (name, v) in [
+            ("controller.k4_hat0", self.k4_hat),
+            ("controller.k5_hat0", self.k5_hat),
+        ] {
+            let x = to_f64(v);
+            if !(x.is_finite() && x >= 0.0) {
+                return Err(CoreError::new(name, x, Rule::NonNegative));
             }
         }
         Ok(())
     }
 }
 
-/// Configuration of the adaptive robust FTC: the gains and P Bbar1 from Lemma 2.
+/// The adaptive robust FTC: its gains, P Bbar1 from Lemma 2, and the estimates at t = 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptiveFtc<T: RealField + Copy> {
     gains: AdaptiveGains<T>,
     /// P Bbar1 (P symmetric), so s = Bbar1^T P xbar = (P Bbar1) . xbar.
     p_b1: SVector<T, 5>,
+    initial: AdaptiveState<T>,
 }
 
 impl<T: RealField + Copy> AdaptiveFtc<T> {
-    /// From P (5x5, symmetric positive definite, from LMIs 22-23) and Bbar1 = [0, 0, 1/m2, 0, 0].
+    /// From P (5x5, symmetric positive definite, from LMIs 22-23), Bbar1 = [0, 0, 1/m2, 0, 0],
+    /// the gains and the initial estimates; every part is checked.
     pub fn new(
         p: &SMatrix<T, 5, 5>,
         b_bar1: &SVector<T, 5>,
         gains: AdaptiveGains<T>,
+        initial: AdaptiveState<T>,
     ) -> Result<Self, CoreError> {
         check_spd("controller.P", p)?;
-        gains.validate()?;
-        Ok(AdaptiveFtc {
+        let ftc = AdaptiveFtc {
             gains,
             p_b1: p * b_bar1,
-        })
+            initial,
+        };
+        ftc.validate()?;
+        Ok(ftc)
+    }
+
+    /// Checks the gains, P Bbar1 and the initial estimates.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        self.gains.validate()?;
+        for (i, v) in self.p_b1.iter().enumerate() {
+            let x = to_f64(*v);
+            if !x.is_finite() {
+                return Err(CoreError::at("controller.P_Bbar1", i, x, Rule::Finite));
+            }
+        }
+        self.initial.validate()
+    }
+
+    /// The estimates at t = 0.
+    pub fn initial(&self) -> &AdaptiveState<T> {
+        &self.initial
     }
 
     /// The gains.
@@ -257,62 +260,34 @@ impl<T: RealField + Copy> AdaptiveFtc<T> {
     /// use nalgebra::{Matrix5, Vector5};
     /// let p = Matrix5::<f32>::identity();
     /// let b_bar1 = Vector5::new(0.0, 0.0, 1.0 / 13.0, 0.0, 0.0);
-    /// let ctrl = AdaptiveFtc::new(&p, &b_bar1, AdaptiveGains::paper()).unwrap();
-    /// let mut state = AdaptiveState::paper();
+    /// let ctrl = AdaptiveFtc::new(&p, &b_bar1, AdaptiveGains::paper(), AdaptiveState::paper())
+    ///     .unwrap();
+    /// let mut state = *ctrl.initial();
     /// // Each control period: read sensors into xbar, compute, apply u.
     /// let xbar = Vector5::new(0.0, 0.0, 0.0, 0.0143, 0.0354);
     /// let u = ctrl.step(&mut state, 0.0, &xbar, 1e-4);
     /// assert!(u.is_finite());
     /// ```
     pub fn step(&self, st: &mut AdaptiveState<T>, t: T, xbar: &SVector<T, 5>, dt: T) -> T {
-        let half: T = c(0.5);
-        let rate = |tt: T, z: &SVector<T, 7>| -> SVector<T, 7> {
+        let (u, r1) = self.output_and_rates(t, xbar, st);
+        let z1 = rk4_step_from_k1(t, dt, &st.to_vector(), &r1.to_vector(), |tt, z| {
             self.output_and_rates(tt, xbar, &AdaptiveState::from_vector(z))
                 .1
                 .to_vector()
-        };
-        let (u, r1) = self.output_and_rates(t, xbar, st);
-        let z0 = st.to_vector();
-        let k1 = r1.to_vector();
-        let k2 = rate(t + half * dt, &(z0 + k1 * (half * dt)));
-        let k3 = rate(t + half * dt, &(z0 + k2 * (half * dt)));
-        let k4 = rate(t + dt, &(z0 + k3 * dt));
-        let z1 = z0 + (k1 + (k2 + k3) * c::<T>(2.0) + k4) * (dt / c::<T>(6.0));
+        });
         *st = AdaptiveState::from_vector(&z1);
         u
     }
 }
 
-/// The adaptive FTC with its initial estimates, as the simulation drives it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AdaptiveController {
-    /// Gains and P Bbar1.
-    pub ftc: AdaptiveFtc<f64>,
-    /// Estimates at t = 0.
-    pub initial: AdaptiveState<f64>,
-}
-
-impl AdaptiveController {
-    /// Checks the gains, P Bbar1 and the initial estimates (the fields are public).
-    pub fn validate(&self) -> Result<(), CoreError> {
-        self.ftc.gains.validate()?;
-        for (i, v) in self.ftc.p_b1.iter().enumerate() {
-            crate::error::finite(&alloc::format!("controller.P_Bbar1[{i}]"), *v)?;
-        }
-        self.initial.validate()
-    }
-}
-
-impl Controller for AdaptiveController {
+impl Controller for AdaptiveFtc<f64> {
     fn initial_state(&self) -> ControllerState {
         self.initial.to_vector()
     }
 
     #[inline]
     fn evaluate(&self, m: &Measurement, z: &ControllerState) -> (f64, ControllerState) {
-        let (u, rates) = self
-            .ftc
-            .output_and_rates(m.t, &m.xbar, &AdaptiveState::from_vector(z));
+        let (u, rates) = self.output_and_rates(m.t, &m.xbar, &AdaptiveState::from_vector(z));
         (u, rates.to_vector())
     }
 }

@@ -8,7 +8,7 @@ pub mod adaptive;
 
 use nalgebra::{SVector, Vector5};
 
-use crate::error::{CoreError, finite};
+use crate::error::{CoreError, all_finite, finite, non_negative};
 
 /// Room for a controller's own state: K1hat (5), k4hat, k5hat for the adaptive controller.
 pub const CONTROLLER_STATES: usize = 7;
@@ -88,9 +88,7 @@ impl FixedGain {
 
     /// Refuses a non-finite gain or offset.
     pub fn validate(&self) -> Result<(), CoreError> {
-        for i in 0..5 {
-            finite(&alloc::format!("controller.K[{i}]"), self.k[i])?;
-        }
+        all_finite("controller.K", self.k.as_slice())?;
         finite("controller.u0", self.u0).map(|_| ())
     }
 }
@@ -105,7 +103,8 @@ impl Controller for FixedGain {
 /// PI on the contact force: u = u0 + kp e + ki chi, e = y_r - C x, chi = integral of e
 /// (the augmented state already carries the integral).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pi {
+#[allow(clippy::upper_case_acronyms)] // the name Python users know: pantors.PI
+pub struct PI {
     /// Proportional gain [N/N].
     pub kp: f64,
     /// Integral gain [1/s].
@@ -114,23 +113,23 @@ pub struct Pi {
     pub u0: f64,
 }
 
-impl Pi {
+impl PI {
     /// Validated PI gains: kp, ki >= 0.
     pub fn new(kp: f64, ki: f64, u0: f64) -> Result<Self, CoreError> {
-        let c = Pi { kp, ki, u0 };
+        let c = PI { kp, ki, u0 };
         c.validate()?;
         Ok(c)
     }
 
     /// Refuses negative or non-finite gains and a non-finite offset.
     pub fn validate(&self) -> Result<(), CoreError> {
-        crate::error::non_negative("controller.kp", self.kp)?;
-        crate::error::non_negative("controller.ki", self.ki)?;
+        non_negative("controller.kp", self.kp)?;
+        non_negative("controller.ki", self.ki)?;
         finite("controller.u0", self.u0).map(|_| ())
     }
 }
 
-impl Controller for Pi {
+impl Controller for PI {
     #[inline]
     fn evaluate(&self, m: &Measurement, _z: &ControllerState) -> (f64, ControllerState) {
         let e = m.reference - m.contact_force_raw;

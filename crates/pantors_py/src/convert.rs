@@ -1,0 +1,423 @@
+//! Conversion at the boundary: Python spec dicts (numpy arrays or sequences inside) into core
+//! types, core results into numpy arrays, and every refusal into `pantors.errors.InputError`.
+//!
+//! This is the one place where Python types are checked: a wrong type, a missing key or an
+//! unparsable entry is an InputError naming the field and holding the object given. Value rules
+//! are the core's: each reader builds the core type and calls its `validate`.
+
+use nalgebra::{Matrix5, Vector5};
+use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use panto_core::augmented::b_bar1;
+use panto_core::fault::{BIAS_FIELDS, RHO_FIELDS};
+use panto_core::{
+    AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, CoreError,
+    FaultProfile, FixedGain, Interp, Noise, PI, PantographParams, Passive, Piecewise, Scenario,
+    SimResult, Sinusoid,
+};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyBool, PyByteArray, PyBytes, PyDict, PyString, PyType};
+
+static INPUT_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+
+/// `pantors.errors.InputError(field, value, message)` as a PyErr.
+pub fn input_error(py: Python<'_>, field: &str, value: Py<PyAny>, message: String) -> PyErr {
+    let class = INPUT_ERROR.import(py, "pantors.errors", "InputError");
+    match class.and_then(|c| c.call1((field, value, message.clone()))) {
+        Ok(err) => PyErr::from_value(err),
+        // The package is always beside its extension; if not, still a ValueError.
+        Err(_) => pyo3::exceptions::PyValueError::new_err(message),
+    }
+}
+
+/// A core refusal as an InputError: field path with its index, the number the core saw.
+pub fn core_err(py: Python<'_>, e: CoreError) -> PyErr {
+    core_err_in(py, e, "")
+}
+
+/// [`core_err`] with a prefix on the message (e.g. `specs[3]: `).
+pub fn core_err_in(py: Python<'_>, e: CoreError, prefix: &str) -> PyErr {
+    let value = e.value.into_pyobject(py).map(|v| v.into_any().unbind());
+    input_error(
+        py,
+        &e.field_path().to_string(),
+        value.unwrap_or_else(|_| py.None()),
+        format!("{prefix}{e}"),
+    )
+}
+
+fn shown(v: &Bound<'_, PyAny>) -> String {
+    v.repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| "?".into())
+}
+
+fn refuse(v: &Bound<'_, PyAny>, field: &str, message: String) -> PyErr {
+    input_error(v.py(), field, v.clone().unbind(), message)
+}
+
+/// Converts one argument; a mistyped value is an InputError naming `field` and the value.
+/// Bools are refused: Python would turn True into 1 or 1.0 without a word.
+pub fn arg<'py, T>(v: &Bound<'py, PyAny>, field: &str) -> PyResult<T>
+where
+    T: for<'a> FromPyObject<'a, 'py>,
+{
+    let wrong = || {
+        refuse(
+            v,
+            field,
+            format!("{field} has the wrong type: {}", shown(v)),
+        )
+    };
+    if v.is_instance_of::<PyBool>() {
+        return Err(wrong());
+    }
+    v.extract::<T>().map_err(|_| wrong())
+}
+
+/// A finite f64 argument (times, steps): the check of a number the core takes as it is.
+pub fn finite_arg(v: &Bound<'_, PyAny>, field: &str) -> PyResult<f64> {
+    let x: f64 = arg(v, field)?;
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(refuse(
+            v,
+            field,
+            format!("{field} must be finite, got {x:?}"),
+        ))
+    }
+}
+
+fn get<'py>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<Bound<'py, PyAny>> {
+    let field = format!("{ctx}.{key}");
+    d.get_item(key)?
+        .ok_or_else(|| input_error(d.py(), &field, d.py().None(), format!("{field} is missing")))
+}
+
+/// Reads `key` from a spec dict; a missing or mistyped entry names `ctx.key`.
+fn item<'py, T>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<T>
+where
+    T: for<'a> FromPyObject<'a, 'py>,
+{
+    arg(&get(d, ctx, key)?, &format!("{ctx}.{key}"))
+}
+
+/// Reads a bool flag (the one place a bool is the right type).
+fn flag(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<bool> {
+    let v = get(d, ctx, key)?;
+    let field = format!("{ctx}.{key}");
+    v.cast::<PyBool>().map(|b| b.is_true()).map_err(|_| {
+        refuse(
+            &v,
+            &field,
+            format!("{field} must be a bool, got {}", shown(&v)),
+        )
+    })
+}
+
+/// A dict argument, or an InputError naming `field`.
+pub fn as_dict<'py>(v: &Bound<'py, PyAny>, field: &str) -> PyResult<Bound<'py, PyDict>> {
+    v.cast::<PyDict>().cloned().map_err(|_| {
+        refuse(
+            v,
+            field,
+            format!("{field} must be a dict, got {}", shown(v)),
+        )
+    })
+}
+
+fn sub<'py>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<Bound<'py, PyDict>> {
+    as_dict(&get(d, ctx, key)?, &format!("{ctx}.{key}"))
+}
+
+fn fixed<const N: usize>(v: Vec<f64>, src: &Bound<'_, PyAny>, field: &str) -> PyResult<[f64; N]> {
+    let n = v.len();
+    v.try_into().map_err(|_| {
+        refuse(
+            src,
+            field,
+            format!("{field} must have {N} entries, got {n}"),
+        )
+    })
+}
+
+/// A vector of floats: a float64 numpy array, or a sequence of numbers. Text, bytes and bools
+/// are refused (pyo3 alone would read b"abcde" as [97.0, 98.0, ...] and True as 1.0), and a
+/// bad entry is named by its index.
+pub fn float_vec(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<f64>> {
+    if let Ok(arr) = v.extract::<PyReadonlyArray1<'_, f64>>() {
+        return Ok(arr.as_array().iter().copied().collect());
+    }
+    if v.is_instance_of::<PyString>()
+        || v.is_instance_of::<PyBytes>()
+        || v.is_instance_of::<PyByteArray>()
+    {
+        return Err(refuse(
+            v,
+            field,
+            format!("{field} must be a list of numbers, got {}", shown(v)),
+        ));
+    }
+    let items: Vec<Bound<'_, PyAny>> = arg(v, field)?;
+    items
+        .iter()
+        .enumerate()
+        .map(|(i, x)| arg::<f64>(x, &format!("{field}[{i}]")))
+        .collect()
+}
+
+fn floats(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<Vec<f64>> {
+    float_vec(&get(d, ctx, key)?, &format!("{ctx}.{key}"))
+}
+
+fn vector<const N: usize>(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<[f64; N]> {
+    let field = format!("{ctx}.{key}");
+    let v = get(d, ctx, key)?;
+    fixed::<N>(float_vec(&v, &field)?, &v, &field)
+}
+
+/// A 5x5 matrix: a float64 numpy array, or 5 rows of 5 numbers.
+pub fn matrix5(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Matrix5<f64>> {
+    let bad_shape = |shape: String| {
+        refuse(
+            v,
+            field,
+            format!("{field} must have shape (5, 5), got {shape}"),
+        )
+    };
+    if let Ok(arr) = v.extract::<PyReadonlyArray2<'_, f64>>() {
+        let a = arr.as_array();
+        if a.shape() != [5, 5] {
+            return Err(bad_shape(format!("{:?}", a.shape())));
+        }
+        return Ok(Matrix5::from_fn(|i, j| a[[i, j]]));
+    }
+    let rows = arg::<Vec<Bound<'_, PyAny>>>(v, field)?
+        .iter()
+        .enumerate()
+        .map(|(i, r)| float_vec(r, &format!("{field}[{i}]")))
+        .collect::<PyResult<Vec<_>>>()?;
+    if rows.len() != 5 || rows.iter().any(|r| r.len() != 5) {
+        return Err(bad_shape(format!("{} rows", rows.len())));
+    }
+    Ok(Matrix5::from_fn(|i, j| rows[i][j]))
+}
+
+fn interp(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<Interp> {
+    let field = format!("{ctx}.{key}");
+    let v = get(d, ctx, key)?;
+    match arg::<String>(&v, &field)?.as_str() {
+        "linear" => Ok(Interp::Linear),
+        "hold" => Ok(Interp::Hold),
+        other => Err(refuse(
+            &v,
+            &field,
+            format!("{field} must be 'linear' or 'hold', got {other:?}"),
+        )),
+    }
+}
+
+pub fn params_from(d: &Bound<'_, PyDict>) -> PyResult<PantographParams> {
+    let c = "params";
+    let p = PantographParams {
+        m1: item(d, c, "m1")?,
+        b1: item(d, c, "b1")?,
+        k1: item(d, c, "k1")?,
+        m2: item(d, c, "m2")?,
+        b2: item(d, c, "b2")?,
+        kc0: item(d, c, "kc0")?,
+        kc1: item(d, c, "kc1")?,
+        bc0: item(d, c, "bc0")?,
+        bc1: item(d, c, "bc1")?,
+        deltas: vector::<8>(d, c, "deltas")?,
+        speed: item(d, c, "speed")?,
+        span_length: item(d, c, "span_length")?,
+        nominal: flag(d, c, "nominal")?,
+    };
+    p.validate().map_err(|e| core_err(d.py(), e))?;
+    Ok(p)
+}
+
+pub fn fault_from(d: &Bound<'_, PyDict>) -> PyResult<FaultProfile> {
+    let c = "fault";
+    let py = d.py();
+    let rho = Piecewise::new(
+        RHO_FIELDS,
+        floats(d, c, "rho_times")?,
+        floats(d, c, "rho_values")?,
+        interp(d, c, "rho_interp")?,
+    )
+    .map_err(|e| core_err(py, e))?;
+    let bias_times = floats(d, c, "bias_times")?;
+    let bias_values = floats(d, c, "bias_values")?;
+    let bias_interp = interp(d, c, "bias_interp")?;
+    let piecewise = if bias_times.is_empty() && bias_values.is_empty() {
+        None
+    } else {
+        Some(
+            Piecewise::new(BIAS_FIELDS, bias_times, bias_values, bias_interp)
+                .map_err(|e| core_err(py, e))?,
+        )
+    };
+    let entries_obj = get(d, c, "bias_sinusoids")?;
+    let entries: Vec<Bound<'_, PyAny>> = arg(&entries_obj, "fault.bias_sinusoids")?;
+    let mut sinusoids = Vec::with_capacity(entries.len());
+    for (i, e) in entries.iter().enumerate() {
+        let field = format!("fault.bias_sinusoids[{i}]");
+        let [amplitude, omega, phase] = fixed::<3>(float_vec(e, &field)?, e, &field)?;
+        sinusoids.push(Sinusoid {
+            amplitude,
+            omega,
+            phase,
+        });
+    }
+    let bias = BiasProfile {
+        constant: item(d, c, "bias_constant")?,
+        sinusoids,
+        piecewise,
+    };
+    FaultProfile::new(rho, bias).map_err(|e| core_err(py, e))
+}
+
+pub fn noise_from(d: &Bound<'_, PyDict>) -> PyResult<Noise> {
+    let c = "noise";
+    let n = Noise {
+        power: item(d, c, "power")?,
+        sample_time: item(d, c, "sample_time")?,
+        seed: item(d, c, "seed")?,
+    };
+    n.validate().map_err(|e| core_err(d.py(), e))?;
+    Ok(n)
+}
+
+pub fn gains_from(g: &Bound<'_, PyDict>) -> PyResult<AdaptiveGains<f64>> {
+    let gc = "controller.gains";
+    let gains = AdaptiveGains {
+        gamma: matrix5(&get(g, gc, "Gamma")?, "controller.gains.Gamma")?,
+        gamma1: item(g, gc, "gamma1")?,
+        gamma2: item(g, gc, "gamma2")?,
+        eta: item(g, gc, "eta")?,
+        rho0: item(g, gc, "rho0")?,
+        epsilon: item(g, gc, "epsilon")?,
+        beta: item(g, gc, "beta")?,
+    };
+    gains.validate().map_err(|e| core_err(g.py(), e))?;
+    Ok(gains)
+}
+
+/// The adaptive FTC of a controller dict; Bbar1 comes from `params` (its m2).
+pub fn adaptive_from(
+    d: &Bound<'_, PyDict>,
+    params: &PantographParams,
+) -> PyResult<AdaptiveFtc<f64>> {
+    let c = "controller";
+    let p = matrix5(&get(d, c, "P")?, "controller.P")?;
+    let gains = gains_from(&sub(d, c, "gains")?)?;
+    let initial = AdaptiveState {
+        k1_hat: Vector5::from(vector::<5>(d, c, "k1_hat0")?),
+        k4_hat: item(d, c, "k4_hat0")?,
+        k5_hat: item(d, c, "k5_hat0")?,
+    };
+    AdaptiveFtc::new(&p, &b_bar1(params), gains, initial).map_err(|e| core_err(d.py(), e))
+}
+
+pub fn controller_from(
+    d: &Bound<'_, PyDict>,
+    params: &PantographParams,
+) -> PyResult<ControllerSpec> {
+    let c = "controller";
+    let py = d.py();
+    let kind_obj = get(d, c, "kind")?;
+    let kind: String = arg(&kind_obj, "controller.kind")?;
+    let spec = match kind.as_str() {
+        "passive" => ControllerSpec::Passive(
+            Passive::new(item(d, c, "uplift")?).map_err(|e| core_err(py, e))?,
+        ),
+        "fixed_gain" => ControllerSpec::FixedGain(
+            FixedGain::new(Vector5::from(vector::<5>(d, c, "K")?), item(d, c, "u0")?)
+                .map_err(|e| core_err(py, e))?,
+        ),
+        "pi" => ControllerSpec::PI(
+            PI::new(item(d, c, "kp")?, item(d, c, "ki")?, item(d, c, "u0")?)
+                .map_err(|e| core_err(py, e))?,
+        ),
+        "adaptive" => ControllerSpec::AdaptiveFtc(adaptive_from(d, params)?),
+        other => {
+            return Err(refuse(
+                &kind_obj,
+                "controller.kind",
+                format!(
+                    "controller.kind {other:?} is not one of passive, fixed_gain, pi, adaptive"
+                ),
+            ));
+        }
+    };
+    Ok(spec)
+}
+
+pub fn scenario_from(d: &Bound<'_, PyDict>) -> PyResult<Scenario> {
+    let c = "scenario";
+    let params = params_from(&sub(d, c, "params")?)?;
+    let every_obj = get(d, c, "record_every")?;
+    let record_every: i64 = arg(&every_obj, "record_every")?;
+    if record_every < 1 {
+        return Err(refuse(
+            &every_obj,
+            "record_every",
+            format!("record_every must be >= 1, got {record_every}"),
+        ));
+    }
+    let sc = Scenario {
+        params,
+        fault: fault_from(&sub(d, c, "fault")?)?,
+        noise: noise_from(&sub(d, c, "noise")?)?,
+        controller: controller_from(&sub(d, c, "controller")?, &params)?,
+        reference: item(d, c, "reference")?,
+        x0: {
+            let v = get(d, c, "x0")?;
+            fixed::<5>(float_vec(&v, "x0")?, &v, "x0")?
+        },
+        t_end: item(d, c, "t_end")?,
+        dt: item(d, c, "dt")?,
+        record_every: record_every as usize,
+        divergence_bound: item(d, c, "divergence_bound")?,
+        max_output_bytes: item(d, c, "max_output_bytes")?,
+    };
+    sc.validate().map_err(|e| core_err(d.py(), e))?;
+    Ok(sc)
+}
+
+/// A run's recording as a dict of numpy arrays (the `SimResultSpec` of `_core.pyi`).
+pub fn result_dict<'py>(py: Python<'py>, out: SimResult) -> PyResult<Bound<'py, PyDict>> {
+    let n = out.time.len();
+    let d = PyDict::new(py);
+    d.set_item("time", out.time.into_pyarray(py))?;
+    d.set_item("states", out.states.into_pyarray(py).reshape([n, 5])?)?;
+    d.set_item("contact_force", out.contact_force.into_pyarray(py))?;
+    d.set_item("contact_force_raw", out.contact_force_raw.into_pyarray(py))?;
+    d.set_item("u", out.u.into_pyarray(py))?;
+    d.set_item("u_applied", out.u_applied.into_pyarray(py))?;
+    d.set_item("rho", out.rho.into_pyarray(py))?;
+    d.set_item("bias", out.bias.into_pyarray(py))?;
+    d.set_item("omega", out.omega.into_pyarray(py).reshape([n, 2])?)?;
+    d.set_item(
+        "controller_states",
+        out.controller_states
+            .into_pyarray(py)
+            .reshape([n, panto_core::control::CONTROLLER_STATES])?,
+    )?;
+    d.set_item("diverged_at", out.diverged_at)?;
+    Ok(d)
+}
+
+/// An (r, c) numpy array from a function of (row, column).
+pub fn array2<'py>(
+    py: Python<'py>,
+    rows: usize,
+    cols: usize,
+    f: impl Fn(usize, usize) -> f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let v: Vec<f64> = (0..rows * cols).map(|k| f(k / cols, k % cols)).collect();
+    v.into_pyarray(py).reshape([rows, cols])
+}

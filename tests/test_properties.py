@@ -216,7 +216,8 @@ CORRUPTIONS: dict[str, tuple[Corruption, Callable[[pt.Scenario], st.SearchStrate
                           lambda sc: NON_POSITIVE | st.tuples(st.integers(1, 50), real(
                               0.01, 0.99)).map(lambda c: (c[0] + c[1]) * sc.dt)),
     "fault.rho_values": ((lambda sc, v: sc.fault.replace(rho_values=_rho_value(sc, v)),
-                          lambda d, v: d["fault"]["rho_values"].__setitem__(-1, v)),
+                          lambda d, v: d["fault"].__setitem__(
+                              "rho_values", (*d["fault"]["rho_values"][:-1], v))),
                          lambda sc: st.floats(max_value=0.0) | st.floats(min_value=1.0,
                                                                          exclude_min=True)),
     "fault.rho_times": ((lambda sc, v: sc.fault.replace(rho_times=v, rho_values=(1.0,) * len(v)),
@@ -260,6 +261,6 @@ def test_invalid_scenarios_always_refused(sc: pt.Scenario, data: st.DataObject) 
     value = data.draw(values(sc), label="value")
     assert _raises_value_error(lambda: py(sc, value))
     spec = sc.to_core()
-    _core.validate_scenario(spec)  # valid before the corruption
+    _core.check_scenario(spec)  # valid before the corruption
     core(spec, value)
-    assert _raises_value_error(lambda: _core.validate_scenario(spec))
+    assert _raises_value_error(lambda: _core.check_scenario(spec))

@@ -1,36 +1,35 @@
-"""The hand-written _core.pyi describes exactly what the extension module exports."""
+"""The hand-written _core.pyi describes exactly what the extension module exports: names,
+signatures and constants, checked by mypy's stubtest against the built module."""
 
 from __future__ import annotations
 
-import ast
-import inspect
+import importlib
+import subprocess
+import sys
 from pathlib import Path
 
 import pantors
-from pantors import _core
 
 
-def _stub() -> ast.Module:
-    return ast.parse((Path(pantors.__file__).parent / "_core.pyi").read_text())
-
-
-def test_stub_names_match_the_module() -> None:
-    tree = _stub()
-    stub = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
-    module = {n for n in dir(_core) if not n.startswith("_")}
-    assert stub == module
-
-
-def test_stub_signatures_match_the_module() -> None:
-    for node in _stub().body:
-        if isinstance(node, ast.FunctionDef):
-            params = list(inspect.signature(getattr(_core, node.name)).parameters)
-            assert params == [a.arg for a in node.args.args], node.name
-        elif isinstance(node, ast.ClassDef):
-            cls = getattr(_core, node.name)
-            members = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
-            assert {m for m in members if m != "__init__"} <= set(dir(cls)), node.name
+def test_stub_matches_the_module() -> None:
+    run = subprocess.run([sys.executable, "-m", "mypy.stubtest", "pantors._core"],
+                         capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout + run.stderr
 
 
 def test_py_typed_is_shipped() -> None:
     assert (Path(pantors.__file__).parent / "py.typed").exists()
+
+
+def test_constants_come_from_the_core() -> None:
+    """One rule in one place: the Python constants are the core's, not copies."""
+    simulate = importlib.import_module("pantors.simulate")
+    from pantors import _core, noise, paper, scenario
+
+    assert scenario.VALUES_PER_SAMPLE == _core.RECORDED_VALUES_PER_SAMPLE == 21
+    assert scenario.MAX_STEPS == _core.MAX_STEPS
+    assert scenario.DEFAULT_MAX_OUTPUT_BYTES == _core.DEFAULT_MAX_OUTPUT_BYTES == 2 * 2**30
+    assert simulate.MAX_WORKERS == _core.MAX_WORKERS
+    assert noise.MAX_NOISE_SAMPLES == _core.MAX_NOISE_SAMPLES
+    assert (paper.PAPER_DT, paper.PAPER_RECORD_EVERY) == (_core.PAPER_DT, _core.PAPER_RECORD_EVERY)
+    assert pantors.__version__ == _core.__version__

@@ -1,10 +1,12 @@
-"""Every public entry point refuses bad input with a ValueError naming the field and the value.
+"""Every public entry point refuses bad input with an InputError naming the field and the value.
 
-Two layers are tested: the Python dataclasses and functions, and the Rust core directly
-(``pantors._core``) with hand-corrupted ``Scenario(...).to_core()`` dicts that bypass the Python
-checks. A pyo3 PanicException derives from BaseException, not ValueError: ``refused`` fails the
-test on it (and on any other exception type), so a Rust panic can never pass for a refusal.
-Divergence handling (a run that blows up stops cleanly and is flagged) is tested at the end.
+The tests match the error's ``field`` exactly (the same dotted path from the dataclasses and from
+the core) and check that the message shows the value; they do not match the wording. Two entry
+layers are tested: the Python dataclasses and functions, and the Rust core directly
+(``pantors._core``) with hand-corrupted ``Scenario(...).to_core()`` dicts. A pyo3 PanicException
+derives from BaseException, not ValueError: ``refused`` fails the test on it (and on any other
+exception type), so a Rust panic can never pass for a refusal. Divergence handling (a run that
+blows up stops cleanly and is flagged) is tested at the end.
 """
 
 from __future__ import annotations
@@ -25,14 +27,16 @@ NAN = float("nan")
 INF = float("inf")
 
 
-def refused(fn: Callable[[], object], *fragments: str) -> str:
-    """Runs fn, which must raise ValueError whose message holds every fragment; returns it."""
+def refused(fn: Callable[[], object], field: str, *shown: str) -> str:
+    """Runs fn, which must raise InputError about exactly `field`, with each of `shown` (the
+    value, or a count) in its message; returns the message."""
     try:
         fn()
-    except ValueError as err:
+    except pt.InputError as err:
         msg = str(err)
-        for frag in fragments:
-            assert frag in msg, f"{frag!r} not in the message {msg!r}"
+        assert err.field == field, f"field {err.field!r}, expected {field!r} ({msg!r})"
+        for frag in shown:  # nan or NaN: the value matters, not how it is spelt
+            assert frag.lower() in msg.lower(), f"{frag!r} not in the message {msg!r}"
         return msg
     except BaseException as err:  # noqa: BLE001 - a PanicException (BaseException) must fail
         if isinstance(err, (KeyboardInterrupt, SystemExit)):
@@ -41,32 +45,43 @@ def refused(fn: Callable[[], object], *fragments: str) -> str:
     pytest.fail(f"accepted, but should have been refused (expected {fragments})")
 
 
+def refused_within(fn: Callable[[], object], path: str) -> None:
+    """Refused about `path` itself or one of its entries (a vector's bad item: `x0[1]`)."""
+    try:
+        fn()
+    except pt.InputError as err:
+        assert err.field == path or err.field.startswith((path + "[", path + ".")), (
+            f"field {err.field!r}, expected {path!r} or an entry of it ({err})")
+        return
+    pytest.fail(f"accepted, but should have been refused ({path})")
+
+
 # --- Python layer: the dataclasses --------------------------------------------------------------
 
 PARAMS_CASES = [
-    ({"m1": 0.0}, "m1", "0.0"),
-    ({"m1": -12.0}, "m1", "-12.0"),
-    ({"m2": 0}, "m2", "0"),
-    ({"m1": NAN}, "m1", "nan"),
-    ({"m2": INF}, "m2", "inf"),
-    ({"k1": -1.0}, "k1", "-1.0"),
-    ({"b1": -0.5}, "b1", "-0.5"),
-    ({"b2": -70.0}, "b2", "-70.0"),
-    ({"kc0": -7000.0}, "kc0", "-7000.0"),
-    ({"kc1": NAN}, "kc1", "nan"),
-    ({"bc0": -1.0}, "bc0", "-1.0"),
-    ({"bc1": -INF}, "bc1", "-inf"),
-    ({"speed": -100.0}, "speed", "-100.0"),
-    ({"span_length": 0.0}, "span_length", "0.0"),
-    ({"m1": "heavy"}, "m1", "'heavy'"),
-    ({"m1": True}, "m1", "True"),
-    ({"m1": None}, "m1", "None"),
-    ({"deltas": (1.0,) * 7}, "deltas", "7"),
-    ({"deltas": (1.0, 1.0, 1.0, NAN, 1.0, 1.0, 1.0, 1.0)}, "deltas[3]", "nan"),
-    ({"deltas": None}, "deltas", "None"),
-    ({"deltas": "abcdefgh"}, "deltas", "'abcdefgh'"),
-    ({"nominal": 1}, "nominal", "1"),
-    ({"speed": 1e300, "span_length": 1e-10}, "speed / span_length", "1e+300"),
+    ({"m1": 0.0}, "params.m1", "0.0"),
+    ({"m1": -12.0}, "params.m1", "-12.0"),
+    ({"m2": 0}, "params.m2", "0"),
+    ({"m1": NAN}, "params.m1", "nan"),
+    ({"m2": INF}, "params.m2", "inf"),
+    ({"k1": -1.0}, "params.k1", "-1.0"),
+    ({"b1": -0.5}, "params.b1", "-0.5"),
+    ({"b2": -70.0}, "params.b2", "-70.0"),
+    ({"kc0": -7000.0}, "params.kc0", "-7000.0"),
+    ({"kc1": NAN}, "params.kc1", "nan"),
+    ({"bc0": -1.0}, "params.bc0", "-1.0"),
+    ({"bc1": -INF}, "params.bc1", "-inf"),
+    ({"speed": -100.0}, "params.speed", "-100.0"),
+    ({"span_length": 0.0}, "params.span_length", "0.0"),
+    ({"m1": "heavy"}, "params.m1", "'heavy'"),
+    ({"m1": True}, "params.m1", "True"),
+    ({"m1": None}, "params.m1", "None"),
+    ({"deltas": (1.0,) * 7}, "params.deltas", "7"),
+    ({"deltas": (1.0, 1.0, 1.0, NAN, 1.0, 1.0, 1.0, 1.0)}, "params.deltas[3]", "nan"),
+    ({"deltas": None}, "params.deltas", "None"),
+    ({"deltas": "abcdefgh"}, "params.deltas", "'abcdefgh'"),
+    ({"nominal": 1}, "params.nominal", "1"),
+    ({"speed": 1e300, "span_length": 1e-10}, "params.speed / params.span_length", "inf"),
 ]
 
 
@@ -76,28 +91,30 @@ def test_params_refused(changes: dict[str, Any], field: str, value: str) -> None
 
 
 FAULT_CASES = [
-    ({"rho_values": (1.5,)}, "rho_values[0]", "1.5"),
-    ({"rho_values": (0.0,)}, "rho_values[0]", "0.0"),
-    ({"rho_values": (-0.2,)}, "rho_values[0]", "-0.2"),
-    ({"rho_values": (NAN,)}, "rho.values[0]", "nan"),
-    ({"rho_times": (INF,)}, "rho.times[0]", "inf"),
-    ({"rho_times": (0.0, 1.0, 1.0), "rho_values": (1.0, 0.5, 0.4)}, "strictly increasing",
-     "times[2]=1.0"),
-    ({"rho_times": (0.0, 2.0, 1.0), "rho_values": (1.0, 0.5, 0.4)}, "rho.times",
-     "times[1]=2.0"),
-    ({"rho_times": (0.0, 1.0), "rho_values": (1.0,)}, "fault.rho", "2 times but 1 values"),
-    ({"rho_times": (), "rho_values": ()}, "fault.rho", "none"),
-    ({"rho_times": None}, "rho.times", "None"),
-    ({"bias_constant": NAN}, "bias_constant", "nan"),
-    ({"bias_constant": "x"}, "bias_constant", "'x'"),
-    ({"bias_sinusoids": ((20.0, 3.0),)}, "bias_sinusoids[0]", "(20.0, 3.0)"),
-    ({"bias_sinusoids": ((20.0, INF, 0.0),)}, "bias_sinusoids[0][1]", "inf"),
-    ({"bias_sinusoids": (5,)}, "bias_sinusoids[0]", "5"),
-    ({"bias_times": (0.0, 0.0), "bias_values": (1.0, 2.0)}, "bias.times", "times[1]=0.0"),
-    ({"bias_times": (0.0,), "bias_values": (-INF,)}, "bias.values[0]", "-inf"),
-    ({"bias_times": (0.0, 1.0), "bias_values": (1.0,)}, "fault.bias", "2 times but 1 values"),
-    ({"rho_interp": "cubic"}, "rho_interp", "'cubic'"),
-    ({"bias_interp": None}, "bias_interp", "None"),
+    ({"rho_values": (1.5,)}, "fault.rho_values[0]", "1.5"),
+    ({"rho_values": (0.0,)}, "fault.rho_values[0]", "0.0"),
+    ({"rho_values": (-0.2,)}, "fault.rho_values[0]", "-0.2"),
+    ({"rho_values": (NAN,)}, "fault.rho_values[0]", "NaN"),
+    ({"rho_times": (INF,)}, "fault.rho_times[0]", "inf"),
+    ({"rho_times": (0.0, 1.0, 1.0), "rho_values": (1.0, 0.5, 0.4)}, "fault.rho_times[2]",
+     "1.0 after 1.0"),
+    ({"rho_times": (0.0, 2.0, 1.0), "rho_values": (1.0, 0.5, 0.4)}, "fault.rho_times[2]",
+     "1.0 after 2.0"),
+    ({"rho_times": (0.0, 1.0), "rho_values": (1.0,)}, "fault.rho_values", "(2), got 1"),
+    ({"rho_times": (), "rho_values": ()}, "fault.rho_times", "got 0"),
+    ({"rho_times": None}, "fault.rho_times", "None"),
+    ({"bias_constant": NAN}, "fault.bias_constant", "NaN"),
+    ({"bias_constant": "x"}, "fault.bias_constant", "'x'"),
+    ({"bias_sinusoids": ((20.0, 3.0),)}, "fault.bias_sinusoids[0]", "3 entries, got 2"),
+    ({"bias_sinusoids": ((20.0, INF, 0.0),)}, "fault.bias_sinusoids[0].omega", "inf"),
+    ({"bias_sinusoids": (5,)}, "fault.bias_sinusoids[0]", "5"),
+    ({"bias_times": (0.0, 0.0), "bias_values": (1.0, 2.0)}, "fault.bias_times[1]",
+     "0.0 after 0.0"),
+    ({"bias_times": (0.0,), "bias_values": (-INF,)}, "fault.bias_values[0]", "-inf"),
+    ({"bias_times": (0.0, 1.0), "bias_values": (1.0,)}, "fault.bias_values", "(2), got 1"),
+    ({"bias_values": (1.0,)}, "fault.bias_times", "got 0"),
+    ({"rho_interp": "cubic"}, "fault.rho_interp", "'cubic'"),
+    ({"bias_interp": None}, "fault.bias_interp", "None"),
 ]
 
 
@@ -107,16 +124,16 @@ def test_fault_refused(changes: dict[str, Any], field: str, value: str) -> None:
 
 
 def test_fault_constructors_refused() -> None:
-    refused(lambda: pt.FaultProfile.step(-1.0, 0.5), "t_fault", "-1.0")
-    refused(lambda: pt.FaultProfile.step(1.0, 2.0), "rho_values[1]", "2.0")
-    refused(lambda: pt.FaultProfile.constant(0.0), "rho_values[0]", "0.0")
+    refused(lambda: pt.FaultProfile.step(-1.0, 0.5), "fault.t_fault", "-1.0")
+    refused(lambda: pt.FaultProfile.step(1.0, 2.0), "fault.rho_values[1]", "2.0")
+    refused(lambda: pt.FaultProfile.constant(0.0), "fault.rho_values[0]", "0.0")
     refused(lambda: pt.FaultProfile.from_breakpoints([0.0, 1.0, 1.0], [1.0, 0.5, 0.5]),
-            "strictly increasing")
+            "fault.rho_times[2]", "strictly increasing")
 
 
 NOISE_CASES = [
     ({"power": -1.0}, "noise.power", "-1.0"),
-    ({"power": NAN}, "noise.power", "nan"),
+    ({"power": NAN}, "noise.power", "NaN"),
     ({"sample_time": 0.0}, "noise.sample_time", "0.0"),
     ({"sample_time": -0.01}, "noise.sample_time", "-0.01"),
     ({"sample_time": INF}, "noise.sample_time", "inf"),
@@ -124,7 +141,7 @@ NOISE_CASES = [
     ({"seed": 1.5}, "noise.seed", "1.5"),
     ({"seed": 2**64}, "noise.seed", str(2**64)),
     ({"seed": True}, "noise.seed", "True"),
-    ({"power": 1e300, "sample_time": 1e-10}, "noise.power / noise.sample_time", "1e+300"),
+    ({"power": 1e300, "sample_time": 1e-10}, "noise.power / noise.sample_time", "inf"),
 ]
 
 
@@ -154,41 +171,41 @@ def _indefinite() -> np.ndarray:
 CONTROLLER_CASES: list[tuple[Callable[[], object], str, str]] = [
     (lambda: pt.Passive(uplift=NAN), "controller.uplift", "nan"),
     (lambda: pt.Passive(uplift="x"), "controller.uplift", "'x'"),
-    (lambda: pt.FixedGain(K=np.zeros(4)), "controller.K", "(4,)"),
-    (lambda: pt.FixedGain(K=np.zeros((5, 1))), "controller.K", "(5, 1)"),
-    (lambda: pt.FixedGain(K=[0, 0, INF, 0, 0]), "controller.K", "inf"),
-    (lambda: pt.FixedGain(K=None), "controller.K", "()"),
+    (lambda: pt.FixedGain(K=np.zeros(4)), "controller.K", "got 4"),
+    (lambda: pt.FixedGain(K=np.zeros((5, 1))), "controller.K", "[5, 1]"),
+    (lambda: pt.FixedGain(K=[0, 0, INF, 0, 0]), "controller.K[2]", "inf"),
+    (lambda: pt.FixedGain(K=None), "controller.K", "None"),
     (lambda: pt.FixedGain(K="abcde"), "controller.K", "'abcde'"),
     (lambda: pt.FixedGain(K=np.zeros(5), u0=NAN), "controller.u0", "nan"),
     (lambda: pt.PI(kp=-0.5), "controller.kp", "-0.5"),
     (lambda: pt.PI(ki=-5.0), "controller.ki", "-5.0"),
     (lambda: pt.PI(kp=NAN), "controller.kp", "nan"),
     (lambda: pt.PI(u0=-INF), "controller.u0", "-inf"),
-    (lambda: pt.AdaptiveGains(gamma1=0.0), "gains.gamma1", "0.0"),
-    (lambda: pt.AdaptiveGains(gamma2=-1000.0), "gains.gamma2", "-1000.0"),
-    (lambda: pt.AdaptiveGains(eta=0.0), "gains.eta", "0.0"),
-    (lambda: pt.AdaptiveGains(epsilon=-2.0), "gains.epsilon", "-2.0"),
-    (lambda: pt.AdaptiveGains(rho0=-3.0), "gains.rho0", "-3.0"),
-    (lambda: pt.AdaptiveGains(beta=-0.01), "gains.beta", "-0.01"),
-    (lambda: pt.AdaptiveGains(beta=NAN), "gains.beta", "nan"),
-    (lambda: pt.AdaptiveGains(Gamma=-5.0), "gains.Gamma", "-5.0"),
-    (lambda: pt.AdaptiveGains(Gamma="abc"), "gains.Gamma", "'abc'"),
-    (lambda: pt.AdaptiveGains(Gamma=np.eye(4)), "gains.Gamma", "(4, 4)"),
-    (lambda: pt.AdaptiveGains(Gamma=_asym()), "gains.Gamma", "symmetric"),
-    (lambda: pt.AdaptiveGains(Gamma=_indefinite()), "gains.Gamma", "-1.000e+00"),
-    (lambda: pt.AdaptiveGains(Gamma=np.full((5, 5), NAN)), "gains.Gamma", "nan"),
+    (lambda: pt.AdaptiveGains(gamma1=0.0), "controller.gains.gamma1", "0.0"),
+    (lambda: pt.AdaptiveGains(gamma2=-1000.0), "controller.gains.gamma2", "-1000.0"),
+    (lambda: pt.AdaptiveGains(eta=0.0), "controller.gains.eta", "0.0"),
+    (lambda: pt.AdaptiveGains(epsilon=-2.0), "controller.gains.epsilon", "-2.0"),
+    (lambda: pt.AdaptiveGains(rho0=-3.0), "controller.gains.rho0", "-3.0"),
+    (lambda: pt.AdaptiveGains(beta=-0.01), "controller.gains.beta", "-0.01"),
+    (lambda: pt.AdaptiveGains(beta=NAN), "controller.gains.beta", "nan"),
+    (lambda: pt.AdaptiveGains(Gamma=-5.0), "controller.gains.Gamma", "positive definite"),
+    (lambda: pt.AdaptiveGains(Gamma="abc"), "controller.gains.Gamma", "'abc'"),
+    (lambda: pt.AdaptiveGains(Gamma=np.eye(4)), "controller.gains.Gamma", "[4, 4]"),
+    (lambda: pt.AdaptiveGains(Gamma=_asym()), "controller.gains.Gamma", "symmetric"),
+    (lambda: pt.AdaptiveGains(Gamma=_indefinite()), "controller.gains.Gamma", "positive definite"),
+    (lambda: pt.AdaptiveGains(Gamma=np.full((5, 5), NAN)), "controller.gains.Gamma", "nan"),
     (lambda: pt.AdaptiveFtc(_asym()), "controller.P", "symmetric"),
-    (lambda: pt.AdaptiveFtc(_indefinite()), "controller.P", "-1.000e+00"),
+    (lambda: pt.AdaptiveFtc(_indefinite()), "controller.P", "positive definite"),
     (lambda: pt.AdaptiveFtc(np.zeros((5, 5))), "controller.P", "positive definite"),
-    (lambda: pt.AdaptiveFtc(np.eye(5)[:, :4]), "controller.P", "(5, 4)"),
+    (lambda: pt.AdaptiveFtc(np.eye(5)[:, :4]), "controller.P", "[5, 4]"),
     (lambda: pt.AdaptiveFtc(np.diag([1.0, 1.0, INF, 1.0, 1.0])), "controller.P", "inf"),
-    (lambda: pt.AdaptiveFtc(None), "controller.P", "()"),
-    (lambda: pt.AdaptiveFtc(np.eye(5), k1_hat0=(1.0, 2.0)), "controller.k1_hat0", "(2,)"),
-    (lambda: pt.AdaptiveFtc(np.eye(5), k1_hat0=(NAN, 0, 0, 0, 0)), "controller.k1_hat0", "nan"),
+    (lambda: pt.AdaptiveFtc(None), "controller.P", "None"),
+    (lambda: pt.AdaptiveFtc(np.eye(5), k1_hat0=(1.0, 2.0)), "controller.k1_hat0", "got 2"),
+    (lambda: pt.AdaptiveFtc(np.eye(5), k1_hat0=(NAN, 0, 0, 0, 0)), "controller.k1_hat0[0]", "nan"),
     (lambda: pt.AdaptiveFtc(np.eye(5), k4_hat0=-1.0), "controller.k4_hat0", "-1.0"),
     (lambda: pt.AdaptiveFtc(np.eye(5), k5_hat0=NAN), "controller.k5_hat0", "nan"),
     (lambda: pt.AdaptiveFtc(np.eye(5), k5_hat0=-2.0), "controller.k5_hat0", "-2.0"),
-    (lambda: pt.AdaptiveFtc(np.eye(5), gains="paper"), "gains", "str"),
+    (lambda: pt.AdaptiveFtc(np.eye(5), gains="paper"), "controller.gains", "str"),
 ]
 
 
@@ -207,9 +224,9 @@ def _small(**changes: Any) -> pt.Scenario:
 SCENARIO_CASES = [
     ({"reference": NAN}, "reference", "nan"),
     ({"reference": "100"}, "reference", "'100'"),
-    ({"x0": (0.0, 0.0, 0.0, 0.0)}, "x0", "(4,)"),
-    ({"x0": (0.0, 0.0, 0.0, 0.0, INF)}, "x0", "inf"),
-    ({"x0": np.zeros((5, 1))}, "x0", "(5, 1)"),
+    ({"x0": (0.0, 0.0, 0.0, 0.0)}, "x0", "got 4"),
+    ({"x0": (0.0, 0.0, 0.0, 0.0, INF)}, "x0[4]", "inf"),
+    ({"x0": np.zeros((5, 1))}, "x0", "[5, 1]"),
     ({"t_end": 0.0}, "t_end", "0.0"),
     ({"t_end": -1.0}, "t_end", "-1.0"),
     ({"t_end": NAN}, "t_end", "nan"),
@@ -225,7 +242,7 @@ SCENARIO_CASES = [
     ({"record_every": "10"}, "record_every", "'10'"),
     ({"record_every": True}, "record_every", "True"),
     ({"noise": pt.Noise(sample_time=1.5e-4)}, "noise.sample_time", "0.00015"),
-    ({"noise": pt.Noise(sample_time=5e-5)}, "noise.sample_time", "5e-05"),
+    ({"noise": pt.Noise(sample_time=5e-5)}, "noise.sample_time", "5e-5"),
     ({"divergence_bound": 0.0}, "divergence_bound", "0.0"),
     ({"divergence_bound": NAN}, "divergence_bound", "nan"),
     ({"max_output_bytes": 0}, "max_output_bytes", "0"),
@@ -258,7 +275,8 @@ def test_step_count_overflow_refused() -> None:
     """t_end / dt = inf once made round() raise OverflowError; now a ValueError, as is a finite
     count beyond the cap (1e11 steps)."""
     refused(lambda: _small(t_end=1e300, dt=1e-300), "t_end / dt", "inf")
-    refused(lambda: _small(t_end=1e8, dt=1e-4, record_every=10**9), "t_end / dt", "1e+12")
+    refused(lambda: _small(t_end=1e8, dt=1e-4, record_every=10**9), "t_end / dt",
+            "1000000000000.0")
 
 
 def test_simulate_entry_points_refused() -> None:
@@ -280,7 +298,7 @@ def test_metrics_refused() -> None:
     res = pt.simulate(_small())
     refused(lambda: res.metrics(NAN), "t_from", "nan")
     refused(lambda: res.metrics(0.0, "end"), "t_to", "'end'")  # type: ignore[arg-type]
-    refused(lambda: res.metrics(0.04, 0.01), "t_to", ">= t_from")
+    refused(lambda: res.metrics(0.04, 0.01), "t_to", ">= 0.04")
     refused(lambda: res.metrics(1.0, 2.0), "t_from", "no samples")
 
 
@@ -306,7 +324,7 @@ def test_valid_inputs_still_accepted() -> None:
 # --- Rust layer: pantors._core with hand-corrupted dicts ----------------------------------------
 
 CORE_RUNNERS = [
-    pytest.param(_core.validate_scenario, id="validate_scenario"),
+    pytest.param(_core.check_scenario, id="validate_scenario"),
     pytest.param(_core.simulate, id="simulate"),
     pytest.param(lambda spec: _core.simulate_batch([spec], 1), id="simulate_batch"),
 ]
@@ -361,13 +379,12 @@ CORE_CASES: list[tuple[str, str, Any, tuple[str, ...]]] = [
     ("passive", "params.nominal", 1, ("params.nominal", "1")),
     ("passive", "fault.rho_values", [1.0, 1.0, 1.5], ("fault.rho_values[2]", "1.5")),
     ("passive", "fault.rho_values", [1.0, 1.0, 0.0], ("fault.rho_values[2]", "0.0")),
-    ("passive", "fault.rho_values", [1.0, NAN, 0.2], ("fault.rho.values[1]", "NaN")),
-    ("passive", "fault.rho_times", [0.0, 10.0, 10.0], ("fault.rho.times", "strictly increasing",
-                                                      "times[2]=10.0")),
-    ("passive", "fault.rho_times", [0.0, 10.2, 10.0], ("fault.rho.times", "times[1]=10.2")),
-    ("passive", "fault.rho_times", [0.0, INF, 10.2], ("fault.rho.times[1]", "inf")),
-    ("passive", "fault.rho_times", [0.0, 10.0], ("fault.rho", "2 times but 3 values")),
-    ("passive", "fault.rho_times", [], ("fault.rho.times", "at least one")),
+    ("passive", "fault.rho_values", [1.0, NAN, 0.2], ("fault.rho_values[1]", "NaN")),
+    ("passive", "fault.rho_times", [0.0, 10.0, 10.0], ("fault.rho_times[2]", "10.0 after 10.0")),
+    ("passive", "fault.rho_times", [0.0, 10.2, 10.0], ("fault.rho_times[2]", "10.0 after 10.2")),
+    ("passive", "fault.rho_times", [0.0, INF, 10.2], ("fault.rho_times[1]", "inf")),
+    ("passive", "fault.rho_times", [0.0, 10.0], ("fault.rho_values", "(2), got 3")),
+    ("passive", "fault.rho_times", [], ("fault.rho_times", "at least one")),
     ("passive", "fault.bias_constant", NAN, ("fault.bias_constant", "NaN")),
     ("passive", "fault.bias_sinusoids", [(NAN, 3.0, 0.0)],
      ("fault.bias_sinusoids[0].amplitude", "NaN")),
@@ -379,9 +396,9 @@ CORE_CASES: list[tuple[str, str, Any, tuple[str, ...]]] = [
     ("passive", "x0", b"bytes", ("x0", "b'bytes'")),
     ("passive", "x0", [0.0, 0.0, 0.0, 0.0, True], ("x0[4]", "True")),
     ("passive", "controller.uplift", "100", ("controller.uplift", "'100'")),
-    ("passive", "fault.bias_times", [0.0, 0.0], ("fault.bias.times", "times[1]=0.0")),
-    ("passive", "fault.bias_values", [0.0, -INF], ("fault.bias.values[1]", "-inf")),
-    ("passive", "fault.bias_values", [0.0], ("fault.bias", "2 times but 1 values")),
+    ("passive", "fault.bias_times", [0.0, 0.0], ("fault.bias_times[1]", "0.0 after 0.0")),
+    ("passive", "fault.bias_values", [0.0, -INF], ("fault.bias_values[1]", "-inf")),
+    ("passive", "fault.bias_values", [0.0], ("fault.bias_values", "(2), got 1")),
     ("passive", "fault.rho_interp", "cubic", ("fault.rho_interp", "cubic")),
     ("passive", "noise.power", -100.0, ("noise.power", "-100.0")),
     ("passive", "noise.power", NAN, ("noise.power", "NaN")),
@@ -400,10 +417,10 @@ CORE_CASES: list[tuple[str, str, Any, tuple[str, ...]]] = [
     ("passive", "dt", 0.0, ("dt", "0.0")),
     ("passive", "dt", -1e-4, ("dt", "-0.0001")),
     ("passive", "dt", INF, ("dt", "inf")),
-    ("passive", "dt", 0.1, ("dt", "<= t_end", "0.1")),
-    ("passive", "dt", 1e-300, ("t_end", "steps", "5e298")),
-    ("passive", "t_end", 1e300, ("t_end", "steps", "1e304")),
-    ("passive", "t_end", 2e7, ("t_end", "steps", "2e11")),
+    ("passive", "dt", 0.1, ("dt", "<= 0.05", "0.1")),
+    ("passive", "dt", 1e-300, ("t_end / dt", "5e298")),
+    ("passive", "t_end", 1e300, ("t_end / dt", "1e304")),
+    ("passive", "t_end", 2e7, ("t_end / dt", "200000000000.0")),
     ("passive", "record_every", 0, ("record_every", "0")),
     ("passive", "record_every", -5, ("record_every", "-5")),
     ("passive", "record_every", 1.5, ("record_every", "1.5")),
@@ -426,15 +443,15 @@ CORE_CASES: list[tuple[str, str, Any, tuple[str, ...]]] = [
     ("adaptive", "controller.P", np.eye(5)[:4].tolist(), ("controller.P", "(5, 5)")),
     ("adaptive", "controller.P", np.diag([1.0, NAN, 1.0, 1.0, 1.0]).tolist(),
      ("controller.P", "NaN")),
-    ("adaptive", "controller.gains.gamma1", 0.0, ("gains.gamma1", "0.0")),
-    ("adaptive", "controller.gains.gamma2", -1.0, ("gains.gamma2", "-1.0")),
-    ("adaptive", "controller.gains.eta", NAN, ("gains.eta", "NaN")),
-    ("adaptive", "controller.gains.epsilon", 0.0, ("gains.epsilon", "0.0")),
-    ("adaptive", "controller.gains.rho0", -3.0, ("gains.rho0", "-3.0")),
-    ("adaptive", "controller.gains.beta", -INF, ("gains.beta", "-inf")),
-    ("adaptive", "controller.gains.Gamma", _asym_list(), ("gains.Gamma", "symmetric")),
+    ("adaptive", "controller.gains.gamma1", 0.0, ("controller.gains.gamma1", "0.0")),
+    ("adaptive", "controller.gains.gamma2", -1.0, ("controller.gains.gamma2", "-1.0")),
+    ("adaptive", "controller.gains.eta", NAN, ("controller.gains.eta", "NaN")),
+    ("adaptive", "controller.gains.epsilon", 0.0, ("controller.gains.epsilon", "0.0")),
+    ("adaptive", "controller.gains.rho0", -3.0, ("controller.gains.rho0", "-3.0")),
+    ("adaptive", "controller.gains.beta", -INF, ("controller.gains.beta", "-inf")),
+    ("adaptive", "controller.gains.Gamma", _asym_list(), ("controller.gains.Gamma", "symmetric")),
     ("adaptive", "controller.gains.Gamma", (-np.eye(5)).tolist(),
-     ("gains.Gamma", "positive definite")),
+     ("controller.gains.Gamma", "positive definite")),
     ("adaptive", "controller.k1_hat0", [0.0] * 6, ("controller.k1_hat0", "5", "6")),
     ("adaptive", "controller.k1_hat0", [NAN, 0.0, 0.0, 0.0, 0.0],
      ("controller.k1_hat0[0]", "NaN")),
@@ -479,10 +496,9 @@ def _delete(spec: dict[str, Any], path: str) -> dict[str, Any]:
 
 @pytest.mark.parametrize(("kind", "path"), _all_paths())
 def test_core_missing_key_refused(kind: str, path: str) -> None:
-    key = path.split(".")[-1]
     spec = _spec(kind)
-    refused(lambda: _core.validate_scenario(_delete(spec, path)), key, "missing")
-    refused(lambda: _core.simulate(_delete(spec, path)), key, "missing")
+    refused(lambda: _core.check_scenario(_delete(spec, path)), path, "missing")
+    refused(lambda: _core.simulate(_delete(spec, path)), path, "missing")
 
 
 WRONG_TYPES = [None, "x", {"a": 1}, [1.0, "x"], object(), b"bytes", 1j]
@@ -495,15 +511,15 @@ def test_core_wrong_type_refused(kind: str, path: str) -> None:
     for bad in WRONG_TYPES:
         if key in ("kind", "rho_interp", "bias_interp") and isinstance(bad, str):
             bad = 5  # a string is the right type there; a wrong string is a wrong value
-        refused(lambda b=bad: _core.validate_scenario(_set(spec, path, b)), key)
-        refused(lambda b=bad: _core.simulate(_set(spec, path, b)), key)
+        for run in (_core.check_scenario, _core.simulate):
+            refused_within(lambda b=bad, r=run: r(_set(spec, path, b)), path)
 
 
 @pytest.mark.parametrize("bad", [5, "spec", [1, 2], None, pt.Scenario])
 def test_core_top_level_not_a_dict(bad: Any) -> None:
-    refused(lambda: _core.validate_scenario(bad), "scenario", "must be a dict")
+    refused(lambda: _core.check_scenario(bad), "scenario", "must be a dict")
     refused(lambda: _core.simulate(bad), "scenario", "must be a dict")
-    refused(lambda: _core.validate_params(bad), "params", "must be a dict")
+    refused(lambda: _core.check_params(bad), "params", "must be a dict")
     refused(lambda: _core.plant_matrices(bad), "params", "must be a dict")
     refused(lambda: _core.noise_samples(bad, 3), "noise", "must be a dict")
 
@@ -513,7 +529,7 @@ def test_core_batch_and_helpers_refused() -> None:
     refused(lambda: _core.simulate_batch("abc", 1), "specs")
     refused(lambda: _core.simulate_batch(5, 1), "specs", "5")
     refused(lambda: _core.simulate_batch([good, 5], 1), "specs[1]", "dict")
-    refused(lambda: _core.simulate_batch([good, _set(good, "dt", 0.0)], 1), "specs[1]", "dt")
+    refused(lambda: _core.simulate_batch([good, _set(good, "dt", 0.0)], 1), "dt", "specs[1]")
     refused(lambda: _core.simulate_batch([good], -1), "workers", "-1")
     refused(lambda: _core.simulate_batch([good], 10**6), "workers", str(10**6))
     refused(lambda: _core.simulate_batch([good], True), "workers", "True")
@@ -525,7 +541,7 @@ def test_core_batch_and_helpers_refused() -> None:
     refused(lambda: _core.noise_samples(_set(noise, "sample_time", -1.0), 3),
             "noise.sample_time", "-1.0")
     params = pt.PantographParams().to_core()
-    refused(lambda: _core.validate_params(_set(params, "m1", -1.0)), "params.m1", "-1.0")
+    refused(lambda: _core.check_params(_set(params, "m1", -1.0)), "params.m1", "-1.0")
     refused(lambda: _core.plant_matrices(_set(params, "k1", NAN)), "params.k1", "NaN")
     refused(lambda: _core.plant_matrices({}), "params.m1", "missing")
     t = [0.0, 0.1, 0.2]
@@ -535,11 +551,10 @@ def test_core_batch_and_helpers_refused() -> None:
     refused(lambda: _core.metrics(t, [1.0, NAN, 3.0], f, 100.0, 0.0, 0.2),
             "contact_force[1]", "NaN")
     refused(lambda: _core.metrics([0.0, INF, 0.2], f, f, 100.0, 0.0, 0.2), "time[1]", "inf")
-    refused(lambda: _core.metrics(t, f[:2], f, 100.0, 0.0, 0.2), "contact_force",
-            "one value per time sample")
+    refused(lambda: _core.metrics(t, f[:2], f, 100.0, 0.0, 0.2), "contact_force", "(3), got 2")
     refused(lambda: _core.metrics("abc", f, f, 100.0, 0.0, 0.2), "time", "'abc'")
     refused(lambda: _core.metrics(t, f, f, "100", 0.0, 0.2), "reference", "'100'")
-    refused(lambda: _core.metrics(t, f, f, 100.0, 0.2, 0.1), "t_to", ">= t_from")
+    refused(lambda: _core.metrics(t, f, f, 100.0, 0.2, 0.1), "t_to", ">= 0.2")
 
 
 def test_core_agrees_with_python_on_every_python_refusal() -> None:
@@ -549,8 +564,7 @@ def test_core_agrees_with_python_on_every_python_refusal() -> None:
              ("noise.power", -1.0), ("reference", INF), ("dt", 0.1), ("record_every", 0),
              ("divergence_bound", -1.0), ("controller.uplift", NAN)]
     for path, value in pairs:
-        refused(lambda p=path, v=value: _core.validate_scenario(_set(base, p, v)),
-                path.split(".")[-1])
+        refused_within(lambda p=path, v=value: _core.check_scenario(_set(base, p, v)), path)
 
 
 # --- Divergence --------------------------------------------------------------------------------

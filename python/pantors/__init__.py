@@ -5,7 +5,9 @@ RK4; this package holds the scenario dataclasses, the LMI design of Lemma 2 (cvx
 results, plots and the ``pantors`` command. SI units throughout.
 """
 
+from . import _core
 from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
+from .errors import InputError
 from .faults import FaultProfile
 from .lmi import (
     LmiDesign,
@@ -28,6 +30,7 @@ __all__ = [
     "DivergenceWarning",
     "FaultProfile",
     "FixedGain",
+    "InputError",
     "LmiDesign",
     "LmiInfeasibleError",
     "Metrics",
@@ -45,4 +48,4 @@ __all__ = [
     "simulate_batch",
 ]
 
-__version__ = "0.1.0"
+__version__: str = _core.__version__

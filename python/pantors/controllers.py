@@ -9,7 +9,10 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _validate as check
+from . import _checks as check
+from . import _core
+from ._spec import AdaptiveFtcSpec, AdaptiveGainsSpec, FixedGainSpec, PassiveSpec, PISpec
+from .errors import InputError
 
 
 class HasP(Protocol):
@@ -21,24 +24,9 @@ class HasP(Protocol):
         ...
 
 
-def _spd(name: str, value: ArrayLike) -> NDArray[np.float64]:
-    """A finite, symmetric (to 1e-9 relative), positive definite 5x5 matrix, as the core wants."""
-    m = check.finite_array(name, value, (5, 5))
-    scale = max(float(np.max(np.abs(m))), 1e-300)
-    asym = float(np.max(np.abs(m - m.T)))
-    if asym > 1e-9 * scale:
-        raise ValueError(f"{name} must be symmetric, but max |{name} - {name}^T| = {asym:.3e}")
-    eig = np.linalg.eigvalsh(0.5 * (m + m.T))
-    if eig[0] <= 0.0:
-        raise ValueError(f"{name} must be positive definite, but its smallest eigenvalue is "
-                         f"{eig[0]:.3e}")
-    try:
-        # The core tests definiteness by Cholesky; refuse here what it would refuse there.
-        np.linalg.cholesky(m)
-    except np.linalg.LinAlgError:
-        raise ValueError(f"{name} must be positive definite, but its Cholesky factorisation "
-                         f"fails (smallest eigenvalue {eig[0]:.3e})") from None
-    return m
+def _stored(value: object) -> NDArray[np.float64]:
+    """A read-only float64 copy of an array the core has accepted."""
+    return check.read_only(np.array(value, dtype=np.float64))
 
 
 @dataclass(frozen=True)
@@ -48,10 +36,11 @@ class Passive:
     uplift: float = 100.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "uplift", check.finite("controller.uplift", self.uplift))
+        _core.check_controller(self.to_core())
+        object.__setattr__(self, "uplift", float(self.uplift))
 
-    def to_core(self, params: Any = None) -> dict[str, Any]:
-        """Plain dict handed to the Rust core."""
+    def to_core(self) -> PassiveSpec:
+        """The spec handed to the Rust core."""
         return {"kind": "passive", "uplift": self.uplift}
 
 
@@ -67,8 +56,9 @@ class FixedGain:
     u0: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "K", check.finite_array("controller.K", self.K, (5,)))
-        object.__setattr__(self, "u0", check.finite("controller.u0", self.u0))
+        _core.check_controller(self.to_core())
+        object.__setattr__(self, "K", _stored(self.K))
+        object.__setattr__(self, "u0", float(self.u0))
 
     @classmethod
     def from_design(cls, design: Any, u0: float = 0.0) -> FixedGain:
@@ -95,9 +85,9 @@ class FixedGain:
         k, _, _ = control.lqr(m["Abar"], m["Bbar1"], q, check.positive("R", R))
         return cls(K=-np.asarray(k, float).reshape(5), u0=u0)
 
-    def to_core(self, params: Any = None) -> dict[str, Any]:
-        """Plain dict handed to the Rust core."""
-        return {"kind": "fixed_gain", "K": self.K.tolist(), "u0": self.u0}
+    def to_core(self) -> FixedGainSpec:
+        """The spec handed to the Rust core."""
+        return {"kind": "fixed_gain", "K": self.K, "u0": self.u0}
 
 
 @dataclass(frozen=True)
@@ -115,12 +105,12 @@ class PI:
     u0: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "kp", check.non_negative("controller.kp", self.kp))
-        object.__setattr__(self, "ki", check.non_negative("controller.ki", self.ki))
-        object.__setattr__(self, "u0", check.finite("controller.u0", self.u0))
+        _core.check_controller(self.to_core())
+        for name in ("kp", "ki", "u0"):
+            object.__setattr__(self, name, float(getattr(self, name)))
 
-    def to_core(self, params: Any = None) -> dict[str, Any]:
-        """Plain dict handed to the Rust core."""
+    def to_core(self) -> PISpec:
+        """The spec handed to the Rust core."""
         return {"kind": "pi", "kp": self.kp, "ki": self.ki, "u0": self.u0}
 
 
@@ -153,12 +143,13 @@ class AdaptiveGains:
     def __post_init__(self) -> None:
         g: ArrayLike = self.Gamma
         if np.isscalar(g) or np.ndim(g) == 0:
-            g = check.positive("gains.Gamma", g) * np.eye(5)
-        object.__setattr__(self, "Gamma", _spd("gains.Gamma", g))
-        for name in ("gamma1", "gamma2", "eta", "epsilon"):
-            object.__setattr__(self, name, check.positive(f"gains.{name}", getattr(self, name)))
-        for name in ("rho0", "beta"):
-            object.__setattr__(self, name, check.non_negative(f"gains.{name}", getattr(self, name)))
+            # A scalar means scalar * I: the one conversion that is Python's own.
+            g = check.finite("controller.gains.Gamma", g) * np.eye(5)
+        object.__setattr__(self, "Gamma", g)
+        _core.check_gains(self.to_core())
+        object.__setattr__(self, "Gamma", _stored(g))
+        for name in ("gamma1", "gamma2", "eta", "epsilon", "rho0", "beta"):
+            object.__setattr__(self, name, float(getattr(self, name)))
 
     @classmethod
     def paper(cls) -> AdaptiveGains:
@@ -170,9 +161,9 @@ class AdaptiveGains:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
-    def to_core(self) -> dict[str, Any]:
-        """Plain dict handed to the Rust core."""
-        return {"Gamma": self.Gamma.tolist(), "gamma1": self.gamma1, "gamma2": self.gamma2,
+    def to_core(self) -> AdaptiveGainsSpec:
+        """The spec handed to the Rust core."""
+        return {"Gamma": self.Gamma, "gamma1": self.gamma1, "gamma2": self.gamma2,
                 "eta": self.eta, "rho0": self.rho0, "epsilon": self.epsilon, "beta": self.beta}
 
 
@@ -200,15 +191,20 @@ class AdaptiveFtc:
                  k5_hat0: float = 2.0) -> None:
         p = design.P if hasattr(design, "P") else design
         self.design = design if hasattr(design, "P") else None
-        self.P: NDArray[np.float64] = _spd("controller.P", p)
         self.gains = gains if gains is not None else AdaptiveGains.paper()
         if not isinstance(self.gains, AdaptiveGains):
-            raise ValueError(f"gains must be an AdaptiveGains, got {type(self.gains).__name__}")
-        self.k1_hat0 = check.finite_array("controller.k1_hat0", k1_hat0, (5,))
-        # k4hat, k5hat estimate bounds (>= 0); the laws keep them >= 0 only from a start >= 0,
-        # and a negative k4hat can zero the denominator |s| k4hat + e_t of K2.
-        self.k4_hat0 = check.non_negative("controller.k4_hat0", k4_hat0)
-        self.k5_hat0 = check.non_negative("controller.k5_hat0", k5_hat0)
+            raise InputError("controller.gains", self.gains, "controller.gains must be an "
+                             f"AdaptiveGains, got {type(self.gains).__name__}")
+        self.P: NDArray[np.float64] = p  # type: ignore[assignment] # checked just below
+        self.k1_hat0: NDArray[np.float64] = k1_hat0  # type: ignore[assignment]
+        self.k4_hat0 = k4_hat0
+        self.k5_hat0 = k5_hat0
+        # The core's rules: P symmetric positive definite, estimates finite, k4hat, k5hat >= 0.
+        _core.check_controller(self.to_core())
+        self.P = _stored(p)
+        self.k1_hat0 = _stored(k1_hat0)
+        self.k4_hat0 = float(k4_hat0)
+        self.k5_hat0 = float(k5_hat0)
 
     def __repr__(self) -> str:
         return (f"AdaptiveFtc(P=<5x5>, gains={self.gains!r}, k1_hat0={self.k1_hat0.tolist()}, "
@@ -228,19 +224,18 @@ class AdaptiveFtc:
         measured xbar at time t [s] and advances the estimates over dt [s] with xbar held;
         ``stepper.k1_hat``, ``.k4_hat``, ``.k5_hat`` read them. Bbar1 comes from `params`
         (the paper's plant by default)."""
-        from . import _core
         from .params import PantographParams
 
         p = params if params is not None else PantographParams()
         if not isinstance(p, PantographParams):
-            raise ValueError(f"params must be a PantographParams, got {type(p).__name__}")
+            raise InputError("params", p, f"params must be a PantographParams, got "
+                             f"{type(p).__name__}")
         return _core.AdaptiveStepper(self.to_core(), p.to_core())
 
-    def to_core(self, params: Any = None) -> dict[str, Any]:
-        """Plain dict handed to the Rust core."""
-        return {"kind": "adaptive", "P": self.P.tolist(), "gains": self.gains.to_core(),
-                "k1_hat0": self.k1_hat0.tolist(), "k4_hat0": self.k4_hat0,
-                "k5_hat0": self.k5_hat0}
+    def to_core(self) -> AdaptiveFtcSpec:
+        """The spec handed to the Rust core."""
+        return {"kind": "adaptive", "P": self.P, "gains": self.gains.to_core(),
+                "k1_hat0": self.k1_hat0, "k4_hat0": self.k4_hat0, "k5_hat0": self.k5_hat0}
 
 
 Controller = Passive | FixedGain | PI | AdaptiveFtc

@@ -9,15 +9,11 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _validate as check
+from . import _checks as check
+from . import _core
+from ._spec import FaultSpec
 
 Interp = Literal["linear", "hold"]
-
-
-def _interp_name(name: str, value: str) -> str:
-    if value not in ("linear", "hold"):
-        raise ValueError(f"{name} must be 'linear' or 'hold', got {value!r}")
-    return value
 
 
 def _piecewise(t: NDArray[np.float64], times: tuple[float, ...], values: tuple[float, ...],
@@ -52,30 +48,13 @@ class FaultProfile:
     bias_interp: Interp = "linear"
 
     def __post_init__(self) -> None:
-        times, values = check.breakpoints("fault.rho", self.rho_times, self.rho_values)
-        for i, r in enumerate(values):
-            if not 0.0 < r <= 1.0:
-                raise ValueError(f"fault.rho_values[{i}] must be in (0, 1], got {r!r}")
-        object.__setattr__(self, "rho_times", times)
-        object.__setattr__(self, "rho_values", values)
-        object.__setattr__(self, "bias_constant",
-                           check.finite("fault.bias_constant", self.bias_constant))
-        sins = []
-        for i, s in enumerate(check.sequence("fault.bias_sinusoids", self.bias_sinusoids)):
-            entry = check.sequence(f"fault.bias_sinusoids[{i}]", s)
-            if len(entry) != 3:
-                raise ValueError(
-                    f"fault.bias_sinusoids[{i}] must be (amplitude, omega, phase), got {s!r}")
-            sins.append(tuple(check.finite(f"fault.bias_sinusoids[{i}][{j}]", x)
-                              for j, x in enumerate(entry)))
-        object.__setattr__(self, "bias_sinusoids", tuple(sins))
-        if (len(check.sequence("fault.bias_times", self.bias_times))
-                or len(check.sequence("fault.bias_values", self.bias_values))):
-            bt, bv = check.breakpoints("fault.bias", self.bias_times, self.bias_values)
-            object.__setattr__(self, "bias_times", bt)
-            object.__setattr__(self, "bias_values", bv)
-        _interp_name("fault.rho_interp", self.rho_interp)
-        _interp_name("fault.bias_interp", self.bias_interp)
+        # The core checks (types and values); then the fields are stored as the core read them.
+        _core.check_fault(self.to_core())
+        for name in ("rho_times", "rho_values", "bias_times", "bias_values"):
+            object.__setattr__(self, name, tuple(float(v) for v in getattr(self, name)))
+        object.__setattr__(self, "bias_constant", float(self.bias_constant))
+        object.__setattr__(self, "bias_sinusoids",
+                           tuple(tuple(float(v) for v in s) for s in self.bias_sinusoids))
 
     @classmethod
     def paper(cls) -> FaultProfile:
@@ -135,12 +114,12 @@ class FaultProfile:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
-    def to_core(self) -> dict[str, Any]:
-        """Plain dict handed to the Rust core."""
+    def to_core(self) -> FaultSpec:
+        """The spec handed to the Rust core (``_core.pyi``: FaultSpec)."""
         return {
-            "rho_times": list(self.rho_times), "rho_values": list(self.rho_values),
+            "rho_times": self.rho_times, "rho_values": self.rho_values,
             "rho_interp": self.rho_interp, "bias_constant": self.bias_constant,
-            "bias_sinusoids": [tuple(s) for s in self.bias_sinusoids],
-            "bias_times": list(self.bias_times), "bias_values": list(self.bias_values),
+            "bias_sinusoids": self.bias_sinusoids,
+            "bias_times": self.bias_times, "bias_values": self.bias_values,
             "bias_interp": self.bias_interp,
         }

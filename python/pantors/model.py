@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _core
+from .errors import InputError
 from .params import PantographParams
 
 STATE_NAMES = ("x1_dot", "x2_dot", "x1", "x2")
@@ -22,9 +23,9 @@ def plant_matrices(params: PantographParams | None = None) -> dict[str, NDArray[
     """
     p = params if params is not None else PantographParams()
     if not isinstance(p, PantographParams):
-        raise ValueError(f"params must be a PantographParams, got {type(p).__name__}")
-    raw = _core.plant_matrices(p.to_core())
-    return {k: np.asarray(v, dtype=float) for k, v in raw.items()}
+        raise InputError("params", p, f"params must be a PantographParams, got "
+                         f"{type(p).__name__}")
+    return dict(_core.plant_matrices(p.to_core()))
 
 
 def plant_statespace(params: PantographParams | None = None) -> dict[str, Any]:

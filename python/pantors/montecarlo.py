@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _validate as check
+from . import _checks as check
 from .controllers import Controller
 from .results import Metrics
 from .scenario import Scenario

@@ -3,17 +3,17 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _validate as check
+from . import _core
+from ._spec import NoiseSpec
 
-#: Most pairs ``Noise.samples`` returns: 2 GiB of float64 pairs (16 bytes each).
-MAX_NOISE_SAMPLES = 2 * 2**30 // 16
+#: Most pairs ``Noise.samples`` returns: 2 GiB of float64 pairs (16 bytes each), the core's.
+MAX_NOISE_SAMPLES: int = _core.MAX_NOISE_SAMPLES
 
 
 @dataclass(frozen=True)
@@ -34,14 +34,10 @@ class Noise:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "power", check.non_negative("noise.power", self.power))
-        object.__setattr__(self, "sample_time",
-                           check.positive("noise.sample_time", self.sample_time))
-        object.__setattr__(self, "seed", check.integer("noise.seed", self.seed, 0, 2**64 - 1))
-        # power / sample_time overflows for a huge power over a tiny sample time (1e300 / 1e-10).
-        if not math.isfinite(self.power / self.sample_time):
-            raise ValueError(f"noise.power / noise.sample_time (the sample variance) must be "
-                             f"finite, got power={self.power!r}, sample_time={self.sample_time!r}")
+        _core.check_noise(self.to_core())
+        object.__setattr__(self, "power", float(self.power))
+        object.__setattr__(self, "sample_time", float(self.sample_time))
+        object.__setattr__(self, "seed", int(self.seed))
 
     @classmethod
     def off(cls) -> Noise:
@@ -55,15 +51,12 @@ class Noise:
 
     def samples(self, n: int) -> NDArray[np.float64]:
         """The first n held pairs (omega_1, omega_2) [N] as the simulator draws them, (n, 2)."""
-        from . import _core
-
-        count = check.integer("n", n, 0, MAX_NOISE_SAMPLES)
-        return np.asarray(_core.noise_samples(self.to_core(), count))
+        return _core.noise_samples(self.to_core(), n)
 
     def replace(self, **changes: Any) -> Noise:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
-    def to_core(self) -> dict[str, Any]:
-        """Plain dict handed to the Rust core."""
+    def to_core(self) -> NoiseSpec:
+        """The spec handed to the Rust core (``_core.pyi``: NoiseSpec)."""
         return {"power": self.power, "sample_time": self.sample_time, "seed": self.seed}

@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import functools
 
+from . import _core
 from .lmi import LmiDesign, design_lmi
 from .params import PantographParams
 
-#: RK4 step of the paper scenario [s]. The paper's x(0) = [0, 0, 0, 0, 1] (frame 1 m off) makes
-#: the adaptive laws stiff for the first milliseconds (u reaches ~2 MN, k5hat ~2e3): RK4 at
-#: 1e-4 s is unstable there and diverges at t = 0.2 ms; 1e-5 s agrees with 2e-6 s (docs/paper.md).
-PAPER_DT = 1e-5
-#: Record every this many steps in the paper scenario (1 kHz).
-PAPER_RECORD_EVERY = 100
+#: RK4 step of the paper scenario [s], the core's. The paper's x(0) = [0, 0, 0, 0, 1] (frame 1 m
+#: off) makes the adaptive laws stiff for the first milliseconds (u reaches ~2 MN, k5hat ~2e3):
+#: RK4 at 1e-4 s is unstable there and diverges at t = 0.2 ms; 1e-5 s agrees with 2e-6 s
+#: (docs/paper.md).
+PAPER_DT: float = _core.PAPER_DT
+#: Record every this many steps in the paper scenario (1 kHz), the core's.
+PAPER_RECORD_EVERY: int = _core.PAPER_RECORD_EVERY
 #: Uncertainty scale of the paper design. LMIs (22)-(23) are infeasible at the paper's full
 #: uncertainty (scale 1: kc(t) touches 0 once a span, where the integrator loses
 #: stabilizability); the feasibility limit is 0.977. Towards it |P Bbar1| grows fast (127 at

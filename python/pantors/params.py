@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from . import _validate as check
+from . import _core
+from ._spec import ParamsSpec
 
 
 def _paper_deltas() -> tuple[float, ...]:
@@ -53,21 +53,12 @@ class PantographParams:
     nominal: bool = False
 
     def __post_init__(self) -> None:
-        for name in ("m1", "m2", "span_length"):
-            object.__setattr__(self, name, check.positive(name, getattr(self, name)))
-        for name in ("b1", "k1", "b2", "kc0", "kc1", "bc0", "bc1", "speed"):
-            object.__setattr__(self, name, check.non_negative(name, getattr(self, name)))
-        deltas = check.sequence("deltas", self.deltas)
-        if len(deltas) != 8:
-            raise ValueError(f"deltas must have 8 entries (delta_1..delta_8), got {len(deltas)}")
-        deltas = tuple(check.finite(f"deltas[{i}]", d) for i, d in enumerate(deltas))
-        object.__setattr__(self, "deltas", deltas)
-        if not isinstance(self.nominal, bool):
-            raise ValueError(f"nominal must be a bool, got {self.nominal!r}")
-        # speed / span_length can overflow (1e300 / 1e-10): sin(inf t) would poison the plant.
-        if not math.isfinite(self.speed / self.span_length):
-            raise ValueError(f"speed / span_length must be finite, got speed={self.speed!r} and "
-                             f"span_length={self.span_length!r}")
+        # The core checks (types and values); then the fields are stored as the core read them.
+        _core.check_params(self.to_core())
+        for name in ("m1", "b1", "k1", "m2", "b2", "kc0", "kc1", "bc0", "bc1", "speed",
+                     "span_length"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+        object.__setattr__(self, "deltas", tuple(float(d) for d in self.deltas))
 
     @classmethod
     def paper(cls) -> PantographParams:
@@ -83,11 +74,11 @@ class PantographParams:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
-    def to_core(self) -> dict[str, Any]:
-        """Plain dict handed to the Rust core."""
+    def to_core(self) -> ParamsSpec:
+        """The spec handed to the Rust core (``_core.pyi``: ParamsSpec)."""
         return {
             "m1": self.m1, "b1": self.b1, "k1": self.k1, "m2": self.m2, "b2": self.b2,
             "kc0": self.kc0, "kc1": self.kc1, "bc0": self.bc0, "bc1": self.bc1,
-            "deltas": list(self.deltas), "speed": self.speed,
+            "deltas": self.deltas, "speed": self.speed,
             "span_length": self.span_length, "nominal": self.nominal,
         }

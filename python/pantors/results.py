@@ -8,8 +8,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from . import _checks as check
 from . import _core
-from . import _validate as check
+from ._spec import SimResultSpec
 from .model import AUGMENTED_STATE_NAMES
 
 if TYPE_CHECKING:
@@ -87,7 +88,7 @@ class SimResult:
     scenario: Scenario
 
     @classmethod
-    def from_core(cls, raw: dict[str, Any], scenario: Scenario) -> SimResult:
+    def from_core(cls, raw: SimResultSpec, scenario: Scenario) -> SimResult:
         """Wraps the dict of arrays the Rust core returns."""
         ctrl = np.asarray(raw["controller_states"])
         return cls(
@@ -124,8 +125,8 @@ class SimResult:
         """Contact-force statistics over t_from <= t <= t_to [s] (t_to: the end of the run)."""
         start = check.finite("t_from", t_from)
         end = float(self.time[-1]) if t_to is None else check.finite("t_to", t_to)
-        raw = _core.metrics(self.time.tolist(), self.contact_force.tolist(),
-                            self.contact_force_raw.tolist(), self.scenario.reference, start, end)
+        raw = _core.metrics(self.time, self.contact_force, self.contact_force_raw,
+                            self.scenario.reference, start, end)
         return Metrics(t_from=start, t_to=end, **raw)
 
     def span_mean(self) -> tuple[Array, Array]:

@@ -3,25 +3,26 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from . import _validate as check
+from . import _core
+from ._spec import ScenarioSpec
 from .controllers import PI, AdaptiveFtc, Controller, FixedGain, Passive
+from .errors import InputError
 from .faults import FaultProfile
 from .noise import Noise
 from .params import PantographParams
 
 #: Recorded float64 values per sample: time, xbar (5), F_c, C x, u, rho u + f, rho, f, omega (2),
-#: controller states (7).
-VALUES_PER_SAMPLE = 21
-#: Most RK4 steps one run may take (a day of simulated time at 1 us).
-MAX_STEPS = 1e11
-#: Default budget for one run's recording [bytes].
-DEFAULT_MAX_OUTPUT_BYTES = 2 * 2**30
+#: controller states (7). The core's constant.
+VALUES_PER_SAMPLE: int = _core.RECORDED_VALUES_PER_SAMPLE
+#: Most RK4 steps one run may take (a day of simulated time at 1 us). The core's constant.
+MAX_STEPS: float = _core.MAX_STEPS
+#: Default budget for one run's recording [bytes]. The core's constant.
+DEFAULT_MAX_OUTPUT_BYTES: int = _core.DEFAULT_MAX_OUTPUT_BYTES
 
 
 def _paper_x0() -> tuple[float, ...]:
@@ -63,45 +64,19 @@ class Scenario:
     def __post_init__(self) -> None:
         for name, kind in (("params", PantographParams), ("fault", FaultProfile),
                            ("noise", Noise)):
-            if not isinstance(getattr(self, name), kind):
-                raise ValueError(f"{name} must be a {kind.__name__}, got "
-                                 f"{type(getattr(self, name)).__name__}")
+            value = getattr(self, name)
+            if not isinstance(value, kind):
+                raise InputError(name, value, f"{name} must be a {kind.__name__}, got "
+                                 f"{type(value).__name__}")
         if not isinstance(self.controller, (Passive, FixedGain, PI, AdaptiveFtc)):
-            raise ValueError("controller must be Passive, FixedGain, PI or AdaptiveFtc, got "
-                             f"{type(self.controller).__name__}")
-        object.__setattr__(self, "reference", check.finite("reference", self.reference))
-        x0 = check.finite_array("x0", self.x0, (5,))
-        object.__setattr__(self, "x0", tuple(float(v) for v in x0))
-        t_end = check.positive("t_end", self.t_end)
-        dt = check.positive("dt", self.dt)
-        if dt > t_end:
-            raise ValueError(f"dt must be <= t_end = {t_end!r}, got {dt!r}")
-        steps = t_end / dt
-        if not math.isfinite(steps) or steps > MAX_STEPS:
-            raise ValueError(f"t_end / dt must be at most {MAX_STEPS:.0e} steps, got t_end = "
-                             f"{t_end!r}, dt = {dt!r} ({steps:.3g} steps)")
-        if abs(steps - round(steps)) > 1e-6 * max(steps, 1.0):
-            raise ValueError(f"t_end must be a whole number of steps dt = {dt!r}, got {t_end!r}")
-        per_sample = self.noise.sample_time / dt
-        # Without noise the hold time is never used, so any sample time is accepted.
-        if self.noise.power > 0 and (round(per_sample) < 1
-                                     or abs(per_sample - round(per_sample)) > 1e-6 * per_sample):
-            raise ValueError(
-                f"noise.sample_time must be a whole number of steps dt = {dt!r}, got "
-                f"{self.noise.sample_time!r} ({per_sample:g} steps)")
-        object.__setattr__(self, "t_end", t_end)
-        object.__setattr__(self, "dt", dt)
-        object.__setattr__(self, "record_every",
-                           check.integer("record_every", self.record_every, 1))
-        object.__setattr__(self, "divergence_bound",
-                           check.positive("divergence_bound", self.divergence_bound))
-        object.__setattr__(self, "max_output_bytes",
-                           check.integer("max_output_bytes", self.max_output_bytes, 1))
-        if self.output_bytes > self.max_output_bytes:
-            raise ValueError(
-                f"record_every: the recording would take {self.output_bytes} bytes "
-                f"({self.n_records} samples), over the budget of {self.max_output_bytes} bytes; "
-                f"raise record_every (now {self.record_every}) or shorten t_end")
+            raise InputError("controller", self.controller, "controller must be Passive, "
+                             f"FixedGain, PI or AdaptiveFtc, got {type(self.controller).__name__}")
+        # The core checks every field and their relations (steps, noise hold, recording budget).
+        _core.check_scenario(self.to_core())
+        object.__setattr__(self, "reference", float(self.reference))
+        object.__setattr__(self, "x0", tuple(float(v) for v in self.x0))
+        object.__setattr__(self, "t_end", float(self.t_end))
+        object.__setattr__(self, "dt", float(self.dt))
 
     @classmethod
     def paper(cls, controller: Controller | None = None, **changes: Any) -> Scenario:
@@ -144,15 +119,15 @@ class Scenario:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
-    def to_core(self) -> dict[str, Any]:
-        """Plain dict handed to the Rust core."""
+    def to_core(self) -> ScenarioSpec:
+        """The spec handed to the Rust core (``_core.pyi``: ScenarioSpec)."""
         return {
             "params": self.params.to_core(), "fault": self.fault.to_core(),
-            "noise": self.noise.to_core(), "controller": self.controller.to_core(self.params),
-            "reference": self.reference, "x0": list(self.x0), "t_end": self.t_end,
+            "noise": self.noise.to_core(), "controller": self.controller.to_core(),
+            "reference": self.reference, "x0": self.x0, "t_end": self.t_end,
             "dt": self.dt, "record_every": self.record_every,
             "divergence_bound": self.divergence_bound,
-            "max_output_bytes": int(self.max_output_bytes),
+            "max_output_bytes": self.max_output_bytes,
         }
 
     def time_grid(self) -> np.ndarray:

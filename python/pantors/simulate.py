@@ -4,15 +4,16 @@ from __future__ import annotations
 
 import os
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
+from . import _checks as check
 from . import _core
-from . import _validate as check
+from .errors import InputError
 from .results import SimResult
 from .scenario import Scenario
 
-#: Most worker threads simulate_batch starts (each costs a thread stack).
-MAX_WORKERS = 1024
+#: Most worker threads simulate_batch starts (each costs a thread stack), the core's.
+MAX_WORKERS: int = _core.MAX_WORKERS
 
 
 class DivergenceWarning(RuntimeWarning):
@@ -30,7 +31,8 @@ def _warn_if_diverged(res: SimResult, label: str = "") -> SimResult:
 def simulate(scenario: Scenario) -> SimResult:
     """Runs one scenario in the Rust core (GIL released) and returns its recorded result."""
     if not isinstance(scenario, Scenario):
-        raise ValueError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+        raise InputError("scenario", scenario,
+                         f"scenario must be a Scenario, got {type(scenario).__name__}")
     return _warn_if_diverged(SimResult.from_core(_core.simulate(scenario.to_core()), scenario))
 
 
@@ -51,12 +53,16 @@ def simulate_batch(scenarios: Sequence[Scenario], workers: int | None = None,
     tqdm bar over chunks of `chunk` scenarios (default: 4 per worker).
     """
     if isinstance(scenarios, Scenario):
-        raise ValueError("scenarios must be a sequence of Scenario, got one Scenario (use "
-                         "simulate, or pass [scenario])")
+        raise InputError("scenarios", scenarios, "scenarios must be a sequence of Scenario, got "
+                         "one Scenario (use simulate, or pass [scenario])")
+    if isinstance(scenarios, (str, bytes, dict)) or not isinstance(scenarios, Iterable):
+        raise InputError("scenarios", scenarios,
+                         f"scenarios must be a sequence of Scenario, got {scenarios!r}")
     items: list[Scenario] = []
-    for i, sc in enumerate(check.sequence("scenarios", scenarios)):
+    for i, sc in enumerate(scenarios):
         if not isinstance(sc, Scenario):
-            raise ValueError(f"scenarios[{i}] must be a Scenario, got {type(sc).__name__}")
+            raise InputError(f"scenarios[{i}]", sc,
+                             f"scenarios[{i}] must be a Scenario, got {type(sc).__name__}")
         items.append(sc)
     n_workers = default_workers() if workers is None else check.integer(
         "workers", workers, 1, MAX_WORKERS)

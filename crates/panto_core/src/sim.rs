@@ -187,6 +187,13 @@ impl Scenario {
                 Rule::WholeSteps { dt: self.dt },
             ));
         }
+        if self.max_output_bytes == 0 {
+            return Err(CoreError::new(
+                "max_output_bytes",
+                0.0,
+                Rule::AtLeast { limit: 1.0 },
+            ));
+        }
         let bytes = self.output_bytes();
         if bytes > self.max_output_bytes {
             return Err(CoreError::new(

@@ -89,8 +89,17 @@ pub fn finite_arg(v: &Bound<'_, PyAny>, field: &str) -> PyResult<f64> {
     }
 }
 
+/// `ctx.key`, or `key` at the top level (ctx "").
+fn path(ctx: &str, key: &str) -> String {
+    if ctx.is_empty() {
+        key.to_string()
+    } else {
+        format!("{ctx}.{key}")
+    }
+}
+
 fn get<'py>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<Bound<'py, PyAny>> {
-    let field = format!("{ctx}.{key}");
+    let field = path(ctx, key);
     d.get_item(key)?
         .ok_or_else(|| input_error(d.py(), &field, d.py().None(), format!("{field} is missing")))
 }
@@ -100,7 +109,7 @@ fn item<'py, T>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<T>
 where
     T: for<'a> FromPyObject<'a, 'py>,
 {
-    arg(&get(d, ctx, key)?, &format!("{ctx}.{key}"))
+    arg(&get(d, ctx, key)?, &path(ctx, key))
 }
 
 /// Reads a bool flag (the one place a bool is the right type).
@@ -128,7 +137,7 @@ pub fn as_dict<'py>(v: &Bound<'py, PyAny>, field: &str) -> PyResult<Bound<'py, P
 }
 
 fn sub<'py>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<Bound<'py, PyDict>> {
-    as_dict(&get(d, ctx, key)?, &format!("{ctx}.{key}"))
+    as_dict(&get(d, ctx, key)?, &path(ctx, key))
 }
 
 fn fixed<const N: usize>(v: Vec<f64>, src: &Bound<'_, PyAny>, field: &str) -> PyResult<[f64; N]> {
@@ -149,6 +158,16 @@ pub fn float_vec(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<f64>> {
     if let Ok(arr) = v.extract::<PyReadonlyArray1<'_, f64>>() {
         return Ok(arr.as_array().iter().copied().collect());
     }
+    // Another numpy array must still be 1-D: numpy would hand out its (1,)-rows as numbers.
+    if let Ok(shape) = v.getattr("shape").and_then(|s| s.extract::<Vec<usize>>())
+        && shape.len() != 1
+    {
+        return Err(refuse(
+            v,
+            field,
+            format!("{field} must be 1-D, got shape {shape:?}"),
+        ));
+    }
     if v.is_instance_of::<PyString>()
         || v.is_instance_of::<PyBytes>()
         || v.is_instance_of::<PyByteArray>()
@@ -168,11 +187,11 @@ pub fn float_vec(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<f64>> {
 }
 
 fn floats(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<Vec<f64>> {
-    float_vec(&get(d, ctx, key)?, &format!("{ctx}.{key}"))
+    float_vec(&get(d, ctx, key)?, &path(ctx, key))
 }
 
 fn vector<const N: usize>(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<[f64; N]> {
-    let field = format!("{ctx}.{key}");
+    let field = path(ctx, key);
     let v = get(d, ctx, key)?;
     fixed::<N>(float_vec(&v, &field)?, &v, &field)
 }
@@ -210,10 +229,10 @@ fn interp(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<Interp> {
     match arg::<String>(&v, &field)?.as_str() {
         "linear" => Ok(Interp::Linear),
         "hold" => Ok(Interp::Hold),
-        other => Err(refuse(
+        _ => Err(refuse(
             &v,
             &field,
-            format!("{field} must be 'linear' or 'hold', got {other:?}"),
+            format!("{field} must be 'linear' or 'hold', got {}", shown(&v)),
         )),
     }
 }
@@ -343,12 +362,13 @@ pub fn controller_from(
                 .map_err(|e| core_err(py, e))?,
         ),
         "adaptive" => ControllerSpec::AdaptiveFtc(adaptive_from(d, params)?),
-        other => {
+        _ => {
             return Err(refuse(
                 &kind_obj,
                 "controller.kind",
                 format!(
-                    "controller.kind {other:?} is not one of passive, fixed_gain, pi, adaptive"
+                    "controller.kind {} is not one of passive, fixed_gain, pi, adaptive",
+                    shown(&kind_obj)
                 ),
             ));
         }
@@ -357,7 +377,7 @@ pub fn controller_from(
 }
 
 pub fn scenario_from(d: &Bound<'_, PyDict>) -> PyResult<Scenario> {
-    let c = "scenario";
+    let c = ""; // the scenario's own fields are named bare: `dt`, `params.m1`
     let params = params_from(&sub(d, c, "params")?)?;
     let every_obj = get(d, c, "record_every")?;
     let record_every: i64 = arg(&every_obj, "record_every")?;

@@ -5,8 +5,8 @@
 mod convert;
 mod stepper;
 
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
-use panto_core::augmented::{AugmentedMatrices, b_bar1};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use panto_core::augmented::AugmentedMatrices;
 use panto_core::control::adaptive::check_spd as core_check_spd;
 use panto_core::metrics::contact_force_metrics;
 use panto_core::{NoiseSource, PantographParams, PlantMatrices};
@@ -14,8 +14,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use convert::{
-    arg, as_dict, controller_from, core_err, core_err_in, fault_from, input_error, matrix5,
-    noise_from, params_from, result_dict, scenario_from,
+    arg, as_dict, controller_from, core_err, core_err_in, fault_from, float_vec, input_error,
+    matrix5, noise_from, params_from, result_dict, scenario_from,
 };
 
 /// Budget of `noise_samples` [bytes], as for a run's recording.
@@ -23,22 +23,6 @@ const MAX_NOISE_BYTES: u64 = panto_core::sim::DEFAULT_MAX_OUTPUT_BYTES;
 
 /// Most worker threads a batch starts (each costs a thread stack).
 const MAX_WORKERS: usize = 1024;
-
-/// A float64 array argument (contiguous or not), or an InputError naming `field`.
-fn array_arg(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<f64>> {
-    match v.extract::<PyReadonlyArray1<'_, f64>>() {
-        Ok(a) => Ok(a.as_array().iter().copied().collect()),
-        Err(_) => Err(input_error(
-            v.py(),
-            field,
-            v.clone().unbind(),
-            format!(
-                "{field} must be a 1-D float64 numpy array, got {}",
-                v.get_type()
-            ),
-        )),
-    }
-}
 
 #[pymodule]
 mod _core {
@@ -197,7 +181,8 @@ mod _core {
         Ok(d)
     }
 
-    /// Contact-force statistics over [t_from, t_to] [s] of float64 arrays (panto_core::metrics).
+    /// Contact-force statistics over [t_from, t_to] [s] (panto_core::metrics); float64 arrays
+    /// are read in place, sequences of numbers converted.
     #[pyfunction]
     fn metrics<'py>(
         py: Python<'py>,
@@ -208,9 +193,9 @@ mod _core {
         t_from: &Bound<'py, PyAny>,
         t_to: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let time = array_arg(time, "time")?;
-        let contact_force = array_arg(contact_force, "contact_force")?;
-        let contact_force_raw = array_arg(contact_force_raw, "contact_force_raw")?;
+        let time = float_vec(time, "time")?;
+        let contact_force = float_vec(contact_force, "contact_force")?;
+        let contact_force_raw = float_vec(contact_force_raw, "contact_force_raw")?;
         let (reference, t_from, t_to): (f64, f64, f64) = (
             arg(reference, "reference")?,
             arg(t_from, "t_from")?,
@@ -243,16 +228,6 @@ mod _core {
     #[pyfunction]
     fn paper_p(py: Python<'_>) -> PyResult<Bound<'_, PyArray2<f64>>> {
         convert::array2(py, 5, 5, |i, j| panto_core::paper::PAPER_P[i][j])
-    }
-
-    /// Bbar1 = [0, 0, 1/m2, 0, 0] of a params spec, (5,).
-    #[pyfunction]
-    fn b_bar1_of<'py>(
-        py: Python<'py>,
-        params: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let p = params_from(&as_dict(params, "params")?)?;
-        Ok(b_bar1(&p).as_slice().to_vec().into_pyarray(py))
     }
 
     /// `n` held noise pairs (omega_1, omega_2) [N] of a noise spec, shape (n, 2).

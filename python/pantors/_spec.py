@@ -1,0 +1,162 @@
+"""The typed boundary with the Rust core: what each ``to_core()`` hands over and what a run
+hands back (``_core.pyi`` uses these). Arrays may be numpy float64 arrays or sequences of
+numbers; SI units as in the dataclasses."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Literal, TypedDict, Union
+
+import numpy as np
+from numpy.typing import NDArray
+
+Vector = Union[NDArray[np.float64], Sequence[float]]
+Matrix = Union[NDArray[np.float64], Sequence[Sequence[float]]]
+
+
+class ParamsSpec(TypedDict):
+    """PantographParams."""
+
+    m1: float
+    b1: float
+    k1: float
+    m2: float
+    b2: float
+    kc0: float
+    kc1: float
+    bc0: float
+    bc1: float
+    deltas: Vector
+    speed: float
+    span_length: float
+    nominal: bool
+
+
+class FaultSpec(TypedDict):
+    """FaultProfile."""
+
+    rho_times: Vector
+    rho_values: Vector
+    rho_interp: Literal["linear", "hold"]
+    bias_constant: float
+    bias_sinusoids: Sequence[Vector]
+    bias_times: Vector
+    bias_values: Vector
+    bias_interp: Literal["linear", "hold"]
+
+
+class NoiseSpec(TypedDict):
+    """Noise."""
+
+    power: float
+    sample_time: float
+    seed: int
+
+
+class PassiveSpec(TypedDict):
+    """Passive."""
+
+    kind: Literal["passive"]
+    uplift: float
+
+
+class FixedGainSpec(TypedDict):
+    """FixedGain."""
+
+    kind: Literal["fixed_gain"]
+    K: Vector
+    u0: float
+
+
+class PISpec(TypedDict):
+    """PI."""
+
+    kind: Literal["pi"]
+    kp: float
+    ki: float
+    u0: float
+
+
+class AdaptiveGainsSpec(TypedDict):
+    """AdaptiveGains."""
+
+    Gamma: Matrix
+    gamma1: float
+    gamma2: float
+    eta: float
+    rho0: float
+    epsilon: float
+    beta: float
+
+
+class AdaptiveFtcSpec(TypedDict):
+    """AdaptiveFtc."""
+
+    kind: Literal["adaptive"]
+    P: Matrix
+    gains: AdaptiveGainsSpec
+    k1_hat0: Vector
+    k4_hat0: float
+    k5_hat0: float
+
+
+ControllerSpec = Union[PassiveSpec, FixedGainSpec, PISpec, AdaptiveFtcSpec]
+
+
+class ScenarioSpec(TypedDict):
+    """Scenario."""
+
+    params: ParamsSpec
+    fault: FaultSpec
+    noise: NoiseSpec
+    controller: ControllerSpec
+    reference: float
+    x0: Vector
+    t_end: float
+    dt: float
+    record_every: int
+    divergence_bound: float
+    max_output_bytes: int
+
+
+class SimResultSpec(TypedDict):
+    """What one run hands back: N recorded samples."""
+
+    time: NDArray[np.float64]
+    states: NDArray[np.float64]
+    contact_force: NDArray[np.float64]
+    contact_force_raw: NDArray[np.float64]
+    u: NDArray[np.float64]
+    u_applied: NDArray[np.float64]
+    rho: NDArray[np.float64]
+    bias: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    controller_states: NDArray[np.float64]
+    diverged_at: float | None
+
+
+class MetricsSpec(TypedDict):
+    """Contact-force statistics of a window."""
+
+    mean: float
+    std: float
+    min: float
+    max: float
+    stat_max: float
+    stat_min: float
+    loss_of_contact_pct: float
+    rms_error: float
+    iae: float
+    samples: int
+
+
+class PlantMatricesSpec(TypedDict):
+    """The nominal plant's and the augmented system's matrices."""
+
+    A: NDArray[np.float64]
+    B1: NDArray[np.float64]
+    B2: NDArray[np.float64]
+    C: NDArray[np.float64]
+    Abar: NDArray[np.float64]
+    Bbar1: NDArray[np.float64]
+    Bbar2: NDArray[np.float64]

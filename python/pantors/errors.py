@@ -1,0 +1,24 @@
+"""The package's exceptions. ``InputError`` is raised by the Rust core's checks (through the
+binding) and by the few Python-only checks (``_checks``), so callers match the field, not the
+wording of the message."""
+
+from __future__ import annotations
+
+
+class InputError(ValueError):
+    """An input was refused.
+
+    Attributes:
+        field: dotted path of the refused field as the user spells it, e.g. ``params.m1``,
+            ``fault.rho_values[2]`` or ``controller.gains.Gamma``.
+        value: the refused value (the object given, or the number the core saw).
+    """
+
+    def __init__(self, field: str, value: object, message: str) -> None:
+        super().__init__(message)
+        self.field = field
+        self.value = value
+
+    def __reduce__(self) -> tuple[type[InputError], tuple[str, object, str]]:
+        # Exceptions pickle through their args; keep field and value across processes.
+        return (type(self), (self.field, self.value, str(self)))

@@ -99,12 +99,12 @@ def test_record_every_agrees_at_shared_times(every: int) -> None:
             assert getattr(f, name)[::every].tobytes() == getattr(c, name).tobytes(), name
 
 
-def test_divergence_is_deterministic_across_record_every_and_workers() -> None:
+def test_divergence_is_deterministic_across_record_every_and_workers(
+    short_scenario: pt.Scenario, paper_design: pt.LmiDesign,
+) -> None:
     """A diverging run stops at the same step however it is recorded or scheduled."""
-    from pantors.paper import paper_design
-
-    base = pt.Scenario(controller=pt.AdaptiveFtc(paper_design()), t_end=0.05, dt=1e-4,
-                       noise=pt.Noise(seed=7), record_every=1)
+    base = short_scenario.replace(controller=pt.AdaptiveFtc(paper_design),
+                                  noise=pt.Noise(seed=7), record_every=1)
     with pytest.warns(pt.DivergenceWarning):
         runs = [pt.simulate(base), pt.simulate(base.replace(record_every=10)),
                 *pt.simulate_batch([base, base], workers=2, progress=False)]

@@ -10,12 +10,13 @@ import pantors as pt
 control = pytest.importorskip("control")
 
 
-def _short() -> pt.SimResult:
-    return pt.simulate(pt.Scenario(t_end=0.2, fault=pt.FaultProfile.paper()))
+@pytest.fixture(scope="module")
+def short_run(short_scenario: pt.Scenario) -> pt.SimResult:
+    return pt.simulate(short_scenario.replace(t_end=0.2, fault=pt.FaultProfile.paper()))
 
 
-def test_to_control_has_labelled_signals() -> None:
-    res = _short()
+def test_to_control_has_labelled_signals(short_run: pt.SimResult) -> None:
+    res = short_run
     resp = res.to_control()
     assert list(resp.state_labels) == ["chi", "x1_dot", "x2_dot", "x1", "x2"]
     assert list(resp.output_labels) == ["contact_force", "contact_force_raw"]
@@ -34,9 +35,9 @@ def test_plant_statespace_matches_plant_matrices() -> None:
     assert control.dcgain(ss["plant"][0, 0]) == pytest.approx(1.0)
 
 
-def test_to_pandas_columns() -> None:
+def test_to_pandas_columns(short_run: pt.SimResult) -> None:
     pytest.importorskip("pandas")
-    df = _short().to_pandas()
+    df = short_run.to_pandas()
     assert {"chi", "x1", "contact_force", "u_applied", "k1_hat_4"} <= set(df.columns)
     assert df.index.name == "time"
 

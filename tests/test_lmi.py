@@ -1,13 +1,16 @@
-"""Tests of the Lemma 2 LMI design (python/pantors/lmi.py)."""
+"""Tests of the Lemma 2 LMI design (python/pantors/lmi/)."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import time
 
 import numpy as np
 import pytest
 import scipy.linalg as sla
 
+from pantors.errors import InputError
 from pantors.lmi import (
     LmiDesign,
     LmiInfeasibleError,
@@ -96,8 +99,8 @@ def test_uncertainty_structure_reproduces_delta_abar1() -> None:
     assert H0.shape == (5, 0) and E0.shape == (0, 5)
 
 
-def test_paper_plant_small_scale_is_feasible_and_fast() -> None:
-    p = PantographParams.paper()
+def test_paper_plant_small_scale_is_feasible_and_fast(paper_params: PantographParams) -> None:
+    p = paper_params
     t0 = time.perf_counter()
     d = design_lmi(p, uncertainty_scale=0.1)
     assert time.perf_counter() - t0 < 2.0
@@ -121,8 +124,10 @@ def test_paper_plant_small_scale_is_feasible_and_fast() -> None:
     assert rep.cost_bound is not None and rep.cost_bound >= rep.lyapunov_value
 
 
-def test_impossible_uncertainty_raises_with_largest_feasible_scale() -> None:
-    p = PantographParams.paper()
+def test_impossible_uncertainty_raises_with_largest_feasible_scale(
+    paper_params: PantographParams,
+) -> None:
+    p = paper_params
     with pytest.raises(LmiInfeasibleError) as info:
         design_lmi(p, uncertainty_scale=5.0)
     err = info.value
@@ -150,15 +155,17 @@ def test_lmi_design_from_user_arrays() -> None:
 def test_lmi_design_rejects_nonsymmetric_p() -> None:
     P = _good_p()
     P[0, 1] = 0.5
-    with pytest.raises(ValueError, match="P must be symmetric"):
+    with pytest.raises(InputError, match="must be symmetric") as info:
         LmiDesign(K1=np.zeros(5), P=P)
+    assert info.value.field == "P"
 
 
 def test_lmi_design_rejects_indefinite_p() -> None:
     P = _good_p()
     P[2, 2] = -1.0
-    with pytest.raises(ValueError, match="P must be positive definite"):
+    with pytest.raises(InputError, match="must be positive definite") as info:
         LmiDesign(K1=np.zeros(5), P=P)
+    assert info.value.field == "P"
 
 
 @pytest.mark.parametrize("k1", [np.zeros(4), np.zeros((1, 5)), np.zeros(6)])
@@ -170,3 +177,64 @@ def test_lmi_design_rejects_wrong_k1_shape(k1: np.ndarray) -> None:
 def test_lmi_design_rejects_wrong_p_shape() -> None:
     with pytest.raises(ValueError, match="P must have shape"):
         LmiDesign(K1=np.zeros(5), P=np.eye(4))
+
+
+def test_importing_pantors_does_not_import_cvxpy() -> None:
+    """cvxpy is loaded by the first LMI solve, not by ``import pantors`` or ``pantors.lmi``."""
+    code = ("import sys, pantors, pantors.lmi, pantors.paper; "
+            "assert 'cvxpy' not in sys.modules, 'cvxpy imported'")
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_design_arrays_are_read_only_copies() -> None:
+    K1, P = np.array([3.0, 2.0, 0.0, 1.0, 0.0]), _good_p()
+    d = LmiDesign(K1=K1, P=P, W=np.ones(5), state_scale=np.ones(5))
+    K1[0], P[0, 0] = 99.0, 99.0  # the design holds copies
+    assert d.K1[0] == 3.0 and d.P[0, 0] == 1.0
+    for arr in (d.K1, d.P, d.W, d.state_scale):
+        assert arr is not None and not arr.flags.writeable
+        with pytest.raises(ValueError, match="read-only"):
+            arr[0] = 1.0
+
+
+def test_solved_design_arrays_are_read_only(paper_design: LmiDesign) -> None:
+    for name in ("K1", "P", "X", "W", "T", "H", "E", "state_scale"):
+        arr = getattr(paper_design, name)
+        assert isinstance(arr, np.ndarray) and not arr.flags.writeable, name
+    with pytest.raises(ValueError, match="read-only"):
+        paper_design.P[0, 0] = 0.0
+
+
+@pytest.mark.parametrize(
+    ("changes", "field"),
+    [
+        ({"gamma": -1.0}, "gamma"),
+        ({"tau": float("nan")}, "tau"),
+        ({"uncertainty_scale": -0.5}, "uncertainty_scale"),
+        ({"W": np.zeros(4)}, "W"),
+        ({"X": -np.eye(5)}, "X"),
+        ({"H": np.zeros((5, 1))}, "E"),
+    ],
+)
+def test_design_refusals_name_the_field(changes: dict, field: str) -> None:
+    with pytest.raises(InputError) as info:
+        LmiDesign(K1=np.zeros(5), P=_good_p(), **changes)
+    assert info.value.field == field
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"uncertainty_scale": -1.0}, "uncertainty_scale"),
+        ({"gamma": 0.0}, "gamma"),
+        ({"R": [1.0, 2.0]}, "R"),
+        ({"Q": np.ones((5, 4))}, "Q"),
+        ({"split": "sideways"}, "split"),
+    ],
+)
+def test_design_lmi_refusals_name_the_field(
+    paper_params: PantographParams, kwargs: dict, field: str
+) -> None:
+    with pytest.raises(InputError) as info:
+        design_lmi(paper_params, **kwargs)
+    assert info.value.field == field

@@ -119,9 +119,9 @@ def test_passive_settles_to_uplift() -> None:
     np.testing.assert_allclose(res.states, mine["states"], rtol=0, atol=1e-9)
 
 
-def test_nominal_switch_drops_uncertainty() -> None:
+def test_nominal_switch_drops_uncertainty(paper_params: pantors.PantographParams) -> None:
     """nominal=True on the paper's parameters simulates the constant-catenary, delta-free plant."""
-    nominal = pantors.PantographParams.paper().replace(nominal=True)
+    nominal = paper_params.replace(nominal=True)
     constant = pantors.PantographParams(**CONSTANT_CATENARY)
     a = pantors.simulate(scenario(pantors.Passive(uplift=100.0), nominal, t_end=2.0))
     b = pantors.simulate(scenario(pantors.Passive(uplift=100.0), constant, t_end=2.0))

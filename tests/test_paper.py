@@ -11,27 +11,48 @@ import pytest
 import pantors as pt
 from pantors import _core
 from pantors.cli import main
-from pantors.paper import PAPER_UNCERTAINTY_SCALE, paper_design
+from pantors.lmi.design import design_lmi_fixed_p
+from pantors.paper import PAPER_UNCERTAINTY_SCALE
 
 
 @pytest.fixture(scope="module")
-def paper_runs() -> dict[str, pt.SimResult]:
-    sc = pt.Scenario.paper()
+def paper_runs(paper_scenario: pt.Scenario) -> dict[str, pt.SimResult]:
+    sc = paper_scenario
     runs = pt.simulate_batch([sc, sc.replace(controller=pt.Passive(100.0))], progress=False)
     return {"adaptive": runs[0], "passive": runs[1]}
 
 
-def test_full_paper_uncertainty_is_infeasible_and_design_scale_is_inside_the_limit() -> None:
+def test_full_paper_uncertainty_is_infeasible_and_design_scale_is_inside_the_limit(
+    paper_params: pt.PantographParams, paper_design: pt.LmiDesign,
+) -> None:
     with pytest.raises(pt.LmiInfeasibleError) as info:
-        pt.design_lmi(pt.PantographParams.paper(), uncertainty_scale=1.0)
+        pt.design_lmi(paper_params, uncertainty_scale=1.0)
     limit = info.value.max_feasible_scale
     assert limit is not None and PAPER_UNCERTAINTY_SCALE < limit < 1.0
-    assert paper_design().uncertainty_scale == PAPER_UNCERTAINTY_SCALE
+    assert paper_design.uncertainty_scale == PAPER_UNCERTAINTY_SCALE
 
 
-def test_rust_paper_p_matches_the_python_design() -> None:
-    p = paper_design().P
-    np.testing.assert_allclose(np.asarray(_core.paper_p()), p, rtol=1e-9, atol=1e-9 * abs(p).max())
+def test_rust_paper_p_satisfies_the_lmis(
+    paper_params: pt.PantographParams, paper_design: pt.LmiDesign,
+) -> None:
+    """The Rust constant PAPER_P is a certificate by itself: with X = PAPER_P^-1 held fixed,
+    (22)-(23) of the paper design (paper plant at PAPER_UNCERTAINTY_SCALE, default weights) are
+    feasible in W, T, gamma, tau, and the NumPy check of the solution has strict signs."""
+    P = np.asarray(_core.paper_p(), dtype=np.float64)
+    cert = design_lmi_fixed_p(paper_params, P, uncertainty_scale=PAPER_UNCERTAINTY_SCALE)
+    np.testing.assert_array_equal(cert.P, 0.5 * (P + P.T))
+    assert cert.tau is not None and cert.tau > 0.0
+    assert cert.gamma is not None and cert.gamma > 0.0
+    assert cert.lmi22_max_eig is not None and cert.lmi22_max_eig < 0.0
+    assert cert.lmi22_max_eig_scaled is not None and cert.lmi22_max_eig_scaled < 0.0
+    assert cert.lmi23_min_eig is not None and cert.lmi23_min_eig > 0.0
+    assert cert.lmi23_min_eig_scaled is not None and cert.lmi23_min_eig_scaled > 0.0
+    assert cert.P_min_eig > 0.0 and cert.verified
+    # PAPER_P came from this very design, so with its X the bound is (almost) the optimal one,
+    # and a fresh solve lands close to it (loosely: a solver upgrade may move the last digits).
+    assert paper_design.gamma is not None
+    assert cert.gamma == pytest.approx(paper_design.gamma, rel=1e-3)
+    np.testing.assert_allclose(paper_design.P, P, rtol=1e-3, atol=1e-3 * np.abs(P).max())
 
 
 def test_adaptive_parameters_stay_bounded_and_nothing_diverges(paper_runs: dict) -> None:
@@ -59,16 +80,18 @@ def test_adaptive_holds_the_mean_after_the_fault_and_passive_does_not(paper_runs
     assert paper_runs["passive"].recovery_time(10.0) is None
 
 
-def test_milder_catenary_keeps_the_force_spread_small() -> None:
+def test_milder_catenary_keeps_the_force_spread_small(paper_scenario: pt.Scenario) -> None:
     params = pt.PantographParams(kc1=0.3 * 7000.0, bc1=0.3 * 240.0)
-    sc = pt.Scenario.paper(params=params, noise=pt.Noise.off())
+    sc = paper_scenario.replace(params=params, noise=pt.Noise.off())
     m = pt.simulate(sc).metrics(15.0, 20.0)
     assert m.std < 10.0
     assert abs(m.mean - 100.0) < 2.0
 
 
-def test_paper_x0_is_too_stiff_for_rk4_at_1e4_but_converges_at_1e5() -> None:
-    base = pt.Scenario.paper(noise=pt.Noise.off(), t_end=0.5)
+def test_paper_x0_is_too_stiff_for_rk4_at_1e4_but_converges_at_1e5(
+    paper_scenario: pt.Scenario,
+) -> None:
+    base = paper_scenario.replace(noise=pt.Noise.off(), t_end=0.5)
     with pytest.warns(pt.DivergenceWarning):
         coarse = pt.simulate(base.replace(dt=1e-4, record_every=10))
     assert coarse.diverged and coarse.diverged_at is not None and coarse.diverged_at < 1e-3
@@ -78,10 +101,12 @@ def test_paper_x0_is_too_stiff_for_rk4_at_1e4_but_converges_at_1e5() -> None:
     assert np.abs(fine.contact_force - finer.contact_force).max() < 0.5
 
 
-def test_fixed_lmi_gain_and_pi_track_without_faults() -> None:
-    design = paper_design()
-    base = pt.Scenario.paper(noise=pt.Noise.off(), fault=pt.FaultProfile.none(),
-                             params=pt.PantographParams(kc1=0.0, bc1=0.0), t_end=10.0)
+def test_fixed_lmi_gain_and_pi_track_without_faults(
+    paper_scenario: pt.Scenario, paper_design: pt.LmiDesign,
+) -> None:
+    design = paper_design
+    base = paper_scenario.replace(noise=pt.Noise.off(), fault=pt.FaultProfile.none(),
+                                  params=pt.PantographParams(kc1=0.0, bc1=0.0), t_end=10.0)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         fixed = pt.simulate(base.replace(controller=pt.FixedGain.from_design(design)))
@@ -101,10 +126,12 @@ def test_reproduce_writes_figures_and_metrics(tmp_path, capsys) -> None:  # type
     assert "| adaptive FTC |" in capsys.readouterr().out
 
 
-def test_designs_near_the_feasibility_limit_are_too_stiff_for_the_paper_gains() -> None:
-    near = pt.design_lmi(pt.PantographParams.paper(), uncertainty_scale=0.95)
+def test_designs_near_the_feasibility_limit_are_too_stiff_for_the_paper_gains(
+    paper_params: pt.PantographParams, paper_design: pt.LmiDesign, paper_scenario: pt.Scenario,
+) -> None:
+    near = pt.design_lmi(paper_params, uncertainty_scale=0.95)
     b1 = np.array([0.0, 0.0, 1.0 / 13.0, 0.0, 0.0])
-    assert np.linalg.norm(near.P @ b1) > 2.0 * np.linalg.norm(paper_design().P @ b1)
+    assert np.linalg.norm(near.P @ b1) > 2.0 * np.linalg.norm(paper_design.P @ b1)
     with pytest.warns(pt.DivergenceWarning):
-        res = pt.simulate(pt.Scenario.paper(controller=pt.AdaptiveFtc(near), t_end=0.01))
+        res = pt.simulate(paper_scenario.replace(controller=pt.AdaptiveFtc(near), t_end=0.01))
     assert res.diverged_at is not None and res.diverged_at < 1e-3

@@ -42,7 +42,7 @@ def refused(fn: Callable[[], object], field: str, *shown: str) -> str:
         if isinstance(err, (KeyboardInterrupt, SystemExit)):
             raise
         pytest.fail(f"expected ValueError, got {type(err).__module__}.{type(err).__name__}: {err}")
-    pytest.fail(f"accepted, but should have been refused (expected {fragments})")
+    pytest.fail(f"accepted, but should have been refused (expected {field})")
 
 
 def refused_within(fn: Callable[[], object], path: str) -> None:

@@ -5,13 +5,13 @@ numbers; SI units as in the dataclasses."""
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Literal, TypedDict, Union
+from typing import Literal, TypedDict
 
 import numpy as np
 from numpy.typing import NDArray
 
-Vector = Union[NDArray[np.float64], Sequence[float]]
-Matrix = Union[NDArray[np.float64], Sequence[Sequence[float]]]
+Vector = NDArray[np.float64] | Sequence[float]
+Matrix = NDArray[np.float64] | Sequence[Sequence[float]]
 
 
 class ParamsSpec(TypedDict):
@@ -100,7 +100,7 @@ class AdaptiveFtcSpec(TypedDict):
     k5_hat0: float
 
 
-ControllerSpec = Union[PassiveSpec, FixedGainSpec, PISpec, AdaptiveFtcSpec]
+ControllerSpec = PassiveSpec | FixedGainSpec | PISpec | AdaptiveFtcSpec
 
 
 class ScenarioSpec(TypedDict):

@@ -25,7 +25,8 @@ def plant_matrices(params: PantographParams | None = None) -> dict[str, NDArray[
     if not isinstance(p, PantographParams):
         raise InputError("params", p, f"params must be a PantographParams, got "
                          f"{type(p).__name__}")
-    return dict(_core.plant_matrices(p.to_core()))
+    m = _core.plant_matrices(p.to_core())
+    return {name: m[name] for name in ("A", "B1", "B2", "C", "Abar", "Bbar1", "Bbar2")}
 
 
 def plant_statespace(params: PantographParams | None = None) -> dict[str, Any]:

@@ -1,0 +1,26 @@
+//! What firmware links: the adaptive FTC stepped in f32 and the plant model, with no std and
+//! no allocator. CI builds this crate; it has no tests of its own (tests/embedded.rs runs the
+//! same calls).
+#![no_std]
+
+use nalgebra::{Matrix5, Vector5};
+use panto_core::{AdaptiveFtc, AdaptiveGains, AdaptiveState, CoreError};
+
+/// One control period: the command u [N] for the measured xbar at time t [s], the estimates
+/// advanced over dt [s].
+pub fn control_step(
+    ftc: &AdaptiveFtc<f32>,
+    state: &mut AdaptiveState<f32>,
+    t: f32,
+    xbar: &Vector5<f32>,
+    dt: f32,
+) -> f32 {
+    ftc.step(state, t, xbar, dt)
+}
+
+/// The paper's controller configuration in f32 from P and m2 [kg]; a bad P is refused without
+/// allocating.
+pub fn configure(p: &Matrix5<f32>, m2: f32) -> Result<AdaptiveFtc<f32>, CoreError> {
+    let b_bar1 = Vector5::new(0.0, 0.0, 1.0 / m2, 0.0, 0.0);
+    AdaptiveFtc::new(p, &b_bar1, AdaptiveGains::paper(), AdaptiveState::paper())
+}

@@ -1,0 +1,37 @@
+"""Shared fixtures: the paper's plant, design and scenario, and a short passive scenario.
+
+Everything here is immutable (frozen dataclasses, read-only design arrays), so the fixtures are
+built once per session and shared; a test that needs a variant uses ``.replace(...)``.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+import pantors as pt
+from pantors.paper import paper_design as _paper_design
+
+
+@pytest.fixture(scope="session")
+def paper_params() -> pt.PantographParams:
+    """Table 1 with Section 4's values (``PantographParams.paper()``)."""
+    return pt.PantographParams.paper()
+
+
+@pytest.fixture(scope="session")
+def paper_design() -> pt.LmiDesign:
+    """The cached LMI design behind ``Scenario.paper()`` (uncertainty scale 0.9)."""
+    return _paper_design()
+
+
+@pytest.fixture(scope="session")
+def paper_scenario() -> pt.Scenario:
+    """Section 4's scenario (``Scenario.paper()``): adaptive FTC, 20 s at dt = 1e-5 s."""
+    return pt.Scenario.paper()
+
+
+@pytest.fixture(scope="session")
+def short_scenario() -> pt.Scenario:
+    """A short valid run: passive 100 N uplift, no fault, no noise, 0.05 s at dt = 1e-4 s,
+    recorded every 10 steps, from the paper's x0 (the Scenario defaults otherwise)."""
+    return pt.Scenario(controller=pt.Passive(), t_end=0.05, dt=1e-4)

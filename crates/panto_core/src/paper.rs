@@ -9,7 +9,8 @@ use crate::params::PantographParams;
 use crate::sim::{ControllerSpec, Scenario};
 
 /// P of the LMI design (22)-(23) of the paper plant at uncertainty scale 0.9, as
-/// `pantors.paper.paper_design().P` computes it (Python's tests check that the two agree).
+/// `pantors.paper.paper_design().P` computes it (tests/test_paper.py checks that it satisfies
+/// LMIs (22)-(23)).
 /// Units follow xbar = [chi (N s), x1' (m/s), x2' (m/s), x1 (m), x2 (m)].
 #[rustfmt::skip]
 pub const PAPER_P: [[f64; 5]; 5] = [

@@ -10,10 +10,9 @@ use panto_core::{NoiseSource, SimResult, simulate};
 /// FNV-1a over the bits of every value, in order.
 fn checksum(values: impl IntoIterator<Item = f64>) -> u64 {
     values.into_iter().fold(0xcbf2_9ce4_8422_2325, |h, v| {
-        v.to_bits()
-            .to_le_bytes()
-            .iter()
-            .fold(h, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3))
+        v.to_bits().to_le_bytes().iter().fold(h, |h, b| {
+            (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)
+        })
     })
 }
 
@@ -52,7 +51,10 @@ fn paper_run_has_the_same_bits_with_and_without_std() {
     assert!(out.diverged_at.is_none());
     let sum = checksum(all_channels(&out));
     println!("checksum {sum:#018x}");
-    assert_eq!(sum, PAPER_RUN_CHECKSUM, "std and no_std builds must give the same bits");
+    assert_eq!(
+        sum, PAPER_RUN_CHECKSUM,
+        "std and no_std builds must give the same bits"
+    );
 }
 
 /// Many noise draws, so that the normal sampler's rare branches are taken too.
@@ -68,7 +70,10 @@ fn noise_stream_has_the_same_bits_with_and_without_std() {
         [w.frame, w.head]
     }));
     println!("checksum {sum:#018x}");
-    assert_eq!(sum, NOISE_CHECKSUM, "std and no_std builds must give the same bits");
+    assert_eq!(
+        sum, NOISE_CHECKSUM,
+        "std and no_std builds must give the same bits"
+    );
 }
 
 const PAPER_RUN_CHECKSUM: u64 = 0xddf8_cb03_23db_e241;

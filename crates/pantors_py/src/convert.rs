@@ -16,7 +16,7 @@ use panto_core::{
 };
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyBool, PyByteArray, PyBytes, PyDict, PyString, PyType};
+use pyo3::types::{PyBool, PyByteArray, PyBytes, PyDict, PyInt, PyString, PyType};
 
 static INPUT_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
@@ -63,11 +63,12 @@ where
     T: for<'a> FromPyObject<'a, 'py>,
 {
     let wrong = || {
-        refuse(
-            v,
-            field,
-            format!("{field} has the wrong type: {}", shown(v)),
-        )
+        let what = if v.is_instance_of::<PyInt>() && !v.is_instance_of::<PyBool>() {
+            "is out of range" // e.g. a negative seed, or an int too large for a float
+        } else {
+            "has the wrong type"
+        };
+        refuse(v, field, format!("{field} {what}: {}", shown(v)))
     };
     if v.is_instance_of::<PyBool>() {
         return Err(wrong());

@@ -7,7 +7,8 @@
 //! breakpoint profiles go through their validating constructors, and also, for the controllers
 //! whose fields are public, straight into the struct (the way a Rust caller may build them).
 //!
-//! Asserted: nothing panics (libFuzzer reports a panic as a crash); a refusal names a field; an
+//! Asserted: nothing panics (libFuzzer reports a panic as a crash); a refusal names a field
+//! (`CoreError::field_path`, the index filled in) and the part of the scenario it belongs to; an
 //! accepted run either records only finite values or is flagged diverged. Runs are kept short:
 //! simulate is called only when the step count is at most `MAX_STEPS`.
 
@@ -17,15 +18,30 @@ use arbitrary::{Result, Unstructured};
 use libfuzzer_sys::fuzz_target;
 use nalgebra::{Matrix5, Vector5};
 use panto_core::augmented::b_bar1;
-use panto_core::control::adaptive::AdaptiveController;
+use panto_core::fault::{BIAS_FIELDS, BreakpointFields, RHO_FIELDS};
 use panto_core::{
-    AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, FaultProfile,
-    FixedGain, Interp, NoiseConfig, PantographParams, Passive, Pi, Piecewise, Scenario, Sinusoid,
-    simulate,
+    AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, CoreError,
+    FaultProfile, FixedGain, Interp, Noise, PI, PantographParams, Passive, Piecewise, Scenario,
+    Sinusoid, simulate,
 };
 
 /// Most RK4 steps one input may run (a few ms each input).
 const MAX_STEPS: usize = 2_000;
+
+/// The refused field's path with its index filled in, e.g. `fault.rho_times[2]`.
+fn path(e: &CoreError) -> String {
+    e.field_path().to_string()
+}
+
+/// A refused breakpoint profile names its own times or values.
+fn assert_breakpoint_error(e: &CoreError, fields: BreakpointFields) {
+    assert!(
+        e.field == fields.times || e.field == fields.values,
+        "{e} (expected {} or {})",
+        fields.times,
+        fields.values
+    );
+}
 
 /// A float near `sane`: raw bits, the value itself, scaled, negated or zero.
 fn float(u: &mut Unstructured<'_>, sane: f64) -> Result<f64> {
@@ -118,10 +134,10 @@ fn params(u: &mut Unstructured<'_>) -> Result<PantographParams> {
 /// A fault profile, or None when its constructors refuse it (that refusal is checked here).
 fn fault(u: &mut Unstructured<'_>) -> Result<Option<FaultProfile>> {
     let (rt, rv) = breakpoints(u, 0.5)?;
-    let rho = match Piecewise::new("fault.rho", rt, rv, interp(u)?) {
+    let rho = match Piecewise::new(RHO_FIELDS, rt, rv, interp(u)?) {
         Ok(p) => p,
         Err(e) => {
-            assert!(e.field().starts_with("fault.rho"), "{e}");
+            assert_breakpoint_error(&e, RHO_FIELDS);
             return Ok(None);
         }
     };
@@ -135,10 +151,10 @@ fn fault(u: &mut Unstructured<'_>) -> Result<Option<FaultProfile>> {
     }
     let piecewise = if u.arbitrary::<bool>()? {
         let (bt, bv) = breakpoints(u, 10.0)?;
-        match Piecewise::new("fault.bias", bt, bv, interp(u)?) {
+        match Piecewise::new(BIAS_FIELDS, bt, bv, interp(u)?) {
             Ok(p) => Some(p),
             Err(e) => {
-                assert!(e.field().starts_with("fault.bias"), "{e}");
+                assert_breakpoint_error(&e, BIAS_FIELDS);
                 return Ok(None);
             }
         }
@@ -153,7 +169,7 @@ fn fault(u: &mut Unstructured<'_>) -> Result<Option<FaultProfile>> {
     match FaultProfile::new(rho, bias) {
         Ok(f) => Ok(Some(f)),
         Err(e) => {
-            assert!(e.field().starts_with("fault."), "{e}");
+            assert!(path(&e).starts_with("fault."), "{e}");
             Ok(None)
         }
     }
@@ -195,11 +211,11 @@ fn controller(u: &mut Unstructured<'_>, p: &PantographParams) -> Result<Option<C
         2 => {
             let [kp, ki, u0] = floats(u, [0.5, 5.0, 100.0])?;
             if direct {
-                Ok(Pi { kp, ki, u0 })
+                Ok(PI { kp, ki, u0 })
             } else {
-                Pi::new(kp, ki, u0)
+                PI::new(kp, ki, u0)
             }
-            .map(ControllerSpec::Pi)
+            .map(ControllerSpec::PI)
         }
         _ => {
             let g = AdaptiveGains::<f64>::paper();
@@ -236,19 +252,17 @@ fn controller(u: &mut Unstructured<'_>, p: &PantographParams) -> Result<Option<C
             } else {
                 b_bar1(&PantographParams::default())
             };
-            AdaptiveFtc::new(&matrix(u, 1e-3)?, &b1, gains)
-                .and_then(|ftc| initial.validate().map(|_| ftc))
-                .map(|ftc| ControllerSpec::Adaptive(AdaptiveController { ftc, initial }))
+            // Its fields are private: the constructor is the only way in, and it checks P, the
+            // gains and the initial estimates.
+            AdaptiveFtc::new(&matrix(u, 1e-3)?, &b1, gains, initial)
+                .map(ControllerSpec::AdaptiveFtc)
         }
     };
     match spec {
         Ok(s) => Ok(Some(s)),
         Err(e) => {
-            // The adaptive gains name themselves `gains.*` (control/adaptive.rs).
-            assert!(
-                e.field().starts_with("controller.") || e.field().starts_with("gains."),
-                "{e}"
-            );
+            // The adaptive gains too: `controller.gains.*` (control/adaptive.rs).
+            assert!(path(&e).starts_with("controller."), "{e}");
             Ok(None)
         }
     }
@@ -269,7 +283,7 @@ fn scenario(u: &mut Unstructured<'_>) -> Result<Option<Scenario>> {
     } else {
         float(u, 0.1)?
     };
-    let noise = NoiseConfig {
+    let noise = Noise {
         power: if u.arbitrary::<bool>()? {
             0.0
         } else {
@@ -306,11 +320,15 @@ fn steps(sc: &Scenario) -> f64 {
 fn check(sc: &Scenario) {
     match sc.validate() {
         Err(e) => {
-            assert!(!e.field().is_empty(), "an error without a field: {e}");
-            assert!(
-                simulate(sc).is_err(),
-                "simulate accepted what validate refused: {e}"
-            );
+            let field = path(&e);
+            assert!(!field.is_empty(), "an error without a field: {e}");
+            // The message (every rule's text) starts with the field it names.
+            assert!(e.to_string().starts_with(&field), "{e}");
+            // Compared by path: the errors' values may be NaN, which `==` never matches.
+            match simulate(sc) {
+                Ok(_) => panic!("simulate accepted what validate refused: {e}"),
+                Err(e2) => assert_eq!(path(&e2), field, "simulate refused otherwise: {e2}"),
+            }
         }
         Ok(()) => {
             let n = steps(sc);

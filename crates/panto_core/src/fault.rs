@@ -275,3 +275,272 @@ pub fn check_breakpoints(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+
+    use std::string::{String, ToString};
+    use std::vec;
+
+    use super::*;
+
+    fn path(e: &CoreError) -> String {
+        e.field_path().to_string()
+    }
+
+    /// (1, 2), (3, 6), (4, -2): up, then down.
+    fn profile(interp: Interp) -> Piecewise {
+        Piecewise::new(
+            RHO_FIELDS,
+            vec![1.0, 3.0, 4.0],
+            vec![2.0, 6.0, -2.0],
+            interp,
+        )
+        .unwrap()
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * (1.0 + b.abs())
+    }
+
+    #[test]
+    fn linear_piecewise_at_between_before_and_after_breakpoints() {
+        let p = profile(Interp::Linear);
+        for (t, v) in [
+            (1.0, 2.0),
+            (3.0, 6.0),
+            (4.0, -2.0),
+            (2.0, 4.0),
+            (1.5, 3.0),
+            (3.5, 2.0),
+            (3.75, 0.0),
+            (0.0, 2.0),
+            (-1e9, 2.0),
+            (f64::NEG_INFINITY, 2.0),
+            (4.5, -2.0),
+            (1e9, -2.0),
+            (f64::INFINITY, -2.0),
+        ] {
+            assert!(close(p.at(t), v), "at({t}) = {}, want {v}", p.at(t));
+        }
+    }
+
+    #[test]
+    fn hold_piecewise_at_between_before_and_after_breakpoints() {
+        let p = profile(Interp::Hold);
+        for (t, v) in [
+            (1.0, 2.0),
+            (2.0, 2.0),
+            (2.999, 2.0),
+            (3.0, 6.0),
+            (3.5, 6.0),
+            (4.0, -2.0),
+            (0.0, 2.0),
+            (f64::NEG_INFINITY, 2.0),
+            (10.0, -2.0),
+            (f64::INFINITY, -2.0),
+        ] {
+            assert_eq!(p.at(t), v, "at({t})");
+        }
+    }
+
+    #[test]
+    fn nan_time_returns_the_first_value() {
+        assert_eq!(profile(Interp::Linear).at(f64::NAN), 2.0);
+        assert_eq!(profile(Interp::Hold).at(f64::NAN), 2.0);
+    }
+
+    #[test]
+    fn constant_profile_is_one_held_breakpoint() {
+        let p = Piecewise::constant(0.7);
+        assert_eq!(
+            (p.times(), p.values(), p.interp()),
+            (&[0.0][..], &[0.7][..], Interp::Hold)
+        );
+        for t in [-5.0, 0.0, 3.0, f64::NAN] {
+            assert_eq!(p.at(t), 0.7);
+        }
+    }
+
+    #[test]
+    fn new_refuses_empty_times() {
+        let e = Piecewise::new(RHO_FIELDS, vec![], vec![], Interp::Linear).unwrap_err();
+        assert_eq!(path(&e), "fault.rho_times");
+        assert!(matches!(e.rule, Rule::NotEmpty));
+        // Values without times are refused for the missing times.
+        let e = Piecewise::new(BIAS_FIELDS, vec![], vec![1.0], Interp::Hold).unwrap_err();
+        assert_eq!(path(&e), "fault.bias_times");
+        assert!(matches!(e.rule, Rule::NotEmpty));
+    }
+
+    #[test]
+    fn new_refuses_unequal_lengths() {
+        let e = Piecewise::new(RHO_FIELDS, vec![0.0, 1.0], vec![1.0], Interp::Linear).unwrap_err();
+        assert_eq!(path(&e), "fault.rho_values");
+        assert_eq!(e.value, 1.0);
+        assert!(matches!(
+            e.rule,
+            Rule::SameLength {
+                other: "fault.rho_times",
+                len: 2
+            }
+        ));
+    }
+
+    #[test]
+    fn new_refuses_non_finite_entries_by_index() {
+        let e = Piecewise::new(
+            RHO_FIELDS,
+            vec![0.0, 1.0, f64::NAN],
+            vec![1.0, 1.0, 1.0],
+            Interp::Linear,
+        )
+        .unwrap_err();
+        assert_eq!(path(&e), "fault.rho_times[2]");
+        assert!(e.value.is_nan());
+        assert!(matches!(e.rule, Rule::Finite));
+        let e = Piecewise::new(
+            BIAS_FIELDS,
+            vec![0.0, 1.0],
+            vec![f64::INFINITY, 0.0],
+            Interp::Hold,
+        )
+        .unwrap_err();
+        assert_eq!(path(&e), "fault.bias_values[0]");
+        assert_eq!(e.value, f64::INFINITY);
+        assert!(matches!(e.rule, Rule::Finite));
+    }
+
+    #[test]
+    fn new_refuses_times_not_strictly_increasing() {
+        for (times, index, previous) in [
+            (vec![0.0, 2.0, 2.0], 2, 2.0),
+            (vec![0.0, 3.0, 1.0], 2, 3.0),
+            (vec![5.0, -1.0, 7.0], 1, 5.0),
+        ] {
+            let e = Piecewise::new(RHO_FIELDS, times.clone(), vec![1.0; 3], Interp::Linear)
+                .unwrap_err();
+            assert_eq!(path(&e), std::format!("fault.rho_times[{index}]"));
+            assert_eq!(e.value, times[index]);
+            assert!(
+                matches!(e.rule, Rule::StrictlyIncreasing { previous: p } if p == previous),
+                "{times:?}: {e:?}"
+            );
+        }
+    }
+
+    fn rho(values: &[f64]) -> Piecewise {
+        let times = (0..values.len()).map(|i| i as f64).collect();
+        Piecewise::new(RHO_FIELDS, times, values.to_vec(), Interp::Linear).unwrap()
+    }
+
+    #[test]
+    fn fault_refuses_rho_outside_unit_interval() {
+        for (values, index) in [
+            (&[1.0, 0.0][..], 1),
+            (&[1.5][..], 0),
+            (&[1.0, 0.5, -0.1][..], 2),
+            (&[1.0 + 1e-15, 1.0][..], 0),
+        ] {
+            let e = FaultProfile::new(rho(values), BiasProfile::none()).unwrap_err();
+            assert_eq!(path(&e), std::format!("fault.rho_values[{index}]"));
+            assert_eq!(e.value, values[index]);
+            assert!(matches!(e.rule, Rule::UnitInterval));
+        }
+        // The edges of (0, 1].
+        assert!(FaultProfile::new(rho(&[1.0, 1e-300]), BiasProfile::none()).is_ok());
+    }
+
+    #[test]
+    fn validate_checks_a_hand_built_profile_again() {
+        let mut fault = FaultProfile::none();
+        assert_eq!(fault.validate(), Ok(()));
+        fault.rho.values[0] = 0.0;
+        let e = fault.validate().unwrap_err();
+        assert_eq!(path(&e), "fault.rho_values[0]");
+        assert!(matches!(e.rule, Rule::UnitInterval));
+        fault.rho.values[0] = f64::NAN;
+        let e = fault.validate().unwrap_err();
+        assert_eq!(path(&e), "fault.rho_values[0]");
+        assert!(matches!(e.rule, Rule::Finite));
+    }
+
+    #[test]
+    fn validate_names_the_bad_bias_field() {
+        let mut fault = FaultProfile::paper();
+        fault.bias.sinusoids.push(Sinusoid {
+            amplitude: 1.0,
+            omega: f64::INFINITY,
+            phase: 0.0,
+        });
+        let e = fault.validate().unwrap_err();
+        assert_eq!(path(&e), "fault.bias_sinusoids[1].omega");
+        assert!(matches!(e.rule, Rule::Finite));
+        let mut fault = FaultProfile::none();
+        fault.bias.constant = f64::NAN;
+        assert_eq!(path(&fault.validate().unwrap_err()), "fault.bias_constant");
+        let mut fault = FaultProfile::none();
+        fault.bias.piecewise = Some(Piecewise {
+            times: vec![0.0, 0.0],
+            values: vec![1.0, 2.0],
+            interp: Interp::Hold,
+        });
+        assert_eq!(path(&fault.validate().unwrap_err()), "fault.bias_times[1]");
+    }
+
+    #[test]
+    fn bias_sums_constant_sinusoids_and_piecewise() {
+        let bias = BiasProfile {
+            constant: 3.0,
+            sinusoids: vec![
+                Sinusoid {
+                    amplitude: 2.0,
+                    omega: 5.0,
+                    phase: 0.3,
+                },
+                Sinusoid {
+                    amplitude: -1.5,
+                    omega: 0.7,
+                    phase: -1.0,
+                },
+            ],
+            piecewise: Some(
+                Piecewise::new(BIAS_FIELDS, vec![0.0, 2.0], vec![0.0, 10.0], Interp::Linear)
+                    .unwrap(),
+            ),
+        };
+        for t in [0.0f64, 1.3, 2.0, 7.25] {
+            let ramp = 5.0 * t.min(2.0);
+            let want = 3.0 + 2.0 * libm::sin(5.0 * t + 0.3) - 1.5 * libm::sin(0.7 * t - 1.0) + ramp;
+            assert!(
+                close(bias.at(t), want),
+                "at({t}) = {}, want {want}",
+                bias.at(t)
+            );
+        }
+        assert_eq!(BiasProfile::none().at(4.0), 0.0);
+    }
+
+    #[test]
+    fn paper_fault_at_0_10_10_1_10_2_and_15_s() {
+        let fault = FaultProfile::paper();
+        assert_eq!(fault.validate(), Ok(()));
+        for (t, rho) in [
+            (0.0, 1.0),
+            (10.0, 1.0),
+            (10.1, 0.6),
+            (10.2, 0.2),
+            (15.0, 0.2),
+        ] {
+            let (r, f) = fault.at(t);
+            assert!(close(r, rho), "rho({t}) = {r}, want {rho}");
+            let bias = 20.0 * libm::sin(3.0 * t);
+            assert!(close(f, bias), "f({t}) = {f}, want {bias}");
+        }
+        assert_eq!(fault.at(0.0), (1.0, 0.0));
+        // 20 sin(30) and 20 sin(45), worked out apart.
+        assert!((fault.at(10.0).1 + 19.760632481857236).abs() < 1e-9);
+        assert!((fault.at(15.0).1 - 17.01807049068237).abs() < 1e-9);
+    }
+}

@@ -118,3 +118,157 @@ pub fn contact_force_metrics(
         samples: n,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+
+    use std::string::{String, ToString};
+
+    use super::*;
+
+    fn path(e: &CoreError) -> String {
+        e.field_path().to_string()
+    }
+
+    const TIME: [f64; 5] = [0.0, 0.1, 0.2, 0.3, 0.4];
+    /// Clipped force; the raw one below is negative at 0.2 s and exactly 0 at 0.3 s.
+    const FORCE: [f64; 5] = [100.0, 120.0, 0.0, 0.0, 180.0];
+    const RAW: [f64; 5] = [100.0, 120.0, -30.0, 0.0, 180.0];
+
+    fn window(t_from: f64, t_to: f64) -> Result<Metrics, CoreError> {
+        contact_force_metrics(&TIME, &FORCE, &RAW, 100.0, t_from, t_to)
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * (1.0 + b.abs())
+    }
+
+    #[test]
+    fn statistics_of_a_small_array_by_hand() {
+        let m = window(0.0, 0.4).unwrap();
+        // Mean 400 / 5 = 80; deviations 20, 40, -80, -80, 100: variance 24800 / 5 = 4960.
+        let std = libm::sqrt(4960.0);
+        assert_eq!(m.samples, 5);
+        assert!(close(m.mean, 80.0));
+        assert!(close(m.std, std));
+        assert_eq!((m.min, m.max), (0.0, 180.0));
+        assert!(close(m.stat_max, 80.0 + 3.0 * std));
+        assert!(close(m.stat_min, 80.0 - 3.0 * std));
+        // C x <= 0 at 0.2 s and 0.3 s: 2 of 5.
+        assert!(close(m.loss_of_contact_pct, 40.0));
+        // Errors 0, -20, 100, 100, -80: squares 26800 / 5 = 5360; |e| 300 times dt = 0.1.
+        assert!(close(m.rms_error, libm::sqrt(5360.0)));
+        assert!(close(m.iae, 30.0));
+    }
+
+    #[test]
+    fn window_takes_samples_from_t_from_to_t_to_inclusive() {
+        // 0.1, 0.2, 0.3: forces 120, 0, 0.
+        let m = window(0.1, 0.3).unwrap();
+        assert_eq!(m.samples, 3);
+        assert!(close(m.mean, 40.0));
+        assert_eq!((m.min, m.max), (0.0, 120.0));
+        assert!(close(m.loss_of_contact_pct, 200.0 / 3.0));
+        // Between samples: only 0.2 s.
+        let m = window(0.15, 0.25).unwrap();
+        assert_eq!(
+            (m.samples, m.mean, m.std, m.min, m.max),
+            (1, 0.0, 0.0, 0.0, 0.0)
+        );
+        assert_eq!(m.loss_of_contact_pct, 100.0);
+        // A window of one instant, and one wider than the record.
+        assert_eq!(window(0.4, 0.4).unwrap().samples, 1);
+        assert_eq!(window(-10.0, 10.0).unwrap(), window(0.0, 0.4).unwrap());
+    }
+
+    #[test]
+    fn constant_force_keeps_mean_within_min_and_max() {
+        // Ten times 0.1 sums to 0.9999999999999999: the unclamped mean falls below the minimum.
+        for (value, n) in [(0.1, 10), (0.7, 3), (1e-3, 7), (123.456, 11)] {
+            let time: std::vec::Vec<f64> = (0..n).map(|i| i as f64 * 0.01).collect();
+            let force = std::vec![value; n];
+            let m = contact_force_metrics(&time, &force, &force, 100.0, 0.0, 1.0).unwrap();
+            assert!(m.min <= m.mean && m.mean <= m.max, "{value} x {n}: {m:?}");
+            assert_eq!((m.mean, m.min, m.max, m.std), (value, value, value, 0.0));
+        }
+    }
+
+    #[test]
+    fn refuses_t_to_before_t_from() {
+        let e = window(0.3, 0.2).unwrap_err();
+        assert_eq!(path(&e), "t_to");
+        assert_eq!(e.value, 0.2);
+        assert!(matches!(e.rule, Rule::AtLeast { limit } if limit == 0.3));
+    }
+
+    #[test]
+    fn refuses_lengths_unlike_time() {
+        let e = contact_force_metrics(&TIME, &FORCE[..4], &RAW, 100.0, 0.0, 1.0).unwrap_err();
+        assert_eq!(path(&e), "contact_force");
+        assert_eq!(e.value, 4.0);
+        assert!(matches!(
+            e.rule,
+            Rule::SameLength {
+                other: "time",
+                len: 5
+            }
+        ));
+        let e = contact_force_metrics(&TIME[..3], &FORCE[..3], &RAW, 100.0, 0.0, 1.0).unwrap_err();
+        assert_eq!(path(&e), "contact_force_raw");
+        assert!(matches!(
+            e.rule,
+            Rule::SameLength {
+                other: "time",
+                len: 3
+            }
+        ));
+    }
+
+    #[test]
+    fn refuses_non_finite_entries_by_index() {
+        let mut time = TIME;
+        time[2] = f64::NAN;
+        let e = contact_force_metrics(&time, &FORCE, &RAW, 100.0, 0.0, 1.0).unwrap_err();
+        assert_eq!(path(&e), "time[2]");
+        assert!(matches!(e.rule, Rule::Finite));
+        let mut force = FORCE;
+        force[3] = f64::INFINITY;
+        let e = contact_force_metrics(&TIME, &force, &RAW, 100.0, 0.0, 1.0).unwrap_err();
+        assert_eq!(path(&e), "contact_force[3]");
+        assert_eq!(e.value, f64::INFINITY);
+        let mut raw = RAW;
+        raw[1] = f64::NEG_INFINITY;
+        let e = contact_force_metrics(&TIME, &FORCE, &raw, 100.0, 0.0, 1.0).unwrap_err();
+        assert_eq!(path(&e), "contact_force_raw[1]");
+        // Outside the window too: a diverged run is refused, not trimmed.
+        let e = contact_force_metrics(&TIME, &force, &RAW, 100.0, 0.0, 0.1).unwrap_err();
+        assert_eq!(path(&e), "contact_force[3]");
+    }
+
+    #[test]
+    fn refuses_non_finite_scalars() {
+        for (t_from, t_to, reference, field) in [
+            (f64::NAN, 1.0, 100.0, "t_from"),
+            (0.0, f64::INFINITY, 100.0, "t_to"),
+            (0.0, 1.0, f64::NAN, "reference"),
+        ] {
+            let e =
+                contact_force_metrics(&TIME, &FORCE, &RAW, reference, t_from, t_to).unwrap_err();
+            assert_eq!(path(&e), field);
+            assert!(matches!(e.rule, Rule::Finite));
+        }
+    }
+
+    #[test]
+    fn refuses_a_window_without_samples() {
+        for (t_from, t_to) in [(0.5, 0.6), (0.11, 0.19), (-1.0, -0.5)] {
+            let e = window(t_from, t_to).unwrap_err();
+            assert_eq!(path(&e), "t_from");
+            assert_eq!(e.value, t_from);
+            assert!(matches!(e.rule, Rule::SamplesInWindow { t_to: to } if to == t_to));
+        }
+        let e = contact_force_metrics(&[], &[], &[], 100.0, 0.0, 1.0).unwrap_err();
+        assert!(matches!(e.rule, Rule::SamplesInWindow { .. }));
+    }
+}

@@ -127,3 +127,148 @@ fn standard_normal(rng: &mut Pcg64Mcg) -> f64 {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+
+    use std::string::{String, ToString};
+    use std::vec::Vec;
+
+    use super::*;
+
+    fn path(e: &CoreError) -> String {
+        e.field_path().to_string()
+    }
+
+    fn noise(power: f64, sample_time: f64, seed: u64) -> Noise {
+        Noise {
+            power,
+            sample_time,
+            seed,
+        }
+    }
+
+    fn draws(config: &Noise, n: usize) -> Vec<AeroForces> {
+        let mut source = NoiseSource::new(config);
+        (0..n).map(|_| source.next_pair()).collect()
+    }
+
+    #[test]
+    fn same_seed_gives_the_same_stream() {
+        let config = noise(0.5, 0.01, 42);
+        assert_eq!(draws(&config, 200), draws(&config, 200));
+    }
+
+    #[test]
+    fn different_seeds_give_different_streams() {
+        for (s1, s2) in [(0, 1), (1, 2), (42, 43), (7, u64::MAX)] {
+            let a = draws(&noise(0.5, 0.01, s1), 100);
+            let b = draws(&noise(0.5, 0.01, s2), 100);
+            for (x, y) in a.iter().zip(&b) {
+                assert!(x.frame != y.frame && x.head != y.head, "seeds {s1}, {s2}");
+            }
+        }
+    }
+
+    #[test]
+    fn frame_and_head_streams_differ_and_are_uncorrelated() {
+        let pairs = draws(&noise(0.5, 0.01, 3), 20_000);
+        assert!(pairs.iter().all(|p| p.frame != p.head));
+        let n = pairs.len() as f64;
+        let (sf, sh) = (
+            pairs.iter().map(|p| p.frame * p.frame).sum::<f64>(),
+            pairs.iter().map(|p| p.head * p.head).sum::<f64>(),
+        );
+        let cross = pairs.iter().map(|p| p.frame * p.head).sum::<f64>();
+        // About N(0, 1 / sqrt(n)) = 0.007 for independent streams.
+        let corr = cross / libm::sqrt(sf * sh);
+        assert!(corr.abs() < 0.03, "correlation {corr} over {n} draws");
+    }
+
+    #[test]
+    fn each_stream_draws_from_its_own_generator() {
+        // The frames are the first draws of the frame generator alone, the heads of the head
+        // generator alone: the pairs do not interleave one stream.
+        let config = noise(0.5, 0.01, 11);
+        let pairs = draws(&config, 50);
+        let mut source = NoiseSource::new(&config);
+        for p in &pairs {
+            assert_eq!(p.frame, source.std * standard_normal(&mut source.frame));
+        }
+        for p in &pairs {
+            assert_eq!(p.head, source.std * standard_normal(&mut source.head));
+        }
+    }
+
+    #[test]
+    fn sample_variance_is_power_over_sample_time() {
+        // Variance 0.5 / 0.01 = 50 N^2.
+        let config = noise(0.5, 0.01, 2024);
+        let pairs = draws(&config, 20_000);
+        let n = pairs.len() as f64;
+        for (name, xs) in [
+            ("frame", pairs.iter().map(|p| p.frame).collect::<Vec<_>>()),
+            ("head", pairs.iter().map(|p| p.head).collect::<Vec<_>>()),
+        ] {
+            let mean = xs.iter().sum::<f64>() / n;
+            let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1.0);
+            // Standard errors: sqrt(50 / n) = 0.05 N on the mean, sqrt(2 / n) = 1 % on the variance.
+            assert!(mean.abs() < 0.2, "{name}: mean {mean}");
+            assert!((var / 50.0 - 1.0).abs() < 0.04, "{name}: variance {var}");
+        }
+    }
+
+    #[test]
+    fn draws_scale_with_the_sample_std() {
+        // The same standard normals times sqrt(power / Ts): 20 and 10 here.
+        assert_eq!(noise(4.0, 0.01, 9).sample_std(), 20.0);
+        let big = draws(&noise(4.0, 0.01, 9), 50);
+        let small = draws(&noise(1.0, 0.01, 9), 50);
+        for (b, s) in big.iter().zip(&small) {
+            assert_eq!((b.frame, b.head), (2.0 * s.frame, 2.0 * s.head));
+        }
+    }
+
+    #[test]
+    fn zero_power_gives_zero_forces_without_drawing() {
+        let mut off = NoiseSource::new(&noise(0.0, 0.01, 7));
+        for _ in 0..5 {
+            assert_eq!(off.next_pair(), AeroForces::default());
+        }
+        // Had it drawn, its streams would now be 5 pairs ahead of a fresh source's.
+        off.std = 1.0;
+        let mut fresh = NoiseSource::new(&noise(0.01, 0.01, 7));
+        assert_eq!(fresh.std, 1.0);
+        assert_eq!(off.next_pair(), fresh.next_pair());
+        assert_eq!(Noise::off().sample_std(), 0.0);
+        assert_eq!(Noise::off().validate(), Ok(()));
+    }
+
+    #[test]
+    fn validate_refuses_negative_or_non_finite_power() {
+        for power in [-1e-9, -1.0, f64::NAN, f64::INFINITY] {
+            let e = noise(power, 0.01, 0).validate().unwrap_err();
+            assert_eq!(path(&e), "noise.power");
+            assert!(matches!(e.rule, Rule::NonNegative), "{power}");
+        }
+    }
+
+    #[test]
+    fn validate_refuses_a_non_positive_sample_time() {
+        for ts in [0.0, -0.01, f64::NAN] {
+            let e = noise(0.5, ts, 0).validate().unwrap_err();
+            assert_eq!(path(&e), "noise.sample_time");
+            assert!(matches!(e.rule, Rule::Positive), "{ts}");
+        }
+    }
+
+    #[test]
+    fn validate_refuses_an_overflowing_variance() {
+        let e = noise(1e300, 1e-10, 0).validate().unwrap_err();
+        assert_eq!(path(&e), "noise.power / noise.sample_time");
+        assert_eq!(e.value, f64::INFINITY);
+        assert!(matches!(e.rule, Rule::Finite));
+        assert_eq!(noise(1e300, 1.0, 0).validate(), Ok(()));
+    }
+}

@@ -196,3 +196,202 @@ impl Plant {
 pub fn plant_part(xbar: &SVector<f64, 5>) -> Vector4<f64> {
     Vector4::new(xbar[1], xbar[2], xbar[3], xbar[4])
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Table 1 with b2 apart from b1, catenary amplitudes apart from the means and eight
+    /// different deltas, so a swapped index or a dropped term shows.
+    fn uneven() -> PantographParams {
+        PantographParams {
+            b2: 55.0,
+            kc1: 3100.0,
+            bc1: 95.0,
+            deltas: [0.3, -1.1, 2.5, -0.7, 1.9, -2.3, 0.45, 1.3],
+            ..PantographParams::default()
+        }
+    }
+
+    /// States [x1', x2', x1, x2]: C x < 0, C x > 0 and C x > 0 for the default parameters.
+    const STATES: [[f64; 4]; 3] = [
+        [0.42, -0.17, 0.031, -0.012],
+        [-0.25, 0.6, -0.018, 0.027],
+        [1.3, 0.9, 0.055, 0.071],
+    ];
+
+    fn inputs() -> PlantInputs {
+        PlantInputs {
+            actuator: 137.5,
+            aero: AeroForces {
+                frame: -12.25,
+                head: 8.5,
+            },
+        }
+    }
+
+    /// Checks `plant`'s derivative at t against (A + DeltaA1(t) + DeltaA2) x + B1 (actuator +
+    /// frame) + B2 head, entry by entry, relative to the sum of the terms' magnitudes.
+    fn assert_matrix_form(p: &PantographParams, t: f64, x: &Vector4<f64>, u: &PlantInputs) {
+        let plant = Plant::new(p);
+        let m = PlantMatrices::new(p);
+        let (da1, da2) = (PlantMatrices::delta_a1(p, t), PlantMatrices::delta_a2(p));
+        let push = u.actuator + u.aero.frame;
+        let expected = (m.a + da1 + da2) * x + m.b1 * push + m.b2 * u.aero.head;
+        let scale = (m.a.abs() + da1.abs() + da2.abs()) * x.abs()
+            + m.b1.abs() * (u.actuator.abs() + u.aero.frame.abs())
+            + m.b2.abs() * u.aero.head.abs();
+        let got = plant.derivative_on(&plant.catenary(t), x, u);
+        assert_eq!(plant.derivative(t, x, u), got);
+        for i in 0..4 {
+            assert!(
+                (got[i] - expected[i]).abs() <= 1e-12 * scale[i],
+                "t = {t}, x = {x:?}, entry {i}: {} vs {}",
+                got[i],
+                expected[i]
+            );
+        }
+    }
+
+    #[test]
+    fn matrices_match_eq2_for_default_params() {
+        // m1 = 12, b1 = 70, k1 = 4740, m2 = 13, b2 = 70, kc0 = 7000, bc0 = 240.
+        let m = PlantMatrices::new(&PantographParams::default());
+        #[rustfmt::skip]
+        let a = Matrix4::new(
+            -310.0 / 12.0, 70.0 / 12.0,   -11740.0 / 12.0, 4740.0 / 12.0,
+            70.0 / 13.0,   -140.0 / 13.0, 4740.0 / 13.0,   -4740.0 / 13.0,
+            1.0,           0.0,           0.0,             0.0,
+            0.0,           1.0,           0.0,             0.0,
+        );
+        assert_eq!(m.a, a);
+        assert_eq!(m.b1, Vector4::new(0.0, 1.0 / 13.0, 0.0, 0.0));
+        assert_eq!(m.b2, Vector4::new(1.0 / 12.0, 0.0, 0.0, 0.0));
+        assert_eq!(m.c, Matrix1x4::new(-70.0, 70.0, -4740.0, 4740.0));
+    }
+
+    #[test]
+    fn deltas_fill_the_acceleration_rows() {
+        let p = uneven();
+        // t = 0: sin = 0, so Delta A1 holds only delta_1..delta_4.
+        let da1 = PlantMatrices::delta_a1(&p, 0.0);
+        let da2 = PlantMatrices::delta_a2(&p);
+        for j in 0..4 {
+            assert_eq!(da1[(0, j)], p.deltas[j]);
+            assert_eq!(da2[(1, j)], p.deltas[4 + j]);
+            for i in 1..4 {
+                assert_eq!(da1[(i, j)], 0.0);
+            }
+            for i in [0, 2, 3] {
+                assert_eq!(da2[(i, j)], 0.0);
+            }
+        }
+        // A quarter period later sin = 1: the catenary part -bc1/m1, -kc1/m1 joins.
+        let da1 = PlantMatrices::delta_a1(&p, 0.65 / 4.0);
+        assert!((da1[(0, 0)] - (-95.0 / 12.0 + 0.3)).abs() < 1e-12);
+        assert!((da1[(0, 2)] - (-3100.0 / 12.0 + 2.5)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn derivative_matches_matrix_form_of_eq4() {
+        let p = uneven();
+        for t in [0.0, 0.0813, 0.1625, 0.37, 1.234, 12.6] {
+            for x in STATES {
+                assert_matrix_form(&p, t, &Vector4::from(x), &inputs());
+            }
+        }
+    }
+
+    #[test]
+    fn derivative_rows_3_and_4_are_the_velocities() {
+        let plant = Plant::new(&uneven());
+        for x in STATES.map(Vector4::from) {
+            let dx = plant.derivative(0.3, &x, &inputs());
+            assert_eq!((dx[2], dx[3]), (x[0], x[1]));
+        }
+    }
+
+    #[test]
+    fn nominal_plant_drops_kc1_bc1_and_deltas() {
+        let p = PantographParams {
+            nominal: true,
+            ..uneven()
+        };
+        let plant = Plant::new(&p);
+        let expected = PantographParams {
+            kc1: 0.0,
+            bc1: 0.0,
+            deltas: [0.0; 8],
+            ..p
+        };
+        assert_eq!(*plant.params(), expected);
+        assert_eq!(PlantMatrices::delta_a2(&p), Matrix4::zeros());
+        for t in [0.0, 0.1625, 0.4875, 3.3] {
+            let catenary = plant.catenary(t);
+            assert_eq!((catenary.stiffness, catenary.damping), (p.kc0, p.bc0));
+            assert_eq!(PlantMatrices::delta_a1(&p, t), Matrix4::zeros());
+            for x in STATES {
+                assert_matrix_form(&p, t, &Vector4::from(x), &inputs());
+            }
+        }
+    }
+
+    #[test]
+    fn catenary_swings_kc0_plus_minus_kc1_at_quarter_periods() {
+        let p = uneven();
+        let plant = Plant::new(&p);
+        // 2 pi v / L with v = 100 m/s, L = 65 m: one period is 0.65 s.
+        assert!((p.span_frequency() - 2.0 * core::f64::consts::PI / 0.65).abs() < 1e-12);
+        for (quarter, s) in [(0, 0.0), (1, 1.0), (2, 0.0), (3, -1.0), (4, 0.0), (5, 1.0)] {
+            let c = plant.catenary(quarter as f64 * 0.65 / 4.0);
+            let (kc, bc) = (p.kc0 + s * p.kc1, p.bc0 + s * p.bc1);
+            assert!((c.stiffness - kc).abs() < 1e-9, "quarter {quarter}: {c:?}");
+            assert!((c.damping - bc).abs() < 1e-9, "quarter {quarter}: {c:?}");
+        }
+    }
+
+    #[test]
+    fn contact_force_is_cx_clipped_at_zero() {
+        let p = PantographParams::default();
+        let plant = Plant::new(&p);
+        let c = PlantMatrices::new(&p).c;
+        // Frame above and faster than the head: C x = 70 * 0.2 + 4740 * 0.02 = 108.8 N.
+        let pressing = Vector4::new(0.1, 0.3, 0.01, 0.03);
+        // The mirror image: the suspension pulls the head down, C x = -108.8 N.
+        let lifting = Vector4::new(0.3, 0.1, 0.03, 0.01);
+        assert!((plant.contact_force_raw(&pressing) - 108.8).abs() < 1e-12);
+        assert!(((c * pressing)[0] - 108.8).abs() < 1e-12);
+        assert_eq!(
+            plant.contact_force(&pressing),
+            plant.contact_force_raw(&pressing)
+        );
+        assert!((plant.contact_force_raw(&lifting) + 108.8).abs() < 1e-12);
+        assert_eq!(plant.contact_force(&lifting), 0.0);
+        assert_eq!(plant.contact_force(&Vector4::zeros()), 0.0);
+    }
+
+    #[test]
+    fn augmented_derivative_is_reference_minus_cx_then_the_plant() {
+        let p = uneven();
+        let plant = Plant::new(&p);
+        let c = PlantMatrices::new(&p).c;
+        let u = inputs();
+        for (t, reference) in [(0.0, 150.0), (0.77, 90.0), (4.2, 0.0)] {
+            for s in STATES {
+                let xbar = SVector::<f64, 5>::new(-3.5, s[0], s[1], s[2], s[3]);
+                let x = plant_part(&xbar);
+                assert_eq!(x, Vector4::from(s));
+                let d = plant.augmented_derivative(t, &xbar, reference, &u);
+                // The integral takes the unclipped C x, negative ones included.
+                let cx = (c * x)[0];
+                let scale = reference.abs() + (c.abs() * x.abs())[0];
+                assert!((d[0] - (reference - cx)).abs() <= 1e-12 * scale, "{d:?}");
+                let dx = plant.derivative(t, &x, &u);
+                assert_eq!(plant_part(&d), dx);
+            }
+        }
+        // The first state has C x < 0, so chi' exceeds the reference.
+        let xbar = SVector::<f64, 5>::new(0.0, 0.42, -0.17, 0.031, -0.012);
+        assert!(plant.augmented_derivative(0.0, &xbar, 100.0, &u)[0] > 100.0);
+    }
+}

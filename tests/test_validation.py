@@ -308,6 +308,42 @@ def test_plant_matrices_refused() -> None:
     refused(lambda: pt.plant_matrices({"m1": 1.0}), "params", "dict")  # type: ignore[arg-type]
 
 
+def test_input_error_carries_field_and_value_and_pickles() -> None:
+    """One error type from every layer; .value is what was given (an object the binding could
+    not read) or the number the core refused; it survives pickling (process pools, Dask)."""
+    import pickle
+
+    cases: list[tuple[Callable[[], object], str, object]] = [
+        (lambda: pt.PantographParams(m1=-1.0), "params.m1", -1.0),
+        (lambda: pt.PantographParams(m1="heavy"), "params.m1", "heavy"),
+        (lambda: pt.FaultProfile(rho_values=(1.0, 2.0), rho_times=(0.0, 1.0)),
+         "fault.rho_values[1]", 2.0),
+        (lambda: _core.check_noise({"power": 1.0, "sample_time": 0.01}), "noise.seed", None),
+        (lambda: pt.simulate_batch([], workers=0), "workers", 0),
+    ]
+    for fn, field, value in cases:
+        with pytest.raises(pt.InputError) as info:
+            fn()
+        err = info.value
+        assert isinstance(err, ValueError)
+        assert (err.field, err.value) == (field, value)
+        back = pickle.loads(pickle.dumps(err))
+        assert (type(back), back.field, back.value, str(back)) == (
+            pt.InputError, err.field, err.value, str(err))
+
+
+def test_frozen_dataclasses_hold_read_only_arrays() -> None:
+    k = np.array([0.0, -50.0, -500.0, 0.0, -1000.0])
+    fixed = pt.FixedGain(K=k)
+    k[0] = 99.0  # the caller's array is copied, not shared
+    assert fixed.K[0] == 0.0
+    ftc = pt.AdaptiveFtc(np.eye(5))
+    for arr in (fixed.K, pt.AdaptiveGains().Gamma, ftc.P, ftc.k1_hat0):
+        assert not arr.flags.writeable
+        with pytest.raises(ValueError, match="read-only"):
+            arr[0] = 1.0
+
+
 def test_valid_inputs_still_accepted() -> None:
     """The refusals above are not blanket: the nearest valid values pass."""
     pt.PantographParams(kc0=0.0, kc1=0.0, bc0=0.0, bc1=0.0, b1=0.0, b2=0.0, speed=0.0)
@@ -324,7 +360,7 @@ def test_valid_inputs_still_accepted() -> None:
 # --- Rust layer: pantors._core with hand-corrupted dicts ----------------------------------------
 
 CORE_RUNNERS = [
-    pytest.param(_core.check_scenario, id="validate_scenario"),
+    pytest.param(_core.check_scenario, id="check_scenario"),
     pytest.param(_core.simulate, id="simulate"),
     pytest.param(lambda spec: _core.simulate_batch([spec], 1), id="simulate_batch"),
 ]

@@ -194,3 +194,25 @@ fn hand_built_controllers_and_faults_are_checked_before_a_run() {
     sc.fault.rho = Piecewise::constant(0.0);
     assert_eq!(path(simulate(&sc).unwrap_err()), "fault.rho_values[0]");
 }
+
+#[test]
+fn paper_scenario_runs_at_the_paper_step() {
+    // Scenario::paper once used dt = 1e-4 s, where the paper's x0 makes the adaptive laws
+    // diverge at 0.2 ms; it now takes Python's PAPER_DT = 1e-5 s and PAPER_RECORD_EVERY.
+    let mut sc = panto_core::paper::paper_scenario();
+    assert_eq!(
+        (sc.dt, sc.record_every),
+        (
+            panto_core::sim::PAPER_DT,
+            panto_core::sim::PAPER_RECORD_EVERY
+        )
+    );
+    sc.t_end = 0.05;
+    let out = simulate(&sc).unwrap();
+    assert!(
+        out.diverged_at.is_none(),
+        "diverged at {:?}",
+        out.diverged_at
+    );
+    assert_eq!(out.len(), sc.n_records());
+}

@@ -7,7 +7,7 @@ results, plots and the ``pantors`` command. SI units throughout.
 
 from . import _core
 from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
-from .errors import InputError
+from .errors import BatchInterrupted, InputError
 from .faults import FaultProfile
 from .lmi import (
     LmiDesign,
@@ -27,6 +27,7 @@ __all__ = [
     "PI",
     "AdaptiveFtc",
     "AdaptiveGains",
+    "BatchInterrupted",
     "DivergenceWarning",
     "FaultProfile",
     "FixedGain",

@@ -7,10 +7,35 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from .errors import InputError
+
+#: Exit status after Ctrl-C, as a shell reports a command ended by SIGINT (128 + 2).
+EXIT_INTERRUPTED = 130
+#: Exit status of a usage error (argparse's own).
+EXIT_USAGE = 2
+
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of `pantors`."""
+    """Entry point of `pantors`: 0 on success, 2 on bad input (a one-line message, no
+    traceback), 130 after Ctrl-C."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        return _run(args)
+    except KeyboardInterrupt:
+        print("pantors: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except InputError as err:
+        parser.print_usage(sys.stderr)
+        print(f"pantors: error: {err}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+def _parser() -> argparse.ArgumentParser:
+    from . import __version__
+
     parser = argparse.ArgumentParser(prog="pantors", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"pantors {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     rep = sub.add_parser("reproduce", help="run Section 4 of the paper with baselines; write "
                          "figures and a metrics table")
@@ -28,8 +53,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     mc.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
     mc.add_argument("--out", type=Path, default=Path("montecarlo-out"))
     mc.add_argument("--no-progress", action="store_true", help="hide the progress bar")
-    args = parser.parse_args(argv)
+    return parser
 
+
+def _run(args: argparse.Namespace) -> int:
     if args.command == "montecarlo":
         from .montecarlo import run_monte_carlo, write_monte_carlo
         from .reproduce import paper_runs

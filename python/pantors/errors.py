@@ -4,6 +4,8 @@ wording of the message."""
 
 from __future__ import annotations
 
+from typing import Any
+
 
 class InputError(ValueError):
     """An input was refused.
@@ -22,3 +24,18 @@ class InputError(ValueError):
     def __reduce__(self) -> tuple[type[InputError], tuple[str, object, str]]:
         # Exceptions pickle through their args; keep field and value across processes.
         return (type(self), (self.field, self.value, str(self)))
+
+
+class BatchInterrupted(KeyboardInterrupt):
+    """Ctrl-C during ``simulate_batch``: a KeyboardInterrupt that keeps what had finished.
+
+    Attributes:
+        results: one entry per scenario, in input order: its ``SimResult`` if the run finished
+            before the interrupt, else None.
+    """
+
+    def __init__(self, results: list[Any]) -> None:
+        done = sum(r is not None for r in results)
+        super().__init__(f"batch interrupted: {done} of {len(results)} scenarios had finished "
+                         "(their results are in .results)")
+        self.results = results

@@ -12,6 +12,7 @@ import numpy as np
 
 from . import _checks as check
 from .controllers import Controller
+from .errors import InputError
 from .results import Metrics
 from .scenario import Scenario
 from .simulate import simulate_batch
@@ -83,7 +84,8 @@ def run_monte_carlo(base: Scenario, controllers: dict[str, Controller], runs: in
     n = check.integer("runs", runs, 1)
     spread = check.non_negative("params_spread", params_spread)
     if spread >= 1.0:
-        raise ValueError(f"params_spread must be < 1, got {params_spread!r}")
+        raise InputError("params_spread", params_spread,
+                         f"params_spread must be < 1, got {params_spread!r}")
     rng = np.random.default_rng(check.integer("seed", seed, 0))
     seeds = [seed + i for i in range(n)]
     plants = [_perturbed(base, rng, spread).replace(noise=base.noise.replace(seed=s))

@@ -8,7 +8,7 @@ from collections.abc import Iterable, Sequence
 
 from . import _checks as check
 from . import _core
-from .errors import InputError
+from .errors import BatchInterrupted, InputError
 from .results import SimResult
 from .scenario import Scenario
 
@@ -51,6 +51,9 @@ def simulate_batch(scenarios: Sequence[Scenario], workers: int | None = None,
     Results are in input order and do not depend on `workers` (each scenario carries its own
     seed). A diverged scenario is marked (``diverged``) and the rest go on. `progress` shows a
     tqdm bar over chunks of `chunk` scenarios (default: 4 per worker).
+
+    Ctrl-C stops the batch within about 0.1 s and raises ``BatchInterrupted`` (a
+    KeyboardInterrupt) whose ``.results`` holds every run that had finished (None for the rest).
     """
     if isinstance(scenarios, Scenario):
         raise InputError("scenarios", scenarios, "scenarios must be a sequence of Scenario, got "
@@ -76,12 +79,24 @@ def simulate_batch(scenarios: Sequence[Scenario], workers: int | None = None,
         bar = tqdm(total=len(items), unit="scenario", desc="pantors batch")
     try:
         for start in range(0, len(items), size):
-            raws = _core.simulate_batch(specs[start:start + size], n_workers)
-            for j, raw in enumerate(raws):
-                sc = items[start + j]
-                results.append(SimResult.from_core(raw, sc))
+            try:
+                raws = _core.simulate_batch(specs[start:start + size], n_workers)
+            except KeyboardInterrupt as exc:
+                partial = getattr(exc, "partial_results", [])
+                done = [None if raw is None else SimResult.from_core(raw, items[start + j])
+                        for j, raw in enumerate(partial)]
+                finished: list[SimResult | None] = [*results, *done]
+                finished += [None] * (len(items) - len(finished))
+                raise BatchInterrupted(finished) from exc
+            results.extend(SimResult.from_core(raw, items[start + j])
+                           for j, raw in enumerate(raws))
             if bar is not None:
                 bar.update(len(raws))
+    except KeyboardInterrupt as exc:
+        if isinstance(exc, BatchInterrupted):
+            raise
+        # Ctrl-C between two chunks, in Python: the finished chunks are kept all the same.
+        raise BatchInterrupted([*results, *[None] * (len(items) - len(results))]) from exc
     finally:
         if bar is not None:
             bar.close()

@@ -2,6 +2,7 @@
 //! decimated recording, divergence detection.
 
 use alloc::vec::Vec;
+use core::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::{SVector, Vector5};
 
@@ -26,6 +27,9 @@ pub const RECORDED_VALUES_PER_SAMPLE: usize = 1 + 5 + 2 + 2 + 2 + 2 + CONTROLLER
 
 /// Most RK4 steps one run may take (a day of simulated time at 1 us).
 pub const MAX_STEPS: f64 = 1e11;
+
+/// The loop looks at its stop flag every this many steps (about 1 ms of work).
+pub const STOP_CHECK_STEPS: usize = 4096;
 
 /// Default budget of one run's recording [bytes] (2 GiB).
 pub const DEFAULT_MAX_OUTPUT_BYTES: u64 = 2 << 30;
@@ -267,17 +271,25 @@ impl SimResult {
 
 /// Runs a validated scenario.
 pub fn simulate(sc: &Scenario) -> Result<SimResult, CoreError> {
+    // A flag nobody sets: the run always finishes, so None cannot come back.
+    simulate_until(sc, &AtomicBool::new(false)).map(Option::unwrap_or_default)
+}
+
+/// Runs a validated scenario unless `stop` is set: the loop looks at the flag every
+/// [`STOP_CHECK_STEPS`] steps and gives up (None) once it is set, from another thread or a
+/// signal handler.
+pub fn simulate_until(sc: &Scenario, stop: &AtomicBool) -> Result<Option<SimResult>, CoreError> {
     sc.validate()?;
     Ok(match &sc.controller {
-        ControllerSpec::Passive(c) => run(sc, c),
-        ControllerSpec::FixedGain(c) => run(sc, c),
-        ControllerSpec::PI(c) => run(sc, c),
-        ControllerSpec::AdaptiveFtc(c) => run(sc, c),
+        ControllerSpec::Passive(c) => run(sc, c, stop),
+        ControllerSpec::FixedGain(c) => run(sc, c, stop),
+        ControllerSpec::PI(c) => run(sc, c, stop),
+        ControllerSpec::AdaptiveFtc(c) => run(sc, c, stop),
     })
 }
 
 /// The loop, monomorphised per controller so the step has no dynamic dispatch.
-fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimResult {
+fn run<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimResult> {
     let plant = Plant::new(&sc.params);
     let fault = &sc.fault;
     let reference = sc.reference;
@@ -346,6 +358,9 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimResult {
 
     let mut w = AeroForces::default();
     for k in 0..=n {
+        if k % STOP_CHECK_STEPS == 0 && stop.load(Ordering::Relaxed) {
+            return None;
+        }
         let t = k as f64 * dt;
         if k % per_sample == 0 {
             w = noise.next_pair();
@@ -377,5 +392,5 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C) -> SimResult {
             break;
         }
     }
-    out
+    Some(out)
 }

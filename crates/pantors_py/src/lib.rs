@@ -3,6 +3,7 @@
 //! refusal a `pantors.errors.InputError` naming the field.
 
 mod convert;
+mod interrupt;
 mod stepper;
 
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
@@ -10,8 +11,11 @@ use panto_core::augmented::AugmentedMatrices;
 use panto_core::control::adaptive::check_spd as core_check_spd;
 use panto_core::metrics::contact_force_metrics;
 use panto_core::{NoiseSource, PantographParams, PlantMatrices};
+use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+
+use interrupt::run_interruptibly;
 
 use convert::{
     arg, as_dict, controller_from, core_err, core_err_in, fault_from, float_vec, input_error,
@@ -103,23 +107,31 @@ mod _core {
         })
     }
 
-    /// Runs one scenario spec; returns a dict of numpy arrays.
+    /// Runs one scenario spec; returns a dict of numpy arrays. Stops within about 0.1 s on
+    /// Ctrl-C (KeyboardInterrupt).
     #[pyfunction]
     fn simulate<'py>(py: Python<'py>, spec: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
         let sc = scenario_from(&as_dict(spec, "scenario")?)?;
-        let out = py
-            .detach(|| panto_core::simulate(&sc))
-            .map_err(|e| core_err(py, e))?;
-        result_dict(py, out)
+        let (out, signal) =
+            run_interruptibly(py, |stop| panto_core::sim::simulate_until(&sc, stop))?;
+        if let Some(e) = signal {
+            return Err(e);
+        }
+        match out.map_err(|e| core_err(py, e))? {
+            Some(out) => result_dict(py, out),
+            None => Err(PyKeyboardInterrupt::new_err("simulation stopped")),
+        }
     }
 
-    /// Runs many scenario specs on `workers` threads (0 = all cores, at most MAX_WORKERS).
+    /// Runs many scenario specs on `workers` threads (0 = all cores, at most MAX_WORKERS). On
+    /// Ctrl-C it stops within about 0.1 s and raises the KeyboardInterrupt with
+    /// `.partial_results`: each spec's result dict, or None where its run did not finish.
     #[pyfunction]
     fn simulate_batch<'py>(
         py: Python<'py>,
         specs: &Bound<'py, PyAny>,
         workers: &Bound<'py, PyAny>,
-    ) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    ) -> PyResult<Vec<Bound<'py, PyAny>>> {
         let items: Vec<Bound<'py, PyAny>> = arg(specs, "specs")?;
         let scenarios = items
             .iter()
@@ -148,14 +160,27 @@ mod _core {
         }
         // More threads than scenarios only costs stacks; results do not depend on the count.
         let n = (n as usize).min(scenarios.len().max(1));
-        let outs = py.detach(|| panto_core::batch::simulate_batch(&scenarios, n));
-        outs.into_iter()
+        let (outs, signal) = run_interruptibly(py, |stop| {
+            panto_core::batch::simulate_batch_until(&scenarios, n, stop)
+        })?;
+        let results = outs
+            .into_iter()
             .enumerate()
-            .map(|(i, r)| {
-                let out = r.map_err(|e| core_err_in(py, e, &format!("specs[{i}]: ")))?;
-                result_dict(py, out)
-            })
-            .collect()
+            .map(
+                |(i, r)| match r.map_err(|e| core_err_in(py, e, &format!("specs[{i}]: ")))? {
+                    Some(out) => Ok(result_dict(py, out)?.into_any()),
+                    None => Ok(py.None().into_bound(py)),
+                },
+            )
+            .collect::<PyResult<Vec<_>>>()?;
+        match signal {
+            // Ctrl-C: the exception carries what finished (None where a run did not).
+            Some(e) => {
+                e.value(py).setattr("partial_results", results)?;
+                Err(e)
+            }
+            None => Ok(results),
+        }
     }
 
     /// A, B1, B2, C, Abar, Bbar1, Bbar2 of the nominal plant as numpy arrays.

@@ -1,0 +1,103 @@
+"""Ctrl-C stops every long call within a second, as a KeyboardInterrupt (exit status 130 from
+the command), never as a pyo3 PanicException; an interrupted batch keeps what had finished.
+
+Each test starts a subprocess, waits until it is inside the long call, sends SIGINT and times
+how long the process takes to end."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+pytestmark = pytest.mark.skipif(os.name != "posix", reason="SIGINT to a subprocess")
+
+#: The issue asks for about 1 s; 2 s leaves room for a loaded CI machine.
+STOP_WITHIN = 2.0
+
+
+def _interrupt(args: list[str], ready: str, delay: float) -> tuple[int, str, str, float]:
+    """Runs `args`, waits for the line `ready` on stdout or stderr, then `delay` s more, sends
+    SIGINT; returns (exit status, stdout, stderr, seconds from the signal to the exit)."""
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            env=env)
+    assert proc.stdout is not None
+    seen = []
+    deadline = time.monotonic() + 120.0
+    for line in proc.stdout:
+        seen.append(line)
+        if ready in line or time.monotonic() > deadline:
+            break
+    assert any(ready in line for line in seen), "".join(seen)
+    time.sleep(delay)
+    assert proc.poll() is None, "finished before the signal: make the work longer"
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    rest, _ = proc.communicate(timeout=60)
+    took = time.monotonic() - sent
+    out = "".join(seen) + rest
+    return proc.returncode, out, out, took
+
+
+def _python(code: str) -> list[str]:
+    return [sys.executable, "-c", code]
+
+
+def _no_panic(text: str) -> None:
+    assert "PanicException" not in text and "panicked" not in text, text
+
+
+def test_a_long_single_run_stops_on_ctrl_c() -> None:
+    code = """
+import pantors as pt
+sc = pt.Scenario.paper(t_end=2000.0, record_every=10000)   # ~40 s of work
+print("ready", flush=True)
+try:
+    pt.simulate(sc)
+except KeyboardInterrupt:
+    print("caught KeyboardInterrupt", flush=True)
+    raise SystemExit(7)
+"""
+    status, out, _, took = _interrupt(_python(code), "ready", 1.0)
+    _no_panic(out)
+    assert status == 7, out
+    assert "caught KeyboardInterrupt" in out
+    assert took < STOP_WITHIN, f"stopped {took:.2f} s after SIGINT"
+
+
+def test_a_batch_stops_in_its_first_chunk_and_keeps_what_finished() -> None:
+    code = """
+import pantors as pt
+sc = pt.Scenario.paper(t_end=400.0, record_every=10000)   # ~8 s of work each
+short = sc.replace(t_end=0.2)
+batch = [short] + [sc.replace(noise=sc.noise.replace(seed=s)) for s in range(12)]
+print("ready", flush=True)
+try:
+    pt.simulate_batch(batch, workers=2, chunk=len(batch), progress=False)
+except pt.BatchInterrupted as e:
+    done = [r is not None for r in e.results]
+    print("finished", done[0], sum(done), len(done), flush=True)
+    raise SystemExit(7)
+"""
+    status, out, _, took = _interrupt(_python(code), "ready", 1.5)
+    _no_panic(out)
+    assert status == 7, out
+    # The short run finished before the signal; the 400 s runs had not; all 13 slots are there.
+    assert "finished True 1 13" in out, out
+    assert took < STOP_WITHIN, f"stopped {took:.2f} s after SIGINT"
+
+
+def test_a_command_exits_130_on_ctrl_c() -> None:
+    args = [sys.executable, "-m", "pantors", "montecarlo", "--runs", "40", "--out",
+            os.devnull + ".d"]
+    status, out, _, took = _interrupt(args, "pantors batch", 1.0)
+    _no_panic(out)
+    assert status == 130, out
+    assert "pantors: interrupted" in out
+    assert "Traceback" not in out, out
+    assert took < STOP_WITHIN, f"stopped {took:.2f} s after SIGINT"

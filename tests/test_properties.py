@@ -149,8 +149,10 @@ def test_metrics_consistent_on_any_finite_force(force: list[float], reference: f
     """Constant arrays included: a naive sum / n can leave [min, max] by an ulp."""
     time = [0.001 * i for i in range(len(force))]
     raw = [f - 1.0 for f in force]
+    zeros = [0.0] * len(force)
     m = pt.Metrics(t_from=0.0, t_to=time[-1],
-                   **_core.metrics(time, force, raw, reference, 0.0, time[-1]))
+                   **_core.metrics(time, force, raw, reference, 0.0, time[-1]),
+                   **_core.effort(time, zeros, zeros, [False] * len(force), 0.0, time[-1]))
     check_metrics(m)
     assert m.samples == len(force)
     assert m.loss_of_contact_pct == pytest.approx(100.0 * np.mean(np.array(raw) <= 0.0))

@@ -169,6 +169,14 @@ def _indefinite() -> np.ndarray:
 
 
 CONTROLLER_CASES: list[tuple[Callable[[], object], str, str]] = [
+    (lambda: pt.Actuator(300.0, -300.0), "actuator.u_max", "-300.0"),
+    (lambda: pt.Actuator(-300.0, INF), "actuator.u_max", "inf"),
+    (lambda: pt.Actuator(-300.0, 300.0, rate_max=-1.0), "actuator.rate_max", "-1.0"),
+    (lambda: pt.Actuator(-300.0, 300.0, time_constant=0.0), "actuator.time_constant", "0.0"),
+    (lambda: pt.Actuator(-300.0, 300.0, rate_max="fast"), "actuator.rate_max", "'fast'"),
+    (lambda: _small(actuator=pt.Actuator(-1.0, 1.0, time_constant=1e-5)),
+     "actuator.time_constant", ">= 0.0001"),
+    (lambda: _small(actuator="300 N"), "actuator", "str"),
     (lambda: pt.Passive(uplift=NAN), "controller.uplift", "nan"),
     (lambda: pt.Passive(uplift="x"), "controller.uplift", "'x'"),
     (lambda: pt.FixedGain(K=np.zeros(4)), "controller.K", "got 4"),
@@ -260,9 +268,9 @@ def test_scenario_refused(changes: dict[str, Any], field: str, value: str) -> No
 
 
 def test_memory_budget_refused_with_size_and_hint() -> None:
-    # 20 s at 1e-4 s recorded every step: 200001 samples of 21 float64 = 33600168 bytes.
+    # 20 s at 1e-4 s recorded every step: 200001 samples of 21 float64 and a flag = 33800169 bytes.
     msg = refused(lambda: _small(t_end=20.0, record_every=1, max_output_bytes=10**6),
-                  "record_every", "33600168 bytes", "1000000")
+                  "record_every", "33800169 bytes", "1000000")
     assert "raise record_every" in msg
     # The default budget is 2 GiB: 1e9 steps recorded every step is 168 GB.
     refused(lambda: _small(t_end=1e4, dt=1e-5, record_every=1), "record_every",
@@ -375,6 +383,7 @@ def _spec(controller: str = "passive") -> dict[str, Any]:
         "adaptive": pt.AdaptiveFtc(np.eye(5) * 1e-3),
     }[controller]
     sc = _small(controller=ctrl, noise=pt.Noise(power=100.0, sample_time=0.01),
+                actuator=pt.Actuator(-300.0, 300.0, rate_max=2000.0, time_constant=0.01),
                 fault=pt.FaultProfile.paper().replace(bias_times=(0.0, 0.02),
                                                       bias_values=(0.0, 5.0)))
     return sc.to_core()
@@ -467,6 +476,12 @@ CORE_CASES: list[tuple[str, str, Any, tuple[str, ...]]] = [
     ("passive", "max_output_bytes", 100, ("record_every", "bytes", "100")),
     ("passive", "max_output_bytes", -1, ("max_output_bytes", "-1")),
     ("passive", "controller.kind", "lqr", ("controller.kind", "lqr")),
+    ("passive", "actuator.u_max", -300.0, ("actuator.u_max", ">= -300.0")),
+    ("passive", "actuator.u_min", NAN, ("actuator.u_min", "NaN")),
+    ("passive", "actuator.rate_max", 0.0, ("actuator.rate_max", "0.0")),
+    ("passive", "actuator.time_constant", -0.01, ("actuator.time_constant", "-0.01")),
+    ("passive", "actuator.time_constant", 1e-5, ("actuator.time_constant", ">= 0.0001")),
+    ("passive", "actuator.anti_windup", 1, ("actuator.anti_windup", "1")),
     ("passive", "controller.uplift", NAN, ("controller.uplift", "NaN")),
     ("fixed_gain", "controller.K", [0.0] * 4, ("controller.K", "5", "4")),
     ("fixed_gain", "controller.K", [0.0, NAN, 0.0, 0.0, 0.0], ("controller.K[1]", "NaN")),
@@ -547,6 +562,8 @@ def test_core_wrong_type_refused(kind: str, path: str) -> None:
     for bad in WRONG_TYPES:
         if key in ("kind", "rho_interp", "bias_interp") and isinstance(bad, str):
             bad = 5  # a string is the right type there; a wrong string is a wrong value
+        if key in ("actuator", "rate_max", "time_constant") and bad is None:
+            continue  # optional: None is a valid value (no actuator, no limit)
         for run in (_core.check_scenario, _core.simulate):
             refused_within(lambda b=bad, r=run: r(_set(spec, path, b)), path)
 

@@ -20,6 +20,7 @@ use nalgebra::{Matrix5, Vector5};
 use panto_core::augmented::b_bar1;
 use panto_core::fault::{BIAS_FIELDS, BreakpointFields, RHO_FIELDS};
 use panto_core::{
+    Actuator,
     AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, CoreError,
     FaultProfile, FixedGain, Interp, Noise, PI, PantographParams, Passive, Piecewise, Scenario,
     Sinusoid, simulate,
@@ -268,6 +269,27 @@ fn controller(u: &mut Unstructured<'_>, p: &PantographParams) -> Result<Option<C
     }
 }
 
+/// No actuator (the paper's), or limits from the input (crossed, zero or NaN ones included).
+fn actuator(u: &mut Unstructured<'_>) -> Result<Option<Actuator>> {
+    if u.is_empty() || !u.arbitrary::<bool>()? {
+        return Ok(None);
+    }
+    let optional = |u: &mut Unstructured<'_>, sane: f64| -> Result<Option<f64>> {
+        Ok(if u.arbitrary::<bool>()? {
+            Some(float(u, sane)?)
+        } else {
+            None
+        })
+    };
+    Ok(Some(Actuator {
+        u_min: float(u, -300.0)?,
+        u_max: float(u, 300.0)?,
+        rate_max: optional(u, 2000.0)?,
+        time_constant: optional(u, 0.01)?,
+        anti_windup: u.arbitrary()?,
+    }))
+}
+
 fn scenario(u: &mut Unstructured<'_>) -> Result<Option<Scenario>> {
     let params = params(u)?;
     let Some(fault) = fault(u)? else {
@@ -309,6 +331,8 @@ fn scenario(u: &mut Unstructured<'_>) -> Result<Option<Scenario>> {
         record_every,
         divergence_bound: float(u, 10.0)?,
         max_output_bytes: *u.choose(&[0u64, 1, 4096, 1 << 20, 2 << 30, u64::MAX])?,
+        // Read last, so inputs from before the actuator existed decode as they did.
+        actuator: actuator(u)?,
     }))
 }
 

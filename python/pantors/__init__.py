@@ -6,6 +6,7 @@ results, plots and the ``pantors`` command. SI units throughout.
 """
 
 from . import _core
+from .actuator import Actuator
 from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
 from .errors import BatchInterrupted, InputError
 from .faults import FaultProfile
@@ -25,6 +26,7 @@ from .simulate import DivergenceWarning, simulate, simulate_batch
 
 __all__ = [
     "PI",
+    "Actuator",
     "AdaptiveFtc",
     "AdaptiveGains",
     "BatchInterrupted",

@@ -8,9 +8,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pantors._spec import (
+    ActuatorSpec,
     AdaptiveFtcSpec,
     AdaptiveGainsSpec,
     ControllerSpec,
+    EffortSpec,
     FaultSpec,
     Matrix,
     MetricsSpec,
@@ -23,15 +25,19 @@ from pantors._spec import (
 )
 
 __all__ = [
-    "AdaptiveStepper", "check_params", "check_fault", "check_noise", "check_controller",
-    "check_gains", "check_scenario", "check_spd", "simulate", "simulate_batch", "plant_matrices",
-    "metrics", "paper_p", "noise_samples", "__version__", "RECORDED_VALUES_PER_SAMPLE",
+    "AdaptiveStepper", "check_actuator", "check_params", "check_fault", "check_noise",
+    "check_controller", "check_gains", "check_scenario", "check_spd", "simulate",
+    "simulate_batch", "plant_matrices", "metrics", "effort", "paper_p", "noise_samples",
+    "__version__",
+    "RECORDED_VALUES_PER_SAMPLE", "RECORDED_BYTES_PER_SAMPLE", "RATE_TRACKING_TIME",
     "CONTROLLER_STATES", "MAX_STEPS", "DEFAULT_MAX_OUTPUT_BYTES", "MAX_WORKERS",
     "MAX_NOISE_SAMPLES", "PAPER_DT", "PAPER_RECORD_EVERY",
 ]
 
 __version__: str
 RECORDED_VALUES_PER_SAMPLE: int
+RECORDED_BYTES_PER_SAMPLE: int
+RATE_TRACKING_TIME: float
 CONTROLLER_STATES: int
 MAX_STEPS: float
 DEFAULT_MAX_OUTPUT_BYTES: int
@@ -40,6 +46,7 @@ MAX_NOISE_SAMPLES: int
 PAPER_DT: float
 PAPER_RECORD_EVERY: int
 
+def check_actuator(spec: ActuatorSpec) -> None: ...
 def check_params(spec: ParamsSpec) -> None: ...
 def check_fault(spec: FaultSpec) -> None: ...
 def check_noise(spec: NoiseSpec) -> None: ...
@@ -58,6 +65,14 @@ def metrics(
     t_from: float,
     t_to: float,
 ) -> MetricsSpec: ...
+def effort(
+    time: NDArray[np.float64],
+    u: NDArray[np.float64],
+    u_applied: NDArray[np.float64],
+    actuator_limited: NDArray[np.bool_],
+    t_from: float,
+    t_to: float,
+) -> EffortSpec: ...
 def paper_p() -> NDArray[np.float64]: ...
 def noise_samples(noise: NoiseSpec, n: int) -> NDArray[np.float64]: ...
 

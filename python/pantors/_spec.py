@@ -103,6 +103,16 @@ class AdaptiveFtcSpec(TypedDict):
 ControllerSpec = PassiveSpec | FixedGainSpec | PISpec | AdaptiveFtcSpec
 
 
+class ActuatorSpec(TypedDict):
+    """Actuator."""
+
+    u_min: float
+    u_max: float
+    rate_max: float | None
+    time_constant: float | None
+    anti_windup: bool
+
+
 class ScenarioSpec(TypedDict):
     """Scenario."""
 
@@ -110,6 +120,7 @@ class ScenarioSpec(TypedDict):
     fault: FaultSpec
     noise: NoiseSpec
     controller: ControllerSpec
+    actuator: ActuatorSpec | None
     reference: float
     x0: Vector
     t_end: float
@@ -128,6 +139,7 @@ class SimResultSpec(TypedDict):
     contact_force_raw: NDArray[np.float64]
     u: NDArray[np.float64]
     u_applied: NDArray[np.float64]
+    actuator_limited: NDArray[np.bool_]
     rho: NDArray[np.float64]
     bias: NDArray[np.float64]
     omega: NDArray[np.float64]
@@ -148,6 +160,16 @@ class MetricsSpec(TypedDict):
     rms_error: float
     iae: float
     samples: int
+
+
+class EffortSpec(TypedDict):
+    """Control effort of a window."""
+
+    u_rms: float
+    u_peak: float
+    applied_rms: float
+    applied_peak: float
+    limited_pct: float
 
 
 class PlantMatricesSpec(TypedDict):

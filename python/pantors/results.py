@@ -21,7 +21,7 @@ Array = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class Metrics:
-    """Contact-force statistics over a window (EN 50367 / EN 50318 style).
+    """Contact-force statistics and control effort over a window (EN 50367 / EN 50318 style).
 
     Attributes:
         mean, std, min, max: of the clipped contact force F_c [N] (std: population).
@@ -30,6 +30,9 @@ class Metrics:
         rms_error: RMS of y_r - F_c [N].
         iae: integral of |y_r - F_c| over the window [N s].
         samples: number of samples in the window.
+        u_rms, u_peak: RMS and largest |u| of the commanded uplift [N].
+        applied_rms, applied_peak: the same of the force the actuator delivers [N].
+        limited_pct: share of samples in which an actuator limit binds [%] (0 without one).
         t_from, t_to: the window [s].
     """
 
@@ -43,12 +46,27 @@ class Metrics:
     rms_error: float
     iae: float
     samples: int
+    u_rms: float
+    u_peak: float
+    applied_rms: float
+    applied_peak: float
+    limited_pct: float
     t_from: float
     t_to: float
 
     def as_dict(self) -> dict[str, float]:
         """The fields as a plain dict."""
         return dict(self.__dict__)
+
+    def __repr__(self) -> str:
+        return (f"Metrics({self.t_from:.4g}-{self.t_to:.4g} s, {self.samples} samples: "
+                f"F_c mean {self.mean:.4g} N, std {self.std:.4g} N, min {self.min:.4g} N, "
+                f"max {self.max:.4g} N, mean-3std {self.stat_min:.4g} N, "
+                f"mean+3std {self.stat_max:.4g} N, loss of contact "
+                f"{self.loss_of_contact_pct:.3g} %, rms error {self.rms_error:.4g} N, "
+                f"iae {self.iae:.4g} N s; u rms {self.u_rms:.4g} N, peak {self.u_peak:.4g} N; "
+                f"delivered rms {self.applied_rms:.4g} N, peak {self.applied_peak:.4g} N, "
+                f"actuator limited {self.limited_pct:.3g} %)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,7 +79,9 @@ class SimResult:
         contact_force: max(C x, 0) [N], (N,).
         contact_force_raw: C x [N] (negative = contact would be lost), (N,).
         u: commanded uplift [N], (N,).
-        u_applied: force the faulty actuator delivers, rho u + f [N], (N,).
+        u_applied: force the actuator delivers [N], (N,): rho u + f, after the scenario's
+            ``Actuator`` limits if it has one.
+        actuator_limited: a limit of the actuator (saturation or rate) binds, (N,) bool.
         rho: loss of effectiveness, (N,).
         bias: bias fault f [N], (N,).
         omega: held aerodynamic forces [omega_1 (frame), omega_2 (head)] [N], (N, 2).
@@ -77,6 +97,7 @@ class SimResult:
     contact_force_raw: Array
     u: Array
     u_applied: Array
+    actuator_limited: NDArray[np.bool_]
     rho: Array
     bias: Array
     omega: Array
@@ -94,6 +115,7 @@ class SimResult:
         return cls(
             time=raw["time"], states=raw["states"], contact_force=raw["contact_force"],
             contact_force_raw=raw["contact_force_raw"], u=raw["u"], u_applied=raw["u_applied"],
+            actuator_limited=raw["actuator_limited"],
             rho=raw["rho"], bias=raw["bias"], omega=raw["omega"], k1_hat=ctrl[:, :5],
             k4_hat=ctrl[:, 5], k5_hat=ctrl[:, 6], diverged=raw["diverged_at"] is not None,
             diverged_at=raw["diverged_at"], scenario=scenario)
@@ -125,9 +147,11 @@ class SimResult:
         """Contact-force statistics over t_from <= t <= t_to [s] (t_to: the end of the run)."""
         start = check.finite("t_from", t_from)
         end = float(self.time[-1]) if t_to is None else check.finite("t_to", t_to)
-        raw = _core.metrics(self.time, self.contact_force, self.contact_force_raw,
-                            self.scenario.reference, start, end)
-        return Metrics(t_from=start, t_to=end, **raw)
+        force = _core.metrics(self.time, self.contact_force, self.contact_force_raw,
+                              self.scenario.reference, start, end)
+        effort = _core.effort(self.time, self.u, self.u_applied, self.actuator_limited, start,
+                              end)
+        return Metrics(t_from=start, t_to=end, **force, **effort)
 
     def span_mean(self) -> tuple[Array, Array]:
         """The contact force averaged over one span passage L / v (trailing window), which

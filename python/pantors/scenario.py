@@ -10,15 +10,18 @@ import numpy as np
 
 from . import _core
 from ._spec import ScenarioSpec
+from .actuator import Actuator
 from .controllers import PI, AdaptiveFtc, Controller, FixedGain, Passive
 from .errors import InputError
 from .faults import FaultProfile
 from .noise import Noise
 from .params import PantographParams
 
-#: Recorded float64 values per sample: time, xbar (5), F_c, C x, u, rho u + f, rho, f, omega (2),
-#: controller states (7). The core's constant.
+#: Recorded float64 values per sample: time, xbar (5), F_c, C x, u, the delivered force, rho, f,
+#: omega (2), controller states (7). The core's constant.
 VALUES_PER_SAMPLE: int = _core.RECORDED_VALUES_PER_SAMPLE
+#: Bytes per recorded sample: those values and the actuator-limited flag. The core's constant.
+BYTES_PER_SAMPLE: int = _core.RECORDED_BYTES_PER_SAMPLE
 #: Most RK4 steps one run may take (a day of simulated time at 1 us). The core's constant.
 MAX_STEPS: float = _core.MAX_STEPS
 #: Default budget for one run's recording [bytes]. The core's constant.
@@ -38,6 +41,8 @@ class Scenario:
         fault: actuator faults rho(t), f(t).
         noise: aerodynamic noise.
         controller: Passive, FixedGain, PI or AdaptiveFtc.
+        actuator: the actuator's limits on the delivered force (``Actuator``), or None for the
+            paper's ideal actuator.
         reference: reference contact force y_r [N].
         x0: initial augmented state [chi (N s), x1' (m/s), x2' (m/s), x1 (m), x2 (m)]; the paper's
             x(0) = [0, 0, 0, 0, 1].
@@ -53,6 +58,7 @@ class Scenario:
     fault: FaultProfile = field(default_factory=FaultProfile.none)
     noise: Noise = field(default_factory=Noise.off)
     controller: Controller = field(default_factory=Passive)
+    actuator: Actuator | None = None
     reference: float = 100.0
     x0: tuple[float, ...] = field(default_factory=_paper_x0)
     t_end: float = 20.0
@@ -68,6 +74,9 @@ class Scenario:
             if not isinstance(value, kind):
                 raise InputError(name, value, f"{name} must be a {kind.__name__}, got "
                                  f"{type(value).__name__}")
+        if self.actuator is not None and not isinstance(self.actuator, Actuator):
+            raise InputError("actuator", self.actuator, "actuator must be an Actuator or None, "
+                             f"got {type(self.actuator).__name__}")
         if not isinstance(self.controller, (Passive, FixedGain, PI, AdaptiveFtc)):
             raise InputError("controller", self.controller, "controller must be Passive, "
                              f"FixedGain, PI or AdaptiveFtc, got {type(self.controller).__name__}")
@@ -113,7 +122,7 @@ class Scenario:
     @property
     def output_bytes(self) -> int:
         """Size of the recording [bytes]."""
-        return self.n_records * VALUES_PER_SAMPLE * 8
+        return self.n_records * BYTES_PER_SAMPLE
 
     def replace(self, **changes: Any) -> Scenario:
         """A copy with some fields changed (validated again)."""
@@ -124,6 +133,7 @@ class Scenario:
         return {
             "params": self.params.to_core(), "fault": self.fault.to_core(),
             "noise": self.noise.to_core(), "controller": self.controller.to_core(),
+            "actuator": None if self.actuator is None else self.actuator.to_core(),
             "reference": self.reference, "x0": self.x0, "t_end": self.t_end,
             "dt": self.dt, "record_every": self.record_every,
             "divergence_bound": self.divergence_bound,

@@ -23,6 +23,7 @@
 #[cfg(feature = "alloc")]
 extern crate alloc;
 
+pub mod actuator;
 pub mod augmented;
 #[cfg(feature = "std")]
 pub mod batch;
@@ -39,6 +40,7 @@ pub mod plant;
 #[cfg(feature = "alloc")]
 pub mod sim;
 
+pub use actuator::Actuator;
 pub use control::adaptive::{AdaptiveFtc, AdaptiveGains, AdaptiveState};
 pub use control::{Controller, ControllerState, FixedGain, Measurement, PI, Passive};
 pub use error::{CoreError, Rule};

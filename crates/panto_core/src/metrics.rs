@@ -119,6 +119,79 @@ pub fn contact_force_metrics(
     })
 }
 
+/// Control effort over a time window: what the controller asked for and what the actuator gave.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Effort {
+    /// RMS of the commanded uplift u [N].
+    pub u_rms: f64,
+    /// Largest |u| [N].
+    pub u_peak: f64,
+    /// RMS of the delivered force [N].
+    pub applied_rms: f64,
+    /// Largest |delivered force| [N].
+    pub applied_peak: f64,
+    /// Share of samples in which an actuator limit binds [%].
+    pub limited_pct: f64,
+}
+
+/// [`Effort`] of the samples with t_from <= time <= t_to (the window rule of
+/// [`contact_force_metrics`], whose checks of `time` and the window it shares).
+pub fn effort_metrics(
+    time: &[f64],
+    u: &[f64],
+    u_applied: &[f64],
+    limited: &[bool],
+    t_from: f64,
+    t_to: f64,
+) -> Result<Effort, CoreError> {
+    finite("t_from", t_from)?;
+    finite("t_to", t_to)?;
+    for (name, len) in [
+        ("u", u.len()),
+        ("u_applied", u_applied.len()),
+        ("actuator_limited", limited.len()),
+    ] {
+        if len != time.len() {
+            return Err(CoreError::new(
+                name,
+                len as f64,
+                Rule::SameLength {
+                    other: "time",
+                    len: time.len(),
+                },
+            ));
+        }
+    }
+    all_finite("time", time)?;
+    all_finite("u", u)?;
+    all_finite("u_applied", u_applied)?;
+    let (mut n, mut u2, mut a2, mut lim) = (0usize, 0.0, 0.0, 0usize);
+    let (mut u_peak, mut a_peak) = (0.0f64, 0.0f64);
+    for i in (0..time.len()).filter(|&i| time[i] >= t_from && time[i] <= t_to) {
+        n += 1;
+        u2 += u[i] * u[i];
+        a2 += u_applied[i] * u_applied[i];
+        u_peak = u_peak.max(u[i].abs());
+        a_peak = a_peak.max(u_applied[i].abs());
+        lim += usize::from(limited[i]);
+    }
+    if n == 0 {
+        return Err(CoreError::new(
+            "t_from",
+            t_from,
+            Rule::SamplesInWindow { t_to },
+        ));
+    }
+    let nf = n as f64;
+    Ok(Effort {
+        u_rms: libm::sqrt(u2 / nf),
+        u_peak,
+        applied_rms: libm::sqrt(a2 / nf),
+        applied_peak: a_peak,
+        limited_pct: 100.0 * lim as f64 / nf,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     extern crate std;

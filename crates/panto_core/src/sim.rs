@@ -6,6 +6,7 @@ use core::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::{SVector, Vector5};
 
+use crate::actuator::{Actuator, Delivered};
 use crate::control::adaptive::AdaptiveFtc;
 use crate::control::{
     CONTROLLER_STATES, Controller, ControllerState, FixedGain, Measurement, PI, Passive,
@@ -17,13 +18,19 @@ use crate::noise::{AeroForces, Noise, NoiseSource};
 use crate::params::PantographParams;
 use crate::plant::{Catenary, Plant, PlantInputs, plant_part};
 
-/// Size of the joined state: xbar (5) and the controller's own state.
-pub const JOINED_STATES: usize = 5 + CONTROLLER_STATES;
+/// Size of the joined state: xbar (5), the controller's own state and the actuator's force.
+pub const JOINED_STATES: usize = 5 + CONTROLLER_STATES + 1;
+
+/// Where the dynamic actuator's force [N] sits in the joined state.
+const ACTUATOR_FORCE: usize = 5 + CONTROLLER_STATES;
 
 type Joined = SVector<f64, JOINED_STATES>;
 
 /// Number of f64 values recorded per sample (time, xbar, forces, u, rho, f, omega, controller).
 pub const RECORDED_VALUES_PER_SAMPLE: usize = 1 + 5 + 2 + 2 + 2 + 2 + CONTROLLER_STATES;
+
+/// Bytes one recorded sample takes: the f64 values and the actuator-limited flag.
+pub const RECORDED_BYTES_PER_SAMPLE: u64 = 8 * RECORDED_VALUES_PER_SAMPLE as u64 + 1;
 
 /// Most RK4 steps one run may take (a day of simulated time at 1 us).
 pub const MAX_STEPS: f64 = 1e11;
@@ -81,6 +88,8 @@ pub struct Scenario {
     pub noise: Noise,
     /// The controller.
     pub controller: ControllerSpec,
+    /// The actuator's limits on the delivered force; None = ideal (the paper's).
+    pub actuator: Option<Actuator>,
     /// Reference contact force y_r [N].
     pub reference: f64,
     /// Initial augmented state [chi, x1', x2', x1, x2].
@@ -111,6 +120,7 @@ impl Scenario {
                 seed: 0,
             },
             controller,
+            actuator: None,
             reference: 100.0,
             x0: [0.0, 0.0, 0.0, 0.0, 1.0],
             t_end: 20.0,
@@ -133,7 +143,7 @@ impl Scenario {
 
     /// Bytes the recording will take.
     pub fn output_bytes(&self) -> u64 {
-        self.n_records() as u64 * (RECORDED_VALUES_PER_SAMPLE as u64) * 8
+        self.n_records() as u64 * RECORDED_BYTES_PER_SAMPLE
     }
 
     fn steps_per_noise_sample(&self) -> usize {
@@ -191,6 +201,9 @@ impl Scenario {
                 Rule::WholeSteps { dt: self.dt },
             ));
         }
+        if let Some(a) = &self.actuator {
+            a.validate(self.dt)?;
+        }
         if self.max_output_bytes == 0 {
             return Err(CoreError::new(
                 "max_output_bytes",
@@ -227,8 +240,10 @@ pub struct SimResult {
     pub contact_force_raw: Vec<f64>,
     /// Commanded uplift u [N].
     pub u: Vec<f64>,
-    /// Force the faulty actuator delivers, rho u + f [N].
+    /// Force the actuator delivers: rho u + f, after its limits if it has any [N].
     pub u_applied: Vec<f64>,
+    /// A limit of the actuator (saturation or rate) binds.
+    pub actuator_limited: Vec<bool>,
     /// Loss of effectiveness rho.
     pub rho: Vec<f64>,
     /// Bias f [N].
@@ -250,6 +265,7 @@ impl SimResult {
             contact_force_raw: Vec::with_capacity(n),
             u: Vec::with_capacity(n),
             u_applied: Vec::with_capacity(n),
+            actuator_limited: Vec::with_capacity(n),
             rho: Vec::with_capacity(n),
             bias: Vec::with_capacity(n),
             omega: Vec::with_capacity(2 * n),
@@ -266,6 +282,21 @@ impl SimResult {
     /// True when nothing was recorded.
     pub fn is_empty(&self) -> bool {
         self.time.is_empty()
+    }
+}
+
+/// What one evaluation of the joined derivative tells the record.
+#[derive(Clone, Copy)]
+struct Stage {
+    u: f64,
+    rho: f64,
+    f: f64,
+    delivered: Delivered,
+}
+
+impl Stage {
+    fn demand(&self) -> f64 {
+        self.rho * self.u + self.f
     }
 }
 
@@ -301,6 +332,7 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimR
     let mut noise = NoiseSource::new(&sc.noise);
     let mut out = SimResult::with_capacity(sc.n_records());
 
+    let actuator = sc.actuator;
     let mut y = Joined::zeros();
     for i in 0..5 {
         y[i] = sc.x0[i];
@@ -328,8 +360,9 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimR
         last_terms
     };
 
-    // Joined derivative: returns the rate and, for recording, (u, rho, f).
-    let mut eval = |t: f64, y: &Joined, aero: AeroForces| -> (Joined, f64, f64, f64) {
+    // Joined derivative: returns the rate and, for recording, (u, rho, f, delivered force,
+    // actuator limited).
+    let mut eval = |t: f64, y: &Joined, aero: AeroForces| -> (Joined, Stage) {
         let xbar: Vector5<f64> = y.fixed_rows::<5>(0).into_owned();
         let z: ControllerState = y.fixed_rows::<CONTROLLER_STATES>(5).into_owned();
         let raw = plant.contact_force_raw(&plant_part(&xbar));
@@ -341,6 +374,15 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimR
         };
         let (u, dz) = ctrl.evaluate(&m, &z);
         let (catenary, rho, f) = time_terms(t);
+        let demand = rho * u + f;
+        let delivered = match &actuator {
+            None => Delivered {
+                force: demand,
+                rate: 0.0,
+                limited: false,
+            },
+            Some(a) => a.deliver(demand, y[ACTUATOR_FORCE]),
+        };
         let mut d = Joined::zeros();
         d.fixed_rows_mut::<5>(0)
             .copy_from(&plant.augmented_derivative_on(
@@ -348,13 +390,33 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimR
                 &xbar,
                 reference,
                 &PlantInputs {
-                    actuator: rho * u + f,
+                    actuator: delivered.force,
                     aero,
                 },
             ));
         d.fixed_rows_mut::<CONTROLLER_STATES>(5).copy_from(&dz);
-        (d, u, rho, f)
+        d[ACTUATOR_FORCE] = delivered.rate;
+        if delivered.limited && actuator.is_some_and(|a| a.anti_windup) {
+            // Conditional integration: hold chi and the controller's own states.
+            d[0] = 0.0;
+            d.fixed_rows_mut::<CONTROLLER_STATES>(5).fill(0.0);
+        }
+        (
+            d,
+            Stage {
+                u,
+                rho,
+                f,
+                delivered,
+            },
+        )
     };
+
+    // A dynamic actuator starts at what it is asked for at t = 0 (within its limits).
+    if let Some(a) = actuator.filter(Actuator::is_dynamic) {
+        let demand = eval(0.0, &y, AeroForces::default()).1.demand();
+        y[ACTUATOR_FORCE] = a.saturate(demand).0;
+    }
 
     let mut w = AeroForces::default();
     for k in 0..=n {
@@ -366,7 +428,7 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimR
             w = noise.next_pair();
         }
         // The first RK4 stage is also what the record needs (u, rho, f at t).
-        let (k1, u, rho, f) = eval(t, &y, w);
+        let (k1, stage) = eval(t, &y, w);
         if k % every == 0 {
             let x = plant_part(&y.fixed_rows::<5>(0).into_owned());
             let raw = plant.contact_force_raw(&x);
@@ -374,13 +436,15 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimR
             out.states.extend_from_slice(&y.as_slice()[..5]);
             out.contact_force.push(raw.max(0.0));
             out.contact_force_raw.push(raw);
-            out.u.push(u);
-            out.u_applied.push(rho * u + f);
-            out.rho.push(rho);
-            out.bias.push(f);
+            out.u.push(stage.u);
+            out.u_applied.push(stage.delivered.force);
+            out.actuator_limited.push(stage.delivered.limited);
+            out.rho.push(stage.rho);
+            out.bias.push(stage.f);
             out.omega.push(w.frame);
             out.omega.push(w.head);
-            out.controller_states.extend_from_slice(&y.as_slice()[5..]);
+            out.controller_states
+                .extend_from_slice(&y.as_slice()[5..ACTUATOR_FORCE]);
         }
         if k == n {
             break;

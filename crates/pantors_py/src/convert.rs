@@ -10,7 +10,7 @@ use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyA
 use panto_core::augmented::b_bar1;
 use panto_core::fault::{BIAS_FIELDS, RHO_FIELDS};
 use panto_core::{
-    AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, CoreError,
+    Actuator, AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, CoreError,
     FaultProfile, FixedGain, Interp, Noise, PI, PantographParams, Passive, Piecewise, Scenario,
     SimResult, Sinusoid,
 };
@@ -185,6 +185,14 @@ pub fn float_vec(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<f64>> {
         .enumerate()
         .map(|(i, x)| arg::<f64>(x, &format!("{field}[{i}]")))
         .collect()
+}
+
+/// A vector of flags: a numpy bool array, or a sequence of bools.
+pub fn bool_vec(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<bool>> {
+    if let Ok(arr) = v.extract::<PyReadonlyArray1<'_, bool>>() {
+        return Ok(arr.as_array().iter().copied().collect());
+    }
+    arg::<Vec<bool>>(v, field)
 }
 
 fn floats(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<Vec<f64>> {
@@ -377,6 +385,33 @@ pub fn controller_from(
     Ok(spec)
 }
 
+/// An optional number: None, or a float.
+fn optional(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<Option<f64>> {
+    let v = get(d, ctx, key)?;
+    if v.is_none() {
+        Ok(None)
+    } else {
+        arg(&v, &path(ctx, key)).map(Some)
+    }
+}
+
+/// The actuator of a scenario: None (ideal), or its limits. Checked with the scenario (its lag
+/// is checked against dt).
+pub fn actuator_from(v: &Bound<'_, PyAny>) -> PyResult<Option<Actuator>> {
+    if v.is_none() {
+        return Ok(None);
+    }
+    let d = as_dict(v, "actuator")?;
+    let c = "actuator";
+    Ok(Some(Actuator {
+        u_min: item(&d, c, "u_min")?,
+        u_max: item(&d, c, "u_max")?,
+        rate_max: optional(&d, c, "rate_max")?,
+        time_constant: optional(&d, c, "time_constant")?,
+        anti_windup: flag(&d, c, "anti_windup")?,
+    }))
+}
+
 pub fn scenario_from(d: &Bound<'_, PyDict>) -> PyResult<Scenario> {
     let c = ""; // the scenario's own fields are named bare: `dt`, `params.m1`
     let params = params_from(&sub(d, c, "params")?)?;
@@ -394,6 +429,7 @@ pub fn scenario_from(d: &Bound<'_, PyDict>) -> PyResult<Scenario> {
         fault: fault_from(&sub(d, c, "fault")?)?,
         noise: noise_from(&sub(d, c, "noise")?)?,
         controller: controller_from(&sub(d, c, "controller")?, &params)?,
+        actuator: actuator_from(&get(d, c, "actuator")?)?,
         reference: item(d, c, "reference")?,
         x0: {
             let v = get(d, c, "x0")?;
@@ -419,6 +455,7 @@ pub fn result_dict<'py>(py: Python<'py>, out: SimResult) -> PyResult<Bound<'py, 
     d.set_item("contact_force_raw", out.contact_force_raw.into_pyarray(py))?;
     d.set_item("u", out.u.into_pyarray(py))?;
     d.set_item("u_applied", out.u_applied.into_pyarray(py))?;
+    d.set_item("actuator_limited", out.actuator_limited.into_pyarray(py))?;
     d.set_item("rho", out.rho.into_pyarray(py))?;
     d.set_item("bias", out.bias.into_pyarray(py))?;
     d.set_item("omega", out.omega.into_pyarray(py).reshape([n, 2])?)?;

@@ -45,6 +45,14 @@ mod _core {
             "RECORDED_VALUES_PER_SAMPLE",
             panto_core::sim::RECORDED_VALUES_PER_SAMPLE,
         )?;
+        m.add(
+            "RECORDED_BYTES_PER_SAMPLE",
+            panto_core::sim::RECORDED_BYTES_PER_SAMPLE,
+        )?;
+        m.add(
+            "RATE_TRACKING_TIME",
+            panto_core::actuator::RATE_TRACKING_TIME,
+        )?;
         m.add("CONTROLLER_STATES", panto_core::control::CONTROLLER_STATES)?;
         m.add("MAX_STEPS", panto_core::sim::MAX_STEPS)?;
         m.add(
@@ -56,6 +64,19 @@ mod _core {
         m.add("PAPER_DT", panto_core::sim::PAPER_DT)?;
         m.add("PAPER_RECORD_EVERY", panto_core::sim::PAPER_RECORD_EVERY)?;
         Ok(())
+    }
+
+    /// Checks an actuator spec (`Actuator.to_core()`); its lag is checked against the step
+    /// again with the scenario.
+    #[pyfunction]
+    fn check_actuator(spec: &Bound<'_, PyAny>) -> PyResult<()> {
+        if spec.is_none() {
+            return Ok(());
+        }
+        match convert::actuator_from(spec)? {
+            Some(a) => a.validate(0.0).map_err(|e| core_err(spec.py(), e)),
+            None => Ok(()),
+        }
     }
 
     /// Checks a params spec (`PantographParams.to_core()`); raises InputError naming the field.
@@ -246,6 +267,36 @@ mod _core {
         d.set_item("rms_error", m.rms_error)?;
         d.set_item("iae", m.iae)?;
         d.set_item("samples", m.samples)?;
+        Ok(d)
+    }
+
+    /// Control effort over [t_from, t_to] [s] (panto_core::metrics::effort_metrics): RMS and
+    /// peak of u and of the delivered force, and the share of samples the actuator limits.
+    #[pyfunction]
+    fn effort<'py>(
+        py: Python<'py>,
+        time: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        u_applied: &Bound<'py, PyAny>,
+        actuator_limited: &Bound<'py, PyAny>,
+        t_from: &Bound<'py, PyAny>,
+        t_to: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let e = panto_core::metrics::effort_metrics(
+            &float_vec(time, "time")?,
+            &float_vec(u, "u")?,
+            &float_vec(u_applied, "u_applied")?,
+            &convert::bool_vec(actuator_limited, "actuator_limited")?,
+            arg(t_from, "t_from")?,
+            arg(t_to, "t_to")?,
+        )
+        .map_err(|e| core_err(py, e))?;
+        let d = PyDict::new(py);
+        d.set_item("u_rms", e.u_rms)?;
+        d.set_item("u_peak", e.u_peak)?;
+        d.set_item("applied_rms", e.applied_rms)?;
+        d.set_item("applied_peak", e.applied_peak)?;
+        d.set_item("limited_pct", e.limited_pct)?;
         Ok(d)
     }
 

@@ -1,0 +1,118 @@
+//! The physical actuator between the (faulty) demand rho u + f and the frame: saturation, a
+//! rate limit and a first-order lag. Off by default (the paper's ideal actuator).
+//!
+//! - Static (no rate limit, no lag): F = clamp(rho u + f, u_min, u_max).
+//! - Dynamic: F is a state, integrated in the same RK4 step as the plant,
+//!   dF/dt = clamp((clamp(rho u + f, u_min, u_max) - F) / tau, -rate_max, rate_max),
+//!   tau = `time_constant`, or [`RATE_TRACKING_TIME`] for a pure rate limiter.
+//!
+//! Windup: the paper's laws integrate chi and the adaptive estimates whatever the actuator
+//! does, so a saturated actuator winds them up. With `anti_windup` (the default) they are held
+//! while a limit binds (conditional integration, also called clamping).
+
+use crate::error::{CoreError, Rule, finite, positive};
+
+/// How fast a pure rate limiter (no `time_constant`) follows the command when its rate limit
+/// does not bind [s]. Small against the plant's fastest mode (~ 0.01 s), large enough for
+/// RK4 at the step sizes this simulator uses (dt <= this is checked).
+pub const RATE_TRACKING_TIME: f64 = 1e-4;
+
+/// Limits of the actuator on the force it delivers, rho u + f [N].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Actuator {
+    /// Smallest force it can deliver [N].
+    pub u_min: f64,
+    /// Largest force it can deliver [N].
+    pub u_max: f64,
+    /// Largest |dF/dt| [N/s], or None for no rate limit.
+    pub rate_max: Option<f64>,
+    /// First-order lag of the delivered force [s], or None for none.
+    pub time_constant: Option<f64>,
+    /// Hold chi and the controller's own states while a limit binds.
+    pub anti_windup: bool,
+}
+
+/// The force delivered at one instant and whether a limit binds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Delivered {
+    /// The force on the frame [N].
+    pub force: f64,
+    /// d(force)/dt of a dynamic actuator [N/s] (0 for a static one).
+    pub rate: f64,
+    /// A saturation or rate limit binds.
+    pub limited: bool,
+}
+
+impl Actuator {
+    /// Refuses non-finite or crossed limits, a non-positive rate limit or time constant, and a
+    /// lag too fast for RK4 at the step `dt` [s].
+    pub fn validate(&self, dt: f64) -> Result<(), CoreError> {
+        finite("actuator.u_min", self.u_min)?;
+        finite("actuator.u_max", self.u_max)?;
+        if self.u_max <= self.u_min {
+            return Err(CoreError::new(
+                "actuator.u_max",
+                self.u_max,
+                Rule::AtLeast { limit: self.u_min },
+            ));
+        }
+        if let Some(r) = self.rate_max {
+            positive("actuator.rate_max", r)?;
+        }
+        if let Some(tau) = self.time_constant {
+            positive("actuator.time_constant", tau)?;
+        }
+        if self.is_dynamic() && self.tracking_time() < dt {
+            return Err(CoreError::new(
+                "actuator.time_constant",
+                self.tracking_time(),
+                Rule::AtLeast { limit: dt },
+            ));
+        }
+        Ok(())
+    }
+
+    /// True when the delivered force is a state of its own (rate limit or lag).
+    pub fn is_dynamic(&self) -> bool {
+        self.rate_max.is_some() || self.time_constant.is_some()
+    }
+
+    /// The lag the dynamic actuator follows its command with [s].
+    pub fn tracking_time(&self) -> f64 {
+        self.time_constant.unwrap_or(RATE_TRACKING_TIME)
+    }
+
+    /// The demand clamped to [u_min, u_max], and whether it had to be.
+    #[inline]
+    pub fn saturate(&self, demand: f64) -> (f64, bool) {
+        let f = demand.clamp(self.u_min, self.u_max);
+        (f, f != demand)
+    }
+
+    /// What the actuator delivers for `demand` = rho u + f [N], its force state being `state`
+    /// [N] (used only when dynamic).
+    #[inline]
+    pub fn deliver(&self, demand: f64, state: f64) -> Delivered {
+        let (target, saturated) = self.saturate(demand);
+        if !self.is_dynamic() {
+            return Delivered {
+                force: target,
+                rate: 0.0,
+                limited: saturated,
+            };
+        }
+        let wanted = (target - state) / self.tracking_time();
+        let (rate, rate_limited) = match self.rate_max {
+            Some(r) => {
+                let c = wanted.clamp(-r, r);
+                (c, c != wanted)
+            }
+            None => (wanted, false),
+        };
+        Delivered {
+            force: state,
+            rate,
+            limited: saturated || rate_limited,
+        }
+    }
+}

@@ -74,14 +74,12 @@ def _run(args: argparse.Namespace) -> int:
         return 0
 
     if args.command == "reproduce":
-        from .reproduce import markdown_table, recovery_table, reproduce
+        from .reproduce import reproduce
 
-        print("pantors reproduce: LMI design and 4 runs of 20 s (adaptive FTC, passive, fixed "
-              "LMI gain, PI) ...", flush=True)
+        print("pantors reproduce: LMI design and 8 runs of 20 s (adaptive FTC, passive, fixed "
+              "LMI gain, PI; the paper's ideal actuator and a realistic one) ...", flush=True)
         rep_out = reproduce(args.out, seed=args.seed, progress=not args.no_progress)
-        print(markdown_table(rep_out.rows))
-        print()
-        print(recovery_table(rep_out.recovery))
+        print((args.out / "metrics.md").read_text())
         print(f"\nwrote {len(rep_out.files)} files to {args.out}/ in {rep_out.seconds:.1f} s:")
         for f in rep_out.files:
             print(f"  {f}")

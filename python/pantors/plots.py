@@ -76,10 +76,11 @@ _STYLES = ("-", "--", "-.", ":")
 
 
 def plot_contact_force(results: Mapping[str, SimResult], path: Path,
-                       t_min: float = 0.0) -> Path:
-    """Fig. 4: the contact force of each run against the reference, fault instant marked;
-    below it the force averaged over one span passage L / v (``SimResult.span_mean``), which
-    removes the catenary's ripple and shows the mean level the controllers hold."""
+                       t_min: float = 0.0, title: str = "Contact force") -> Path:
+    """The contact force of each run against the reference, fault instant marked (the paper's
+    Fig. 4 for its runs); below it the force averaged over one span passage L / v
+    (``SimResult.span_mean``), which removes the catenary's ripple and shows the mean level the
+    controllers hold."""
     first = next(iter(results.values()))
     fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
     for i, (name, res) in enumerate(results.items()):
@@ -99,7 +100,7 @@ def plot_contact_force(results: Mapping[str, SimResult], path: Path,
     axes[1].set_ylabel(f"F_c averaged over a span ({p.span_length / p.speed:.2f} s) [N]")
     axes[1].set_xlabel("time [s]")
     axes[1].legend(loc="upper right", fontsize=8, ncol=2)
-    fig.suptitle("Contact force (paper Fig. 4)")
+    fig.suptitle(title)
     return _save(fig, path)
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from . import plots
+from .actuator import Actuator
 from .controllers import PI, AdaptiveFtc, FixedGain, Passive
 from .paper import paper_design
 from .results import SimResult
@@ -21,7 +22,9 @@ POST_FAULT = (15.0, 20.0)
 #: PI baseline: u = 100 N + 0.5 e + 5 chi (a hand-tuned, well-damped PI on the contact force).
 PI_BASELINE = PI(kp=0.5, ki=5.0, u0=100.0)
 METRIC_COLUMNS = ("mean", "std", "min", "max", "stat_min", "stat_max", "loss_of_contact_pct",
-                  "rms_error")
+                  "rms_error", "u_rms", "u_peak", "applied_rms", "applied_peak", "limited_pct")
+#: The variant's actuator: +/-300 N, 2 kN/s, 10 ms lag (Actuator.realistic; README says why).
+REALISTIC_ACTUATOR = Actuator.realistic()
 
 
 @dataclass
@@ -35,11 +38,12 @@ class Reproduction:
     seconds: float
 
 
-def paper_runs(seed: int = 0) -> dict[str, Scenario]:
+def paper_runs(seed: int = 0, actuator: Actuator | None = None) -> dict[str, Scenario]:
     """The paper scenario with the adaptive FTC and three baselines on the same plant, faults
-    and noise: the passive pantograph (100 N), the LMI gain K1 without adaptation, and a PI."""
+    and noise: the passive pantograph (100 N), the LMI gain K1 without adaptation, and a PI;
+    with the paper's ideal actuator, or `actuator`."""
     design = paper_design()
-    base = Scenario.paper(controller=AdaptiveFtc(design))
+    base = Scenario.paper(controller=AdaptiveFtc(design), actuator=actuator)
     base = base.replace(noise=base.noise.replace(seed=seed))
     return {
         "adaptive FTC": base,
@@ -86,9 +90,10 @@ def recovery_table(rows: list[dict[str, Any]]) -> str:
 
 
 def markdown_table(rows: list[dict[str, Any]]) -> str:
-    """The metrics as a markdown table (forces in N, loss of contact in %)."""
+    """The metrics as a markdown table (forces in N, loss of contact and time limited in %)."""
     head = ["controller", "window", "mean [N]", "std [N]", "min [N]", "max [N]",
-            "mean-3s [N]", "mean+3s [N]", "loss of contact [%]", "RMS error [N]"]
+            "mean-3s [N]", "mean+3s [N]", "loss of contact [%]", "RMS error [N]", "u RMS [N]",
+            "u peak [N]", "delivered RMS [N]", "delivered peak [N]", "actuator limited [%]"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         vals = ["diverged" if r[c] is None else f"{r[c]:.2f}" for c in METRIC_COLUMNS]
@@ -96,37 +101,62 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def _describe(a: Actuator) -> str:
+    lag = "" if a.time_constant is None else f", lag {a.time_constant:g} s"
+    rate = "" if a.rate_max is None else f", {a.rate_max:g} N/s"
+    return f"{a.u_min:g} to {a.u_max:g} N{rate}{lag}"
+
+
 def reproduce(out: Path, seed: int = 0, progress: bool = True) -> Reproduction:
-    """Runs the paper scenario and the baselines, writes the PNGs, metrics.md and metrics.json
-    into `out`, and returns what it made."""
+    """Runs the paper scenario and the baselines, with the paper's ideal actuator and with
+    REALISTIC_ACTUATOR, writes the PNGs, metrics.md and metrics.json into `out`, and returns
+    what it made (`results`, `rows` and `recovery` are the ideal actuator's, as in the paper;
+    the realistic variant is in the files)."""
     start = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
     scenarios = paper_runs(seed)
-    runs = simulate_batch(list(scenarios.values()), progress=progress, chunk=1)
-    results = dict(zip(scenarios.keys(), runs, strict=True))
+    limited = paper_runs(seed, REALISTIC_ACTUATOR)
+    runs = simulate_batch([*scenarios.values(), *limited.values()], progress=progress, chunk=1)
+    results = dict(zip(scenarios.keys(), runs[:len(scenarios)], strict=True))
+    results_limited = dict(zip(limited.keys(), runs[len(scenarios):], strict=True))
     adaptive = results["adaptive FTC"]
     files = [
         plots.plot_displacements(adaptive, out / "fig2_displacements.png"),
         plots.plot_velocities(adaptive, out / "fig3_velocities.png"),
         plots.plot_contact_force({k: results[k] for k in ("adaptive FTC", "passive 100 N")},
-                                 out / "fig4_contact_force.png", t_min=0.5),
-        plots.plot_contact_force(results, out / "contact_force_all_controllers.png", t_min=0.5),
+                                 out / "fig4_contact_force.png", t_min=0.5,
+                                 title="Contact force (paper Fig. 4)"),
+        plots.plot_contact_force(results, out / "contact_force_all_controllers.png", t_min=0.5,
+                                 title="Contact force, four controllers, ideal actuator"),
+        plots.plot_contact_force(results_limited, out / "contact_force_realistic_actuator.png",
+                                 t_min=0.5, title="Contact force, four controllers, actuator "
+                                 f"{_describe(REALISTIC_ACTUATOR)}"),
         plots.plot_adaptive(adaptive, out / "adaptive_parameters.png"),
     ]
     rows = metrics_rows(results)
+    rows_limited = metrics_rows(results_limited)
     recovery = recovery_rows(results)
+    recovery_limited = recovery_rows(results_limited)
     design = paper_design()
     md = ("# pantors reproduce: Section 4 of the paper\n\n"
           f"Scenario: 360 km/h, span 65 m, kc1 = kc0 = 7000 N/m, bc1 = bc0 = 240 N s/m, deltas 1, "
           f"noise power 100 (Ts = 0.01 s, seed {seed}), rho(t) 1 -> 0.2 over 10-10.2 s, "
           f"f = 20 sin(3t) N, y_r = 100 N, x0 = [0, 0, 0, 0, 1], RK4 dt = "
           f"{adaptive.scenario.dt:g} s.\n"
-          f"LMI design (Lemma 2) at uncertainty scale {design.uncertainty_scale:g}.\n\n"
-          + markdown_table(rows) + "\n\n" + recovery_table(recovery) + "\n")
+          f"LMI design (Lemma 2) at uncertainty scale {design.uncertainty_scale:g}. "
+          f"Metrics windows: before the fault {PRE_FAULT[0]:g}-{PRE_FAULT[1]:g} s, after it "
+          f"{POST_FAULT[0]:g}-{POST_FAULT[1]:g} s.\n\n"
+          "## The paper's ideal actuator\n\n"
+          + markdown_table(rows) + "\n\n" + recovery_table(recovery) + "\n\n"
+          f"## A realistic actuator: {_describe(REALISTIC_ACTUATOR)}, anti-windup on\n\n"
+          + markdown_table(rows_limited) + "\n\n" + recovery_table(recovery_limited) + "\n")
     (out / "metrics.md").write_text(md)
     (out / "metrics.json").write_text(json.dumps(
-        {"seed": seed, "lmi_uncertainty_scale": design.uncertainty_scale, "rows": rows,
-         "recovery": recovery},
+        {"seed": seed, "lmi_uncertainty_scale": design.uncertainty_scale,
+         "windows": {"before_fault": PRE_FAULT, "after_fault": POST_FAULT}, "rows": rows,
+         "recovery": recovery,
+         "realistic_actuator": {"actuator": REALISTIC_ACTUATOR.to_core(), "rows": rows_limited,
+                                "recovery": recovery_limited}},
         indent=2))
     files += [out / "metrics.md", out / "metrics.json"]
     return Reproduction(results, rows, recovery, files, time.perf_counter() - start)

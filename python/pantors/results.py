@@ -186,9 +186,11 @@ class SimResult:
         """A pandas DataFrame indexed by time [s] (needs pandas)."""
         import pandas as pd
 
-        cols: dict[str, Array] = {n: self.states[:, i] for i, n in enumerate(AUGMENTED_STATE_NAMES)}
+        cols: dict[str, NDArray[Any]] = {
+            n: self.states[:, i] for i, n in enumerate(AUGMENTED_STATE_NAMES)}
         cols.update(contact_force=self.contact_force, contact_force_raw=self.contact_force_raw,
-                    u=self.u, u_applied=self.u_applied, rho=self.rho, bias=self.bias,
+                    u=self.u, u_applied=self.u_applied, actuator_limited=self.actuator_limited,
+                    rho=self.rho, bias=self.bias,
                     omega1=self.omega[:, 0], omega2=self.omega[:, 1], k4_hat=self.k4_hat,
                     k5_hat=self.k5_hat)
         for i in range(5):

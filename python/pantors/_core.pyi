@@ -27,7 +27,8 @@ from pantors._spec import (
 __all__ = [
     "AdaptiveStepper", "check_actuator", "check_params", "check_fault", "check_noise",
     "check_controller", "check_gains", "check_scenario", "check_spd", "simulate",
-    "simulate_batch", "plant_matrices", "metrics", "effort", "paper_p", "noise_samples",
+    "simulate_batch", "plant_matrices", "metrics", "effort", "low_pass", "paper_p",
+    "noise_samples", "CONTACT_FORCE_CUTOFF_HZ",
     "__version__",
     "RECORDED_VALUES_PER_SAMPLE", "RECORDED_BYTES_PER_SAMPLE", "RATE_TRACKING_TIME",
     "CONTROLLER_STATES", "MAX_STEPS", "DEFAULT_MAX_OUTPUT_BYTES", "MAX_WORKERS",
@@ -44,6 +45,7 @@ DEFAULT_MAX_OUTPUT_BYTES: int
 MAX_WORKERS: int
 MAX_NOISE_SAMPLES: int
 PAPER_DT: float
+CONTACT_FORCE_CUTOFF_HZ: float
 PAPER_RECORD_EVERY: int
 
 def check_actuator(spec: ActuatorSpec) -> None: ...
@@ -73,6 +75,7 @@ def effort(
     t_from: float,
     t_to: float,
 ) -> EffortSpec: ...
+def low_pass(values: NDArray[np.float64], sample_time: float) -> NDArray[np.float64]: ...
 def paper_p() -> NDArray[np.float64]: ...
 def noise_samples(noise: NoiseSpec, n: int) -> NDArray[np.float64]: ...
 

@@ -11,6 +11,7 @@ from typing import Any
 from . import plots
 from .actuator import Actuator
 from .controllers import PI, AdaptiveFtc, FixedGain, Passive
+from .en50367 import SOURCE
 from .paper import paper_design
 from .results import SimResult
 from .scenario import Scenario
@@ -101,6 +102,23 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def en50367_table(results: dict[str, SimResult], window: tuple[float, float]) -> str:
+    """Each run's 20 Hz filtered contact force over `window` against EN 50367 (AC lines)."""
+    head = ["controller", "mean [N]", "sigma [N]", "mean-3 sigma [N]", "Fm [N]",
+            "mean <= Fm", "sigma <= 0.3 Fm", "mean-3 sigma > 0"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for name, res in results.items():
+        if res.diverged:
+            lines.append(f"| {name} | diverged |" + " |" * (len(head) - 2))
+            continue
+        a = res.assess_en50367(*window)
+        m = a.metrics
+        verdicts = " | ".join("pass" if c.passed else "FAIL" for c in a.criteria)
+        lines.append(f"| {name} | {m.mean:.1f} | {m.std:.1f} | {m.stat_min:.1f} | "
+                     f"{a.target_mean:.1f} | {verdicts} |")
+    return "\n".join(lines)
+
+
 def _describe(a: Actuator) -> str:
     lag = "" if a.time_constant is None else f", lag {a.time_constant:g} s"
     rate = "" if a.rate_max is None else f", {a.rate_max:g} N/s"
@@ -148,8 +166,13 @@ def reproduce(out: Path, seed: int = 0, progress: bool = True) -> Reproduction:
           f"{POST_FAULT[0]:g}-{POST_FAULT[1]:g} s.\n\n"
           "## The paper's ideal actuator\n\n"
           + markdown_table(rows) + "\n\n" + recovery_table(recovery) + "\n\n"
+          f"EN 50367 ({SOURCE}), contact force low-passed at 20 Hz, "
+          f"{POST_FAULT[0]:g}-{POST_FAULT[1]:g} s:\n\n"
+          + en50367_table(results, POST_FAULT) + "\n\n"
           f"## A realistic actuator: {_describe(REALISTIC_ACTUATOR)}, anti-windup on\n\n"
-          + markdown_table(rows_limited) + "\n\n" + recovery_table(recovery_limited) + "\n")
+          + markdown_table(rows_limited) + "\n\n" + recovery_table(recovery_limited) + "\n\n"
+          f"EN 50367, 20 Hz filtered, {POST_FAULT[0]:g}-{POST_FAULT[1]:g} s:\n\n"
+          + en50367_table(results_limited, POST_FAULT) + "\n")
     (out / "metrics.md").write_text(md)
     (out / "metrics.json").write_text(json.dumps(
         {"seed": seed, "lmi_uncertainty_scale": design.uncertainty_scale,

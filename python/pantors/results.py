@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 from . import _checks as check
 from . import _core
 from ._spec import SimResultSpec
+from .errors import InputError
 from .model import AUGMENTED_STATE_NAMES
 
 if TYPE_CHECKING:
@@ -143,15 +144,38 @@ class SimResult:
         """Tracking error y_r - F_c [N]."""
         return self.scenario.reference - self.contact_force
 
-    def metrics(self, t_from: float = 0.0, t_to: float | None = None) -> Metrics:
-        """Contact-force statistics over t_from <= t <= t_to [s] (t_to: the end of the run)."""
+    @property
+    def contact_force_filtered(self) -> Array:
+        """The contact force through the standards' 20 Hz low-pass (the core's 4th-order
+        Butterworth, causal, started at the first sample's value) [N], (N,)."""
+        dt = float(self.time[1] - self.time[0]) if len(self) > 1 else self.scenario.dt
+        return _core.low_pass(self.contact_force, dt)
+
+    def metrics(self, t_from: float = 0.0, t_to: float | None = None, *,
+                filtered: bool = False) -> Metrics:
+        """Contact-force statistics over t_from <= t <= t_to [s] (t_to: the end of the run).
+
+        With `filtered`, mean, std, min, max and mean +/- 3 std are those of the 20 Hz
+        low-passed force (``contact_force_filtered``), as EN 50317 / EN 50318 evaluate it; the
+        loss of contact stays that of the raw C x. The filter runs over the whole run, so the
+        window sees no start-up transient of its own."""
         start = check.finite("t_from", t_from)
         end = float(self.time[-1]) if t_to is None else check.finite("t_to", t_to)
-        force = _core.metrics(self.time, self.contact_force, self.contact_force_raw,
+        if not isinstance(filtered, bool):
+            raise InputError("filtered", filtered, f"filtered must be a bool, got {filtered!r}")
+        force_values = self.contact_force_filtered if filtered else self.contact_force
+        force = _core.metrics(self.time, force_values, self.contact_force_raw,
                               self.scenario.reference, start, end)
         effort = _core.effort(self.time, self.u, self.u_applied, self.actuator_limited, start,
                               end)
         return Metrics(t_from=start, t_to=end, **force, **effort)
+
+    def assess_en50367(self, t_from: float = 0.0, t_to: float | None = None) -> Any:
+        """The window's 20 Hz filtered contact force against EN 50367's criteria for AC lines
+        (``pantors.en50367.assess``): pass or fail per line."""
+        from .en50367 import assess
+
+        return assess(self.metrics(t_from, t_to, filtered=True), self.scenario.params.speed_kmh)
 
     def span_mean(self) -> tuple[Array, Array]:
         """The contact force averaged over one span passage L / v (trailing window), which

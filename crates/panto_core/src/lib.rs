@@ -31,6 +31,7 @@ pub mod control;
 pub mod error;
 #[cfg(feature = "alloc")]
 pub mod fault;
+pub mod filter;
 pub mod integrate;
 pub mod metrics;
 pub mod noise;

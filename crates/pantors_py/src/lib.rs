@@ -62,6 +62,10 @@ mod _core {
         m.add("MAX_WORKERS", MAX_WORKERS)?;
         m.add("MAX_NOISE_SAMPLES", MAX_NOISE_BYTES / 16)?;
         m.add("PAPER_DT", panto_core::sim::PAPER_DT)?;
+        m.add(
+            "CONTACT_FORCE_CUTOFF_HZ",
+            panto_core::filter::CONTACT_FORCE_CUTOFF_HZ,
+        )?;
         m.add("PAPER_RECORD_EVERY", panto_core::sim::PAPER_RECORD_EVERY)?;
         Ok(())
     }
@@ -298,6 +302,25 @@ mod _core {
         d.set_item("applied_peak", e.applied_peak)?;
         d.set_item("limited_pct", e.limited_pct)?;
         Ok(d)
+    }
+
+    /// `values` sampled every `sample_time` [s] through the core's 20 Hz 4th-order Butterworth
+    /// (panto_core::filter), causal, from a steady state at the first sample.
+    #[pyfunction]
+    fn low_pass<'py>(
+        py: Python<'py>,
+        values: &Bound<'py, PyAny>,
+        sample_time: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = float_vec(values, "values")?;
+        let filter = panto_core::filter::LowPass4::butterworth(
+            panto_core::filter::CONTACT_FORCE_CUTOFF_HZ,
+            arg(sample_time, "sample_time")?,
+        )
+        .map_err(|e| core_err(py, e))?;
+        let mut y = vec![0.0; x.len()];
+        filter.apply(&x, &mut y);
+        Ok(y.into_pyarray(py))
     }
 
     /// P of the paper design baked into the Rust core (panto_core::paper::PAPER_P), (5, 5).

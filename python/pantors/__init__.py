@@ -8,7 +8,7 @@ results, plots and the ``pantors`` command. SI units throughout.
 from . import _core
 from .actuator import Actuator
 from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
-from .errors import BatchInterrupted, InputError
+from .errors import BatchInterrupted, InputError, PlausibilityWarning
 from .faults import FaultProfile
 from .lmi import (
     LmiDesign,
@@ -40,6 +40,7 @@ __all__ = [
     "Noise",
     "PantographParams",
     "Passive",
+    "PlausibilityWarning",
     "Scenario",
     "SimResult",
     "design_lmi",

@@ -39,3 +39,26 @@ class BatchInterrupted(KeyboardInterrupt):
         super().__init__(f"batch interrupted: {done} of {len(results)} scenarios had finished "
                          "(their results are in .results)")
         self.results = results
+
+
+class PlausibilityWarning(UserWarning):
+    """A value a pantograph can have but hardly ever does, usually a slip of unit; the message
+    names the likely slip (the rules are the core's, ``panto_core::plausible``).
+
+    Attributes:
+        field: dotted path of the field.
+        value: the value given.
+    """
+
+    def __init__(self, field: str, value: float, message: str) -> None:
+        super().__init__(message)
+        self.field = field
+        self.value = value
+
+
+def warn_implausible(findings: list[tuple[str, float, str]], stacklevel: int = 3) -> None:
+    """Issues one PlausibilityWarning per (field, value, message) the core found."""
+    import warnings
+
+    for field, value, message in findings:
+        warnings.warn(PlausibilityWarning(field, value, message), stacklevel=stacklevel)

@@ -88,13 +88,11 @@ class FaultProfile:
 
     @property
     def fault_time(self) -> float | None:
-        """First time [s] at which rho starts to leave 1, or None if it never does."""
-        for i in range(len(self.rho_values)):
-            if self.rho_values[i] < 1.0:
-                if i == 0:
-                    return 0.0  # faulty from the start: rho is held before the first breakpoint
-                return self.rho_times[i - 1] if self.rho_interp == "linear" else self.rho_times[i]
-        return None
+        """When the fault is complete [s]: the later onset of the parts present (rho leaving 1,
+        the bias leaving 0), None without a fault. The paper's fault (bias from 0 s, rho from
+        10 s) is at 10 s; a bias-only fault at its bias's onset. Recovery is measured from here.
+        The rule is the core's (``FaultProfile::fault_time``)."""
+        return _core.fault_onsets(self.to_core())[2]
 
     def rho_at(self, t: ArrayLike) -> NDArray[np.float64]:
         """rho at times t [s]."""

@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
+from dataclasses import InitVar, dataclass, field
 from typing import Any
 
 from . import _core
 from ._spec import ParamsSpec
+from .errors import InputError, warn_implausible
+
+#: The default train speed [m/s] (360 km/h).
+_DEFAULT_SPEED = 100.0
 
 
 def _paper_deltas() -> tuple[float, ...]:
@@ -33,6 +37,8 @@ class PantographParams:
         deltas: delta_1..delta_8 of Delta A1 (row of x1'') and Delta A2 (row of x2''),
             [1/s for delta_1,2,5,6; 1/s^2 for delta_3,4,7,8].
         speed: train speed v [m/s] (100 m/s = 360 km/h).
+        speed_kmh: the train speed in km/h instead (constructor only; sets `speed`); read it
+            back as the property ``speed_kmh``.
         span_length: span length L [m]; the paper gives none, 65 m is a usual span.
         nominal: if True the plant drops Delta A1(t) and Delta A2 (constant catenary kc0, bc0,
             no deltas): the nominal plant (4) the LMI is designed on.
@@ -48,13 +54,23 @@ class PantographParams:
     bc0: float = 240.0
     bc1: float = 240.0
     deltas: tuple[float, ...] = field(default_factory=_paper_deltas)
-    speed: float = 100.0
+    speed: float = _DEFAULT_SPEED
     span_length: float = 65.0
     nominal: bool = False
+    speed_kmh: InitVar[float | None] = None
 
-    def __post_init__(self) -> None:
+    def __post_init__(self, speed_kmh: float | None) -> None:
+        if speed_kmh is not None:
+            if self.speed != _DEFAULT_SPEED:
+                raise InputError("speed_kmh", speed_kmh, "give speed [m/s] or speed_kmh, not "
+                                 f"both (speed={self.speed!r}, speed_kmh={speed_kmh!r})")
+            if isinstance(speed_kmh, bool) or not isinstance(speed_kmh, (int, float)):
+                raise InputError("speed_kmh", speed_kmh,
+                                 f"speed_kmh must be a number, got {speed_kmh!r}")
+            object.__setattr__(self, "speed", speed_kmh / 3.6)
         # The core checks (types and values); then the fields are stored as the core read them.
-        _core.check_params(self.to_core())
+        # What is possible but implausible (a slip of unit) is warned about.
+        warn_implausible(_core.check_params(self.to_core()), stacklevel=4)
         for name in ("m1", "b1", "k1", "m2", "b2", "kc0", "kc1", "bc0", "bc1", "speed",
                      "span_length"):
             object.__setattr__(self, name, float(getattr(self, name)))
@@ -65,13 +81,12 @@ class PantographParams:
         """Table 1 with Section 4's values (kc1 = kc0, bc1 = bc0, all deltas 1, 360 km/h)."""
         return cls()
 
-    @property
-    def speed_kmh(self) -> float:
-        """Train speed [km/h]."""
-        return self.speed * 3.6
-
     def replace(self, **changes: Any) -> PantographParams:
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again); `speed_kmh` may be one of them."""
+        if changes.get("speed_kmh") is not None:
+            changes.setdefault("speed", _DEFAULT_SPEED)  # the new km/h sets the speed
+        # dataclasses.replace would read the InitVar back through the property, as if given.
+        changes.setdefault("speed_kmh", None)
         return dataclasses.replace(self, **changes)
 
     def to_core(self) -> ParamsSpec:
@@ -82,3 +97,12 @@ class PantographParams:
             "deltas": self.deltas, "speed": self.speed,
             "span_length": self.span_length, "nominal": self.nominal,
         }
+
+
+def _speed_kmh(self: PantographParams) -> float:
+    """Train speed [km/h]."""
+    return self.speed * 3.6
+
+
+# The constructor's `speed_kmh` is an InitVar; reading it back goes through this property.
+setattr(PantographParams, "speed_kmh", property(_speed_kmh))  # noqa: B010

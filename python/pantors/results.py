@@ -175,7 +175,7 @@ class SimResult:
         (``pantors.en50367.assess``): pass or fail per line."""
         from .en50367 import assess
 
-        return assess(self.metrics(t_from, t_to, filtered=True), self.scenario.params.speed_kmh)
+        return assess(self.metrics(t_from, t_to, filtered=True), 3.6 * self.scenario.params.speed)
 
     def span_mean(self) -> tuple[Array, Array]:
         """The contact force averaged over one span passage L / v (trailing window), which

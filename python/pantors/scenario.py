@@ -12,7 +12,7 @@ from . import _core
 from ._spec import ScenarioSpec
 from .actuator import Actuator
 from .controllers import PI, AdaptiveFtc, Controller, FixedGain, Passive
-from .errors import InputError
+from .errors import InputError, warn_implausible
 from .faults import FaultProfile
 from .noise import Noise
 from .params import PantographParams
@@ -81,7 +81,7 @@ class Scenario:
             raise InputError("controller", self.controller, "controller must be Passive, "
                              f"FixedGain, PI or AdaptiveFtc, got {type(self.controller).__name__}")
         # The core checks every field and their relations (steps, noise hold, recording budget).
-        _core.check_scenario(self.to_core())
+        warn_implausible(_core.check_scenario(self.to_core()), stacklevel=4)
         object.__setattr__(self, "reference", float(self.reference))
         object.__setattr__(self, "x0", tuple(float(v) for v in self.x0))
         object.__setattr__(self, "t_end", float(self.t_end))

@@ -111,6 +111,19 @@ impl Piecewise {
     }
 }
 
+impl Piecewise {
+    /// The first time [s] the profile leaves `rest` (None if it never does): 0 when it starts
+    /// away from it; with linear reading, the breakpoint before the first one away from it.
+    pub fn leaves(&self, rest: f64) -> Option<f64> {
+        let i = self.values.iter().position(|&v| v != rest)?;
+        Some(match (i, self.interp) {
+            (0, _) => 0.0,
+            (_, Interp::Linear) => self.times[i - 1],
+            (_, Interp::Hold) => self.times[i],
+        })
+    }
+}
+
 /// One sinusoidal bias component amp * sin(omega t + phase).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sinusoid {
@@ -230,6 +243,31 @@ impl FaultProfile {
             piecewise: None,
         };
         FaultProfile { rho, bias }
+    }
+
+    /// When the loss of effectiveness starts: the first time rho leaves 1 [s], or None.
+    pub fn rho_onset(&self) -> Option<f64> {
+        self.rho.leaves(1.0)
+    }
+
+    /// When the bias starts: 0 with a constant or a sinusoid, else the first time its piecewise
+    /// part leaves 0 [s], or None without a bias.
+    pub fn bias_onset(&self) -> Option<f64> {
+        let b = &self.bias;
+        if b.constant != 0.0 || b.sinusoids.iter().any(|s| s.amplitude != 0.0) {
+            return Some(0.0);
+        }
+        b.piecewise.as_ref().and_then(|p| p.leaves(0.0))
+    }
+
+    /// When the fault is complete: the later onset of the parts present, rho's and the bias's
+    /// [s]; None without a fault. The paper's fault (bias from 0 s, rho from 10 s) is at 10 s;
+    /// a bias-only fault is at its bias's onset. Recovery is measured from here.
+    pub fn fault_time(&self) -> Option<f64> {
+        match (self.rho_onset(), self.bias_onset()) {
+            (Some(r), Some(b)) => Some(r.max(b)),
+            (r, b) => r.or(b),
+        }
     }
 
     /// rho(t) and f(t) [N] at time t [s].

@@ -38,6 +38,7 @@ pub mod noise;
 pub mod paper;
 pub mod params;
 pub mod plant;
+pub mod plausible;
 #[cfg(feature = "alloc")]
 pub mod sim;
 

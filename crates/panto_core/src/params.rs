@@ -1,6 +1,7 @@
 //! Pantograph and catenary parameters, Table 1 of the paper.
 
 use crate::error::{CoreError, Rule, all_finite, non_negative, positive};
+use crate::plausible::{Implausible, Slip};
 
 /// Two-mass pantograph on a periodically varying catenary (eqs. 1-2). SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -84,6 +85,39 @@ impl PantographParams {
             ));
         }
         Ok(())
+    }
+
+    /// The values a pantograph can have but hardly does (a slip of unit, mostly); see
+    /// [`crate::plausible`]. Validate first.
+    pub fn implausible(&self) -> impl Iterator<Item = Implausible> {
+        use crate::plausible::{USUAL_CATENARY_STIFFNESS, USUAL_MASS, USUAL_SPEED, outside};
+        let stiffness_range = (0.0, self.kc0);
+        let damping_range = (0.0, self.bc0);
+        [
+            outside("params.speed", self.speed, USUAL_SPEED, Slip::SpeedInKmh),
+            outside(
+                "params.kc0",
+                self.kc0,
+                USUAL_CATENARY_STIFFNESS,
+                Slip::StiffnessInKiloNewton,
+            ),
+            outside("params.m1", self.m1, USUAL_MASS, Slip::MassInGrams),
+            outside("params.m2", self.m2, USUAL_MASS, Slip::MassInGrams),
+            outside(
+                "params.kc1",
+                self.kc1,
+                stiffness_range,
+                Slip::NegativeCatenary,
+            ),
+            outside(
+                "params.bc1",
+                self.bc1,
+                damping_range,
+                Slip::NegativeCatenary,
+            ),
+        ]
+        .into_iter()
+        .flatten()
     }
 
     /// Angular frequency of the catenary's variation 2 pi v / L [rad/s].

@@ -11,12 +11,13 @@ use crate::control::adaptive::AdaptiveFtc;
 use crate::control::{
     CONTROLLER_STATES, Controller, ControllerState, FixedGain, Measurement, PI, Passive,
 };
-use crate::error::{CoreError, Rule, all_finite, finite, positive};
+use crate::error::{CoreError, Rule, all_finite, non_negative, positive};
 use crate::fault::FaultProfile;
 use crate::integrate::rk4_step_from_k1;
 use crate::noise::{AeroForces, Noise, NoiseSource};
 use crate::params::PantographParams;
 use crate::plant::{Catenary, Plant, PlantInputs, plant_part};
+use crate::plausible::{Implausible, Slip, outside};
 
 /// Size of the joined state: xbar (5), the controller's own state and the actuator's force.
 pub const JOINED_STATES: usize = 5 + CONTROLLER_STATES + 1;
@@ -156,7 +157,8 @@ impl Scenario {
         self.fault.validate()?;
         self.noise.validate()?;
         self.controller.validate()?;
-        finite("reference", self.reference)?;
+        // A contact force pushes; the pantograph cannot pull the wire down.
+        non_negative("reference", self.reference)?;
         all_finite("x0", &self.x0)?;
         positive("t_end", self.t_end)?;
         positive("dt", self.dt)?;
@@ -224,6 +226,32 @@ impl Scenario {
             ));
         }
         Ok(())
+    }
+}
+
+impl Scenario {
+    /// Values a pantograph can have but hardly does ([`crate::plausible`]) at the scenario's
+    /// level: a negative passive uplift, and a fault that starts after the run ends (the
+    /// parameters have [`PantographParams::implausible`]). Validate first.
+    pub fn implausible(&self) -> impl Iterator<Item = Implausible> + '_ {
+        let uplift = match &self.controller {
+            ControllerSpec::Passive(p) => outside(
+                "controller.uplift",
+                p.uplift,
+                (0.0, f64::INFINITY),
+                Slip::NegativeUplift,
+            ),
+            _ => None,
+        };
+        let late_fault = self.fault.fault_time().and_then(|t| {
+            outside(
+                "fault.fault_time",
+                t,
+                (0.0, self.t_end),
+                Slip::FaultAfterEnd,
+            )
+        });
+        uplift.into_iter().chain(late_fault)
     }
 }
 

@@ -28,6 +28,14 @@ const MAX_NOISE_BYTES: u64 = panto_core::sim::DEFAULT_MAX_OUTPUT_BYTES;
 /// Most worker threads a batch starts (each costs a thread stack).
 const MAX_WORKERS: usize = 1024;
 
+fn findings(
+    found: impl Iterator<Item = panto_core::plausible::Implausible>,
+) -> Vec<(String, f64, String)> {
+    found
+        .map(|f| (f.field.to_string(), f.value, f.to_string()))
+        .collect()
+}
+
 #[pymodule]
 mod _core {
     use super::*;
@@ -84,9 +92,11 @@ mod _core {
     }
 
     /// Checks a params spec (`PantographParams.to_core()`); raises InputError naming the field.
+    /// Returns the implausible values as (field, value, message), for the caller to warn.
     #[pyfunction]
-    fn check_params(spec: &Bound<'_, PyAny>) -> PyResult<()> {
-        params_from(&as_dict(spec, "params")?).map(|_| ())
+    fn check_params(spec: &Bound<'_, PyAny>) -> PyResult<Vec<(String, f64, String)>> {
+        let p = params_from(&as_dict(spec, "params")?)?;
+        Ok(findings(p.implausible()))
     }
 
     /// Checks a fault spec (`FaultProfile.to_core()`).
@@ -113,10 +123,20 @@ mod _core {
         convert::gains_from(&as_dict(spec, "controller.gains")?).map(|_| ())
     }
 
-    /// Checks a whole scenario spec without running it.
+    /// Checks a whole scenario spec without running it. Returns the scenario-level implausible
+    /// values (a negative passive uplift, a fault after t_end) as (field, value, message).
     #[pyfunction]
-    fn check_scenario(spec: &Bound<'_, PyAny>) -> PyResult<()> {
-        scenario_from(&as_dict(spec, "scenario")?).map(|_| ())
+    fn check_scenario(spec: &Bound<'_, PyAny>) -> PyResult<Vec<(String, f64, String)>> {
+        let sc = scenario_from(&as_dict(spec, "scenario")?)?;
+        Ok(findings(sc.implausible()))
+    }
+
+    /// The fault's onsets [s] (`rho`, `bias`, and `fault_time`: the later of the two present,
+    /// from which recovery is measured), None where there is none.
+    #[pyfunction]
+    fn fault_onsets(spec: &Bound<'_, PyAny>) -> PyResult<(Option<f64>, Option<f64>, Option<f64>)> {
+        let f = fault_from(&as_dict(spec, "fault")?)?;
+        Ok((f.rho_onset(), f.bias_onset(), f.fault_time()))
     }
 
     /// Checks that a 5x5 matrix is finite, symmetric (1e-9 of its largest entry) and positive

@@ -1,0 +1,85 @@
+//! Plausibility: values a pantograph can have but hardly ever does, usually a slip of unit
+//! (360 m/s meant as km/h, 7 N/m meant as kN/m, 12000 kg meant as g). The core refuses what is
+//! impossible (validate); what is only implausible it names here, and the caller warns.
+//! Allocation-free: each finding is a static field, the value and the range it fell out of.
+
+use core::fmt;
+
+/// What a value probably meant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Slip {
+    /// A speed in km/h given in m/s.
+    SpeedInKmh,
+    /// A stiffness in kN/m given in N/m.
+    StiffnessInKiloNewton,
+    /// A mass in g given in kg.
+    MassInGrams,
+    /// The catenary's stiffness or damping swings below zero once a span.
+    NegativeCatenary,
+    /// A negative static uplift pulls the head off the wire.
+    NegativeUplift,
+    /// The fault starts after the run ends.
+    FaultAfterEnd,
+}
+
+/// One implausible value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Implausible {
+    /// Dotted field path, e.g. `params.speed`.
+    pub field: &'static str,
+    /// The value given.
+    pub value: f64,
+    /// The range a pantograph's value lies in.
+    pub usual: (f64, f64),
+    /// The likely slip.
+    pub slip: Slip,
+}
+
+impl fmt::Display for Implausible {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (v, (lo, hi)) = (self.value, self.usual);
+        write!(f, "{} = {v} is outside the usual {lo}..{hi}: ", self.field)?;
+        match self.slip {
+            Slip::SpeedInKmh => write!(
+                f,
+                "speed is in m/s, {v} m/s = {} km/h; did you mean speed_kmh={v}?",
+                v * 3.6
+            ),
+            Slip::StiffnessInKiloNewton => write!(
+                f,
+                "stiffness is in N/m; did you mean {v} kN/m = {} N/m?",
+                v * 1e3
+            ),
+            Slip::MassInGrams => write!(f, "mass is in kg; did you mean {v} g = {} kg?", v / 1e3),
+            Slip::NegativeCatenary => write!(
+                f,
+                "the catenary's stiffness (damping) kc0 + kc1 sin (bc0 + bc1 sin) goes below \
+                 zero once a span"
+            ),
+            Slip::NegativeUplift => write!(f, "a negative uplift pulls the head off the wire"),
+            Slip::FaultAfterEnd => write!(f, "the fault starts after t_end; the run never sees it"),
+        }
+    }
+}
+
+/// Train speeds of this world's high-speed lines, up to the 574.8 km/h record [m/s].
+pub const USUAL_SPEED: (f64, f64) = (0.0, 160.0);
+/// Catenary stiffness at the contact point [N/m].
+pub const USUAL_CATENARY_STIFFNESS: (f64, f64) = (500.0, 1e5);
+/// Masses of a pantograph's head and frame [kg].
+pub const USUAL_MASS: (f64, f64) = (0.5, 200.0);
+
+/// `value` outside `usual`, as a finding.
+pub(crate) fn outside(
+    field: &'static str,
+    value: f64,
+    usual: (f64, f64),
+    slip: Slip,
+) -> Option<Implausible> {
+    (value < usual.0 || value > usual.1).then_some(Implausible {
+        field,
+        value,
+        usual,
+        slip,
+    })
+}

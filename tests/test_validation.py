@@ -96,8 +96,8 @@ FAULT_CASES = [
     ({"rho_values": (-0.2,)}, "fault.rho_values[0]", "-0.2"),
     ({"rho_values": (NAN,)}, "fault.rho_values[0]", "NaN"),
     ({"rho_times": (INF,)}, "fault.rho_times[0]", "inf"),
-    ({"rho_times": (0.0, 1.0, 1.0), "rho_values": (1.0, 0.5, 0.4)}, "fault.rho_times[2]",
-     "1.0 after 1.0"),
+    ({"rho_times": (0.0, 1.0, 1.0, 1.0), "rho_values": (1.0, 0.5, 0.4, 0.3)},
+     "fault.rho_times[3]", "third"),
     ({"rho_times": (0.0, 2.0, 1.0), "rho_values": (1.0, 0.5, 0.4)}, "fault.rho_times[2]",
      "1.0 after 2.0"),
     ({"rho_times": (0.0, 1.0), "rho_values": (1.0,)}, "fault.rho_values", "(2), got 1"),
@@ -108,8 +108,8 @@ FAULT_CASES = [
     ({"bias_sinusoids": ((20.0, 3.0),)}, "fault.bias_sinusoids[0]", "3 entries, got 2"),
     ({"bias_sinusoids": ((20.0, INF, 0.0),)}, "fault.bias_sinusoids[0].omega", "inf"),
     ({"bias_sinusoids": (5,)}, "fault.bias_sinusoids[0]", "5"),
-    ({"bias_times": (0.0, 0.0), "bias_values": (1.0, 2.0)}, "fault.bias_times[1]",
-     "0.0 after 0.0"),
+    ({"bias_times": (0.0, 0.0, 0.0), "bias_values": (1.0, 2.0, 3.0)}, "fault.bias_times[2]",
+     "third"),
     ({"bias_times": (0.0,), "bias_values": (-INF,)}, "fault.bias_values[0]", "-inf"),
     ({"bias_times": (0.0, 1.0), "bias_values": (1.0,)}, "fault.bias_values", "(2), got 1"),
     ({"bias_values": (1.0,)}, "fault.bias_times", "got 0"),
@@ -127,8 +127,8 @@ def test_fault_constructors_refused() -> None:
     refused(lambda: pt.FaultProfile.step(-1.0, 0.5), "fault.t_fault", "-1.0")
     refused(lambda: pt.FaultProfile.step(1.0, 2.0), "fault.rho_values[1]", "2.0")
     refused(lambda: pt.FaultProfile.constant(0.0), "fault.rho_values[0]", "0.0")
-    refused(lambda: pt.FaultProfile.from_breakpoints([0.0, 1.0, 1.0], [1.0, 0.5, 0.5]),
-            "fault.rho_times[2]", "strictly increasing")
+    refused(lambda: pt.FaultProfile.from_breakpoints([0.0, 1.0, 0.5], [1.0, 0.5, 0.5]),
+            "fault.rho_times[2]", "must not decrease")
 
 
 NOISE_CASES = [
@@ -425,7 +425,7 @@ CORE_CASES: list[tuple[str, str, Any, tuple[str, ...]]] = [
     ("passive", "fault.rho_values", [1.0, 1.0, 1.5], ("fault.rho_values[2]", "1.5")),
     ("passive", "fault.rho_values", [1.0, 1.0, 0.0], ("fault.rho_values[2]", "0.0")),
     ("passive", "fault.rho_values", [1.0, NAN, 0.2], ("fault.rho_values[1]", "NaN")),
-    ("passive", "fault.rho_times", [0.0, 10.0, 10.0], ("fault.rho_times[2]", "10.0 after 10.0")),
+    ("passive", "fault.rho_times", [10.0, 10.0, 10.0], ("fault.rho_times[2]", "third")),
     ("passive", "fault.rho_times", [0.0, 10.2, 10.0], ("fault.rho_times[2]", "10.0 after 10.2")),
     ("passive", "fault.rho_times", [0.0, INF, 10.2], ("fault.rho_times[1]", "inf")),
     ("passive", "fault.rho_times", [0.0, 10.0], ("fault.rho_values", "(2), got 3")),
@@ -441,7 +441,7 @@ CORE_CASES: list[tuple[str, str, Any, tuple[str, ...]]] = [
     ("passive", "x0", b"bytes", ("x0", "b'bytes'")),
     ("passive", "x0", [0.0, 0.0, 0.0, 0.0, True], ("x0[4]", "True")),
     ("passive", "controller.uplift", "100", ("controller.uplift", "'100'")),
-    ("passive", "fault.bias_times", [0.0, 0.0], ("fault.bias_times[1]", "0.0 after 0.0")),
+    ("passive", "fault.bias_times", [0.02, 0.0], ("fault.bias_times[1]", "0.0 after 0.02")),
     ("passive", "fault.bias_values", [0.0, -INF], ("fault.bias_values[1]", "-inf")),
     ("passive", "fault.bias_values", [0.0], ("fault.bias_values", "(2), got 1")),
     ("passive", "fault.rho_interp", "cubic", ("fault.rho_interp", "cubic")),

@@ -16,23 +16,14 @@ from ._spec import FaultSpec
 Interp = Literal["linear", "hold"]
 
 
-def _piecewise(t: NDArray[np.float64], times: tuple[float, ...], values: tuple[float, ...],
-               interp: str) -> NDArray[np.float64]:
-    ts = np.asarray(times)
-    vs = np.asarray(values)
-    if interp == "linear":
-        return np.interp(t, ts, vs)
-    idx = np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(ts) - 1)
-    return vs[idx]
-
-
 @dataclass(frozen=True)
 class FaultProfile:
     """Loss of effectiveness rho(t) in (0, 1] and bias f(t) [N].
 
     rho(t) runs through the breakpoints (rho_times [s], rho_values), held at the first value
     before the first time and at the last after the last; between breakpoints it is linear
-    (``rho_interp="linear"``) or a zero-order hold (``"hold"``).
+    (``rho_interp="linear"``) or a zero-order hold (``"hold"``). A time given twice is an exact
+    step: (10, 10) with values (1, 0.2) jumps from 1 to 0.2 at 10 s (0.2 from 10 s on).
 
     f(t) = bias_constant + sum(amp * sin(omega t + phase) for amp [N], omega [rad/s], phase [rad]
     in bias_sinusoids) + the piecewise profile (bias_times, bias_values) if given.
@@ -73,11 +64,17 @@ class FaultProfile:
         return cls(rho_values=(rho,), bias_constant=bias)
 
     @classmethod
-    def step(cls, t_fault: float, rho: float, bias: float = 0.0) -> FaultProfile:
-        """rho = 1 before t_fault [s], `rho` from t_fault on; a constant bias [N] throughout."""
+    def step(cls, t_fault: float, rho: float, bias: float = 0.0, *,
+             bias_from_start: bool = False) -> FaultProfile:
+        """A healthy actuator until t_fault [s], then loss of effectiveness `rho` and the bias
+        [N] together from t_fault on (exact steps). With `bias_from_start` the bias acts
+        throughout instead."""
         t = check.positive("fault.t_fault", t_fault)
+        if bias_from_start or bias == 0.0:
+            return cls(rho_times=(0.0, t), rho_values=(1.0, rho), rho_interp="hold",
+                       bias_constant=bias)
         return cls(rho_times=(0.0, t), rho_values=(1.0, rho), rho_interp="hold",
-                   bias_constant=bias)
+                   bias_times=(0.0, t), bias_values=(0.0, bias), bias_interp="hold")
 
     @classmethod
     def from_breakpoints(cls, times: ArrayLike, values: ArrayLike, *, interp: Interp = "linear",
@@ -95,18 +92,14 @@ class FaultProfile:
         return _core.fault_onsets(self.to_core())[2]
 
     def rho_at(self, t: ArrayLike) -> NDArray[np.float64]:
-        """rho at times t [s]."""
-        return _piecewise(np.asarray(t, float), self.rho_times, self.rho_values, self.rho_interp)
+        """rho at times t [s], as the core reads it (same shape as t)."""
+        tt = np.asarray(t, float)
+        return _core.fault_at(self.to_core(), tt.ravel())[0].reshape(tt.shape)
 
     def bias_at(self, t: ArrayLike) -> NDArray[np.float64]:
-        """f at times t [s], in N."""
+        """f at times t [s], in N, as the core reads it (same shape as t)."""
         tt = np.asarray(t, float)
-        f = np.full_like(tt, self.bias_constant)
-        for amp, omega, phase in self.bias_sinusoids:
-            f = f + amp * np.sin(omega * tt + phase)
-        if self.bias_times:
-            f = f + _piecewise(tt, self.bias_times, self.bias_values, self.bias_interp)
-        return f
+        return _core.fault_at(self.to_core(), tt.ravel())[1].reshape(tt.shape)
 
     def replace(self, **changes: Any) -> FaultProfile:
         """A copy with some fields changed (validated again)."""

@@ -188,23 +188,38 @@ class SimResult:
         c = np.concatenate([[0.0], np.cumsum(self.contact_force)])
         return self.time[n - 1:], (c[n:] - c[:-n]) / n
 
-    def recovery_time(self, band: float = 10.0) -> float | None:
-        """Seconds from the fault onset (``scenario.fault.fault_time``) until the span-averaged
-        contact force (``span_mean``) enters reference +/- band [N] and stays there to the end
-        of the run; 0 if it never leaves the band, None if there is no fault or it does not
-        recover (or the run diverged)."""
+    def recovery_time(self, band: float = 10.0, dwell: float | None = None) -> float | None:
+        """Seconds from the fault (``scenario.fault.fault_time``) until the span-averaged
+        contact force (``span_mean``, which removes the catenary's ripple) is back within
+        reference +/- band [N].
+
+        - ``dwell=None``: back for good, i.e. inside the band from then to the end of the run.
+          One late excursion (noise) makes it None.
+        - ``dwell`` [s]: back for at least `dwell` seconds without a break; robust to a late
+          excursion, e.g. ``dwell = 5 * L / v``.
+
+        0 if the force never leaves the band; None if there is no fault, the run diverged, or it
+        is not back (for `dwell` s) before the run ends."""
+        b = check.positive("band", band)
+        d = None if dwell is None else check.positive("dwell", dwell)
         t_fault = self.scenario.fault.fault_time
         if t_fault is None or self.diverged:
             return None
         t, m = self.span_mean()
         after = t >= t_fault
-        outside = np.abs(m[after] - self.scenario.reference) > float(band)
-        if not outside.any():
+        t, inside = t[after], np.abs(m[after] - self.scenario.reference) <= b
+        if inside.all():
             return 0.0
-        last = int(np.flatnonzero(outside)[-1])
-        if last == outside.size - 1:
-            return None
-        return float(t[after][last + 1] - t_fault)
+        if d is None:
+            last_out = int(np.flatnonzero(~inside)[-1])
+            return None if last_out == inside.size - 1 else float(t[last_out + 1] - t_fault)
+        # The first stretch inside the band that lasts `dwell` seconds.
+        edges = np.diff(np.concatenate([[False], inside, [False]]).astype(np.int8))
+        starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+        for a, z in zip(starts, ends, strict=True):
+            if t[z] - t[a] >= d:
+                return float(t[a] - t_fault)
+        return None
 
     def to_pandas(self) -> Any:
         """A pandas DataFrame indexed by time [s] (needs pandas)."""

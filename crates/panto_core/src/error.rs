@@ -33,11 +33,13 @@ pub enum Rule {
         /// The step [s].
         dt: f64,
     },
-    /// Breakpoint times strictly increasing: greater than the one before.
-    StrictlyIncreasing {
+    /// Breakpoint times that do not decrease: at least the one before.
+    NotDecreasing {
         /// The time before it [s].
         previous: f64,
     },
+    /// A breakpoint time given twice is a step; three times is one too many.
+    AtMostTwice,
     /// Exactly `expected` entries (the value is the count given).
     Length {
         /// Entries needed.
@@ -147,9 +149,12 @@ impl fmt::Display for CoreError {
             Rule::WholeSteps { dt } => {
                 write!(f, " must be a whole number of steps dt = {dt:?}, got {v:?}")
             }
-            Rule::StrictlyIncreasing { previous } => write!(
+            Rule::NotDecreasing { previous } => {
+                write!(f, " must not decrease, got {v:?} after {previous:?}")
+            }
+            Rule::AtMostTwice => write!(
                 f,
-                " must be strictly increasing (no duplicates), got {v:?} after {previous:?}"
+                " = {v:?} repeats a time twice already (one repeat makes a step), got a third"
             ),
             Rule::Length { expected } => write!(f, " must have {expected} entries, got {v}"),
             Rule::SameLength { other, len } => {

@@ -45,8 +45,9 @@ pub struct Piecewise {
 }
 
 impl Piecewise {
-    /// Validates: at least one point, equal lengths, finite, times strictly increasing. Errors
-    /// name `fields`.
+    /// Validates: at least one point, equal lengths, finite, times not decreasing, a time at
+    /// most twice (twice = a step: the profile jumps there, and takes the later value at the
+    /// step's time). Errors name `fields`.
     pub fn new(
         fields: BreakpointFields,
         times: Vec<f64>,
@@ -278,7 +279,7 @@ impl FaultProfile {
 }
 
 /// The rule of every breakpoint profile: at least one point, as many values as times, all
-/// finite, times strictly increasing.
+/// finite, times not decreasing, no time more than twice (two equal times are a step).
 pub fn check_breakpoints(
     fields: BreakpointFields,
     times: &[f64],
@@ -300,15 +301,18 @@ pub fn check_breakpoints(
     all_finite(fields.times, times)?;
     all_finite(fields.values, values)?;
     for i in 1..times.len() {
-        if times[i] <= times[i - 1] {
+        if times[i] < times[i - 1] {
             return Err(CoreError::at(
                 fields.times,
                 i,
                 times[i],
-                Rule::StrictlyIncreasing {
+                Rule::NotDecreasing {
                     previous: times[i - 1],
                 },
             ));
+        }
+        if i >= 2 && times[i] == times[i - 1] && times[i] == times[i - 2] {
+            return Err(CoreError::at(fields.times, i, times[i], Rule::AtMostTwice));
         }
     }
     Ok(())
@@ -451,9 +455,8 @@ mod tests {
     }
 
     #[test]
-    fn new_refuses_times_not_strictly_increasing() {
+    fn new_refuses_decreasing_times_and_a_time_thrice() {
         for (times, index, previous) in [
-            (vec![0.0, 2.0, 2.0], 2, 2.0),
             (vec![0.0, 3.0, 1.0], 2, 3.0),
             (vec![5.0, -1.0, 7.0], 1, 5.0),
         ] {
@@ -462,9 +465,35 @@ mod tests {
             assert_eq!(path(&e), std::format!("fault.rho_times[{index}]"));
             assert_eq!(e.value, times[index]);
             assert!(
-                matches!(e.rule, Rule::StrictlyIncreasing { previous: p } if p == previous),
+                matches!(e.rule, Rule::NotDecreasing { previous: p } if p == previous),
                 "{times:?}: {e:?}"
             );
+        }
+        let e = Piecewise::new(
+            RHO_FIELDS,
+            vec![0.0, 2.0, 2.0, 2.0],
+            vec![1.0; 4],
+            Interp::Linear,
+        )
+        .unwrap_err();
+        assert_eq!(path(&e), "fault.rho_times[3]");
+        assert!(matches!(e.rule, Rule::AtMostTwice));
+    }
+
+    #[test]
+    fn a_repeated_time_is_an_exact_step() {
+        for interp in [Interp::Linear, Interp::Hold] {
+            let p = Piecewise::new(
+                RHO_FIELDS,
+                vec![0.0, 2.0, 2.0, 4.0],
+                vec![1.0, 1.0, 0.5, 0.3],
+                interp,
+            )
+            .unwrap();
+            // Before the step the old value, from its instant on the new one.
+            assert_eq!(p.at(2.0 - 1e-12), 1.0);
+            assert_eq!(p.at(2.0), 0.5);
+            assert_eq!(p.leaves(1.0), Some(2.0));
         }
     }
 
@@ -520,11 +549,11 @@ mod tests {
         assert_eq!(path(&fault.validate().unwrap_err()), "fault.bias_constant");
         let mut fault = FaultProfile::none();
         fault.bias.piecewise = Some(Piecewise {
-            times: vec![0.0, 0.0],
-            values: vec![1.0, 2.0],
+            times: vec![0.0, 1.0, 0.5],
+            values: vec![1.0, 2.0, 3.0],
             interp: Interp::Hold,
         });
-        assert_eq!(path(&fault.validate().unwrap_err()), "fault.bias_times[1]");
+        assert_eq!(path(&fault.validate().unwrap_err()), "fault.bias_times[2]");
     }
 
     #[test]

@@ -66,7 +66,7 @@ fn bad_inputs_name_the_field_and_value() {
 
     let e = Piecewise::new(
         RHO_FIELDS,
-        vec![0.0, 1.0, 1.0],
+        vec![0.0, 1.0, 0.5],
         vec![1.0, 0.5, 0.4],
         Interp::Linear,
     )

@@ -28,6 +28,9 @@ const MAX_NOISE_BYTES: u64 = panto_core::sim::DEFAULT_MAX_OUTPUT_BYTES;
 /// Most worker threads a batch starts (each costs a thread stack).
 const MAX_WORKERS: usize = 1024;
 
+/// Two numpy arrays handed back together.
+type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 fn findings(
     found: impl Iterator<Item = panto_core::plausible::Implausible>,
 ) -> Vec<(String, f64, String)> {
@@ -129,6 +132,20 @@ mod _core {
     fn check_scenario(spec: &Bound<'_, PyAny>) -> PyResult<Vec<(String, f64, String)>> {
         let sc = scenario_from(&as_dict(spec, "scenario")?)?;
         Ok(findings(sc.implausible()))
+    }
+
+    /// rho(t) and f(t) [N] of a fault spec at the times `t` [s]: the core's own reading of the
+    /// profiles (interpolation, steps at repeated times, sinusoids).
+    #[pyfunction]
+    fn fault_at<'py>(
+        py: Python<'py>,
+        spec: &Bound<'py, PyAny>,
+        t: &Bound<'py, PyAny>,
+    ) -> PyResult<ArrayPair<'py>> {
+        let f = fault_from(&as_dict(spec, "fault")?)?;
+        let (rho, bias): (Vec<f64>, Vec<f64>) =
+            float_vec(t, "t")?.into_iter().map(|tt| f.at(tt)).unzip();
+        Ok((rho.into_pyarray(py), bias.into_pyarray(py)))
     }
 
     /// The fault's onsets [s] (`rho`, `bias`, and `fault_time`: the later of the two present,

@@ -184,8 +184,8 @@ def _rho_value(sc: pt.Scenario, v: float) -> tuple[float, ...]:
 
 
 def _dup_times(times: tuple[float, ...]) -> tuple[float, ...]:
-    # The last time repeated (a duplicate; for one breakpoint, a second one at the same time).
-    return (*times, times[-1])
+    # The last time given three times: twice is an exact step, three times is refused.
+    return (*times, times[-1], times[-1])
 
 
 def _noise_core(d: dict[str, Any], v: float) -> None:

@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import _checks as check
 from . import _core
 from ._spec import AdaptiveFtcSpec, AdaptiveGainsSpec, FixedGainSpec, PassiveSpec, PISpec
-from .errors import InputError
+from .errors import InputError, require
 
 
 class HasP(Protocol):
@@ -74,7 +74,7 @@ class FixedGain:
         Q defaults to the LMI's Bryson weights diag(1, 100, 100, 1e4, 1e4) (chi ~ 1 N s,
         velocities ~ 0.1 m/s, displacements ~ 1 cm); R [1/N^2] to 1e-4 (u ~ 100 N).
         """
-        import control
+        control = require("control", "control", "FixedGain.lqr")
 
         from .model import plant_matrices
         from .params import PantographParams

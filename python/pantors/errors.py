@@ -62,3 +62,13 @@ def warn_implausible(findings: list[tuple[str, float, str]], stacklevel: int = 3
 
     for field, value, message in findings:
         warnings.warn(PlausibilityWarning(field, value, message), stacklevel=stacklevel)
+
+
+def require(module: str, extra: str, what: str) -> Any:
+    """Imports an optional dependency, or raises ImportError saying which extra brings it."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError as err:
+        raise ImportError(f"{what} needs {module}: pip install 'pantors[{extra}]'") from err

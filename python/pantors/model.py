@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _core
-from .errors import InputError
+from .errors import InputError, require
 from .params import PantographParams
 
 STATE_NAMES = ("x1_dot", "x2_dot", "x1", "x2")
@@ -35,11 +35,7 @@ def plant_statespace(params: PantographParams | None = None) -> dict[str, Any]:
     Returns {"plant": inputs [u, w1, w2] -> output F_c = C x, "augmented": inputs
     [u, w1, y_r, w2] -> outputs [F_c, chi]}. Needs the optional ``control`` package.
     """
-    try:
-        import control
-    except ImportError as err:  # pragma: no cover - depends on the environment
-        raise ImportError("plant_statespace needs python-control: pip install 'pantors[control]'"
-                          ) from err
+    control = require("control", "control", "plant_statespace")
     m = plant_matrices(params)
     b = np.hstack([m["B1"], m["B1"], m["B2"]])
     plant = control.ss(m["A"], b, m["C"], np.zeros((1, 3)), inputs=["u", "w1", "w2"],

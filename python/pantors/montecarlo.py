@@ -119,7 +119,9 @@ def plot_monte_carlo(mc: MonteCarloResult, path: Path) -> Path:
     spread = 100 * mc.params_spread
     fig.suptitle(f"Monte Carlo: {len(mc.seeds)} runs per controller, window "
                  f"{mc.window[0]:g}-{mc.window[1]:g} s, plant spread +/-{spread:g} %")
-    return plots._save(fig, path)
+    plots.save(fig, path)
+    plots.plt.close(fig)
+    return path
 
 
 def write_monte_carlo(mc: MonteCarloResult, out: Path) -> list[Path]:

@@ -1,19 +1,34 @@
-"""Figures of a run (matplotlib, Agg backend): the paper's Figs. 2-4 and the adaptive estimates."""
+"""Figures of runs (matplotlib): the paper's Figs. 2-4, one panel per controller, the adaptive
+estimates and the actuator's effort.
+
+Every function returns its matplotlib Figure, so it can be restyled; `path` saves it too (PNG,
+120 dpi). Functions that draw one panel take `ax=` to draw into an axes of your own. pantors
+does not choose a backend; in a script without a display, matplotlib falls back to Agg.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
+from .model import AUGMENTED_STATE_NAMES
+from .results import SimResult
 
-from .model import AUGMENTED_STATE_NAMES  # noqa: E402
-from .results import SimResult  # noqa: E402
+#: Line styles cycled over the runs, so runs that nearly coincide stay distinguishable.
+_STYLES = ("-", "--", "-.", ":")
+
+
+def save(fig: Figure, path: Path | str | None) -> Figure:
+    """Writes `fig` to `path` (if given) after a tight layout; returns the figure."""
+    if path is not None:
+        fig.tight_layout()
+        fig.savefig(path, dpi=120)
+    return fig
 
 
 def _mark_fault(ax: Axes, res: SimResult) -> None:
@@ -23,67 +38,79 @@ def _mark_fault(ax: Axes, res: SimResult) -> None:
                    label=f"fault at {t_fault:g} s")
 
 
-def _save(fig: plt.Figure, path: Path) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+def _note_start(ax: Axes, t_min: float) -> None:
+    """Says on the figure why the trace starts late."""
+    if t_min > 0:
+        ax.annotate(f"first {t_min:g} s not shown: the start-up from x0 (the paper's frame 1 m "
+                    "off) would dwarf the rest", xy=(0.01, 0.02), xycoords="axes fraction",
+                    fontsize=7, color="0.35")
 
 
-def _zoom_past_start(ax: Axes, res: SimResult, values: np.ndarray, unit: str) -> None:
+def _zoom_past_start(ax: Axes, times: np.ndarray, values: np.ndarray, unit: str) -> None:
     """Scale the axis to the run after its first 0.2 s when the start-up transient (the paper's
-    x2(0) = 1 m) would flatten the rest, and say how far the transient went."""
-    split = res.time >= min(0.2, float(res.time[-1]))
+    x2(0) = 1 m) would flatten the rest, and say on the figure how far the transient went."""
+    split = times >= min(0.2, float(times[-1]))
     late, early = values[split], values[~split]
     lo, hi = float(late.min()), float(late.max())
     pad = 0.1 * (hi - lo) if hi > lo else 1.0
     if early.size and (early.min() < lo - 3 * pad or early.max() > hi + 3 * pad):
         ax.set_ylim(lo - pad, hi + pad)
-        ax.annotate(f"first 0.2 s off scale: {early.min():.4g} to {early.max():.4g} {unit}",
-                    xy=(0.01, 0.9), xycoords="axes fraction", fontsize=8)
+        ax.annotate(f"first 0.2 s (start-up from x0) off scale: {early.min():.4g} to "
+                    f"{early.max():.4g} {unit}", xy=(0.01, 0.9), xycoords="axes fraction",
+                    fontsize=8)
 
 
-def _two_masses(res: SimResult, path: Path, cols: tuple[int, int], scale: float, unit: str,
-                title: str) -> Path:
-    """Head (top) and frame (bottom) state columns of xbar, times `scale`, in `unit`."""
+def _as_runs(results: SimResult | Mapping[str, SimResult]) -> Mapping[str, SimResult]:
+    return {"run": results} if isinstance(results, SimResult) else results
+
+
+def _two_masses(results: SimResult | Mapping[str, SimResult], cols: tuple[int, int],
+                scale: float, unit: str, title: str, path: Path | str | None) -> Figure:
+    """Head (top) and frame (bottom) state columns of xbar, times `scale`, in `unit`, one line
+    per run."""
+    runs = _as_runs(results)
     fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
-    names = ("head", "frame")
-    for ax, col, name in zip(axes, cols, names, strict=True):
-        values = scale * res.states[:, col]
-        ax.plot(res.time, values, lw=0.6)
+    for ax, col, name in zip(axes, cols, ("head", "frame"), strict=True):
+        for i, (label, res) in enumerate(runs.items()):
+            values = scale * res.states[:, col]
+            ax.plot(res.time, values, lw=0.6, ls=_STYLES[i % len(_STYLES)], label=label)
+        first = next(iter(runs.values()))
+        _zoom_past_start(ax, first.time, scale * first.states[:, col], unit)
+        _mark_fault(ax, first)
         ax.set_ylabel(f"{AUGMENTED_STATE_NAMES[col]} ({name}) [{unit}]")
-        _zoom_past_start(ax, res, values, unit)
-        _mark_fault(ax, res)
         ax.grid(alpha=0.3)
-    axes[0].legend(loc="upper right")
+    axes[0].legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(title)
-    return _save(fig, path)
+    return save(fig, path)
 
 
-def plot_displacements(res: SimResult, path: Path) -> Path:
-    """Fig. 2: displacements x1 (head) and x2 (frame) [mm]."""
-    return _two_masses(res, path, (3, 4), 1e3, "mm", "Displacements of the masses (paper Fig. 2)")
+def plot_displacements(results: SimResult | Mapping[str, SimResult],
+                       path: Path | str | None = None,
+                       title: str = "Displacements of the masses") -> Figure:
+    """Displacements x1 (head) and x2 (frame) [mm] of one run or of several side by side (the
+    paper's Fig. 2 for its runs)."""
+    return _two_masses(results, (3, 4), 1e3, "mm", title, path)
 
 
-def plot_velocities(res: SimResult, path: Path) -> Path:
-    """Fig. 3: velocities x1' and x2' [m/s]."""
-    return _two_masses(res, path, (1, 2), 1.0, "m/s", "Velocities of the masses (paper Fig. 3)")
+def plot_velocities(results: SimResult | Mapping[str, SimResult],
+                    path: Path | str | None = None,
+                    title: str = "Velocities of the masses") -> Figure:
+    """Velocities x1' and x2' [m/s] of one run or of several (the paper's Fig. 3)."""
+    return _two_masses(results, (1, 2), 1.0, "m/s", title, path)
 
 
-#: Line styles cycled over the runs, so runs that nearly coincide stay distinguishable.
-_STYLES = ("-", "--", "-.", ":")
-
-
-def plot_contact_force(results: Mapping[str, SimResult], path: Path,
-                       t_min: float = 0.0, title: str = "Contact force") -> Path:
+def plot_contact_force(results: SimResult | Mapping[str, SimResult],
+                       path: Path | str | None = None, t_min: float = 0.0,
+                       title: str = "Contact force") -> Figure:
     """The contact force of each run against the reference, fault instant marked (the paper's
     Fig. 4 for its runs); below it the force averaged over one span passage L / v
     (``SimResult.span_mean``), which removes the catenary's ripple and shows the mean level the
-    controllers hold."""
-    first = next(iter(results.values()))
+    runs hold. For more than two runs ``plot_contact_force_panels`` reads better."""
+    runs = _as_runs(results)
+    first = next(iter(runs.values()))
     fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
-    for i, (name, res) in enumerate(results.items()):
+    for i, (name, res) in enumerate(runs.items()):
         style = _STYLES[i % len(_STYLES)]
         keep = res.time >= t_min
         axes[0].plot(res.time[keep], res.contact_force[keep], lw=0.5, ls=style, label=name,
@@ -95,16 +122,71 @@ def plot_contact_force(results: Mapping[str, SimResult], path: Path,
                    label=f"reference {first.scenario.reference:g} N")
         _mark_fault(ax, first)
         ax.grid(alpha=0.3)
+    _note_start(axes[0], t_min)
     p = first.scenario.params
     axes[0].set_ylabel("contact force F_c [N]")
     axes[1].set_ylabel(f"F_c averaged over a span ({p.span_length / p.speed:.2f} s) [N]")
     axes[1].set_xlabel("time [s]")
     axes[1].legend(loc="upper right", fontsize=8, ncol=2)
     fig.suptitle(title)
-    return _save(fig, path)
+    return save(fig, path)
 
 
-def plot_adaptive(res: SimResult, path: Path) -> Path:
+def plot_contact_force_panel(res: SimResult, ax: Axes, t_min: float = 0.0,
+                             label: str = "") -> Axes:
+    """One run into `ax`: the raw contact force as a light trace, its span mean over it, the
+    reference and the fault instant."""
+    keep = res.time >= t_min
+    ax.plot(res.time[keep], res.contact_force[keep], lw=0.4, color="0.7", label="F_c")
+    t, mean = res.span_mean()
+    ax.plot(t[t >= t_min], mean[t >= t_min], lw=1.4, color="tab:blue",
+            label="averaged over a span")
+    ax.axhline(res.scenario.reference, color="k", ls="--", lw=1, label="reference")
+    _mark_fault(ax, res)
+    ax.set_title(label, fontsize=10)
+    ax.set_ylabel("F_c [N]")
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_contact_force_panels(results: Mapping[str, SimResult], path: Path | str | None = None,
+                              t_min: float = 0.0, title: str = "Contact force") -> Figure:
+    """One panel per run, on shared axes, so no trace hides another."""
+    fig, axes = plt.subplots(len(results), 1, figsize=(10, 2.4 * len(results) + 0.8),
+                             sharex=True, sharey=True, squeeze=False)
+    for ax, (name, res) in zip(axes[:, 0], results.items(), strict=True):
+        plot_contact_force_panel(res, ax, t_min, name)
+    axes[0, 0].legend(loc="upper right", fontsize=7, ncol=4)
+    _note_start(axes[-1, 0], t_min)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle(title)
+    return save(fig, path)
+
+
+def plot_effort(results: Mapping[str, SimResult], path: Path | str | None = None,
+                t_min: float = 0.0, title: str = "Control effort") -> Figure:
+    """Per run, the commanded uplift u and the force the actuator delivers [N]."""
+    fig, axes = plt.subplots(len(results), 1, figsize=(10, 2.2 * len(results) + 0.8),
+                             sharex=True, squeeze=False)
+    for ax, (name, res) in zip(axes[:, 0], results.items(), strict=True):
+        keep = res.time >= t_min
+        ax.plot(res.time[keep], res.u[keep], lw=0.5, color="tab:orange", label="u commanded")
+        ax.plot(res.time[keep], res.u_applied[keep], lw=0.6, color="tab:blue",
+                label="delivered")
+        ax.set_yscale("symlog", linthresh=100.0)
+        ax.set_title(name, fontsize=10)
+        ax.set_ylabel("force [N]")
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(loc="upper right", fontsize=7)
+    _note_start(axes[-1, 0], t_min)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle(title)
+    return save(fig, path)
+
+
+def plot_adaptive(res: SimResult, path: Path | str | None = None,
+                  title: str = "Adaptive estimates and the actuator's loss of effectiveness"
+                  ) -> Figure:
     """The adaptive estimates K1hat, k4hat, k5hat and the loss of effectiveness rho(t)."""
     fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
     labels = ("chi", "x1'", "x2'", "x1", "x2")
@@ -123,5 +205,5 @@ def plot_adaptive(res: SimResult, path: Path) -> Path:
     axes[3].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(alpha=0.3)
-    fig.suptitle("Adaptive estimates and the actuator's loss of effectiveness")
-    return _save(fig, path)
+    fig.suptitle(title)
+    return save(fig, path)

@@ -138,19 +138,29 @@ def reproduce(out: Path, seed: int = 0, progress: bool = True) -> Reproduction:
     results = dict(zip(scenarios.keys(), runs[:len(scenarios)], strict=True))
     results_limited = dict(zip(limited.keys(), runs[len(scenarios):], strict=True))
     adaptive = results["adaptive FTC"]
-    files = [
-        plots.plot_displacements(adaptive, out / "fig2_displacements.png"),
-        plots.plot_velocities(adaptive, out / "fig3_velocities.png"),
-        plots.plot_contact_force({k: results[k] for k in ("adaptive FTC", "passive 100 N")},
-                                 out / "fig4_contact_force.png", t_min=0.5,
-                                 title="Contact force (paper Fig. 4)"),
-        plots.plot_contact_force(results, out / "contact_force_all_controllers.png", t_min=0.5,
-                                 title="Contact force, four controllers, ideal actuator"),
-        plots.plot_contact_force(results_limited, out / "contact_force_realistic_actuator.png",
-                                 t_min=0.5, title="Contact force, four controllers, actuator "
-                                 f"{_describe(REALISTIC_ACTUATOR)}"),
-        plots.plot_adaptive(adaptive, out / "adaptive_parameters.png"),
-    ]
+    panels = {"adaptive FTC": adaptive, "passive 100 N": results["passive 100 N"]}
+    figures = {
+        "fig2_displacements.png": plots.plot_displacements(
+            panels, title="Displacements of the masses (paper Fig. 2, with the passive run)"),
+        "fig3_velocities.png": plots.plot_velocities(
+            panels, title="Velocities of the masses (paper Fig. 3, with the passive run)"),
+        "fig4_contact_force.png": plots.plot_contact_force(
+            panels, t_min=0.5, title="Contact force (paper Fig. 4)"),
+        "contact_force_all_controllers.png": plots.plot_contact_force_panels(
+            results, t_min=0.5, title="Contact force, four controllers, ideal actuator"),
+        "contact_force_realistic_actuator.png": plots.plot_contact_force_panels(
+            results_limited, t_min=0.5,
+            title=f"Contact force, four controllers, actuator {_describe(REALISTIC_ACTUATOR)}"),
+        "effort_realistic_actuator.png": plots.plot_effort(
+            results_limited, t_min=0.5, title="Commanded and delivered force, actuator "
+            f"{_describe(REALISTIC_ACTUATOR)}"),
+        "adaptive_parameters.png": plots.plot_adaptive(adaptive),
+    }
+    files = []
+    for name, fig in figures.items():
+        plots.save(fig, out / name)
+        plots.plt.close(fig)
+        files.append(out / name)
     rows = metrics_rows(results)
     rows_limited = metrics_rows(results_limited)
     recovery = recovery_rows(results)

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from . import _checks as check
 from . import _core
 from ._spec import SimResultSpec
-from .errors import InputError
+from .errors import InputError, require
 from .model import AUGMENTED_STATE_NAMES
 
 if TYPE_CHECKING:
@@ -223,7 +223,7 @@ class SimResult:
 
     def to_pandas(self) -> Any:
         """A pandas DataFrame indexed by time [s] (needs pandas)."""
-        import pandas as pd
+        pd = require("pandas", "pandas", "SimResult.to_pandas")
 
         cols: dict[str, NDArray[Any]] = {
             n: self.states[:, i] for i, n in enumerate(AUGMENTED_STATE_NAMES)}
@@ -239,7 +239,7 @@ class SimResult:
     def to_control(self) -> Any:
         """A ``control.TimeResponseData`` with labelled states, inputs [u, u_applied, omega1,
         omega2] and outputs [contact_force, contact_force_raw] (needs python-control)."""
-        import control
+        control = require("control", "control", "SimResult.to_control")
 
         inputs = np.vstack([self.u, self.u_applied, self.omega[:, 0], self.omega[:, 1]])
         outputs = np.vstack([self.contact_force, self.contact_force_raw])

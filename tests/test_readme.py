@@ -1,0 +1,28 @@
+"""The README's quick start runs as printed (its Monte Carlo cut to 4 seeds), and an optional
+import that is missing says which extra brings it."""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+from pantors.errors import require
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def test_quick_start_runs() -> None:
+    text = README.read_text()
+    block = re.search(r"## Quick start\n\n```python\n(.*?)```", text, re.S)
+    assert block is not None
+    code = block.group(1).replace("range(100)", "range(4)")
+    exec(compile(code, "README quick start", "exec"), {})  # noqa: S102
+
+
+def test_a_missing_extra_is_named(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "pandas", None)  # as if not installed
+    with pytest.raises(ImportError, match=r"pip install 'pantors\[pandas\]'"):
+        require("pandas", "pandas", "SimResult.to_pandas")

@@ -46,3 +46,22 @@ def test_montecarlo_cli(tmp_path: Path) -> None:
     data = json.loads((tmp_path / "montecarlo.json").read_text())
     assert set(data["summary"]) == {"adaptive FTC", "passive 100 N", "fixed LMI gain K1", "PI"}
     assert (tmp_path / "montecarlo.png").stat().st_size > 1000
+
+
+def test_montecarlo_cli_states_its_window_and_warns_when_it_straddles_the_fault(
+        tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from pantors.cli import main
+
+    assert main(["montecarlo", "--runs", "1", "--t-end", "12", "--no-progress", "--out",
+                 str(tmp_path)]) == 0
+    out = capsys.readouterr()
+    assert "straddles the fault at 10 s" in out.err
+    assert "metrics over 7-12 s" in out.out
+
+
+def test_cli_usage_errors_have_no_traceback(capsys) -> None:  # type: ignore[no-untyped-def]
+    from pantors.cli import main
+
+    assert main(["montecarlo", "--runs", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "runs must be >= 1" in err and "Traceback" not in err

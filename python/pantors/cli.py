@@ -64,6 +64,12 @@ def _run(args: argparse.Namespace) -> int:
         scenarios = paper_runs()
         base = next(iter(scenarios.values())).replace(t_end=args.t_end)
         window = (max(0.0, args.t_end - 5.0), args.t_end)
+        t_fault = base.fault.fault_time
+        if t_fault is not None and window[0] < t_fault < window[1]:
+            print(f"pantors: warning: the metrics window {window[0]:g}-{window[1]:g} s "
+                  f"straddles the fault at {t_fault:g} s, so it mixes the healthy and the "
+                  f"faulty actuator; use --t-end >= {t_fault + 5.0:g} (or <= {t_fault:g})",
+                  file=sys.stderr)
         result = run_monte_carlo(base, {k: v.controller for k, v in scenarios.items()},
                                  args.runs, window=window, seed=args.seed,
                                  params_spread=args.spread, workers=args.workers,

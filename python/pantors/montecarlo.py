@@ -18,7 +18,8 @@ from .scenario import Scenario
 from .simulate import simulate_batch
 
 #: Metrics summarised across runs.
-SUMMARY_FIELDS = ("mean", "std", "stat_min", "stat_max", "loss_of_contact_pct", "rms_error")
+SUMMARY_FIELDS = ("mean", "std", "stat_min", "stat_max", "loss_of_contact_pct", "rms_error",
+                  "u_rms", "applied_rms", "limited_pct")
 
 
 @dataclass(frozen=True)
@@ -54,7 +55,9 @@ class MonteCarloResult:
     def markdown(self) -> str:
         """The summary as a markdown table: median [5 %, 95 %] across runs."""
         head = ["controller", "runs", "diverged"] + [f.replace("_", " ") for f in SUMMARY_FIELDS]
-        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        lines = [f"{len(self.seeds)} runs per controller; metrics over {self.window[0]:g}-"
+                 f"{self.window[1]:g} s; plant spread +/-{100 * self.params_spread:g} %", "",
+                 "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for name, row in self.summary().items():
             cells = [name, str(row["runs"]), str(row["diverged"])]
             for f in SUMMARY_FIELDS:

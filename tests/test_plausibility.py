@@ -60,3 +60,14 @@ def test_fault_time_covers_bias_faults() -> None:
     assert pt.FaultProfile(bias_times=(0.0, 3.0), bias_values=(0.0, 20.0),
                            bias_interp="hold").fault_time == 3.0
     assert pt.FaultProfile.none().fault_time is None
+
+
+def test_a_design_near_the_feasibility_limit_says_why_it_diverges() -> None:
+    """Scale 0.96 is verified by the LMI but too stiff for the paper's gains at dt = 1e-5 s:
+    the divergence warning says it blew up at the start and what to try."""
+    design = pt.design_lmi(pt.PantographParams(), uncertainty_scale=0.96)
+    assert design.verified
+    sc = pt.Scenario.paper(controller=pt.AdaptiveFtc(design), t_end=10.0)
+    with pytest.warns(pt.DivergenceWarning, match="RK4 at dt = 1e-05 s is most likely unstable"):
+        res = pt.simulate(sc)
+    assert res.diverged_at is not None and res.diverged_at < 1e-4

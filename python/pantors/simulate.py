@@ -20,11 +20,23 @@ class DivergenceWarning(RuntimeWarning):
     """A run stopped because its state became non-finite or left its bounds."""
 
 
+#: A run that diverges within this many steps is most likely RK4 going unstable at the start.
+EARLY_DIVERGENCE_STEPS = 100
+
+
 def _warn_if_diverged(res: SimResult, label: str = "") -> SimResult:
-    if res.diverged:
+    if res.diverged and res.diverged_at is not None:
+        sc = res.scenario
+        steps = round(res.diverged_at / sc.dt)
+        hint = ""
+        if steps <= EARLY_DIVERGENCE_STEPS:
+            hint = (f". It blew up within {steps} steps: RK4 at dt = {sc.dt:g} s is most likely "
+                    "unstable for this start (a stiff controller, e.g. adaptive laws on a design "
+                    "near its LMI's feasibility limit, or a start far from the operating "
+                    "point): try a smaller dt or an x0 near the operating point")
         warnings.warn(f"simulation{label} diverged at t = {res.diverged_at:.6g} s (state not "
-                      f"finite or |x1|, |x2| > {res.scenario.divergence_bound} m); the result "
-                      f"stops there", DivergenceWarning, stacklevel=3)
+                      f"finite or |x1|, |x2| > {sc.divergence_bound} m); the result stops there"
+                      f"{hint}", DivergenceWarning, stacklevel=3)
     return res
 
 

@@ -19,13 +19,12 @@ use crate::params::PantographParams;
 use crate::plant::{Catenary, Plant, PlantInputs, plant_part};
 use crate::plausible::{Implausible, Slip, outside};
 
-/// Size of the joined state: xbar (5), the controller's own state and the actuator's force.
-pub const JOINED_STATES: usize = 5 + CONTROLLER_STATES + 1;
+/// Size of the joined state: xbar (5) and the controller's own state; with an [`Actuator`],
+/// one more for the force it delivers (so the ideal actuator's loop carries no extra state).
+pub const JOINED_STATES: usize = 5 + CONTROLLER_STATES;
 
-/// Where the dynamic actuator's force [N] sits in the joined state.
-const ACTUATOR_FORCE: usize = 5 + CONTROLLER_STATES;
-
-type Joined = SVector<f64, JOINED_STATES>;
+/// Where a limited actuator's force [N] sits in its loop's joined state.
+const ACTUATOR_FORCE: usize = JOINED_STATES;
 
 /// Number of f64 values recorded per sample (time, xbar, forces, u, rho, f, omega, controller).
 pub const RECORDED_VALUES_PER_SAMPLE: usize = 1 + 5 + 2 + 2 + 2 + 2 + CONTROLLER_STATES;
@@ -340,15 +339,74 @@ pub fn simulate(sc: &Scenario) -> Result<SimResult, CoreError> {
 pub fn simulate_until(sc: &Scenario, stop: &AtomicBool) -> Result<Option<SimResult>, CoreError> {
     sc.validate()?;
     Ok(match &sc.controller {
-        ControllerSpec::Passive(c) => run(sc, c, stop),
-        ControllerSpec::FixedGain(c) => run(sc, c, stop),
-        ControllerSpec::PI(c) => run(sc, c, stop),
-        ControllerSpec::AdaptiveFtc(c) => run(sc, c, stop),
+        ControllerSpec::Passive(c) => with_drive(sc, c, stop),
+        ControllerSpec::FixedGain(c) => with_drive(sc, c, stop),
+        ControllerSpec::PI(c) => with_drive(sc, c, stop),
+        ControllerSpec::AdaptiveFtc(c) => with_drive(sc, c, stop),
     })
 }
 
-/// The loop, monomorphised per controller so the step has no dynamic dispatch.
-fn run<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimResult> {
+/// What carries the demand rho u + f to the frame: the paper's ideal actuator, or an
+/// [`Actuator`] with limits. The loop is monomorphised over it, so the ideal case costs nothing.
+trait Drive {
+    /// Size of the loop's joined state with this drive.
+    const STATES: usize;
+    fn deliver(&self, demand: f64, state: f64) -> Delivered;
+    fn anti_windup(&self) -> bool;
+}
+
+struct Ideal;
+
+impl Drive for Ideal {
+    const STATES: usize = JOINED_STATES;
+
+    #[inline(always)]
+    fn deliver(&self, demand: f64, _state: f64) -> Delivered {
+        Delivered {
+            force: demand,
+            rate: 0.0,
+            limited: false,
+        }
+    }
+
+    #[inline(always)]
+    fn anti_windup(&self) -> bool {
+        false
+    }
+}
+
+impl Drive for Actuator {
+    const STATES: usize = JOINED_STATES + 1;
+
+    #[inline(always)]
+    fn deliver(&self, demand: f64, state: f64) -> Delivered {
+        Actuator::deliver(self, demand, state)
+    }
+
+    #[inline(always)]
+    fn anti_windup(&self) -> bool {
+        self.anti_windup
+    }
+}
+
+fn with_drive<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimResult> {
+    match &sc.actuator {
+        None => run::<C, Ideal, { JOINED_STATES }>(sc, ctrl, &Ideal, stop),
+        Some(a) => run::<C, Actuator, { JOINED_STATES + 1 }>(sc, ctrl, a, stop),
+    }
+}
+
+/// The loop, monomorphised per controller and drive so the step has no dynamic dispatch.
+fn run<C: Controller, D: Drive, const N: usize>(
+    sc: &Scenario,
+    ctrl: &C,
+    drive: &D,
+    stop: &AtomicBool,
+) -> Option<SimResult> {
+    debug_assert_eq!(N, D::STATES);
+    type Joined<const N: usize> = SVector<f64, N>;
+    // The actuator's force, for the drive that has one (a constant index, folded away).
+    let has_force = N > ACTUATOR_FORCE;
     let plant = Plant::new(&sc.params);
     let fault = &sc.fault;
     let reference = sc.reference;
@@ -360,8 +418,7 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimR
     let mut noise = NoiseSource::new(&sc.noise);
     let mut out = SimResult::with_capacity(sc.n_records());
 
-    let actuator = sc.actuator;
-    let mut y = Joined::zeros();
+    let mut y = Joined::<N>::zeros();
     for i in 0..5 {
         y[i] = sc.x0[i];
     }
@@ -390,7 +447,7 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimR
 
     // Joined derivative: returns the rate and, for recording, (u, rho, f, delivered force,
     // actuator limited).
-    let mut eval = |t: f64, y: &Joined, aero: AeroForces| -> (Joined, Stage) {
+    let mut eval = |t: f64, y: &Joined<N>, aero: AeroForces| -> (Joined<N>, Stage) {
         let xbar: Vector5<f64> = y.fixed_rows::<5>(0).into_owned();
         let z: ControllerState = y.fixed_rows::<CONTROLLER_STATES>(5).into_owned();
         let raw = plant.contact_force_raw(&plant_part(&xbar));
@@ -403,15 +460,9 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimR
         let (u, dz) = ctrl.evaluate(&m, &z);
         let (catenary, rho, f) = time_terms(t);
         let demand = rho * u + f;
-        let delivered = match &actuator {
-            None => Delivered {
-                force: demand,
-                rate: 0.0,
-                limited: false,
-            },
-            Some(a) => a.deliver(demand, y[ACTUATOR_FORCE]),
-        };
-        let mut d = Joined::zeros();
+        let state = if has_force { y[ACTUATOR_FORCE] } else { 0.0 };
+        let delivered = drive.deliver(demand, state);
+        let mut d = Joined::<N>::zeros();
         d.fixed_rows_mut::<5>(0)
             .copy_from(&plant.augmented_derivative_on(
                 &catenary,
@@ -423,8 +474,10 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimR
                 },
             ));
         d.fixed_rows_mut::<CONTROLLER_STATES>(5).copy_from(&dz);
-        d[ACTUATOR_FORCE] = delivered.rate;
-        if delivered.limited && actuator.is_some_and(|a| a.anti_windup) {
+        if has_force {
+            d[ACTUATOR_FORCE] = delivered.rate;
+        }
+        if delivered.limited && drive.anti_windup() {
             // Conditional integration: hold chi and the controller's own states.
             d[0] = 0.0;
             d.fixed_rows_mut::<CONTROLLER_STATES>(5).fill(0.0);
@@ -441,7 +494,7 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimR
     };
 
     // A dynamic actuator starts at what it is asked for at t = 0 (within its limits).
-    if let Some(a) = actuator.filter(Actuator::is_dynamic) {
+    if let Some(a) = sc.actuator.filter(|a| has_force && a.is_dynamic()) {
         let demand = eval(0.0, &y, AeroForces::default()).1.demand();
         y[ACTUATOR_FORCE] = a.saturate(demand).0;
     }
@@ -472,7 +525,7 @@ fn run<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimR
             out.omega.push(w.frame);
             out.omega.push(w.head);
             out.controller_states
-                .extend_from_slice(&y.as_slice()[5..ACTUATOR_FORCE]);
+                .extend_from_slice(&y.as_slice()[5..JOINED_STATES]);
         }
         if k == n {
             break;

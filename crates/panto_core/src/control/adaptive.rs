@@ -222,13 +222,13 @@ impl<T: RealField + Copy> AdaptiveFtc<T> {
     }
 
     /// s = Bbar1^T P xbar, the scalar every term of the controller is built on.
-    #[inline]
+    #[inline(always)]
     pub fn sliding_variable(&self, xbar: &SVector<T, 5>) -> T {
         self.p_b1.dot(xbar)
     }
 
     /// Commanded u [N] at time t [s] and the rates of the estimates (31), (33), (35).
-    #[inline]
+    #[inline(always)]
     pub fn output_and_rates(
         &self,
         t: T,
@@ -285,7 +285,7 @@ impl Controller for AdaptiveFtc<f64> {
         self.initial.to_vector()
     }
 
-    #[inline]
+    #[inline(always)]
     fn evaluate(&self, m: &Measurement, z: &ControllerState) -> (f64, ControllerState) {
         let (u, rates) = self.output_and_rates(m.t, &m.xbar, &AdaptiveState::from_vector(z));
         (u, rates.to_vector())

@@ -62,7 +62,7 @@ impl Passive {
 }
 
 impl Controller for Passive {
-    #[inline]
+    #[inline(always)]
     fn evaluate(&self, _m: &Measurement, _z: &ControllerState) -> (f64, ControllerState) {
         (self.uplift, ControllerState::zeros())
     }
@@ -94,7 +94,7 @@ impl FixedGain {
 }
 
 impl Controller for FixedGain {
-    #[inline]
+    #[inline(always)]
     fn evaluate(&self, m: &Measurement, _z: &ControllerState) -> (f64, ControllerState) {
         (self.k.dot(&m.xbar) + self.u0, ControllerState::zeros())
     }
@@ -130,7 +130,7 @@ impl PI {
 }
 
 impl Controller for PI {
-    #[inline]
+    #[inline(always)]
     fn evaluate(&self, m: &Measurement, _z: &ControllerState) -> (f64, ControllerState) {
         let e = m.reference - m.contact_force_raw;
         (

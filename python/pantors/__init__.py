@@ -23,6 +23,7 @@ from .params import PantographParams
 from .results import Metrics, SimResult
 from .scenario import Scenario
 from .simulate import DivergenceWarning, simulate, simulate_batch
+from .study import BatchMetrics, batch_metrics, monte_carlo, sweep
 
 __all__ = [
     "PI",
@@ -30,6 +31,7 @@ __all__ = [
     "AdaptiveFtc",
     "AdaptiveGains",
     "BatchInterrupted",
+    "BatchMetrics",
     "DivergenceWarning",
     "FaultProfile",
     "FixedGain",
@@ -43,13 +45,16 @@ __all__ = [
     "PlausibilityWarning",
     "Scenario",
     "SimResult",
+    "batch_metrics",
     "design_lmi",
     "max_feasible_uncertainty_scale",
+    "monte_carlo",
     "plant_matrices",
     "plant_statespace",
     "robustness_report",
     "simulate",
     "simulate_batch",
+    "sweep",
 ]
 
 __version__: str = _core.__version__

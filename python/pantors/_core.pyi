@@ -19,6 +19,7 @@ from pantors._spec import (
     NoiseSpec,
     ParamsSpec,
     PlantMatricesSpec,
+    RunMetricsSpec,
     ScenarioSpec,
     SimResultSpec,
     Vector,
@@ -28,7 +29,7 @@ __all__ = [
     "AdaptiveStepper", "check_actuator", "check_params", "check_fault", "check_noise",
     "check_controller", "check_gains", "check_scenario", "check_spd", "fault_at", "fault_onsets",
     "simulate",
-    "simulate_batch", "plant_matrices", "metrics", "effort", "low_pass", "paper_p",
+    "simulate_batch", "batch_metrics", "plant_matrices", "metrics", "effort", "low_pass", "paper_p",
     "noise_samples", "CONTACT_FORCE_CUTOFF_HZ",
     "__version__",
     "RECORDED_VALUES_PER_SAMPLE", "RECORDED_BYTES_PER_SAMPLE", "RATE_TRACKING_TIME",
@@ -63,6 +64,9 @@ def fault_onsets(spec: FaultSpec) -> tuple[float | None, float | None, float | N
 def check_spd(field: str, matrix: Matrix) -> None: ...
 def simulate(spec: ScenarioSpec) -> SimResultSpec: ...
 def simulate_batch(specs: list[ScenarioSpec], workers: int) -> list[SimResultSpec]: ...
+def batch_metrics(
+    specs: list[ScenarioSpec], windows: list[tuple[float, float]], workers: int
+) -> list[RunMetricsSpec | None]: ...
 def plant_matrices(params: ParamsSpec) -> PlantMatricesSpec: ...
 def metrics(
     time: NDArray[np.float64],

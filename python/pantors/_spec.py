@@ -182,3 +182,14 @@ class PlantMatricesSpec(TypedDict):
     Abar: NDArray[np.float64]
     Bbar1: NDArray[np.float64]
     Bbar2: NDArray[np.float64]
+
+
+class WindowMetricsSpec(MetricsSpec, EffortSpec):
+    """A window's contact-force metrics and control effort together."""
+
+
+class RunMetricsSpec(TypedDict):
+    """One scenario's streamed metrics: per window, its metrics or None (no samples)."""
+
+    diverged_at: float | None
+    windows: list[WindowMetricsSpec | None]

@@ -7,7 +7,10 @@ use core::sync::atomic::AtomicBool;
 use rayon::prelude::*;
 
 use crate::error::CoreError;
-use crate::sim::{Scenario, SimResult, simulate, simulate_until};
+use crate::metrics::Window;
+use crate::sim::{
+    RunMetrics, Scenario, SimResult, simulate, simulate_metrics_until, simulate_until,
+};
 
 /// Runs every scenario on a pool of `workers` threads (0 = one per core). A refused scenario
 /// gives its error in its slot; the others still run.
@@ -27,6 +30,22 @@ pub fn simulate_batch_until(
         scenarios
             .par_iter()
             .map(|sc| simulate_until(sc, stop))
+            .collect()
+    })
+}
+
+/// The metrics of `windows` for every scenario ([`crate::sim::simulate_metrics_until`]), on
+/// `workers` threads; `Ok(None)` for the scenarios `stop` caught unfinished.
+pub fn batch_metrics_until(
+    scenarios: &[Scenario],
+    windows: &[Window],
+    workers: usize,
+    stop: &AtomicBool,
+) -> Vec<Result<Option<RunMetrics>, CoreError>> {
+    in_pool(workers, || {
+        scenarios
+            .par_iter()
+            .map(|sc| simulate_metrics_until(sc, windows, stop))
             .collect()
     })
 }

@@ -192,6 +192,150 @@ pub fn effort_metrics(
     })
 }
 
+/// A time window [t_from, t_to] [s] over which a run's metrics are taken.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Window {
+    /// Start [s].
+    pub t_from: f64,
+    /// End [s] (included).
+    pub t_to: f64,
+}
+
+impl Window {
+    /// Refuses non-finite ends and an end before the start.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        finite("window.t_from", self.t_from)?;
+        finite("window.t_to", self.t_to)?;
+        if self.t_to < self.t_from {
+            return Err(CoreError::new(
+                "window.t_to",
+                self.t_to,
+                Rule::AtLeast { limit: self.t_from },
+            ));
+        }
+        Ok(())
+    }
+
+    /// Whether `t` [s] lies in the window.
+    #[inline]
+    pub fn contains(&self, t: f64) -> bool {
+        t >= self.t_from && t <= self.t_to
+    }
+}
+
+/// The metrics of one window, accumulated sample by sample while a run integrates, so no
+/// trace is kept. They are those of [`contact_force_metrics`] and [`effort_metrics`] on the
+/// same samples; the variance comes from Welford's running update instead of two passes, so
+/// `std` agrees with the recorded run's to rounding (about 1e-13 relative), not bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunningMetrics {
+    window: Window,
+    reference: f64,
+    sample_time: f64,
+    n: usize,
+    sum: f64,
+    mean: f64,
+    m2: f64,
+    lo: f64,
+    hi: f64,
+    lost: usize,
+    err2: f64,
+    iae: f64,
+    u2: f64,
+    a2: f64,
+    u_peak: f64,
+    a_peak: f64,
+    limited: usize,
+}
+
+impl RunningMetrics {
+    /// An empty accumulator for `window`, the reference y_r [N] and samples every
+    /// `sample_time` [s] (the rectangle rule of the IAE).
+    pub fn new(window: Window, reference: f64, sample_time: f64) -> Self {
+        RunningMetrics {
+            window,
+            reference,
+            sample_time,
+            n: 0,
+            sum: 0.0,
+            mean: 0.0,
+            m2: 0.0,
+            lo: f64::INFINITY,
+            hi: f64::NEG_INFINITY,
+            lost: 0,
+            err2: 0.0,
+            iae: 0.0,
+            u2: 0.0,
+            a2: 0.0,
+            u_peak: 0.0,
+            a_peak: 0.0,
+            limited: 0,
+        }
+    }
+
+    /// Takes one sample at time `t` [s] if it lies in the window: the clipped and raw contact
+    /// force [N], the commanded and delivered force [N], and whether the actuator limited it.
+    #[inline]
+    pub fn push(&mut self, t: f64, force: f64, raw: f64, u: f64, applied: f64, limited: bool) {
+        if !self.window.contains(t) {
+            return;
+        }
+        self.n += 1;
+        self.sum += force;
+        let delta = force - self.mean;
+        self.mean += delta / self.n as f64;
+        self.m2 += delta * (force - self.mean);
+        self.lo = self.lo.min(force);
+        self.hi = self.hi.max(force);
+        self.lost += usize::from(raw <= 0.0);
+        let e = self.reference - force;
+        self.err2 += e * e;
+        self.iae += e.abs() * self.sample_time;
+        self.u2 += u * u;
+        self.a2 += applied * applied;
+        self.u_peak = self.u_peak.max(u.abs());
+        self.a_peak = self.a_peak.max(applied.abs());
+        self.limited += usize::from(limited);
+    }
+
+    /// The window's metrics, or the refusal of an empty window.
+    pub fn finish(&self) -> Result<(Metrics, Effort), CoreError> {
+        if self.n == 0 {
+            return Err(CoreError::new(
+                "t_from",
+                self.window.t_from,
+                Rule::SamplesInWindow {
+                    t_to: self.window.t_to,
+                },
+            ));
+        }
+        let nf = self.n as f64;
+        let mean = (self.sum / nf).clamp(self.lo, self.hi);
+        let std = libm::sqrt(self.m2.max(0.0) / nf);
+        Ok((
+            Metrics {
+                mean,
+                std,
+                min: self.lo,
+                max: self.hi,
+                stat_max: mean + 3.0 * std,
+                stat_min: mean - 3.0 * std,
+                loss_of_contact_pct: 100.0 * self.lost as f64 / nf,
+                rms_error: libm::sqrt(self.err2 / nf),
+                iae: self.iae,
+                samples: self.n,
+            },
+            Effort {
+                u_rms: libm::sqrt(self.u2 / nf),
+                u_peak: self.u_peak,
+                applied_rms: libm::sqrt(self.a2 / nf),
+                applied_peak: self.a_peak,
+                limited_pct: 100.0 * self.limited as f64 / nf,
+            },
+        ))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     extern crate std;

@@ -14,6 +14,7 @@ use crate::control::{
 use crate::error::{CoreError, Rule, all_finite, non_negative, positive};
 use crate::fault::FaultProfile;
 use crate::integrate::rk4_step_from_k1;
+use crate::metrics::{Effort, Metrics, RunningMetrics, Window};
 use crate::noise::{AeroForces, Noise, NoiseSource};
 use crate::params::PantographParams;
 use crate::plant::{Catenary, Plant, PlantInputs, plant_part};
@@ -338,12 +339,110 @@ pub fn simulate(sc: &Scenario) -> Result<SimResult, CoreError> {
 /// signal handler.
 pub fn simulate_until(sc: &Scenario, stop: &AtomicBool) -> Result<Option<SimResult>, CoreError> {
     sc.validate()?;
-    Ok(match &sc.controller {
-        ControllerSpec::Passive(c) => with_drive(sc, c, stop),
-        ControllerSpec::FixedGain(c) => with_drive(sc, c, stop),
-        ControllerSpec::PI(c) => with_drive(sc, c, stop),
-        ControllerSpec::AdaptiveFtc(c) => with_drive(sc, c, stop),
-    })
+    let mut out = SimResult::with_capacity(sc.n_records());
+    Ok(drive_loop(sc, &mut out, stop).map(|diverged_at| {
+        out.diverged_at = diverged_at;
+        out
+    }))
+}
+
+/// A run's metrics over windows, taken while it integrates, with no trace kept.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunMetrics {
+    /// Per window, its metrics, or why it has none (no sample in it: e.g. the run diverged
+    /// before the window).
+    pub windows: Vec<Result<(Metrics, Effort), CoreError>>,
+    /// Time of the first step whose state was not finite or out of bounds [s].
+    pub diverged_at: Option<f64>,
+}
+
+/// Runs a validated scenario and returns only the metrics of `windows` (on the samples the
+/// recording would keep: every `record_every` steps), or None once `stop` is set. Memory does
+/// not grow with the run's length.
+pub fn simulate_metrics_until(
+    sc: &Scenario,
+    windows: &[Window],
+    stop: &AtomicBool,
+) -> Result<Option<RunMetrics>, CoreError> {
+    sc.validate()?;
+    for w in windows {
+        w.validate()?;
+    }
+    let sample_time = sc.record_every as f64 * sc.dt;
+    let mut sink = MetricsSink(
+        windows
+            .iter()
+            .map(|w| RunningMetrics::new(*w, sc.reference, sample_time))
+            .collect(),
+    );
+    Ok(
+        drive_loop(sc, &mut sink, stop).map(|diverged_at| RunMetrics {
+            windows: sink.0.iter().map(RunningMetrics::finish).collect(),
+            diverged_at,
+        }),
+    )
+}
+
+/// What the loop does with each sample it would record.
+trait Sink {
+    fn take(&mut self, s: &Sample<'_>);
+}
+
+/// One recorded instant.
+struct Sample<'a> {
+    t: f64,
+    /// The joined state: xbar, then the controller's own state (then the actuator's force).
+    y: &'a [f64],
+    raw: f64,
+    stage: &'a Stage,
+    aero: AeroForces,
+}
+
+impl Sink for SimResult {
+    #[inline]
+    fn take(&mut self, s: &Sample<'_>) {
+        self.time.push(s.t);
+        self.states.extend_from_slice(&s.y[..5]);
+        self.contact_force.push(s.raw.max(0.0));
+        self.contact_force_raw.push(s.raw);
+        self.u.push(s.stage.u);
+        self.u_applied.push(s.stage.delivered.force);
+        self.actuator_limited.push(s.stage.delivered.limited);
+        self.rho.push(s.stage.rho);
+        self.bias.push(s.stage.f);
+        self.omega.push(s.aero.frame);
+        self.omega.push(s.aero.head);
+        self.controller_states
+            .extend_from_slice(&s.y[5..JOINED_STATES]);
+    }
+}
+
+struct MetricsSink(Vec<RunningMetrics>);
+
+impl Sink for MetricsSink {
+    #[inline]
+    fn take(&mut self, s: &Sample<'_>) {
+        for m in &mut self.0 {
+            m.push(
+                s.t,
+                s.raw.max(0.0),
+                s.raw,
+                s.stage.u,
+                s.stage.delivered.force,
+                s.stage.delivered.limited,
+            );
+        }
+    }
+}
+
+/// The loop for the scenario's controller and drive: `Some(diverged_at)`, or None if stopped.
+fn drive_loop<S: Sink>(sc: &Scenario, sink: &mut S, stop: &AtomicBool) -> Option<Option<f64>> {
+    match &sc.controller {
+        ControllerSpec::Passive(c) => with_drive(sc, c, sink, stop),
+        ControllerSpec::FixedGain(c) => with_drive(sc, c, sink, stop),
+        ControllerSpec::PI(c) => with_drive(sc, c, sink, stop),
+        ControllerSpec::AdaptiveFtc(c) => with_drive(sc, c, sink, stop),
+    }
 }
 
 /// What carries the demand rho u + f to the frame: the paper's ideal actuator, or an
@@ -389,20 +488,26 @@ impl Drive for Actuator {
     }
 }
 
-fn with_drive<C: Controller>(sc: &Scenario, ctrl: &C, stop: &AtomicBool) -> Option<SimResult> {
+fn with_drive<C: Controller, S: Sink>(
+    sc: &Scenario,
+    ctrl: &C,
+    sink: &mut S,
+    stop: &AtomicBool,
+) -> Option<Option<f64>> {
     match &sc.actuator {
-        None => run::<C, Ideal, { JOINED_STATES }>(sc, ctrl, &Ideal, stop),
-        Some(a) => run::<C, Actuator, { JOINED_STATES + 1 }>(sc, ctrl, a, stop),
+        None => run::<C, Ideal, S, { JOINED_STATES }>(sc, ctrl, &Ideal, sink, stop),
+        Some(a) => run::<C, Actuator, S, { JOINED_STATES + 1 }>(sc, ctrl, a, sink, stop),
     }
 }
 
 /// The loop, monomorphised per controller and drive so the step has no dynamic dispatch.
-fn run<C: Controller, D: Drive, const N: usize>(
+fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
     sc: &Scenario,
     ctrl: &C,
     drive: &D,
+    sink: &mut S,
     stop: &AtomicBool,
-) -> Option<SimResult> {
+) -> Option<Option<f64>> {
     debug_assert_eq!(N, D::STATES);
     type Joined<const N: usize> = SVector<f64, N>;
     // The actuator's force, for the drive that has one (a constant index, folded away).
@@ -416,7 +521,6 @@ fn run<C: Controller, D: Drive, const N: usize>(
     let per_sample = sc.steps_per_noise_sample();
     let bound = sc.divergence_bound;
     let mut noise = NoiseSource::new(&sc.noise);
-    let mut out = SimResult::with_capacity(sc.n_records());
 
     let mut y = Joined::<N>::zeros();
     for i in 0..5 {
@@ -512,20 +616,13 @@ fn run<C: Controller, D: Drive, const N: usize>(
         let (k1, stage) = eval(t, &y, w);
         if k % every == 0 {
             let x = plant_part(&y.fixed_rows::<5>(0).into_owned());
-            let raw = plant.contact_force_raw(&x);
-            out.time.push(t);
-            out.states.extend_from_slice(&y.as_slice()[..5]);
-            out.contact_force.push(raw.max(0.0));
-            out.contact_force_raw.push(raw);
-            out.u.push(stage.u);
-            out.u_applied.push(stage.delivered.force);
-            out.actuator_limited.push(stage.delivered.limited);
-            out.rho.push(stage.rho);
-            out.bias.push(stage.f);
-            out.omega.push(w.frame);
-            out.omega.push(w.head);
-            out.controller_states
-                .extend_from_slice(&y.as_slice()[5..JOINED_STATES]);
+            sink.take(&Sample {
+                t,
+                y: y.as_slice(),
+                raw: plant.contact_force_raw(&x),
+                stage: &stage,
+                aero: w,
+            });
         }
         if k == n {
             break;
@@ -533,9 +630,8 @@ fn run<C: Controller, D: Drive, const N: usize>(
         y = rk4_step_from_k1(t, dt, &y, &k1, |tt, yy| eval(tt, yy, w).0);
         let sane = y.iter().all(|v| v.is_finite()) && y[3].abs() <= bound && y[4].abs() <= bound;
         if !sane {
-            out.diverged_at = Some((k + 1) as f64 * dt);
-            break;
+            return Some(Some((k + 1) as f64 * dt));
         }
     }
-    Some(out)
+    Some(None)
 }

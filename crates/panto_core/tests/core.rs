@@ -216,3 +216,78 @@ fn paper_scenario_runs_at_the_paper_step() {
     );
     assert_eq!(out.len(), sc.n_records());
 }
+
+#[test]
+fn streamed_metrics_are_those_of_the_recorded_run() {
+    use panto_core::metrics::{Window, contact_force_metrics, effort_metrics};
+    use std::sync::atomic::AtomicBool;
+
+    let mut sc = panto_core::paper::paper_scenario();
+    sc.t_end = 2.0;
+    sc.actuator = Some(panto_core::Actuator {
+        u_min: -300.0,
+        u_max: 300.0,
+        rate_max: Some(2000.0),
+        time_constant: Some(0.01),
+        anti_windup: true,
+    });
+    let windows = [
+        Window {
+            t_from: 0.5,
+            t_to: 1.0,
+        },
+        Window {
+            t_from: 1.0,
+            t_to: 2.0,
+        },
+        Window {
+            t_from: 5.0,
+            t_to: 6.0,
+        },
+    ];
+    let streamed = panto_core::sim::simulate_metrics_until(&sc, &windows, &AtomicBool::new(false))
+        .unwrap()
+        .unwrap();
+    let rec = simulate(&sc).unwrap();
+    assert_eq!(streamed.diverged_at, rec.diverged_at);
+    for (w, got) in windows[..2].iter().zip(&streamed.windows) {
+        let (m, e) = got.as_ref().unwrap();
+        let want = contact_force_metrics(
+            &rec.time,
+            &rec.contact_force,
+            &rec.contact_force_raw,
+            sc.reference,
+            w.t_from,
+            w.t_to,
+        )
+        .unwrap();
+        let want_e = effort_metrics(
+            &rec.time,
+            &rec.u,
+            &rec.u_applied,
+            &rec.actuator_limited,
+            w.t_from,
+            w.t_to,
+        )
+        .unwrap();
+        // Everything but the variance is the same sum in the same order: the same bits.
+        assert_eq!(
+            (m.mean, m.min, m.max, m.samples),
+            (want.mean, want.min, want.max, want.samples)
+        );
+        assert_eq!(
+            (m.rms_error, m.iae, m.loss_of_contact_pct),
+            (want.rms_error, want.iae, want.loss_of_contact_pct)
+        );
+        assert_eq!(*e, want_e);
+        // Welford against two passes.
+        assert!(
+            (m.std - want.std).abs() <= 1e-12 * want.std,
+            "{} vs {}",
+            m.std,
+            want.std
+        );
+    }
+    // A window after the run's end has no samples: refused, named.
+    assert_eq!(streamed.windows[2].as_ref().unwrap_err().field, "t_from");
+}

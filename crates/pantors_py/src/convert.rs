@@ -479,3 +479,59 @@ pub fn array2<'py>(
     let v: Vec<f64> = (0..rows * cols).map(|k| f(k / cols, k % cols)).collect();
     v.into_pyarray(py).reshape([rows, cols])
 }
+
+/// Contact-force metrics as a dict (`MetricsSpec` of `_core.pyi`).
+pub fn metrics_dict<'py>(
+    py: Python<'py>,
+    m: &panto_core::metrics::Metrics,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("mean", m.mean)?;
+    d.set_item("std", m.std)?;
+    d.set_item("min", m.min)?;
+    d.set_item("max", m.max)?;
+    d.set_item("stat_max", m.stat_max)?;
+    d.set_item("stat_min", m.stat_min)?;
+    d.set_item("loss_of_contact_pct", m.loss_of_contact_pct)?;
+    d.set_item("rms_error", m.rms_error)?;
+    d.set_item("iae", m.iae)?;
+    d.set_item("samples", m.samples)?;
+    Ok(d)
+}
+
+/// Control effort as a dict (`EffortSpec` of `_core.pyi`).
+pub fn effort_dict<'py>(
+    py: Python<'py>,
+    e: &panto_core::metrics::Effort,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("u_rms", e.u_rms)?;
+    d.set_item("u_peak", e.u_peak)?;
+    d.set_item("applied_rms", e.applied_rms)?;
+    d.set_item("applied_peak", e.applied_peak)?;
+    d.set_item("limited_pct", e.limited_pct)?;
+    Ok(d)
+}
+
+/// A run's streamed metrics: {"diverged_at", "windows": [window dict or None]}.
+pub fn run_metrics_dict<'py>(
+    py: Python<'py>,
+    run: &panto_core::sim::RunMetrics,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("diverged_at", run.diverged_at)?;
+    let windows = run
+        .windows
+        .iter()
+        .map(|w| match w {
+            Ok((m, e)) => {
+                let d = metrics_dict(py, m)?;
+                d.update(effort_dict(py, e)?.as_mapping())?;
+                Ok(d.into_any())
+            }
+            Err(_) => Ok(py.None().into_bound(py)),
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    d.set_item("windows", windows)?;
+    Ok(d)
+}

@@ -245,6 +245,60 @@ mod _core {
         }
     }
 
+    /// The metrics of each window for many scenario specs, taken while they integrate (no
+    /// trace is kept): per spec a dict {"diverged_at", "windows": [metrics dict, or None for a
+    /// window with no samples]}. `windows` is a list of (t_from, t_to) [s]. On Ctrl-C the
+    /// KeyboardInterrupt carries `.partial_results` (None where a run did not finish).
+    #[pyfunction]
+    fn batch_metrics<'py>(
+        py: Python<'py>,
+        specs: &Bound<'py, PyAny>,
+        windows: &Bound<'py, PyAny>,
+        workers: &Bound<'py, PyAny>,
+    ) -> PyResult<Vec<Bound<'py, PyAny>>> {
+        let items: Vec<Bound<'py, PyAny>> = arg(specs, "specs")?;
+        let scenarios = items
+            .iter()
+            .enumerate()
+            .map(|(i, s)| scenario_from(&as_dict(s, &format!("specs[{i}]"))?))
+            .collect::<PyResult<Vec<_>>>()?;
+        let pairs: Vec<(f64, f64)> = arg(windows, "windows")?;
+        let windows: Vec<panto_core::metrics::Window> = pairs
+            .into_iter()
+            .map(|(t_from, t_to)| panto_core::metrics::Window { t_from, t_to })
+            .collect();
+        let n: i64 = arg(workers, "workers")?;
+        if !(0..=MAX_WORKERS as i64).contains(&n) {
+            return Err(input_error(
+                py,
+                "workers",
+                workers.clone().unbind(),
+                format!("workers must be in 0..={MAX_WORKERS}, got {n}"),
+            ));
+        }
+        let n = (n as usize).min(scenarios.len().max(1));
+        let (outs, signal) = run_interruptibly(py, |stop| {
+            panto_core::batch::batch_metrics_until(&scenarios, &windows, n, stop)
+        })?;
+        let results = outs
+            .into_iter()
+            .enumerate()
+            .map(
+                |(i, r)| match r.map_err(|e| core_err_in(py, e, &format!("specs[{i}]: ")))? {
+                    Some(run) => Ok(convert::run_metrics_dict(py, &run)?.into_any()),
+                    None => Ok(py.None().into_bound(py)),
+                },
+            )
+            .collect::<PyResult<Vec<_>>>()?;
+        match signal {
+            Some(e) => {
+                e.value(py).setattr("partial_results", results)?;
+                Err(e)
+            }
+            None => Ok(results),
+        }
+    }
+
     /// A, B1, B2, C, Abar, Bbar1, Bbar2 of the nominal plant as numpy arrays.
     #[pyfunction]
     fn plant_matrices<'py>(
@@ -297,18 +351,7 @@ mod _core {
             t_to,
         )
         .map_err(|e| core_err(py, e))?;
-        let d = PyDict::new(py);
-        d.set_item("mean", m.mean)?;
-        d.set_item("std", m.std)?;
-        d.set_item("min", m.min)?;
-        d.set_item("max", m.max)?;
-        d.set_item("stat_max", m.stat_max)?;
-        d.set_item("stat_min", m.stat_min)?;
-        d.set_item("loss_of_contact_pct", m.loss_of_contact_pct)?;
-        d.set_item("rms_error", m.rms_error)?;
-        d.set_item("iae", m.iae)?;
-        d.set_item("samples", m.samples)?;
-        Ok(d)
+        convert::metrics_dict(py, &m)
     }
 
     /// Control effort over [t_from, t_to] [s] (panto_core::metrics::effort_metrics): RMS and
@@ -332,13 +375,7 @@ mod _core {
             arg(t_to, "t_to")?,
         )
         .map_err(|e| core_err(py, e))?;
-        let d = PyDict::new(py);
-        d.set_item("u_rms", e.u_rms)?;
-        d.set_item("u_peak", e.u_peak)?;
-        d.set_item("applied_rms", e.applied_rms)?;
-        d.set_item("applied_peak", e.applied_peak)?;
-        d.set_item("limited_pct", e.limited_pct)?;
-        Ok(d)
+        convert::effort_dict(py, &e)
     }
 
     /// `values` sampled every `sample_time` [s] through the core's 20 Hz 4th-order Butterworth

@@ -1,0 +1,446 @@
+"""Studies at scale: metrics-only batches in constant memory, sweeps and Monte Carlo.
+
+``batch_metrics`` hands scenarios to the Rust core chunk by chunk; the core integrates each and
+keeps, per window, only running sums (``panto_core::metrics::RunningMetrics``), so memory does
+not grow with the runs' length, and a generator of scenarios is never materialised. Every
+scenario carries its own seed, so a row does not depend on the worker count, the chunking, the
+executor or the order.
+
+Items are Scenarios, or (labels, Scenario) pairs as ``sweep`` and ``monte_carlo`` yield them; the
+labels become the table's first columns.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import os
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import _checks as check
+from . import _core
+from .errors import BatchInterrupted, InputError
+from .scenario import Scenario
+from .simulate import MAX_WORKERS, default_workers
+
+#: The metric columns of each window, as the core names them.
+METRIC_NAMES = ("mean", "std", "min", "max", "stat_max", "stat_min", "loss_of_contact_pct",
+                "rms_error", "iae", "samples", "u_rms", "u_peak", "applied_rms", "applied_peak",
+                "limited_pct")
+#: Scenarios per chunk handed to the core (and per checkpoint line), per worker.
+CHUNK_PER_WORKER = 8
+
+Labels = dict[str, Any]
+Windows = tuple[float, float] | Mapping[str, tuple[float, float]]
+
+
+def _controller_name(sc: Scenario) -> str:
+    return type(sc.controller).__name__
+
+
+def _labelled(item: object, index: int) -> tuple[Labels, Scenario]:
+    if isinstance(item, Scenario):
+        return {"controller": _controller_name(item), "seed": item.noise.seed}, item
+    if (isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], dict)
+            and isinstance(item[1], Scenario)):
+        return dict(item[0]), item[1]
+    raise InputError(f"scenarios[{index}]", item, f"scenarios[{index}] must be a Scenario or a "
+                     f"(labels dict, Scenario) pair, got {type(item).__name__}")
+
+
+def _windows(window: Windows) -> tuple[list[str | None], list[tuple[float, float]]]:
+    """Window names (None for a single unnamed window) and their (t_from, t_to) [s]."""
+    if isinstance(window, Mapping):
+        if not window:
+            raise InputError("window", window, "window needs at least one named window")
+        names: list[str | None] = []
+        pairs = []
+        for name, w in window.items():
+            names.append(str(name))
+            pairs.append(_pair(f"window[{name!r}]", w))
+        return names, pairs
+    return [None], [_pair("window", window)]
+
+
+def _pair(field: str, w: object) -> tuple[float, float]:
+    if not isinstance(w, Sequence) or isinstance(w, str) or len(w) != 2:
+        raise InputError(field, w, f"{field} must be (t_from, t_to) in s, got {w!r}")
+    a, b = check.finite(f"{field}.t_from", w[0]), check.finite(f"{field}.t_to", w[1])
+    if b < a:
+        raise InputError(f"{field}.t_to", b, f"{field}.t_to must be >= t_from = {a!r}, got {b!r}")
+    return a, b
+
+
+def _row(labels: Labels, raw: dict[str, Any], names: list[str | None]) -> dict[str, Any]:
+    row = dict(labels)
+    row["diverged"] = raw["diverged_at"] is not None
+    row["diverged_at"] = raw["diverged_at"]
+    for name, w in zip(names, raw["windows"], strict=True):
+        prefix = "" if name is None else f"{name}."
+        for key in METRIC_NAMES:
+            row[prefix + key] = math.nan if w is None else w[key]
+    return row
+
+
+def run_chunk(specs: list[Any], pairs: list[tuple[float, float]], workers: int) -> list[Any]:
+    """One chunk in the core: what an executor's worker runs (plain data in and out, so it
+    pickles to processes and Dask workers)."""
+    return _core.batch_metrics(specs, pairs, workers)
+
+
+def _digest(specs: list[Any], pairs: list[tuple[float, float]]) -> str:
+    """A chunk's identity: the hash of its scenarios' specs and the windows."""
+    def plain(x: Any) -> Any:
+        if isinstance(x, np.ndarray):
+            return x.tolist()
+        if isinstance(x, dict):
+            return {k: plain(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [plain(v) for v in x]
+        return x
+
+    blob = json.dumps([plain(specs), pairs], sort_keys=True, allow_nan=True)
+    return hashlib.sha256(blob.encode()).hexdigest()
+
+
+class _Checkpoint:
+    """An append-only JSON-lines file: a header (windows, chunk size), then one line per
+    finished chunk (its index, its hash, its rows), each flushed and fsynced before the next
+    chunk starts. A torn last line (a kill mid-write) is ignored."""
+
+    def __init__(self, path: Path, header: dict[str, Any]) -> None:
+        header = json.loads(json.dumps(header))  # as it reads back (tuples become lists)
+        self.path = path
+        self.done: dict[int, tuple[str, list[dict[str, Any]]]] = {}
+        if path.exists():
+            lines = path.read_text().splitlines()
+            entries = []
+            for line in lines:
+                try:
+                    entries.append(json.loads(line))
+                except json.JSONDecodeError:
+                    break  # the torn tail of an interrupted write
+            if not entries or entries[0].get("header") != header:
+                raise InputError("checkpoint", str(path), f"checkpoint {path} belongs to another "
+                                 "study (different windows or chunking); use another path")
+            for e in entries[1:]:
+                self.done[int(e["chunk"])] = (e["hash"], e["rows"])
+            # Rewrite without a torn tail, so appends start on a line of their own.
+            self._write_all(entries)
+        else:
+            self._write_all([{"header": header}])
+
+    def _write_all(self, entries: list[dict[str, Any]]) -> None:
+        tmp = self.path.with_suffix(self.path.suffix + ".tmp")
+        with open(tmp, "w") as f:
+            for e in entries:
+                f.write(json.dumps(e) + "\n")
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, self.path)
+
+    def rows(self, index: int, digest: str) -> list[dict[str, Any]] | None:
+        if index not in self.done:
+            return None
+        saved, rows = self.done[index]
+        if saved != digest:
+            raise InputError("checkpoint", str(self.path), f"checkpoint {self.path} belongs to "
+                             f"another study: chunk {index} holds other scenarios")
+        return rows
+
+    def append(self, index: int, digest: str, rows: list[dict[str, Any]]) -> None:
+        with open(self.path, "a") as f:
+            f.write(json.dumps({"chunk": index, "hash": digest, "rows": rows}) + "\n")
+            f.flush()
+            os.fsync(f.fileno())
+
+
+@dataclass(frozen=True)
+class BatchMetrics:
+    """One row per scenario, in input order: its labels, ``diverged``, ``diverged_at`` and the
+    metrics of each window (columns ``mean``, ``std``, ... or ``<window>.mean`` for named
+    windows; NaN where a window had no samples, e.g. after a divergence)."""
+
+    rows: list[dict[str, Any]]
+    windows: dict[str | None, tuple[float, float]]
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def to_pandas(self) -> Any:
+        """The table as a pandas DataFrame (needs pandas)."""
+        from .errors import require
+
+        pd = require("pandas", "pandas", "BatchMetrics.to_pandas")
+        return pd.DataFrame(self.rows)
+
+    def to_parquet(self, path: Path | str) -> Path:
+        """Writes the table as Parquet (needs pyarrow: pip install 'pantors[parquet]')."""
+        from .errors import require
+
+        require("pyarrow", "parquet", "BatchMetrics.to_parquet")
+        self.to_pandas().to_parquet(path, index=False)
+        return Path(path)
+
+    def summary(self, by: Sequence[str] = ("controller",),
+                metrics: Sequence[str] = ("mean", "std", "loss_of_contact_pct", "u_rms")
+                ) -> Any:
+        """Per group of `by` label columns: the median and the 5 % and 95 % quantiles of each
+        metric (of every window), and the count of runs and of diverged runs."""
+        df = self.to_pandas()
+        cols = [c for c in df.columns if c.rsplit(".", 1)[-1] in metrics]
+        grouped = df.groupby(list(by), sort=False)
+        out = grouped[cols].quantile([0.05, 0.5, 0.95]).unstack()
+        out.columns = [f"{c} p{int(round(100 * q))}" for c, q in out.columns]
+        out.insert(0, "diverged", grouped["diverged"].sum())
+        out.insert(0, "runs", grouped.size())
+        return out
+
+
+def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int | None = None,
+                  executor: Executor | None = None, progress: bool = True,
+                  checkpoint: Path | str | None = None, chunk: int | None = None
+                  ) -> BatchMetrics:
+    """The metrics of `window` (t_from, t_to) [s], or of each named window of a dict, for every
+    scenario, computed in the core while it integrates; no trace is kept.
+
+    Args:
+        scenarios: any iterable of Scenarios or (labels, Scenario) pairs; consumed chunk by
+            chunk, so a generator (``sweep``, ``monte_carlo``) is never materialised.
+        window: (t_from, t_to) [s], or {name: (t_from, t_to)}.
+        workers: threads per chunk in the core (default: all cores), or per executor task.
+        executor: a ``concurrent.futures.Executor`` (a process pool, or Dask's
+            ``Client.get_executor()``) to run the chunks on; None runs them here.
+        progress: a tqdm bar over scenarios (with an ETA).
+        checkpoint: an append-only file; finished chunks are written durably, and running the
+            same study again skips them. A checkpoint of another study is refused.
+        chunk: scenarios per chunk (default: 8 per worker).
+
+    Rows are bit-identical whatever the workers, chunking, executor or order of completion.
+    Ctrl-C raises ``BatchInterrupted`` with the rows finished so far (None for the rest of the
+    chunk; the chunks not started are absent).
+    """
+    names, pairs = _windows(window)
+    n_workers = default_workers() if workers is None else check.integer(
+        "workers", workers, 1, MAX_WORKERS)
+    size = CHUNK_PER_WORKER * n_workers if chunk is None else check.integer("chunk", chunk, 1)
+    if executor is not None and not isinstance(executor, Executor):
+        raise InputError("executor", executor, "executor must be a concurrent.futures.Executor, "
+                         f"got {type(executor).__name__}")
+    if isinstance(scenarios, (Scenario, str, bytes)) or not isinstance(scenarios, Iterable):
+        raise InputError("scenarios", scenarios, "scenarios must be an iterable of Scenarios or "
+                         f"(labels, Scenario) pairs, got {type(scenarios).__name__}")
+    ckpt = None if checkpoint is None else _Checkpoint(
+        Path(checkpoint), {"windows": [names, pairs], "chunk": size})
+    total = len(scenarios) if hasattr(scenarios, "__len__") else None  # type: ignore[arg-type]
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=total, unit="scenario", desc="pantors study", smoothing=0.05)
+    rows: list[dict[str, Any]] = []
+    counter = itertools.count()
+    pending: list[tuple[int, str, list[Labels], Any]] = []
+
+    def chunks() -> Iterator[tuple[int, list[Labels], list[Any]]]:
+        it = iter(scenarios)
+        for index in itertools.count():
+            items = list(itertools.islice(it, size))
+            if not items:
+                return
+            labelled = [_labelled(x, next(counter)) for x in items]
+            yield index, [lab for lab, _ in labelled], [sc.to_core() for _, sc in labelled]
+
+    def collect(labels: list[Labels], raws: list[Any]) -> list[dict[str, Any]]:
+        return [_row(lab, raw, names) for lab, raw in zip(labels, raws, strict=True)]
+
+    def finish(index: int, digest: str, labels: list[Labels], raws: list[Any]) -> None:
+        done = collect(labels, raws)
+        if ckpt is not None:
+            ckpt.append(index, digest, done)
+        rows.extend(done)
+        if bar is not None:
+            bar.update(len(done))
+
+    try:
+        for index, labels, specs in chunks():
+            digest = _digest(specs, pairs)
+            saved = None if ckpt is None else ckpt.rows(index, digest)
+            if saved is not None:
+                rows.extend(saved)
+                if bar is not None:
+                    bar.update(len(saved))
+                continue
+            if executor is None:
+                try:
+                    raws = run_chunk(specs, pairs, n_workers)
+                except KeyboardInterrupt as exc:
+                    partial = getattr(exc, "partial_results", [])
+                    done = [None if raw is None else _row(lab, raw, names)
+                            for lab, raw in zip(labels, partial, strict=False)]
+                    raise BatchInterrupted([*rows, *done]) from exc
+                finish(index, digest, labels, raws)
+            else:
+                # Keep a bounded number of chunks in flight: memory stays flat.
+                pending.append((index, digest, labels,
+                                executor.submit(run_chunk, specs, pairs, n_workers)))
+                if len(pending) >= 2 * n_workers:
+                    i, d, lab, fut = pending.pop(0)
+                    finish(i, d, lab, fut.result())
+        for i, d, lab, fut in pending:
+            finish(i, d, lab, fut.result())
+    except KeyboardInterrupt as exc:
+        if isinstance(exc, BatchInterrupted):
+            raise
+        raise BatchInterrupted(list(rows)) from exc
+    finally:
+        if bar is not None:
+            bar.close()
+    return BatchMetrics(rows, dict(zip(names, pairs, strict=True)))
+
+
+# --- scenario generators --------------------------------------------------------------------
+
+
+def _set(sc: Scenario, path: str, value: Any) -> Scenario:
+    """`sc` with the dotted field `path` (``params.speed``, ``noise.seed``, ``fault``) set."""
+    head, _, rest = path.partition(".")
+    if not hasattr(sc, head) or head.startswith("_"):
+        raise InputError(path, value, f"{path}: Scenario has no field {head!r}")
+    if not rest:
+        return sc.replace(**{head: value})
+    part = getattr(sc, head)
+    if not hasattr(part, "replace") or not hasattr(part, rest.split(".")[0]):
+        raise InputError(path, value, f"{path}: {type(part).__name__} has no field "
+                         f"{rest.split('.')[0]!r}")
+    if "." in rest:
+        raise InputError(path, value, f"{path}: paths go at most two levels deep")
+    return sc.replace(**{head: part.replace(**{rest: value})})
+
+
+def _label(value: Any, index: int) -> Any:
+    """A readable label: numbers and text as they are, objects by their type and index."""
+    if isinstance(value, (bool, int, float, str, np.integer, np.floating)):
+        return value.item() if isinstance(value, np.generic) else value
+    return f"{type(value).__name__}[{index}]"
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """The cartesian product of `axes` over `base`: lazy, with ``len()``; yields
+    (labels, Scenario) pairs, the last axis varying fastest."""
+
+    base: Scenario
+    axes: tuple[tuple[str, tuple[tuple[Any, Any], ...]], ...]
+
+    def __len__(self) -> int:
+        return math.prod(len(values) for _, values in self.axes)
+
+    def __iter__(self) -> Iterator[tuple[Labels, Scenario]]:
+        names = [name for name, _ in self.axes]
+        for combo in itertools.product(*(values for _, values in self.axes)):
+            sc = self.base
+            labels: Labels = {}
+            for name, (label, value) in zip(names, combo, strict=True):
+                sc = _set(sc, name, value)
+                labels[name] = label
+            labels.setdefault("controller", _controller_name(sc))
+            labels.setdefault("noise.seed", sc.noise.seed)
+            yield labels, sc
+
+
+def sweep(base: Scenario, axes: Mapping[str, Iterable[Any] | Mapping[str, Any]]) -> Sweep:
+    """The cartesian product over dotted field paths, e.g. ``{"params.speed": [50, 100],
+    "fault": [FaultProfile.step(10.0, r) for r in (0.2, 0.5)], "noise.seed": range(100)}``.
+    An axis may be a dict {label: value} to name its values; objects are otherwise labelled by
+    type and index. Every scenario keeps its own explicit seed (``noise.seed``)."""
+    if not isinstance(base, Scenario):
+        raise InputError("base", base, f"base must be a Scenario, got {type(base).__name__}")
+    out = []
+    for name, values in axes.items():
+        if isinstance(values, Mapping):
+            pairs = tuple((label, v) for label, v in values.items())
+        else:
+            vals = tuple(values)
+            pairs = tuple((_label(v, i), v) for i, v in enumerate(vals))
+        if not pairs:
+            raise InputError(f"axes[{name!r}]", values, f"axis {name!r} has no values")
+        _set(base, name, pairs[0][1])  # a bad path is refused now, not mid-study
+        out.append((name, pairs))
+    return Sweep(base, tuple(out))
+
+
+@dataclass(frozen=True)
+class MonteCarlo:
+    """`n` scenarios around `base` with relative spreads: lazy, with ``len()``. Scenario i draws
+    from numpy's ``SeedSequence(seed, spawn_key=(i,))`` (the i-th child of
+    ``SeedSequence(seed).spawn``): first its noise seed (64 bits), then each spread's factor in
+    the order given."""
+
+    base: Scenario
+    n: int
+    seed: int
+    spreads: tuple[tuple[str, float], ...]
+    distribution: str
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __iter__(self) -> Iterator[tuple[Labels, Scenario]]:
+        for i in range(self.n):
+            yield self.draw(i)
+
+    def draw(self, i: int) -> tuple[Labels, Scenario]:
+        """Scenario i, alone (the same whatever else is drawn)."""
+        rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(i,)))
+        noise_seed = int(rng.integers(0, 2**63, dtype=np.int64))
+        sc = self.base.replace(noise=self.base.noise.replace(seed=noise_seed))
+        labels: Labels = {"run": i, "controller": _controller_name(sc), "noise.seed": noise_seed}
+        for path, spread in self.spreads:
+            head, _, attr = path.partition(".")
+            nominal = float(getattr(getattr(self.base, head), attr))
+            factor = (rng.uniform(1.0 - spread, 1.0 + spread) if self.distribution == "uniform"
+                      else rng.normal(1.0, spread))
+            value = nominal * float(factor)
+            sc = _set(sc, path, value)
+            labels[path] = value
+        return labels, sc
+
+
+def monte_carlo(base: Scenario, n: int, seed: int = 0,
+                spreads: Mapping[str, float] | None = None,
+                distribution: str = "uniform") -> MonteCarlo:
+    """`n` scenarios with their own noise seeds and, for each dotted path in `spreads`, the base
+    value times U(1 - s, 1 + s) (``distribution="uniform"``) or N(1, s) (``"normal"``). The
+    per-scenario seeds come from one master `seed` through numpy's SeedSequence (see
+    ``MonteCarlo``)."""
+    if not isinstance(base, Scenario):
+        raise InputError("base", base, f"base must be a Scenario, got {type(base).__name__}")
+    count = check.integer("n", n, 1)
+    master = check.integer("seed", seed, 0)
+    if distribution not in ("uniform", "normal"):
+        raise InputError("distribution", distribution,
+                         f"distribution must be 'uniform' or 'normal', got {distribution!r}")
+    pairs = []
+    for path, s in (spreads or {}).items():
+        spread = check.non_negative(f"spreads[{path!r}]", s)
+        if distribution == "uniform" and spread >= 1.0:
+            raise InputError(f"spreads[{path!r}]", s, f"a uniform spread must be < 1, got {s!r}")
+        head, _, attr = path.partition(".")
+        if not attr or not isinstance(getattr(getattr(base, head, None), attr, None),
+                                      (int, float)):
+            raise InputError(f"spreads[{path!r}]", s, f"{path} is not a number of the scenario")
+        pairs.append((path, spread))
+    return MonteCarlo(base, count, master, tuple(pairs), distribution)
+
+
+__all__ = ["BatchMetrics", "MonteCarlo", "Sweep", "batch_metrics", "monte_carlo",
+           "run_chunk", "sweep"]

@@ -101,3 +101,23 @@ def test_a_command_exits_130_on_ctrl_c() -> None:
     assert "pantors: interrupted" in out
     assert "Traceback" not in out, out
     assert took < STOP_WITHIN, f"stopped {took:.2f} s after SIGINT"
+
+
+def test_a_long_study_stops_on_ctrl_c_and_keeps_its_finished_rows() -> None:
+    code = """
+import pantors as pt
+base = pt.Scenario.paper(t_end=400.0, record_every=10000)   # ~8 s of work each
+study = [pt.Scenario.paper(t_end=0.2)] + [base.replace(noise=base.noise.replace(seed=s))
+                                          for s in range(12)]
+print("ready", flush=True)
+try:
+    pt.batch_metrics(study, (0.1, 0.2), workers=2, chunk=13, progress=False)
+except pt.BatchInterrupted as e:
+    print("finished", sum(r is not None for r in e.results), len(e.results), flush=True)
+    raise SystemExit(7)
+"""
+    status, out, _, took = _interrupt(_python(code), "ready", 1.5)
+    _no_panic(out)
+    assert status == 7, out
+    assert "finished 1 13" in out, out
+    assert took < STOP_WITHIN, f"stopped {took:.2f} s after SIGINT"

@@ -158,3 +158,13 @@ def test_a_killed_study_resumes_to_the_same_table(tmp_path) -> None:  # type: ig
                              checkpoint=ckpt, chunk=2, progress=False)
     assert again.rows == fresh.rows
     assert not any(math.isnan(r["mean"]) for r in again.rows)
+
+
+def test_parquet_round_trip(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import pandas as pd
+
+    bm = pt.batch_metrics(_study(), WINDOWS, progress=False)
+    path = bm.to_parquet(tmp_path / "study.parquet")
+    back = pd.read_parquet(path)
+    pd.testing.assert_frame_equal(back, bm.to_pandas())
+    assert list(back.columns[:3]) == ["params.speed", "controller", "noise.seed"]

@@ -3,6 +3,7 @@ controllers: per-run contact-force metrics, their spread across runs, and a box 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,7 +16,7 @@ from .controllers import Controller
 from .errors import InputError
 from .results import Metrics
 from .scenario import Scenario
-from .simulate import simulate_batch
+from .study import batch_metrics
 
 #: Metrics summarised across runs.
 SUMMARY_FIELDS = ("mean", "std", "stat_min", "stat_max", "loss_of_contact_pct", "rms_error",
@@ -83,7 +84,8 @@ def run_monte_carlo(base: Scenario, controllers: dict[str, Controller], runs: in
                     workers: int | None = None, progress: bool = True) -> MonteCarloResult:
     """`runs` noise seeds (seed, seed + 1, ...) per controller on `base`; with params_spread > 0
     each run also draws its plant (the same plant for every controller in that run, from
-    numpy's default_rng(seed)). All runs go to the Rust core in one parallel batch."""
+    numpy's default_rng(seed)). The runs go to the Rust core through ``batch_metrics``: metrics
+    only, no traces, so memory stays flat however many runs."""
     n = check.integer("runs", runs, 1)
     spread = check.non_negative("params_spread", params_spread)
     if spread >= 1.0:
@@ -95,13 +97,18 @@ def run_monte_carlo(base: Scenario, controllers: dict[str, Controller], runs: in
               for s in seeds]
     names = list(controllers)
     scenarios = [sc.replace(controller=controllers[name]) for name in names for sc in plants]
-    results = simulate_batch(scenarios, workers=workers, progress=progress)
     t_from, t_to = window
+    labelled = [({"controller": name, "seed": sc.noise.seed}, sc.replace(
+        controller=controllers[name])) for name in names for sc in plants]
+    rows = batch_metrics(labelled, (t_from, t_to), workers=workers, progress=progress).rows
     metrics: dict[str, list[Metrics | None]] = {}
+    fields = [f.name for f in dataclasses.fields(Metrics) if f.name not in ("t_from", "t_to")]
     for i, name in enumerate(names):
-        chunk = results[i * n:(i + 1) * n]
-        metrics[name] = [None if r.diverged and (r.diverged_at or 0.0) < t_to
-                         else r.metrics(t_from, t_to) for r in chunk]
+        metrics[name] = [
+            # A run that diverged before the window's end has no whole window.
+            None if row["diverged"] and row["diverged_at"] < t_to else Metrics(
+                t_from=t_from, t_to=t_to, **{f: row[f] for f in fields})
+            for row in rows[i * n:(i + 1) * n]]
     return MonteCarloResult(metrics, seeds, (t_from, t_to), spread)
 
 

@@ -96,7 +96,6 @@ def run_monte_carlo(base: Scenario, controllers: dict[str, Controller], runs: in
     plants = [_perturbed(base, rng, spread).replace(noise=base.noise.replace(seed=s))
               for s in seeds]
     names = list(controllers)
-    scenarios = [sc.replace(controller=controllers[name]) for name in names for sc in plants]
     t_from, t_to = window
     labelled = [({"controller": name, "seed": sc.noise.seed}, sc.replace(
         controller=controllers[name])) for name in names for sc in plants]

@@ -168,3 +168,14 @@ def test_parquet_round_trip(tmp_path) -> None:  # type: ignore[no-untyped-def]
     back = pd.read_parquet(path)
     pd.testing.assert_frame_equal(back, bm.to_pandas())
     assert list(back.columns[:3]) == ["params.speed", "controller", "noise.seed"]
+
+
+def test_a_real_dask_cluster_gives_the_same_table() -> None:
+    distributed = pytest.importorskip("distributed")
+    ref = pt.batch_metrics(_study(), WINDOWS, progress=False, workers=1).rows
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        rows = pt.batch_metrics(_study(), WINDOWS, progress=False, workers=1, chunk=3,
+                                executor=client.get_executor()).rows
+    assert rows == ref

@@ -408,7 +408,7 @@ def main() -> None:
     lti_case(base.replace(params=paper.replace(nominal=True)), args.repeats, rows)
     batch_case(args.batch, args.repeats, rows)
 
-    stamp = dt_mod.datetime.now(dt_mod.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    stamp = dt_mod.datetime.now(dt_mod.UTC).strftime("%Y-%m-%d %H:%M UTC")
     text = (f"Peer comparison ({stamp}; `python benches/compare_peers.py`, median of "
             f"{args.repeats} runs after a warm-up; {machine()}).\n"
             f"All single-trajectory cases record at 1 kHz; noise off except in the batch. "

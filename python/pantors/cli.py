@@ -53,10 +53,83 @@ def _parser() -> argparse.ArgumentParser:
     mc.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
     mc.add_argument("--out", type=Path, default=Path("montecarlo-out"))
     mc.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    run = sub.add_parser("run", help="one scenario from a TOML file: metrics, EN 50367 and a "
+                         "figure")
+    run.add_argument("scenario", type=Path, help="scenario file (Scenario.to_toml())")
+    run.add_argument("--out", type=Path, default=Path("run-out"))
+    run.add_argument("--window", type=float, nargs=2, metavar=("T_FROM", "T_TO"),
+                     help="metrics window [s] (default: the last 5 s)")
+    bat = sub.add_parser("batch", help="a study from a TOML file (sweep or Monte Carlo), "
+                         "metrics only, into a table")
+    bat.add_argument("study", type=Path, help="study file (see pantors.files)")
+    bat.add_argument("--out", type=Path, default=Path("study.parquet"),
+                     help="the table: .parquet or .csv (default study.parquet)")
+    bat.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
+    bat.add_argument("--resume", action="store_true",
+                     help="go on from OUT.ckpt, the checkpoint of an interrupted run")
+    bat.add_argument("--dask", metavar="ADDRESS", default=None,
+                     help="run the chunks on the Dask cluster at ADDRESS (pantors[dask])")
+    bat.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     return parser
 
 
+def _run_one(args: argparse.Namespace) -> int:
+    from . import plots
+    from .scenario import Scenario
+    from .simulate import simulate
+
+    sc = Scenario.from_toml(args.scenario)
+    a, b = args.window if args.window else (max(0.0, sc.t_end - 5.0), sc.t_end)
+    res = simulate(sc)
+    args.out.mkdir(parents=True, exist_ok=True)
+    m = res.metrics(a, b)
+    text = (f"# pantors run {args.scenario}\n\nmetrics over {a:g}-{b:g} s: {m}\n\n"
+            + res.assess_en50367(a, b).markdown() + "\n")
+    (args.out / "metrics.md").write_text(text)
+    fig = plots.plot_contact_force({str(args.scenario.name): res}, args.out / "contact_force.png",
+                                   title=f"Contact force, {args.scenario.name}")
+    plots.plt.close(fig)
+    print(text)
+    print(f"wrote {args.out / 'metrics.md'} and {args.out / 'contact_force.png'}")
+    return 0
+
+
+def _run_batch(args: argparse.Namespace) -> int:
+    from .files import study_from_toml
+    from .study import batch_metrics
+
+    study = study_from_toml(args.study)
+    if args.out.suffix not in (".parquet", ".csv"):
+        raise InputError("--out", str(args.out), f"--out must end in .parquet or .csv, got "
+                         f"{args.out}")
+    ckpt = args.out.with_name(args.out.name + ".ckpt")
+    if ckpt.exists() and not args.resume:
+        raise InputError("--resume", str(ckpt), f"{ckpt} holds an interrupted run of a study: "
+                         "pass --resume to go on from it, or delete it")
+    executor = None
+    if args.dask:
+        from .errors import require
+
+        distributed = require("distributed", "dask", "pantors batch --dask")
+        executor = distributed.Client(args.dask).get_executor()
+    print(f"pantors batch: {len(study.scenarios)} scenarios, windows "
+          + ", ".join(f"{k} {a:g}-{b:g} s" for k, (a, b) in study.windows.items()), flush=True)
+    table = batch_metrics(study.scenarios, study.windows, workers=args.workers,
+                          executor=executor, progress=not args.no_progress, checkpoint=ckpt)
+    if args.out.suffix == ".csv":
+        table.to_pandas().to_csv(args.out, index=False)
+    else:
+        table.to_parquet(args.out)
+    ckpt.unlink()
+    print(f"wrote {len(table)} rows to {args.out}")
+    return 0
+
+
 def _run(args: argparse.Namespace) -> int:
+    if args.command == "run":
+        return _run_one(args)
+    if args.command == "batch":
+        return _run_batch(args)
     if args.command == "montecarlo":
         from .montecarlo import run_monte_carlo, write_monte_carlo
         from .reproduce import paper_runs

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -139,6 +140,21 @@ class Scenario:
             "divergence_bound": self.divergence_bound,
             "max_output_bytes": self.max_output_bytes,
         }
+
+    def to_toml(self) -> str:
+        """The scenario as TOML text (``pantors.files``); ``Scenario.from_toml`` reads it back
+        to an equal scenario."""
+        from .files import scenario_to_toml
+
+        return scenario_to_toml(self)
+
+    @classmethod
+    def from_toml(cls, text_or_path: str | Path) -> Scenario:
+        """A scenario from TOML text or a .toml file; unknown keys are refused, naming the
+        key, and values are checked as for the constructors."""
+        from .files import scenario_from_toml
+
+        return scenario_from_toml(text_or_path)
 
     def time_grid(self) -> np.ndarray:
         """The recorded sample times [s]."""

@@ -49,3 +49,20 @@ def test_a_late_start_is_explained_on_the_figure(runs) -> None:  # type: ignore[
     texts = [t.get_text() for ax in fig.axes for t in ax.texts]
     assert any("first 0.2 s not shown" in t for t in texts)
     plt.close(fig)
+
+
+def test_study_figures(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    base = pt.Scenario(t_end=0.5, fault=pt.FaultProfile.step(0.2, 0.5))
+    study = pt.sweep(base, {"params.speed": [50.0, 100.0], "reference": [80.0, 100.0],
+                            "controller": {"PI": pt.PI(), "passive": pt.Passive()},
+                            "noise.seed": range(2)})
+    table = pt.batch_metrics(study, {"after": (0.3, 0.5)}, progress=False)
+    files = table.plot(tmp_path)
+    names = {f.name for f in files}
+    assert "distribution_after.std.png" in names
+    assert "after.std_vs_params.speed.png" in names and "after.mean_vs_reference.png" in names
+    assert "heatmap_after.mean_params.speed_reference.png" in names
+    assert all(f.stat().st_size > 1000 for f in files)
+    fig = plots.plot_study_axis(table, "params.speed", "after.std")
+    assert isinstance(fig, Figure) and len(fig.axes[0].lines) == 2  # one line per controller
+    plt.close(fig)

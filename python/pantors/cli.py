@@ -69,6 +69,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="go on from OUT.ckpt, the checkpoint of an interrupted run")
     bat.add_argument("--dask", metavar="ADDRESS", default=None,
                      help="run the chunks on the Dask cluster at ADDRESS (pantors[dask])")
+    bat.add_argument("--plots", type=Path, default=None, metavar="DIR",
+                     help="also write the study's figures (PNG) into DIR")
     bat.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     return parser
 
@@ -122,6 +124,10 @@ def _run_batch(args: argparse.Namespace) -> int:
         table.to_parquet(args.out)
     ckpt.unlink()
     print(f"wrote {len(table)} rows to {args.out}")
+    plots_dir = args.plots or study.output.get("plots")
+    if plots_dir:
+        files = table.plot(plots_dir)
+        print(f"wrote {len(files)} figures to {plots_dir}")
     return 0
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -207,3 +208,106 @@ def plot_adaptive(res: SimResult, path: Path | str | None = None,
         ax.grid(alpha=0.3)
     fig.suptitle(title)
     return save(fig, path)
+
+
+# --- studies (BatchMetrics) -------------------------------------------------------------------
+
+
+def _study_frame(table: Any) -> Any:
+    return table.to_pandas() if hasattr(table, "to_pandas") else table
+
+
+def plot_study_distribution(table: Any, metric: str = "std", by: str = "controller",
+                            path: Path | str | None = None, ax: Axes | None = None) -> Figure:
+    """Box plots of `metric` (a column of ``BatchMetrics``, e.g. ``after.std``) per group of
+    the label `by`, across every other label (seeds, plants)."""
+    df = _study_frame(table)
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(8, 4.5))
+    else:
+        fig = ax.figure  # type: ignore[assignment]
+    groups = list(dict.fromkeys(df[by]))
+    data = [df.loc[df[by] == g, metric].dropna().to_numpy() for g in groups]
+    ax.boxplot(data, tick_labels=[str(g) for g in groups])
+    ax.set_ylabel(metric)
+    ax.set_xlabel(by)
+    ax.grid(alpha=0.3)
+    ax.set_title(f"{metric} per {by} ({len(df)} runs)")
+    return save(fig, path)
+
+
+def plot_study_axis(table: Any, axis: str, metric: str = "std", by: str = "controller",
+                    path: Path | str | None = None, ax: Axes | None = None) -> Figure:
+    """`metric` against the sweep axis `axis`: per group of `by`, the median over the other
+    labels (seeds) and its 5-95 % band."""
+    df = _study_frame(table)
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(8, 4.5))
+    else:
+        fig = ax.figure  # type: ignore[assignment]
+    for i, (name, part) in enumerate(df.groupby(by, sort=False)):
+        q = part.groupby(axis, sort=True)[metric].quantile([0.05, 0.5, 0.95]).unstack()
+        x = q.index.to_numpy(dtype=float)
+        ax.plot(x, q[0.5], marker="o", ls=_STYLES[i % len(_STYLES)], label=str(name))
+        ax.fill_between(x, q[0.05], q[0.95], alpha=0.2)
+    ax.set_xlabel(axis)
+    ax.set_ylabel(f"{metric} (median, 5-95 % band)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return save(fig, path)
+
+
+def plot_study_heatmap(table: Any, x: str, y: str, metric: str = "std",
+                       path: Path | str | None = None, ax: Axes | None = None) -> Figure:
+    """The median of `metric` over two sweep axes (over every other label)."""
+    df = _study_frame(table)
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7, 5))
+    else:
+        fig = ax.figure  # type: ignore[assignment]
+    grid = df.groupby([y, x], sort=True)[metric].median().unstack()
+    image = ax.imshow(grid.to_numpy(dtype=float), origin="lower", aspect="auto")
+    ax.set_xticks(range(grid.shape[1]), [f"{v:g}" if isinstance(v, float) else str(v)
+                                         for v in grid.columns])
+    ax.set_yticks(range(grid.shape[0]), [f"{v:g}" if isinstance(v, float) else str(v)
+                                         for v in grid.index])
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    fig.colorbar(image, ax=ax, label=f"median {metric}")
+    return save(fig, path)
+
+
+def plot_study(table: Any, out: Path | str, metrics: tuple[str, ...] = ("mean", "std",
+               "loss_of_contact_pct")) -> list[Path]:
+    """The study figures into directory `out`: each metric's distribution per controller, for
+    every window; for each numeric sweep axis, each metric against it; a heatmap of the first
+    metric over the first two numeric axes. Returns the files."""
+    df = _study_frame(table)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    columns = [c for c in df.columns if c.rsplit(".", 1)[-1] in metrics]
+    labels = [c for c in df.columns if c not in columns and c.rsplit(".", 1)[-1]
+              not in _METRIC_COLUMNS and c not in ("diverged", "diverged_at", "controller")]
+    axes = [c for c in labels if df[c].nunique() > 1 and np.issubdtype(df[c].dtype, np.number)
+            and c not in ("noise.seed", "run", "seed")]
+    files = []
+
+    def keep(fig: Figure, name: str) -> None:
+        save(fig, out / name)
+        plt.close(fig)
+        files.append(out / name)
+
+    for col in columns:
+        keep(plot_study_distribution(df, col), f"distribution_{col}.png")
+        for axis in axes:
+            keep(plot_study_axis(df, axis, col), f"{col}_vs_{axis}.png")
+    if len(axes) >= 2 and columns:
+        keep(plot_study_heatmap(df, axes[0], axes[1], columns[0]),
+             f"heatmap_{columns[0]}_{axes[0]}_{axes[1]}.png")
+    return files
+
+
+#: Every metric column name of a study's table (its windows prefix them).
+_METRIC_COLUMNS = ("mean", "std", "min", "max", "stat_max", "stat_min", "loss_of_contact_pct",
+                   "rms_error", "iae", "samples", "u_rms", "u_peak", "applied_rms",
+                   "applied_peak", "limited_pct")

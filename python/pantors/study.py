@@ -190,6 +190,15 @@ class BatchMetrics:
         self.to_pandas().to_parquet(path, index=False)
         return Path(path)
 
+    def plot(self, out: Path | str, metrics: Sequence[str] = ("mean", "std",
+                                                             "loss_of_contact_pct")) -> list[Path]:
+        """The study's figures (PNG) into directory `out` (``pantors.plots.plot_study``): each
+        metric's distribution per controller, each against every numeric sweep axis with its
+        5-95 % band over seeds, and a heatmap over two axes."""
+        from . import plots
+
+        return plots.plot_study(self, out, tuple(metrics))
+
     def summary(self, by: Sequence[str] = ("controller",),
                 metrics: Sequence[str] = ("mean", "std", "loss_of_contact_pct", "u_rms")
                 ) -> Any:

@@ -4,6 +4,7 @@ that are never materialised, and checkpoints that resume to the same table."""
 from __future__ import annotations
 
 import itertools
+import json
 import math
 import os
 import signal
@@ -179,3 +180,24 @@ def test_a_real_dask_cluster_gives_the_same_table() -> None:
         rows = pt.batch_metrics(_study(), WINDOWS, progress=False, workers=1, chunk=3,
                                 executor=client.get_executor()).rows
     assert rows == ref
+
+
+def test_traces_are_written_to_hdf5_as_chunks_finish(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    h5py = pytest.importorskip("h5py")
+    path = tmp_path / "traces.h5"
+    study = list(_study())
+    rec = pt.Traces(path, channels=("time", "contact_force", "states"), every=5)
+    with_traces = pt.batch_metrics(study, WINDOWS, progress=False, chunk=5, record=rec)
+    assert with_traces.rows == pt.batch_metrics(study, WINDOWS, progress=False).rows
+    with h5py.File(path, "r") as f:
+        assert sorted(f["runs"]) == [f"{i:09d}" for i in range(12)]
+        g = f["runs/000000003"]
+        res = pt.simulate(study[3][1])
+        np.testing.assert_array_equal(g["time"][()], res.time[::5])
+        np.testing.assert_array_equal(g["contact_force"][()], res.contact_force[::5])
+        np.testing.assert_array_equal(g["states"][()], res.states[::5])
+        assert "u" not in g
+        assert json.loads(g.attrs["labels"])["noise.seed"] == study[3][0]["noise.seed"]
+    with pytest.raises(pt.InputError) as info:
+        pt.Traces(path, channels=("force",))
+    assert info.value.field == "record.channels[0]"

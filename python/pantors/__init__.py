@@ -23,7 +23,7 @@ from .params import PantographParams
 from .results import Metrics, SimResult
 from .scenario import Scenario
 from .simulate import DivergenceWarning, simulate, simulate_batch
-from .study import BatchMetrics, batch_metrics, monte_carlo, sweep
+from .study import BatchMetrics, Traces, batch_metrics, monte_carlo, sweep
 
 __all__ = [
     "PI",
@@ -45,6 +45,7 @@ __all__ = [
     "PlausibilityWarning",
     "Scenario",
     "SimResult",
+    "Traces",
     "batch_metrics",
     "design_lmi",
     "max_feasible_uncertainty_scale",

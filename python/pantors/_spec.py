@@ -188,8 +188,13 @@ class WindowMetricsSpec(MetricsSpec, EffortSpec):
     """A window's contact-force metrics and control effort together."""
 
 
-class RunMetricsSpec(TypedDict):
-    """One scenario's streamed metrics: per window, its metrics or None (no samples)."""
-
+class _RunMetricsBase(TypedDict):
     diverged_at: float | None
     windows: list[WindowMetricsSpec | None]
+
+
+class RunMetricsSpec(_RunMetricsBase, total=False):
+    """One scenario's streamed metrics: per window, its metrics or None (no samples); and its
+    decimated trace when one was asked for."""
+
+    trace: SimResultSpec

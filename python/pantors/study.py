@@ -90,10 +90,68 @@ def _row(labels: Labels, raw: dict[str, Any], names: list[str | None]) -> dict[s
     return row
 
 
-def run_chunk(specs: list[Any], pairs: list[tuple[float, float]], workers: int) -> list[Any]:
+def run_chunk(specs: list[Any], pairs: list[tuple[float, float]], workers: int,
+              trace_every: int | None = None) -> list[Any]:
     """One chunk in the core: what an executor's worker runs (plain data in and out, so it
     pickles to processes and Dask workers)."""
-    return _core.batch_metrics(specs, pairs, workers)
+    return _core.batch_metrics(specs, pairs, workers, trace_every)
+
+
+#: The channels a trace may hold (those of ``SimResult``, as the core returns them).
+TRACE_CHANNELS = ("time", "states", "contact_force", "contact_force_raw", "u", "u_applied",
+                  "actuator_limited", "rho", "bias", "omega", "controller_states")
+
+
+@dataclass(frozen=True)
+class Traces:
+    """Which traces a study writes to disk, as its chunks finish (HDF5 through h5py:
+    ``pip install 'pantors[traces]'``).
+
+    Attributes:
+        path: the HDF5 file; scenario i goes to group ``runs/<i>`` (zero-padded to 9 digits),
+            with one dataset per channel and the labels and ``diverged_at`` as attributes.
+        channels: which of ``TRACE_CHANNELS``.
+        every: keep every this many recorded samples (decimation on top of `record_every`).
+    """
+
+    path: Path | str
+    channels: tuple[str, ...] = ("time", "contact_force", "u_applied")
+    every: int = 1
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "channels", tuple(self.channels))
+        for i, c in enumerate(self.channels):
+            if c not in TRACE_CHANNELS:
+                raise InputError(f"record.channels[{i}]", c, f"record.channels[{i}] must be one "
+                                 f"of {', '.join(TRACE_CHANNELS)}, got {c!r}")
+        object.__setattr__(self, "every", check.integer("record.every", self.every, 1))
+
+
+class _TraceWriter:
+    """Writes each finished chunk's traces and lets them go: memory stays flat."""
+
+    def __init__(self, traces: Traces) -> None:
+        from .errors import require
+
+        self.h5py = require("h5py", "traces", "batch_metrics(record=...)")
+        self.traces = traces
+        self.file = self.h5py.File(traces.path, "a")
+
+    def write(self, first: int, labels: list[Labels], raws: list[Any]) -> None:
+        runs = self.file.require_group("runs")
+        for j, (lab, raw) in enumerate(zip(labels, raws, strict=True)):
+            name = f"{first + j:09d}"
+            if name in runs:  # an earlier, unfinished attempt at this chunk
+                del runs[name]
+            g = runs.create_group(name)
+            for c in self.traces.channels:
+                g.create_dataset(c, data=raw["trace"][c])
+            g.attrs["labels"] = json.dumps(lab, default=str)
+            g.attrs["diverged_at"] = math.nan if raw["diverged_at"] is None else raw["diverged_at"]
+        self.file.flush()
+
+    def close(self) -> None:
+        self.file.close()
 
 
 def _digest(specs: list[Any], pairs: list[tuple[float, float]]) -> str:
@@ -216,8 +274,8 @@ class BatchMetrics:
 
 def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int | None = None,
                   executor: Executor | None = None, progress: bool = True,
-                  checkpoint: Path | str | None = None, chunk: int | None = None
-                  ) -> BatchMetrics:
+                  checkpoint: Path | str | None = None, chunk: int | None = None,
+                  record: Traces | None = None) -> BatchMetrics:
     """The metrics of `window` (t_from, t_to) [s], or of each named window of a dict, for every
     scenario, computed in the core while it integrates; no trace is kept.
 
@@ -232,6 +290,8 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
         checkpoint: an append-only file; finished chunks are written durably, and running the
             same study again skips them. A checkpoint of another study is refused.
         chunk: scenarios per chunk (default: 8 per worker).
+        record: ``Traces`` to write to an HDF5 file as each chunk finishes (channels, a
+            decimation); without it no trace is kept at all.
 
     Rows are bit-identical whatever the workers, chunking, executor or order of completion.
     Ctrl-C raises ``BatchInterrupted`` with the rows finished so far (None for the rest of the
@@ -247,6 +307,10 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
     if isinstance(scenarios, (Scenario, str, bytes)) or not isinstance(scenarios, Iterable):
         raise InputError("scenarios", scenarios, "scenarios must be an iterable of Scenarios or "
                          f"(labels, Scenario) pairs, got {type(scenarios).__name__}")
+    if record is not None and not isinstance(record, Traces):
+        raise InputError("record", record, f"record must be a Traces, got {type(record).__name__}")
+    writer = None if record is None else _TraceWriter(record)
+    trace_every = None if record is None else record.every
     ckpt = None if checkpoint is None else _Checkpoint(
         Path(checkpoint), {"windows": [names, pairs], "chunk": size})
     total = len(scenarios) if hasattr(scenarios, "__len__") else None  # type: ignore[arg-type]
@@ -272,6 +336,8 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
         return [_row(lab, raw, names) for lab, raw in zip(labels, raws, strict=True)]
 
     def finish(index: int, digest: str, labels: list[Labels], raws: list[Any]) -> None:
+        if writer is not None:
+            writer.write(len(rows), labels, raws)
         done = collect(labels, raws)
         if ckpt is not None:
             ckpt.append(index, digest, done)
@@ -290,7 +356,7 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
                 continue
             if executor is None:
                 try:
-                    raws = run_chunk(specs, pairs, n_workers)
+                    raws = run_chunk(specs, pairs, n_workers, trace_every)
                 except KeyboardInterrupt as exc:
                     partial = getattr(exc, "partial_results", [])
                     done = [None if raw is None else _row(lab, raw, names)
@@ -300,7 +366,8 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
             else:
                 # Keep a bounded number of chunks in flight: memory stays flat.
                 pending.append((index, digest, labels,
-                                executor.submit(run_chunk, specs, pairs, n_workers)))
+                                executor.submit(run_chunk, specs, pairs, n_workers,
+                                                trace_every)))
                 if len(pending) >= 2 * n_workers:
                     i, d, lab, fut = pending.pop(0)
                     finish(i, d, lab, fut.result())
@@ -313,6 +380,8 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
     finally:
         if bar is not None:
             bar.close()
+        if writer is not None:
+            writer.close()
     return BatchMetrics(rows, dict(zip(names, pairs, strict=True)))
 
 
@@ -451,5 +520,5 @@ def monte_carlo(base: Scenario, n: int, seed: int = 0,
     return MonteCarlo(base, count, master, tuple(pairs), distribution)
 
 
-__all__ = ["BatchMetrics", "MonteCarlo", "Sweep", "batch_metrics", "monte_carlo",
+__all__ = ["BatchMetrics", "MonteCarlo", "Sweep", "Traces", "batch_metrics", "monte_carlo",
            "run_chunk", "sweep"]

@@ -34,18 +34,20 @@ pub fn simulate_batch_until(
     })
 }
 
-/// The metrics of `windows` for every scenario ([`crate::sim::simulate_metrics_until`]), on
-/// `workers` threads; `Ok(None)` for the scenarios `stop` caught unfinished.
+/// The metrics of `windows` (and a trace, with `trace_every`) for every scenario
+/// ([`crate::sim::simulate_metrics_until`]), on `workers` threads; `Ok(None)` for the scenarios
+/// `stop` caught unfinished.
 pub fn batch_metrics_until(
     scenarios: &[Scenario],
     windows: &[Window],
+    trace_every: Option<usize>,
     workers: usize,
     stop: &AtomicBool,
 ) -> Vec<Result<Option<RunMetrics>, CoreError>> {
     in_pool(workers, || {
         scenarios
             .par_iter()
-            .map(|sc| simulate_metrics_until(sc, windows, stop))
+            .map(|sc| simulate_metrics_until(sc, windows, trace_every, stop))
             .collect()
     })
 }

@@ -346,7 +346,8 @@ pub fn simulate_until(sc: &Scenario, stop: &AtomicBool) -> Result<Option<SimResu
     }))
 }
 
-/// A run's metrics over windows, taken while it integrates, with no trace kept.
+/// A run's metrics over windows, taken while it integrates, with no trace kept (unless asked
+/// for: `trace`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunMetrics {
     /// Per window, its metrics, or why it has none (no sample in it: e.g. the run diverged
@@ -354,33 +355,58 @@ pub struct RunMetrics {
     pub windows: Vec<Result<(Metrics, Effort), CoreError>>,
     /// Time of the first step whose state was not finite or out of bounds [s].
     pub diverged_at: Option<f64>,
+    /// Every `trace_every`-th recorded sample, when a trace was asked for.
+    pub trace: Option<SimResult>,
 }
 
 /// Runs a validated scenario and returns only the metrics of `windows` (on the samples the
 /// recording would keep: every `record_every` steps), or None once `stop` is set. Memory does
 /// not grow with the run's length.
+///
+/// With `trace_every = Some(m)` it also keeps every m-th recorded sample (a trace decimated
+/// m times more than the recording), for the caller to write away.
 pub fn simulate_metrics_until(
     sc: &Scenario,
     windows: &[Window],
+    trace_every: Option<usize>,
     stop: &AtomicBool,
 ) -> Result<Option<RunMetrics>, CoreError> {
     sc.validate()?;
     for w in windows {
         w.validate()?;
     }
+    if trace_every == Some(0) {
+        return Err(CoreError::new(
+            "record.every",
+            0.0,
+            Rule::AtLeast { limit: 1.0 },
+        ));
+    }
     let sample_time = sc.record_every as f64 * sc.dt;
-    let mut sink = MetricsSink(
-        windows
+    let mut sink = MetricsSink {
+        windows: windows
             .iter()
             .map(|w| RunningMetrics::new(*w, sc.reference, sample_time))
             .collect(),
-    );
-    Ok(
-        drive_loop(sc, &mut sink, stop).map(|diverged_at| RunMetrics {
-            windows: sink.0.iter().map(RunningMetrics::finish).collect(),
-            diverged_at,
+        trace: trace_every.map(|m| {
+            (
+                m,
+                0usize,
+                SimResult::with_capacity(sc.n_records().div_ceil(m)),
+            )
         }),
-    )
+    };
+    Ok(drive_loop(sc, &mut sink, stop).map(|diverged_at| {
+        let trace = sink.trace.map(|(_, _, mut t)| {
+            t.diverged_at = diverged_at;
+            t
+        });
+        RunMetrics {
+            windows: sink.windows.iter().map(RunningMetrics::finish).collect(),
+            diverged_at,
+            trace,
+        }
+    }))
 }
 
 /// What the loop does with each sample it would record.
@@ -417,12 +443,22 @@ impl Sink for SimResult {
     }
 }
 
-struct MetricsSink(Vec<RunningMetrics>);
+struct MetricsSink {
+    windows: Vec<RunningMetrics>,
+    /// (every, samples seen, the trace), when a trace is kept.
+    trace: Option<(usize, usize, SimResult)>,
+}
 
 impl Sink for MetricsSink {
     #[inline]
     fn take(&mut self, s: &Sample<'_>) {
-        for m in &mut self.0 {
+        if let Some((every, seen, trace)) = &mut self.trace {
+            if *seen % *every == 0 {
+                trace.take(s);
+            }
+            *seen += 1;
+        }
+        for m in &mut self.windows {
             m.push(
                 s.t,
                 s.raw.max(0.0),

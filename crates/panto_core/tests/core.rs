@@ -245,9 +245,10 @@ fn streamed_metrics_are_those_of_the_recorded_run() {
             t_to: 6.0,
         },
     ];
-    let streamed = panto_core::sim::simulate_metrics_until(&sc, &windows, &AtomicBool::new(false))
-        .unwrap()
-        .unwrap();
+    let streamed =
+        panto_core::sim::simulate_metrics_until(&sc, &windows, None, &AtomicBool::new(false))
+            .unwrap()
+            .unwrap();
     let rec = simulate(&sc).unwrap();
     assert_eq!(streamed.diverged_at, rec.diverged_at);
     for (w, got) in windows[..2].iter().zip(&streamed.windows) {

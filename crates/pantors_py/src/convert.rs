@@ -516,7 +516,7 @@ pub fn effort_dict<'py>(
 /// A run's streamed metrics: {"diverged_at", "windows": [window dict or None]}.
 pub fn run_metrics_dict<'py>(
     py: Python<'py>,
-    run: &panto_core::sim::RunMetrics,
+    run: panto_core::sim::RunMetrics,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("diverged_at", run.diverged_at)?;
@@ -533,5 +533,8 @@ pub fn run_metrics_dict<'py>(
         })
         .collect::<PyResult<Vec<_>>>()?;
     d.set_item("windows", windows)?;
+    if let Some(trace) = run.trace {
+        d.set_item("trace", result_dict(py, trace)?)?;
+    }
     Ok(d)
 }

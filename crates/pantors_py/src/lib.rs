@@ -249,12 +249,16 @@ mod _core {
     /// trace is kept): per spec a dict {"diverged_at", "windows": [metrics dict, or None for a
     /// window with no samples]}. `windows` is a list of (t_from, t_to) [s]. On Ctrl-C the
     /// KeyboardInterrupt carries `.partial_results` (None where a run did not finish).
+    /// With `trace_every` = m, each dict also holds "trace": every m-th recorded sample, as
+    /// `simulate` returns them.
     #[pyfunction]
+    #[pyo3(signature = (specs, windows, workers, trace_every=None))]
     fn batch_metrics<'py>(
         py: Python<'py>,
         specs: &Bound<'py, PyAny>,
         windows: &Bound<'py, PyAny>,
         workers: &Bound<'py, PyAny>,
+        trace_every: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Vec<Bound<'py, PyAny>>> {
         let items: Vec<Bound<'py, PyAny>> = arg(specs, "specs")?;
         let scenarios = items
@@ -277,15 +281,16 @@ mod _core {
             ));
         }
         let n = (n as usize).min(scenarios.len().max(1));
+        let every: Option<usize> = trace_every.map(|m| arg(m, "record.every")).transpose()?;
         let (outs, signal) = run_interruptibly(py, |stop| {
-            panto_core::batch::batch_metrics_until(&scenarios, &windows, n, stop)
+            panto_core::batch::batch_metrics_until(&scenarios, &windows, every, n, stop)
         })?;
         let results = outs
             .into_iter()
             .enumerate()
             .map(
                 |(i, r)| match r.map_err(|e| core_err_in(py, e, &format!("specs[{i}]: ")))? {
-                    Some(run) => Ok(convert::run_metrics_dict(py, &run)?.into_any()),
+                    Some(run) => Ok(convert::run_metrics_dict(py, run)?.into_any()),
                     None => Ok(py.None().into_bound(py)),
                 },
             )

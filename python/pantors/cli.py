@@ -69,6 +69,14 @@ def _parser() -> argparse.ArgumentParser:
                      help="go on from OUT.ckpt, the checkpoint of an interrupted run")
     bat.add_argument("--dask", metavar="ADDRESS", default=None,
                      help="run the chunks on the Dask cluster at ADDRESS (pantors[dask])")
+    stu = sub.add_parser("study", help="the flagship studies; 'faults': where does adaptation "
+                         "pay off?")
+    stu.add_argument("name", choices=["faults"])
+    stu.add_argument("--out", type=Path, default=Path("study-faults"))
+    stu.add_argument("--seeds", type=int, default=3, help="noise seeds per case (default 3)")
+    stu.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
+    stu.add_argument("--quick", action="store_true", help="one design, two faults (a smoke run)")
+    stu.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     bat.add_argument("--plots", type=Path, default=None, metavar="DIR",
                      help="also write the study's figures (PNG) into DIR")
     bat.add_argument("--no-progress", action="store_true", help="hide the progress bar")
@@ -132,6 +140,14 @@ def _run_batch(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    if args.command == "study":
+        from .faultstudy import run_fault_study
+
+        table, summary = run_fault_study(args.out, seeds=args.seeds, workers=args.workers,
+                                         progress=not args.no_progress, quick=args.quick)
+        print(summary.read_text())
+        print(f"wrote {len(table)} runs to {args.out / 'study.csv'}, {summary} and the figures")
+        return 0
     if args.command == "run":
         return _run_one(args)
     if args.command == "batch":

@@ -288,7 +288,9 @@ def plot_study(table: Any, out: Path | str, metrics: tuple[str, ...] = ("mean", 
     columns = [c for c in df.columns if c.rsplit(".", 1)[-1] in metrics]
     labels = [c for c in df.columns if c not in columns and c.rsplit(".", 1)[-1]
               not in _METRIC_COLUMNS and c not in ("diverged", "diverged_at", "controller")]
-    axes = [c for c in labels if df[c].nunique() > 1 and np.issubdtype(df[c].dtype, np.number)
+    from pandas.api.types import is_numeric_dtype
+
+    axes = [c for c in labels if df[c].nunique() > 1 and is_numeric_dtype(df[c])
             and c not in ("noise.seed", "run", "seed")]
     files = []
 

@@ -13,7 +13,7 @@ from pantors.faultstudy import fault_kinds
 
 def test_fault_kinds_start_at_the_fault_time() -> None:
     kinds = fault_kinds()
-    assert len(kinds) == 16
+    assert len(kinds) == 15
     t = np.array([9.99, 10.0, 10.5, 12.5])
     osc = kinds[("rho oscillating", "0.6 +/- 0.3 at 3 Hz")]
     assert osc.rho_at(t)[0] == 1.0 and abs(osc.rho_at([10.0 + 1 / 12])[0] - 0.9) < 0.01

@@ -245,7 +245,10 @@ def plot_study_axis(table: Any, axis: str, metric: str = "std", by: str = "contr
         fig, ax = plt.subplots(figsize=(8, 4.5))
     else:
         fig = ax.figure  # type: ignore[assignment]
-    for i, (name, part) in enumerate(df.groupby(by, sort=False)):
+    for i, (name, whole) in enumerate(df.groupby(by, sort=False)):
+        part = whole.dropna(subset=[axis, metric])
+        if part.empty:  # a group without that axis (a baseline without an LMI design)
+            continue
         q = part.groupby(axis, sort=True)[metric].quantile([0.05, 0.5, 0.95]).unstack()
         x = q.index.to_numpy(dtype=float)
         ax.plot(x, q[0.5], marker="o", ls=_STYLES[i % len(_STYLES)], label=str(name))

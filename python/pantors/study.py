@@ -37,6 +37,9 @@ METRIC_NAMES = ("mean", "std", "min", "max", "stat_max", "stat_min", "loss_of_co
                 "limited_pct")
 #: Scenarios per chunk handed to the core (and per checkpoint line), per worker.
 CHUNK_PER_WORKER = 8
+#: Scenarios per chunk sent to an executor (a process pool, a Dask cluster): large enough that
+#: shipping a chunk costs little against integrating it.
+EXECUTOR_CHUNK = 100
 
 Labels = dict[str, Any]
 Windows = tuple[float, float] | Mapping[str, tuple[float, float]]
@@ -289,7 +292,7 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
         progress: a tqdm bar over scenarios (with an ETA).
         checkpoint: an append-only file; finished chunks are written durably, and running the
             same study again skips them. A checkpoint of another study is refused.
-        chunk: scenarios per chunk (default: 8 per worker).
+        chunk: scenarios per chunk (default: 8 per worker; 100 with an executor).
         record: ``Traces`` to write to an HDF5 file as each chunk finishes (channels, a
             decimation); without it no trace is kept at all.
 
@@ -300,7 +303,10 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
     names, pairs = _windows(window)
     n_workers = default_workers() if workers is None else check.integer(
         "workers", workers, 1, MAX_WORKERS)
-    size = CHUNK_PER_WORKER * n_workers if chunk is None else check.integer("chunk", chunk, 1)
+    if chunk is not None:
+        size = check.integer("chunk", chunk, 1)
+    else:
+        size = CHUNK_PER_WORKER * n_workers if executor is None else EXECUTOR_CHUNK
     if executor is not None and not isinstance(executor, Executor):
         raise InputError("executor", executor, "executor must be a concurrent.futures.Executor, "
                          f"got {type(executor).__name__}")

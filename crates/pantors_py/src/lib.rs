@@ -28,6 +28,69 @@ const MAX_NOISE_BYTES: u64 = panto_core::sim::DEFAULT_MAX_OUTPUT_BYTES;
 /// Most worker threads a batch starts (each costs a thread stack).
 const MAX_WORKERS: usize = 1024;
 
+/// The scenario specs of a batch; a refusal names its index (`specs[3]: ...`).
+fn batch_specs(py: Python<'_>, specs: &Bound<'_, PyAny>) -> PyResult<Vec<panto_core::Scenario>> {
+    let items: Vec<Bound<'_, PyAny>> = arg(specs, "specs")?;
+    items
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            scenario_from(&as_dict(s, &format!("specs[{i}]"))?).map_err(|e| {
+                let msg = format!("specs[{i}]: {}", e.value(py));
+                let field = e
+                    .value(py)
+                    .getattr("field")
+                    .and_then(|f| f.extract::<String>())
+                    .unwrap_or_else(|_| format!("specs[{i}]"));
+                let value = e.value(py).getattr("value").map(|v| v.unbind());
+                input_error(py, &field, value.unwrap_or_else(|_| py.None()), msg)
+            })
+        })
+        .collect()
+}
+
+/// The thread count of a batch of `n` scenarios: 0 (all cores) to MAX_WORKERS, and no more
+/// threads than scenarios (more would only cost stacks; results do not depend on the count).
+fn batch_workers(py: Python<'_>, workers: &Bound<'_, PyAny>, n: usize) -> PyResult<usize> {
+    let w: i64 = arg(workers, "workers")?;
+    if !(0..=MAX_WORKERS as i64).contains(&w) {
+        return Err(input_error(
+            py,
+            "workers",
+            workers.clone().unbind(),
+            format!("workers must be in 0..={MAX_WORKERS}, got {w}"),
+        ));
+    }
+    Ok((w as usize).min(n.max(1)))
+}
+
+/// A batch's results as Python objects, in input order (None where Ctrl-C stopped a run). On
+/// Ctrl-C the exception is raised with them as `.partial_results`.
+fn batch_results<'py, T>(
+    py: Python<'py>,
+    outs: Vec<Result<Option<T>, panto_core::CoreError>>,
+    signal: Option<PyErr>,
+    to_py: impl Fn(T) -> PyResult<Bound<'py, PyAny>>,
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    let results = outs
+        .into_iter()
+        .enumerate()
+        .map(
+            |(i, r)| match r.map_err(|e| core_err_in(py, e, &format!("specs[{i}]: ")))? {
+                Some(out) => to_py(out),
+                None => Ok(py.None().into_bound(py)),
+            },
+        )
+        .collect::<PyResult<Vec<_>>>()?;
+    match signal {
+        Some(e) => {
+            e.value(py).setattr("partial_results", results)?;
+            Err(e)
+        }
+        None => Ok(results),
+    }
+}
+
 /// Two numpy arrays handed back together.
 type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
@@ -194,55 +257,12 @@ mod _core {
         specs: &Bound<'py, PyAny>,
         workers: &Bound<'py, PyAny>,
     ) -> PyResult<Vec<Bound<'py, PyAny>>> {
-        let items: Vec<Bound<'py, PyAny>> = arg(specs, "specs")?;
-        let scenarios = items
-            .iter()
-            .enumerate()
-            .map(|(i, s)| {
-                scenario_from(&as_dict(s, &format!("specs[{i}]"))?).map_err(|e| {
-                    let msg = format!("specs[{i}]: {}", e.value(py));
-                    let field = e
-                        .value(py)
-                        .getattr("field")
-                        .and_then(|f| f.extract::<String>())
-                        .unwrap_or_else(|_| format!("specs[{i}]"));
-                    let value = e.value(py).getattr("value").map(|v| v.unbind());
-                    input_error(py, &field, value.unwrap_or_else(|_| py.None()), msg)
-                })
-            })
-            .collect::<PyResult<Vec<_>>>()?;
-        let n: i64 = arg(workers, "workers")?;
-        if !(0..=MAX_WORKERS as i64).contains(&n) {
-            return Err(input_error(
-                py,
-                "workers",
-                workers.clone().unbind(),
-                format!("workers must be in 0..={MAX_WORKERS}, got {n}"),
-            ));
-        }
-        // More threads than scenarios only costs stacks; results do not depend on the count.
-        let n = (n as usize).min(scenarios.len().max(1));
+        let scenarios = batch_specs(py, specs)?;
+        let n = batch_workers(py, workers, scenarios.len())?;
         let (outs, signal) = run_interruptibly(py, |stop| {
             panto_core::batch::simulate_batch_until(&scenarios, n, stop)
         })?;
-        let results = outs
-            .into_iter()
-            .enumerate()
-            .map(
-                |(i, r)| match r.map_err(|e| core_err_in(py, e, &format!("specs[{i}]: ")))? {
-                    Some(out) => Ok(result_dict(py, out)?.into_any()),
-                    None => Ok(py.None().into_bound(py)),
-                },
-            )
-            .collect::<PyResult<Vec<_>>>()?;
-        match signal {
-            // Ctrl-C: the exception carries what finished (None where a run did not).
-            Some(e) => {
-                e.value(py).setattr("partial_results", results)?;
-                Err(e)
-            }
-            None => Ok(results),
-        }
+        batch_results(py, outs, signal, |out| Ok(result_dict(py, out)?.into_any()))
     }
 
     /// The metrics of each window for many scenario specs, taken while they integrate (no
@@ -260,48 +280,20 @@ mod _core {
         workers: &Bound<'py, PyAny>,
         trace_every: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Vec<Bound<'py, PyAny>>> {
-        let items: Vec<Bound<'py, PyAny>> = arg(specs, "specs")?;
-        let scenarios = items
-            .iter()
-            .enumerate()
-            .map(|(i, s)| scenario_from(&as_dict(s, &format!("specs[{i}]"))?))
-            .collect::<PyResult<Vec<_>>>()?;
+        let scenarios = batch_specs(py, specs)?;
         let pairs: Vec<(f64, f64)> = arg(windows, "windows")?;
         let windows: Vec<panto_core::metrics::Window> = pairs
             .into_iter()
             .map(|(t_from, t_to)| panto_core::metrics::Window { t_from, t_to })
             .collect();
-        let n: i64 = arg(workers, "workers")?;
-        if !(0..=MAX_WORKERS as i64).contains(&n) {
-            return Err(input_error(
-                py,
-                "workers",
-                workers.clone().unbind(),
-                format!("workers must be in 0..={MAX_WORKERS}, got {n}"),
-            ));
-        }
-        let n = (n as usize).min(scenarios.len().max(1));
+        let n = batch_workers(py, workers, scenarios.len())?;
         let every: Option<usize> = trace_every.map(|m| arg(m, "record.every")).transpose()?;
         let (outs, signal) = run_interruptibly(py, |stop| {
             panto_core::batch::batch_metrics_until(&scenarios, &windows, every, n, stop)
         })?;
-        let results = outs
-            .into_iter()
-            .enumerate()
-            .map(
-                |(i, r)| match r.map_err(|e| core_err_in(py, e, &format!("specs[{i}]: ")))? {
-                    Some(run) => Ok(convert::run_metrics_dict(py, run)?.into_any()),
-                    None => Ok(py.None().into_bound(py)),
-                },
-            )
-            .collect::<PyResult<Vec<_>>>()?;
-        match signal {
-            Some(e) => {
-                e.value(py).setattr("partial_results", results)?;
-                Err(e)
-            }
-            None => Ok(results),
-        }
+        batch_results(py, outs, signal, |run| {
+            Ok(convert::run_metrics_dict(py, run)?.into_any())
+        })
     }
 
     /// A, B1, B2, C, Abar, Bbar1, Bbar2 of the nominal plant as numpy arrays.

@@ -52,21 +52,13 @@ pub fn contact_force_metrics(
             Rule::AtLeast { limit: t_from },
         ));
     }
-    for (name, values) in [
-        ("contact_force", contact_force),
-        ("contact_force_raw", contact_force_raw),
-    ] {
-        if values.len() != time.len() {
-            return Err(CoreError::new(
-                name,
-                values.len() as f64,
-                Rule::SameLength {
-                    other: "time",
-                    len: time.len(),
-                },
-            ));
-        }
-    }
+    one_per_sample(
+        time,
+        &[
+            ("contact_force", contact_force.len()),
+            ("contact_force_raw", contact_force_raw.len()),
+        ],
+    )?;
     all_finite("time", time)?;
     all_finite("contact_force", contact_force)?;
     all_finite("contact_force_raw", contact_force_raw)?;
@@ -119,6 +111,23 @@ pub fn contact_force_metrics(
     })
 }
 
+/// Refuses a channel that does not have one value per sample of `time`.
+fn one_per_sample(time: &[f64], channels: &[(&'static str, usize)]) -> Result<(), CoreError> {
+    for &(name, len) in channels {
+        if len != time.len() {
+            return Err(CoreError::new(
+                name,
+                len as f64,
+                Rule::SameLength {
+                    other: "time",
+                    len: time.len(),
+                },
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Control effort over a time window: what the controller asked for and what the actuator gave.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Effort {
@@ -146,22 +155,14 @@ pub fn effort_metrics(
 ) -> Result<Effort, CoreError> {
     finite("t_from", t_from)?;
     finite("t_to", t_to)?;
-    for (name, len) in [
-        ("u", u.len()),
-        ("u_applied", u_applied.len()),
-        ("actuator_limited", limited.len()),
-    ] {
-        if len != time.len() {
-            return Err(CoreError::new(
-                name,
-                len as f64,
-                Rule::SameLength {
-                    other: "time",
-                    len: time.len(),
-                },
-            ));
-        }
-    }
+    one_per_sample(
+        time,
+        &[
+            ("u", u.len()),
+            ("u_applied", u_applied.len()),
+            ("actuator_limited", limited.len()),
+        ],
+    )?;
     all_finite("time", time)?;
     all_finite("u", u)?;
     all_finite("u_applied", u_applied)?;

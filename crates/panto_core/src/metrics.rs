@@ -84,11 +84,7 @@ pub fn contact_force_metrics(
         iae += e.abs() * dt;
     }
     if n == 0 {
-        return Err(CoreError::new(
-            "t_from",
-            t_from,
-            Rule::SamplesInWindow { t_to },
-        ));
+        return Err(no_samples(t_from, t_to));
     }
     let nf = n as f64;
     let mean = (sum / nf).clamp(lo, hi);
@@ -109,6 +105,11 @@ pub fn contact_force_metrics(
         iae,
         samples: n,
     })
+}
+
+/// The refusal of a window [t_from, t_to] [s] that holds no sample.
+fn no_samples(t_from: f64, t_to: f64) -> CoreError {
+    CoreError::new("t_from", t_from, Rule::SamplesInWindow { t_to })
 }
 
 /// Refuses a channel that does not have one value per sample of `time`.
@@ -177,11 +178,7 @@ pub fn effort_metrics(
         lim += usize::from(limited[i]);
     }
     if n == 0 {
-        return Err(CoreError::new(
-            "t_from",
-            t_from,
-            Rule::SamplesInWindow { t_to },
-        ));
+        return Err(no_samples(t_from, t_to));
     }
     let nf = n as f64;
     Ok(Effort {
@@ -302,13 +299,7 @@ impl RunningMetrics {
     /// The window's metrics, or the refusal of an empty window.
     pub fn finish(&self) -> Result<(Metrics, Effort), CoreError> {
         if self.n == 0 {
-            return Err(CoreError::new(
-                "t_from",
-                self.window.t_from,
-                Rule::SamplesInWindow {
-                    t_to: self.window.t_to,
-                },
-            ));
+            return Err(no_samples(self.window.t_from, self.window.t_to));
         }
         let nf = self.n as f64;
         let mean = (self.sum / nf).clamp(self.lo, self.hi);

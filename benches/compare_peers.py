@@ -304,7 +304,8 @@ def batch_case(n: int, repeats: int, rows: list[Row]) -> None:
     The three variants are timed round-robin (one warm-up round, then `repeats` rounds) so that
     load from other jobs drifts over all of them alike; the note gives process CPU time / wall
     time (about 2 when two cores were really used)."""
-    base = pantors.Scenario.paper(t_end=2.0)
+    # dt pinned at 1e-5 s (PAPER_DT until 0.1.0) so the workload stays the published one.
+    base = pantors.Scenario.paper(t_end=2.0, dt=1e-5, record_every=100)
     scs = [base.replace(noise=pantors.Noise(base.noise.power, base.noise.sample_time, seed=i))
            for i in range(n)]
     steps = sum(s.n_steps for s in scs)
@@ -401,9 +402,11 @@ def main() -> None:
     single_case("paper plant, fault, LMI fixed gain, 2 s @ 1e-4",
                 base.replace(controller=pantors.FixedGain.from_design(design)), args.repeats,
                 rows)
-    # The paper's adaptive run needs dt = 1e-5 (RK4 at 1e-4 diverges in the first 0.2 ms);
+    # The paper's adaptive run cannot take dt = 1e-4 (RK4 diverges in the first 0.4 ms); dt is
+    # pinned at 1e-5 s (PAPER_DT until 0.1.0) so the workload stays the published one, and
     # 0.2 s keeps the Python loop at 20000 steps and includes the stiff start.
-    adaptive = pantors.Scenario.paper(noise=pantors.Noise.off(), t_end=0.2)
+    adaptive = pantors.Scenario.paper(noise=pantors.Noise.off(), t_end=0.2, dt=1e-5,
+                                      record_every=100)
     single_case("paper adaptive FTC, fault, 0.2 s @ 1e-5", adaptive, args.repeats, rows)
     lti_case(base.replace(params=paper.replace(nominal=True)), args.repeats, rows)
     batch_case(args.batch, args.repeats, rows)

@@ -20,13 +20,13 @@ def paper_params() -> pt.PantographParams:
 
 @pytest.fixture(scope="session")
 def paper_design() -> pt.LmiDesign:
-    """The cached LMI design behind ``Scenario.paper()`` (uncertainty scale 0.9)."""
+    """The cached default LMI design behind ``Scenario.paper()`` (scale 0.3, Q = I, R = 1e-4)."""
     return _paper_design()
 
 
 @pytest.fixture(scope="session")
 def paper_scenario() -> pt.Scenario:
-    """Section 4's scenario (``Scenario.paper()``): adaptive FTC, 20 s at dt = 1e-5 s."""
+    """Section 4's scenario (``Scenario.paper()``): adaptive FTC, 20 s at dt = 5e-5 s."""
     return pt.Scenario.paper()
 
 

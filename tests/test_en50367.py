@@ -65,8 +65,17 @@ def test_assessment_passes_and_fails_line_by_line(mean: float, std: float,
     assert "FAIL" in a.markdown() or all(passes)
 
 
-def test_the_paper_run_fails_en50367_on_its_ripple() -> None:
-    """What the paper does not say: its contact force would not pass EN 50367 at 360 km/h."""
-    a = pt.simulate(pt.Scenario.paper()).assess_en50367(15.0, 20.0)
+def test_the_paper_run_passes_en50367_with_the_default_design_and_failed_with_bryson() -> None:
+    """What the paper does not say: at 360 km/h its contact force passes EN 50367 with the
+    default design (scale 0.3, Q = I) and failed on its ripple with the earlier one (scale 0.9,
+    Bryson's weights), the catenary being the same."""
+    from pantors.paper import BRYSON_DT, bryson_design
+
+    sc = pt.Scenario.paper(t_end=20.0)
+    a = pt.simulate(sc).assess_en50367(15.0, 20.0)
     assert a.target_mean == pytest.approx(195.712)
-    assert [c.passed for c in a.criteria] == [True, False, False]
+    assert [c.passed for c in a.criteria] == [True, True, True]
+    earlier = sc.replace(controller=pt.AdaptiveFtc(bryson_design()), dt=BRYSON_DT,
+                         record_every=100)
+    b = pt.simulate(earlier).assess_en50367(15.0, 20.0)
+    assert [c.passed for c in b.criteria] == [True, False, False]

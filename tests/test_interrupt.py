@@ -55,7 +55,7 @@ def _no_panic(text: str) -> None:
 def test_a_long_single_run_stops_on_ctrl_c() -> None:
     code = """
 import pantors as pt
-sc = pt.Scenario.paper(t_end=2000.0, record_every=10000)   # ~40 s of work
+sc = pt.Scenario.paper(t_end=10000.0, record_every=10000)   # ~40 s of work
 print("ready", flush=True)
 try:
     pt.simulate(sc)
@@ -73,7 +73,7 @@ except KeyboardInterrupt:
 def test_a_batch_stops_in_its_first_chunk_and_keeps_what_finished() -> None:
     code = """
 import pantors as pt
-sc = pt.Scenario.paper(t_end=400.0, record_every=10000)   # ~8 s of work each
+sc = pt.Scenario.paper(t_end=2000.0, record_every=10000)   # ~8 s of work each
 short = sc.replace(t_end=0.2)
 batch = [short] + [sc.replace(noise=sc.noise.replace(seed=s)) for s in range(12)]
 print("ready", flush=True)
@@ -106,7 +106,7 @@ def test_a_command_exits_130_on_ctrl_c() -> None:
 def test_a_long_study_stops_on_ctrl_c_and_keeps_its_finished_rows() -> None:
     code = """
 import pantors as pt
-base = pt.Scenario.paper(t_end=400.0, record_every=10000)   # ~8 s of work each
+base = pt.Scenario.paper(t_end=2000.0, record_every=10000)   # ~8 s of work each
 study = [pt.Scenario.paper(t_end=0.2)] + [base.replace(noise=base.noise.replace(seed=s))
                                           for s in range(12)]
 print("ready", flush=True)

@@ -12,7 +12,14 @@ import pantors as pt
 from pantors import _core
 from pantors.cli import main
 from pantors.lmi.design import design_lmi_fixed_p
-from pantors.paper import PAPER_UNCERTAINTY_SCALE
+from pantors.paper import (
+    BRYSON_DT,
+    PAPER_DT,
+    PAPER_Q,
+    PAPER_R,
+    PAPER_UNCERTAINTY_SCALE,
+    bryson_design,
+)
 
 
 @pytest.fixture(scope="module")
@@ -36,10 +43,11 @@ def test_rust_paper_p_satisfies_the_lmis(
     paper_params: pt.PantographParams, paper_design: pt.LmiDesign,
 ) -> None:
     """The Rust constant PAPER_P is a certificate by itself: with X = PAPER_P^-1 held fixed,
-    (22)-(23) of the paper design (paper plant at PAPER_UNCERTAINTY_SCALE, default weights) are
+    (22)-(23) of the paper design (paper plant at PAPER_UNCERTAINTY_SCALE, PAPER_Q and PAPER_R) are
     feasible in W, T, gamma, tau, and the NumPy check of the solution has strict signs."""
     P = np.asarray(_core.paper_p(), dtype=np.float64)
-    cert = design_lmi_fixed_p(paper_params, P, uncertainty_scale=PAPER_UNCERTAINTY_SCALE)
+    cert = design_lmi_fixed_p(paper_params, P, uncertainty_scale=PAPER_UNCERTAINTY_SCALE,
+                              Q=PAPER_Q, R=PAPER_R)
     np.testing.assert_array_equal(cert.P, 0.5 * (P + P.T))
     assert cert.tau is not None and cert.tau > 0.0
     assert cert.gamma is not None and cert.gamma > 0.0
@@ -88,10 +96,11 @@ def test_milder_catenary_keeps_the_force_spread_small(paper_scenario: pt.Scenari
     assert abs(m.mean - 100.0) < 2.0
 
 
-def test_paper_x0_is_too_stiff_for_rk4_at_1e4_but_converges_at_1e5(
+def test_paper_x0_is_too_stiff_for_rk4_at_1e4_but_converges_at_the_paper_step(
     paper_scenario: pt.Scenario,
 ) -> None:
     base = paper_scenario.replace(noise=pt.Noise.off(), t_end=0.5)
+    assert base.dt == PAPER_DT == 5e-5
     with pytest.warns(pt.DivergenceWarning):
         coarse = pt.simulate(base.replace(dt=1e-4, record_every=10))
     assert coarse.diverged and coarse.diverged_at is not None and coarse.diverged_at < 1e-3
@@ -99,6 +108,25 @@ def test_paper_x0_is_too_stiff_for_rk4_at_1e4_but_converges_at_1e5(
     finer = pt.simulate(base.replace(dt=5e-6, record_every=200))
     assert not fine.diverged and not finer.diverged
     assert np.abs(fine.contact_force - finer.contact_force).max() < 0.5
+
+
+def test_default_design_beats_the_earlier_bryson_design_after_the_fault(
+    paper_scenario: pt.Scenario,
+) -> None:
+    """The study's choice (scale 0.3, Q = I, R = 1e-4) against the earlier default (scale 0.9,
+    Bryson's weights at its own dt = 1e-5 s) on the paper run: a far smaller spread and no
+    loss of contact after the fault, with less effort; and the Bryson design cannot run at
+    PAPER_DT."""
+    short = paper_scenario.replace(t_end=13.0)
+    default = pt.simulate(short).metrics(11.0, 13.0)
+    earlier_sc = short.replace(controller=pt.AdaptiveFtc(bryson_design()), dt=BRYSON_DT,
+                               record_every=round(1e-3 / BRYSON_DT))
+    earlier = pt.simulate(earlier_sc).metrics(11.0, 13.0)
+    assert default.std < 0.5 * earlier.std
+    assert default.loss_of_contact_pct == 0.0 < earlier.loss_of_contact_pct
+    with pytest.warns(pt.DivergenceWarning):
+        stiff = pt.simulate(earlier_sc.replace(dt=PAPER_DT, record_every=20, t_end=0.01))
+    assert stiff.diverged
 
 
 def test_fixed_lmi_gain_and_pi_track_without_faults(
@@ -131,7 +159,9 @@ def test_designs_near_the_feasibility_limit_are_too_stiff_for_the_paper_gains(
 ) -> None:
     near = pt.design_lmi(paper_params, uncertainty_scale=0.95)
     b1 = np.array([0.0, 0.0, 1.0 / 13.0, 0.0, 0.0])
-    assert np.linalg.norm(near.P @ b1) > 2.0 * np.linalg.norm(paper_design.P @ b1)
+    assert np.linalg.norm(near.P @ b1) > 2.0 * np.linalg.norm(bryson_design().P @ b1)
+    assert np.linalg.norm(bryson_design().P @ b1) > 5.0 * np.linalg.norm(paper_design.P @ b1)
     with pytest.warns(pt.DivergenceWarning):
-        res = pt.simulate(paper_scenario.replace(controller=pt.AdaptiveFtc(near), t_end=0.01))
+        res = pt.simulate(paper_scenario.replace(controller=pt.AdaptiveFtc(near), t_end=0.01,
+                                                 dt=BRYSON_DT, record_every=100))
     assert res.diverged_at is not None and res.diverged_at < 1e-3

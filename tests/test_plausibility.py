@@ -67,7 +67,8 @@ def test_a_design_near_the_feasibility_limit_says_why_it_diverges() -> None:
     the divergence warning says it blew up at the start and what to try."""
     design = pt.design_lmi(pt.PantographParams(), uncertainty_scale=0.96)
     assert design.verified
-    sc = pt.Scenario.paper(controller=pt.AdaptiveFtc(design), t_end=10.0)
+    sc = pt.Scenario.paper(controller=pt.AdaptiveFtc(design), t_end=10.0, dt=1e-5,
+                           record_every=100)
     with pytest.warns(pt.DivergenceWarning, match="RK4 at dt = 1e-05 s is most likely unstable"):
         res = pt.simulate(sc)
     assert res.diverged_at is not None and res.diverged_at < 1e-4

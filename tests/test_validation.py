@@ -623,15 +623,16 @@ def test_core_agrees_with_python_on_every_python_refusal() -> None:
 # --- Divergence --------------------------------------------------------------------------------
 
 
-def _paper_p() -> np.ndarray:
-    from pantors.paper import paper_design
+def _bryson_p() -> np.ndarray:
+    from pantors.paper import bryson_design
 
-    return paper_design().P
+    return bryson_design().P
 
 
 def test_adaptive_paper_x0_at_1e4_diverges_at_2e4() -> None:
-    """The paper's x0 makes the adaptive laws too stiff for RK4 at dt = 1e-4 s."""
-    sc = pt.Scenario(controller=pt.AdaptiveFtc(_paper_p()), t_end=0.1, dt=1e-4, record_every=1)
+    """The paper's x0 makes the adaptive laws of the Bryson design at 0.9 too stiff for RK4 at
+    dt = 1e-4 s: it stops at the first non-finite step and keeps what came before."""
+    sc = pt.Scenario(controller=pt.AdaptiveFtc(_bryson_p()), t_end=0.1, dt=1e-4, record_every=1)
     with pytest.warns(pt.DivergenceWarning, match=r"diverged at t = 0\.0002 s"):
         res = pt.simulate(sc)
     assert res.diverged is True

@@ -26,6 +26,7 @@ from . import _checks as check
 from .controllers import PI, AdaptiveFtc, Controller, FixedGain, Passive
 from .faults import FaultProfile
 from .lmi import LmiInfeasibleError, design_lmi
+from .paper import BRYSON_DT
 from .params import PantographParams
 from .scenario import Scenario
 from .study import BatchMetrics, batch_metrics
@@ -37,6 +38,9 @@ AFTER = (15.0, 20.0)
 #: The LMI designs: uncertainty scales, and the weights (Q, R) of (21).
 SCALES = (0.3, 0.5, 0.7, 0.9)
 WEIGHTS: dict[str, tuple[Any, Any]] = {"Bryson": (None, None), "Q=I, R=1e-4": (np.eye(5), 1e-4)}
+#: RK4 step of every run [s]: the one the stiffest design of the study (scale 0.9, Bryson)
+#: allows from the paper's x0. The default design would run at PAPER_DT (5e-5 s) too.
+STUDY_DT = BRYSON_DT
 
 
 def _oscillating_rho(freq_hz: float, mean: float = 0.6, amp: float = 0.3,
@@ -113,7 +117,7 @@ def scenarios(seeds: int = 3, design_list: list[Design] | None = None,
               ) -> Iterator[tuple[dict[str, Any], Scenario]]:
     """(labels, scenario) of the whole study, lazily: every fault, controller and seed."""
     params = PantographParams.paper()
-    base = Scenario.paper()
+    base = Scenario.paper(dt=STUDY_DT, record_every=round(1e-3 / STUDY_DT))
     ds = designs(params) if design_list is None else design_list
     fs = fault_kinds() if faults is None else faults
     controllers: list[tuple[dict[str, Any], Controller]] = []

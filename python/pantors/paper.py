@@ -1,31 +1,53 @@
-"""Section 4 of the paper: its LMI design, cached, and the integration step its transient needs."""
+"""Section 4 of the paper: its default LMI design, cached, and the integration step it allows.
+
+The paper gives no LMI weights, and its full uncertainty is infeasible (scale 1; the limit is
+0.977). ``pantors study faults`` compared eight designs (scales 0.3-0.9, Bryson's weights or
+Q = I, R = 1e-4) on 15 faults: scale 0.3 with Q = I, R = 1e-4 gave the smallest contact-force
+spread with the least effort, adaptive or fixed (README, "Where does adaptation pay off?"), so
+it is the default since 0.2.0. The earlier default (scale 0.9, Bryson's weights, dt = 1e-5 s)
+stays reachable as ``bryson_design()`` with ``BRYSON_DT``.
+"""
 
 from __future__ import annotations
 
 import functools
+
+import numpy as np
 
 from . import _core
 from .lmi import LmiDesign, design_lmi
 from .params import PantographParams
 
 #: RK4 step of the paper scenario [s], the core's. The paper's x(0) = [0, 0, 0, 0, 1] (frame 1 m
-#: off) makes the adaptive laws stiff for the first milliseconds (u reaches ~2 MN, k5hat ~2e3):
-#: RK4 at 1e-4 s is unstable there and diverges at t = 0.2 ms; 1e-5 s agrees with 2e-6 s
-#: (docs/paper.md).
+#: off) makes the adaptive laws stiff for the first milliseconds: with the default design RK4
+#: diverges from dt = 8.3e-5 s on (within 0.4 ms); 5e-5 s keeps a margin of 1.6 and agrees with
+#: 5e-6 s (docs/paper.md, tests/test_paper.py).
 PAPER_DT: float = _core.PAPER_DT
 #: Record every this many steps in the paper scenario (1 kHz), the core's.
 PAPER_RECORD_EVERY: int = _core.PAPER_RECORD_EVERY
-#: Uncertainty scale of the paper design. LMIs (22)-(23) are infeasible at the paper's full
-#: uncertainty (scale 1: kc(t) touches 0 once a span, where the integrator loses
-#: stabilizability); the feasibility limit is 0.977. Towards it |P Bbar1| grows fast (127 at
-#: 0.9, 202 at 0.93, 252 at 0.94, ~1e3 at 0.97) and the paper's adaptive gains with its x0 get
-#: stiffer: at PAPER_DT designs up to 0.93 integrate, 0.94 and above diverge within 40 us (0.97
-#: even at 2e-6 s). 0.9 keeps a margin from that edge (tests/test_paper.py checks the facts).
-PAPER_UNCERTAINTY_SCALE = 0.9
+#: Uncertainty scale of the default design: it covers 30 % of the paper's catenary swing
+#: (kc1 = kc0, bc1 = bc0) in Lemma 2; the simulation runs on the full swing.
+PAPER_UNCERTAINTY_SCALE = 0.3
+#: State weight Q and input weight R of the default design's LQ bound (21). Q = I weighs
+#: chi [N s], the velocities [m/s] and the displacements [m] alike; R = 1e-4 [1/N^2].
+PAPER_Q = np.eye(5)
+PAPER_R = 1e-4
+#: The earlier default (0.1.0): scale 0.9 with Bryson's weights (design_lmi's defaults).
+#: |P Bbar1| = 127 makes the paper's adaptive laws stiff enough to need dt = 1e-5 s.
+BRYSON_UNCERTAINTY_SCALE = 0.9
+BRYSON_DT = 1e-5
 
 
 @functools.lru_cache(maxsize=1)
 def paper_design() -> LmiDesign:
-    """The LMI design behind ``Scenario.paper()``: Lemma 2 with the default Q, R on the paper
-    plant at PAPER_UNCERTAINTY_SCALE (0.9) of its catenary uncertainty. Cached."""
-    return design_lmi(PantographParams.paper(), uncertainty_scale=PAPER_UNCERTAINTY_SCALE)
+    """The LMI design behind ``Scenario.paper()``: Lemma 2 on the paper plant at
+    PAPER_UNCERTAINTY_SCALE (0.3) with Q = PAPER_Q, R = PAPER_R. Cached."""
+    return design_lmi(PantographParams.paper(), uncertainty_scale=PAPER_UNCERTAINTY_SCALE,
+                      Q=PAPER_Q, R=PAPER_R)
+
+
+@functools.lru_cache(maxsize=1)
+def bryson_design() -> LmiDesign:
+    """The earlier default design: Lemma 2 with Bryson's Q and R (design_lmi's defaults) at
+    BRYSON_UNCERTAINTY_SCALE (0.9). Run it at BRYSON_DT: it diverges at PAPER_DT. Cached."""
+    return design_lmi(PantographParams.paper(), uncertainty_scale=BRYSON_UNCERTAINTY_SCALE)

@@ -12,7 +12,7 @@ from . import plots
 from .actuator import Actuator
 from .controllers import PI, AdaptiveFtc, FixedGain, Passive
 from .en50367 import SOURCE
-from .paper import paper_design
+from .paper import PAPER_R, paper_design
 from .results import SimResult
 from .scenario import Scenario
 from .simulate import simulate_batch
@@ -171,7 +171,8 @@ def reproduce(out: Path, seed: int = 0, progress: bool = True) -> Reproduction:
           f"noise power 100 (Ts = 0.01 s, seed {seed}), rho(t) 1 -> 0.2 over 10-10.2 s, "
           f"f = 20 sin(3t) N, y_r = 100 N, x0 = [0, 0, 0, 0, 1], RK4 dt = "
           f"{adaptive.scenario.dt:g} s.\n"
-          f"LMI design (Lemma 2) at uncertainty scale {design.uncertainty_scale:g}. "
+          f"LMI design (Lemma 2) at uncertainty scale {design.uncertainty_scale:g} with "
+          f"Q = I, R = {PAPER_R:g} (the default, chosen by `pantors study faults`). "
           f"Metrics windows: before the fault {PRE_FAULT[0]:g}-{PRE_FAULT[1]:g} s, after it "
           f"{POST_FAULT[0]:g}-{POST_FAULT[1]:g} s.\n\n"
           "## The paper's ideal actuator\n\n"

@@ -92,15 +92,13 @@ class Scenario:
     def paper(cls, controller: Controller | None = None, **changes: Any) -> Scenario:
         """Section 4: 360 km/h, noise power 100 (Ts = 0.01 s, seed 0), the paper's rho(t) and
         f(t) = 20 sin(3 t), y_r = 100 N, x0 = [0, 0, 0, 0, 1], 20 s, and the adaptive controller
-        with Section 4's gains and P from the cached LMI design of the paper plant
-        (``pantors.paper.paper_design``). LMIs (22)-(23) are infeasible at the paper's full
-        uncertainty (scale 1; the feasibility limit is 0.977), so the design is made at
-        uncertainty scale 0.9: designs closer to the limit make the paper's adaptive laws so
-        stiff that RK4 diverges from scale 0.94 on (README, "What the paper claims and what we
-        measured").
-        dt = 1e-5 s, recorded every 100 steps (1 kHz): the paper's x0 makes the adaptive laws
-        too stiff for RK4 at 1e-4 s in the first milliseconds. Any field can be overridden
-        through ``changes``."""
+        with Section 4's gains and P from the cached default LMI design of the paper plant
+        (``pantors.paper.paper_design``: uncertainty scale 0.3, Q = I, R = 1e-4, chosen by
+        ``pantors study faults``; the paper gives no weights and its full uncertainty is
+        infeasible).
+        dt = 5e-5 s, recorded every 20 steps (1 kHz): the paper's x0 makes the adaptive laws
+        too stiff for RK4 from 8.3e-5 s on in the first milliseconds. Any field can be
+        overridden through ``changes``."""
         from .paper import PAPER_DT, PAPER_RECORD_EVERY, paper_design
 
         if controller is None:

@@ -8,17 +8,19 @@ use crate::params::PantographParams;
 #[cfg(feature = "alloc")]
 use crate::sim::{ControllerSpec, Scenario};
 
-/// P of the LMI design (22)-(23) of the paper plant at uncertainty scale 0.9, as
-/// `pantors.paper.paper_design().P` computes it (tests/test_paper.py checks that it satisfies
-/// LMIs (22)-(23)).
+/// P of the default LMI design (22)-(23) of the paper plant: uncertainty scale 0.3 with
+/// Q = I, R = 1e-4, as `pantors.paper.paper_design().P` computes it (tests/test_paper.py
+/// checks that it satisfies LMIs (22)-(23)). `pantors study faults` chose it: of its eight
+/// designs it gives the smallest contact-force spread after every fault (README). Until 0.2
+/// the default was scale 0.9 with Bryson's weights.
 /// Units follow xbar = [chi (N s), x1' (m/s), x2' (m/s), x1 (m), x2 (m)].
 #[rustfmt::skip]
 pub const PAPER_P: [[f64; 5]; 5] = [
-    [23.803038525109677, 127.17934183333507, -13.08122176964425, -2715.441690453918, -1183.5499646631763],
-    [127.17934183333507, 713.9396835638673, -67.11346841282695, -14174.8818428986, -6095.25394310525],
-    [-13.08122176964425, -67.11346841282695, 9.493792549513985, 1485.004539905891, 705.6996489932708],
-    [-2715.441690453918, -14174.8818428986, 1485.004539905891, 324704.01723516226, 133336.17644958865],
-    [-1183.5499646631763, -6095.25394310525, 705.6996489932708, 133336.17644958865, 65036.83162282022],
+    [0.45408927629941903, 1.854823336920558, -1.6541448358466448, 27.497567453257897, -52.269780390666554],
+    [1.854823336920558, 8.287488174920185, -6.918581888499187, 116.88743317677216, -217.88308363347812],
+    [-1.6541448358466448, -6.918581888499187, 6.595326788854108, -97.98391745587814, 198.6723769291804],
+    [27.497567453257897, 116.88743317677216, -97.98391745587814, 2089.2508617023764, -3230.4404064207297],
+    [-52.269780390666554, -217.88308363347812, 198.6723769291804, -3230.4404064207297, 6252.810154860266],
 ];
 
 /// P of [`PAPER_P`] as a matrix.
@@ -37,7 +39,7 @@ pub fn paper_adaptive() -> AdaptiveFtc<f64> {
     .expect("PAPER_P is symmetric positive definite")
 }
 
-/// Section 4's scenario with the adaptive FTC ([`Scenario::paper`]: dt = 1e-5 s, 1 kHz).
+/// Section 4's scenario with the adaptive FTC ([`Scenario::paper`]: dt = 5e-5 s, 1 kHz).
 #[cfg(feature = "alloc")]
 pub fn paper_scenario() -> Scenario {
     Scenario::paper(ControllerSpec::AdaptiveFtc(paper_adaptive()))

@@ -42,13 +42,15 @@ pub const STOP_CHECK_STEPS: usize = 4096;
 /// Default budget of one run's recording [bytes] (2 GiB).
 pub const DEFAULT_MAX_OUTPUT_BYTES: u64 = 2 << 30;
 
-/// RK4 step of the paper scenario [s]. The paper's x(0) = [0, 0, 0, 0, 1] (frame 1 m off)
-/// makes the adaptive laws stiff for the first milliseconds: RK4 at 1e-4 s diverges at
-/// t = 0.2 ms; 1e-5 s agrees with 2e-6 s (docs/paper.md).
-pub const PAPER_DT: f64 = 1e-5;
+/// RK4 step of the paper scenario [s], the one its default design allows. The paper's
+/// x(0) = [0, 0, 0, 0, 1] (frame 1 m off) makes the adaptive laws stiff for the first
+/// milliseconds: with [`crate::paper::PAPER_P`] RK4 diverges from dt = 8.3e-5 s on (at
+/// t = 0.4 ms); 5e-5 s keeps a margin of 1.6 and agrees with 5e-6 s (docs/paper.md). The
+/// earlier default design (scale 0.9, Bryson's weights) needed 1e-5 s.
+pub const PAPER_DT: f64 = 5e-5;
 
 /// Record every this many steps in the paper scenario (1 kHz at [`PAPER_DT`]).
-pub const PAPER_RECORD_EVERY: usize = 100;
+pub const PAPER_RECORD_EVERY: usize = 20;
 
 /// Which controller closes the loop.
 // Built once per run and never moved in the loop, so the adaptive variant's size costs nothing.
@@ -109,8 +111,8 @@ pub struct Scenario {
 
 impl Scenario {
     /// Section 4's setting around a given controller: paper params, fault and noise (power 100,
-    /// Ts = 0.01 s, seed 0), y_r = 100 N, x0 = [0, 0, 0, 0, 1], 20 s at [`PAPER_DT`] = 1e-5 s,
-    /// recorded every [`PAPER_RECORD_EVERY`] = 100 steps (1 kHz), as Python's `Scenario.paper`.
+    /// Ts = 0.01 s, seed 0), y_r = 100 N, x0 = [0, 0, 0, 0, 1], 20 s at [`PAPER_DT`] = 5e-5 s,
+    /// recorded every [`PAPER_RECORD_EVERY`] = 20 steps (1 kHz), as Python's `Scenario.paper`.
     pub fn paper(controller: ControllerSpec) -> Self {
         Scenario {
             params: PantographParams::default(),

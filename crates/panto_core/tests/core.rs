@@ -198,7 +198,7 @@ fn hand_built_controllers_and_faults_are_checked_before_a_run() {
 #[test]
 fn paper_scenario_runs_at_the_paper_step() {
     // Scenario::paper once used dt = 1e-4 s, where the paper's x0 makes the adaptive laws
-    // diverge at 0.2 ms; it now takes Python's PAPER_DT = 1e-5 s and PAPER_RECORD_EVERY.
+    // diverge at 0.2 ms; it takes Python's PAPER_DT and PAPER_RECORD_EVERY.
     let mut sc = panto_core::paper::paper_scenario();
     assert_eq!(
         (sc.dt, sc.record_every),

@@ -76,5 +76,5 @@ fn noise_stream_has_the_same_bits_with_and_without_std() {
     );
 }
 
-const PAPER_RUN_CHECKSUM: u64 = 0xddf8_cb03_23db_e241;
+const PAPER_RUN_CHECKSUM: u64 = 0x0e73_2ced_7387_dfde;
 const NOISE_CHECKSUM: u64 = 0x6a13_42bc_7d3d_73bf;

@@ -44,7 +44,7 @@ pub mod sim;
 
 pub use actuator::Actuator;
 pub use control::adaptive::{AdaptiveFtc, AdaptiveGains, AdaptiveState};
-pub use control::{Controller, ControllerState, FixedGain, Measurement, PI, Passive};
+pub use control::{Controller, ControllerState, Decay, FixedGain, Measurement, PI, Passive};
 pub use error::{CoreError, Rule};
 #[cfg(feature = "alloc")]
 pub use fault::{BiasProfile, FaultProfile, Interp, Piecewise, Sinusoid};

@@ -317,7 +317,7 @@ impl SimResult {
 
 /// What one evaluation of the joined derivative tells the record.
 #[derive(Clone, Copy)]
-struct Stage {
+pub(crate) struct Stage {
     u: f64,
     rho: f64,
     f: f64,
@@ -485,14 +485,14 @@ fn drive_loop<S: Sink>(sc: &Scenario, sink: &mut S, stop: &AtomicBool) -> Option
 
 /// What carries the demand rho u + f to the frame: the paper's ideal actuator, or an
 /// [`Actuator`] with limits. The loop is monomorphised over it, so the ideal case costs nothing.
-trait Drive {
+pub(crate) trait Drive {
     /// Size of the loop's joined state with this drive.
     const STATES: usize;
     fn deliver(&self, demand: f64, state: f64) -> Delivered;
     fn anti_windup(&self) -> bool;
 }
 
-struct Ideal;
+pub(crate) struct Ideal;
 
 impl Drive for Ideal {
     const STATES: usize = JOINED_STATES;
@@ -538,6 +538,85 @@ fn with_drive<C: Controller, S: Sink>(
     }
 }
 
+/// What the joined derivative needs of time alone: the catenary, rho, f and the controller's
+/// decay. The scalar loop evaluates them once per stage time; the lane kernel by recurrences.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct TimeTerms {
+    pub(crate) catenary: Catenary,
+    pub(crate) rho: f64,
+    pub(crate) f: f64,
+    pub(crate) decay: f64,
+}
+
+/// The closed loop's fixed parts: plant, controller, drive and reference. Its
+/// [`ClosedLoop::derivative`] is the one joined right-hand side of every loop.
+pub(crate) struct ClosedLoop<'a, C, D> {
+    pub(crate) plant: Plant,
+    pub(crate) ctrl: &'a C,
+    pub(crate) drive: &'a D,
+    pub(crate) reference: f64,
+}
+
+impl<C: Controller, D: Drive> ClosedLoop<'_, C, D> {
+    /// Joined derivative at time t [s] for the time-only `terms` at t: the rate and, for
+    /// recording, what the stage commanded and delivered.
+    #[inline(always)]
+    pub(crate) fn derivative<const N: usize>(
+        &self,
+        t: f64,
+        y: &SVector<f64, N>,
+        terms: &TimeTerms,
+        aero: AeroForces,
+    ) -> (SVector<f64, N>, Stage) {
+        // The actuator's force, for the drive that has one (a constant index, folded away).
+        let has_force = N > ACTUATOR_FORCE;
+        let xbar: Vector5<f64> = y.fixed_rows::<5>(0).into_owned();
+        let z: ControllerState = y.fixed_rows::<CONTROLLER_STATES>(5).into_owned();
+        let raw = self.plant.contact_force_raw(&plant_part(&xbar));
+        let m = Measurement {
+            t,
+            xbar,
+            reference: self.reference,
+            contact_force_raw: raw,
+            decay: terms.decay,
+        };
+        let (u, dz) = self.ctrl.evaluate(&m, &z);
+        let (rho, f) = (terms.rho, terms.f);
+        let demand = rho * u + f;
+        let state = if has_force { y[ACTUATOR_FORCE] } else { 0.0 };
+        let delivered = self.drive.deliver(demand, state);
+        let mut d = SVector::<f64, N>::zeros();
+        d.fixed_rows_mut::<5>(0)
+            .copy_from(&self.plant.augmented_derivative_on(
+                &terms.catenary,
+                &xbar,
+                self.reference,
+                &PlantInputs {
+                    actuator: delivered.force,
+                    aero,
+                },
+            ));
+        d.fixed_rows_mut::<CONTROLLER_STATES>(5).copy_from(&dz);
+        if has_force {
+            d[ACTUATOR_FORCE] = delivered.rate;
+        }
+        if delivered.limited && self.drive.anti_windup() {
+            // Conditional integration: hold chi and the controller's own states.
+            d[0] = 0.0;
+            d.fixed_rows_mut::<CONTROLLER_STATES>(5).fill(0.0);
+        }
+        (
+            d,
+            Stage {
+                u,
+                rho,
+                f,
+                delivered,
+            },
+        )
+    }
+}
+
 /// The loop, monomorphised per controller and drive so the step has no dynamic dispatch.
 fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
     sc: &Scenario,
@@ -548,11 +627,16 @@ fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
 ) -> Option<Option<f64>> {
     debug_assert_eq!(N, D::STATES);
     type Joined<const N: usize> = SVector<f64, N>;
-    // The actuator's force, for the drive that has one (a constant index, folded away).
     let has_force = N > ACTUATOR_FORCE;
-    let plant = Plant::new(&sc.params);
+    let lp = ClosedLoop {
+        plant: Plant::new(&sc.params),
+        ctrl,
+        drive,
+        reference: sc.reference,
+    };
+    let plant = &lp.plant;
     let fault = &sc.fault;
-    let reference = sc.reference;
+    let decay = ctrl.decay();
     let n = sc.n_steps();
     let dt = sc.dt;
     let every = sc.record_every;
@@ -567,72 +651,30 @@ fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
     y.fixed_rows_mut::<CONTROLLER_STATES>(5)
         .copy_from(&ctrl.initial_state());
 
-    // What depends on time alone (catenary, rho, f): RK4's two middle stages share a time, so
-    // the last evaluation is kept and reused.
+    // What depends on time alone: RK4's two middle stages share a time, so the last evaluation
+    // is kept and reused.
     let mut last_time = f64::NAN;
-    let mut last_terms = (
-        Catenary {
+    let mut last_terms = TimeTerms {
+        catenary: Catenary {
             stiffness: 0.0,
             damping: 0.0,
         },
-        0.0,
-        0.0,
-    );
-    let mut time_terms = |t: f64| {
+        rho: 0.0,
+        f: 0.0,
+        decay: 0.0,
+    };
+    let mut eval = |t: f64, y: &Joined<N>, aero: AeroForces| -> (Joined<N>, Stage) {
         if t != last_time {
             let (rho, f) = fault.at(t);
-            last_terms = (plant.catenary(t), rho, f);
-            last_time = t;
-        }
-        last_terms
-    };
-
-    // Joined derivative: returns the rate and, for recording, (u, rho, f, delivered force,
-    // actuator limited).
-    let mut eval = |t: f64, y: &Joined<N>, aero: AeroForces| -> (Joined<N>, Stage) {
-        let xbar: Vector5<f64> = y.fixed_rows::<5>(0).into_owned();
-        let z: ControllerState = y.fixed_rows::<CONTROLLER_STATES>(5).into_owned();
-        let raw = plant.contact_force_raw(&plant_part(&xbar));
-        let m = Measurement {
-            t,
-            xbar,
-            reference,
-            contact_force_raw: raw,
-        };
-        let (u, dz) = ctrl.evaluate(&m, &z);
-        let (catenary, rho, f) = time_terms(t);
-        let demand = rho * u + f;
-        let state = if has_force { y[ACTUATOR_FORCE] } else { 0.0 };
-        let delivered = drive.deliver(demand, state);
-        let mut d = Joined::<N>::zeros();
-        d.fixed_rows_mut::<5>(0)
-            .copy_from(&plant.augmented_derivative_on(
-                &catenary,
-                &xbar,
-                reference,
-                &PlantInputs {
-                    actuator: delivered.force,
-                    aero,
-                },
-            ));
-        d.fixed_rows_mut::<CONTROLLER_STATES>(5).copy_from(&dz);
-        if has_force {
-            d[ACTUATOR_FORCE] = delivered.rate;
-        }
-        if delivered.limited && drive.anti_windup() {
-            // Conditional integration: hold chi and the controller's own states.
-            d[0] = 0.0;
-            d.fixed_rows_mut::<CONTROLLER_STATES>(5).fill(0.0);
-        }
-        (
-            d,
-            Stage {
-                u,
+            last_terms = TimeTerms {
+                catenary: plant.catenary(t),
                 rho,
                 f,
-                delivered,
-            },
-        )
+                decay: decay.at(t),
+            };
+            last_time = t;
+        }
+        lp.derivative(t, y, &last_terms, aero)
     };
 
     // A dynamic actuator starts at what it is asked for at t = 0 (within its limits).

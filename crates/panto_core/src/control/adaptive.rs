@@ -15,7 +15,7 @@
 
 use nalgebra::{RealField, SMatrix, SVector};
 
-use super::{Controller, ControllerState, Measurement};
+use super::{Controller, ControllerState, Decay, Measurement};
 use crate::error::{CoreError, Rule};
 use crate::integrate::rk4_step_from_k1;
 
@@ -236,10 +236,21 @@ impl<T: RealField + Copy> AdaptiveFtc<T> {
         st: &AdaptiveState<T>,
     ) -> (T, AdaptiveState<T>) {
         let g = &self.gains;
+        self.output_and_rates_with(g.epsilon * (-g.beta * t).exp(), xbar, st)
+    }
+
+    /// [`AdaptiveFtc::output_and_rates`] for e_t = epsilon exp(-beta t) already evaluated.
+    #[inline(always)]
+    pub fn output_and_rates_with(
+        &self,
+        e_t: T,
+        xbar: &SVector<T, 5>,
+        st: &AdaptiveState<T>,
+    ) -> (T, AdaptiveState<T>) {
+        let g = &self.gains;
         let half: T = c(0.5);
         let s = self.sliding_variable(xbar);
         let abs_s = s.abs();
-        let e_t = g.epsilon * (-g.beta * t).exp();
         let k2 = -s * st.k4_hat * st.k4_hat / (abs_s * st.k4_hat + e_t);
         let k3 = -half * g.eta * st.k5_hat * s;
         let u = st.k1_hat.dot(xbar) + k2 + k3;
@@ -285,9 +296,17 @@ impl Controller for AdaptiveFtc<f64> {
         self.initial.to_vector()
     }
 
+    fn decay(&self) -> Decay {
+        Decay {
+            scale: self.gains.epsilon,
+            rate: self.gains.beta,
+        }
+    }
+
     #[inline(always)]
     fn evaluate(&self, m: &Measurement, z: &ControllerState) -> (f64, ControllerState) {
-        let (u, rates) = self.output_and_rates(m.t, &m.xbar, &AdaptiveState::from_vector(z));
+        let (u, rates) =
+            self.output_and_rates_with(m.decay, &m.xbar, &AdaptiveState::from_vector(z));
         (u, rates.to_vector())
     }
 }

@@ -27,6 +27,36 @@ pub struct Measurement {
     pub reference: f64,
     /// Unclipped contact force C x [N].
     pub contact_force_raw: f64,
+    /// The controller's [`Decay`] at `t`, evaluated by the loop with the other time-only terms.
+    pub decay: f64,
+}
+
+/// A controller's one time-only term, `scale exp(-rate t)`: the adaptive law's
+/// e_t = epsilon exp(-beta t), none for the others. The loop evaluates it once per stage time
+/// (the lane kernel by a recurrence), so no controller calls exp per stage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decay {
+    /// Value at t = 0.
+    pub scale: f64,
+    /// Rate [1/s].
+    pub rate: f64,
+}
+
+impl Decay {
+    /// No time-only term.
+    pub const NONE: Decay = Decay {
+        scale: 0.0,
+        rate: 0.0,
+    };
+
+    /// `scale exp(-rate t)` at time t [s], with nalgebra's exp (as the adaptive law's own).
+    #[inline]
+    pub fn at(&self, t: f64) -> f64 {
+        if self.scale == 0.0 {
+            return 0.0;
+        }
+        self.scale * nalgebra::ComplexField::exp(-self.rate * t)
+    }
 }
 
 /// A state-feedback controller of the uplift force.
@@ -34,6 +64,11 @@ pub trait Controller {
     /// The controller's own state at t = 0.
     fn initial_state(&self) -> ControllerState {
         ControllerState::zeros()
+    }
+
+    /// The controller's time-only term, handed back in [`Measurement::decay`].
+    fn decay(&self) -> Decay {
+        Decay::NONE
     }
 
     /// Commanded uplift u [N] and the time derivative of the controller's own state.

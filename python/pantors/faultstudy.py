@@ -36,7 +36,7 @@ T_FAULT = 10.0
 BEFORE = (5.0, 10.0)
 AFTER = (15.0, 20.0)
 #: The LMI designs: uncertainty scales, and the weights (Q, R) of (21).
-SCALES = (0.3, 0.5, 0.7, 0.9)
+SCALES = (0.3, 0.5, 0.7, 0.9, 0.93)
 WEIGHTS: dict[str, tuple[Any, Any]] = {"Bryson": (None, None), "Q=I, R=1e-4": (np.eye(5), 1e-4)}
 #: RK4 step of every run [s]: the one the stiffest design of the study (scale 0.9, Bryson)
 #: allows from the paper's x0. The default design would run at PAPER_DT (5e-5 s) too.

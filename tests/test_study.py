@@ -36,12 +36,14 @@ def test_streamed_metrics_are_those_of_the_recorded_run() -> None:
     labels, sc = next(iter(_study()))
     row = pt.batch_metrics([(labels, sc)], WINDOWS, progress=False).rows[0]
     res = pt.simulate(sc)
+    # batch_metrics runs in the core's lane kernel, whose time-only terms come from
+    # recurrences: it agrees with the scalar loop to rounding (the bound: 1e-9).
     for name, (a, b) in WINDOWS.items():
         m = res.metrics(a, b)
-        for key in ("mean", "min", "max", "loss_of_contact_pct", "rms_error", "iae", "u_rms",
-                    "applied_peak", "limited_pct", "samples"):
-            assert row[f"{name}.{key}"] == getattr(m, key), key  # the same sums: same bits
-        assert row[f"{name}.std"] == pytest.approx(m.std, rel=1e-12)  # Welford vs two passes
+        assert row[f"{name}.samples"] == m.samples
+        for key in ("mean", "std", "min", "max", "loss_of_contact_pct", "rms_error", "iae",
+                    "u_rms", "applied_peak", "limited_pct"):
+            assert row[f"{name}.{key}"] == pytest.approx(getattr(m, key), rel=1e-9, abs=1e-9), key
     assert row["params.speed"] == 50.0 and row["controller"] == "PI" and row["noise.seed"] == 0
 
 
@@ -194,8 +196,10 @@ def test_traces_are_written_to_hdf5_as_chunks_finish(tmp_path) -> None:  # type:
         g = f["runs/000000003"]
         res = pt.simulate(study[3][1])
         np.testing.assert_array_equal(g["time"][()], res.time[::5])
-        np.testing.assert_array_equal(g["contact_force"][()], res.contact_force[::5])
-        np.testing.assert_array_equal(g["states"][()], res.states[::5])
+        # The lane kernel against the scalar loop: equal to rounding (see above).
+        np.testing.assert_allclose(g["contact_force"][()], res.contact_force[::5], rtol=1e-9,
+                                   atol=1e-9)
+        np.testing.assert_allclose(g["states"][()], res.states[::5], rtol=1e-9, atol=1e-12)
         assert "u" not in g
         assert json.loads(g.attrs["labels"])["noise.seed"] == study[3][0]["noise.seed"]
     with pytest.raises(pt.InputError) as info:

@@ -1,37 +1,39 @@
-//! Throughput of the RK4 loop: steps per second for one trajectory per controller, and
-//! scenarios per second for a batch on all cores.
+//! Throughput of the RK4 loop, in scenario-steps per second: a single trajectory per
+//! controller (recorded, and metrics only), and metrics-only batches through the lane kernel
+//! (crate::lanes) against the scalar loop, on 1 and 2 threads.
+//!
+//! The workload is the issue's: the paper plant and fault, noise off, dt = 1e-4 s, started near
+//! the operating point (the paper's x0 needs dt <= 8e-5 s), 2 s per scenario, speeds spread.
 
 use std::hint::black_box;
+use std::sync::atomic::AtomicBool;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use nalgebra::{Matrix5, Vector5};
-use panto_core::{
-    AdaptiveFtc, AdaptiveGains, AdaptiveState, ControllerSpec, FixedGain, PantographParams,
-    Passive, Scenario, augmented::b_bar1, batch::simulate_batch, simulate,
-};
+use nalgebra::Vector5;
+use panto_core::batch::batch_metrics_until;
+use panto_core::metrics::Window;
+use panto_core::paper::paper_adaptive;
+use panto_core::sim::simulate_metrics_until;
+use panto_core::{ControllerSpec, FixedGain, Noise, PI, Passive, Scenario, simulate};
 
-fn paper_scenario(controller: ControllerSpec, t_end: f64) -> Scenario {
+const WINDOW: [Window; 1] = [Window {
+    t_from: 0.5,
+    t_to: 2.0,
+}];
+
+fn scenario(controller: ControllerSpec, t_end: f64) -> Scenario {
     Scenario {
         t_end,
         dt: 1e-4,
-        record_every: 100,
+        record_every: 10,
+        noise: Noise::off(),
+        x0: [0.0, 0.0, 0.0, 0.0143, 0.0354],
         ..Scenario::paper(controller)
     }
 }
 
-fn adaptive() -> ControllerSpec {
-    // A fixed SPD P keeps the benchmark independent of the Python LMI design.
-    let p = Matrix5::from_diagonal(&Vector5::new(1e-4, 1e-3, 1e-2, 1.0, 1.0));
-    let b = b_bar1(&PantographParams::default());
-    let ftc =
-        AdaptiveFtc::new(&p, &b, AdaptiveGains::paper(), AdaptiveState::paper()).expect("valid P");
-    ControllerSpec::AdaptiveFtc(ftc)
-}
-
-fn single(c: &mut Criterion) {
-    let t_end = 1.0;
-    let mut g = c.benchmark_group("single_trajectory_1s");
-    let controllers = [
+fn controllers() -> Vec<(&'static str, ControllerSpec)> {
+    vec![
         (
             "passive",
             ControllerSpec::Passive(Passive { uplift: 100.0 }),
@@ -39,40 +41,75 @@ fn single(c: &mut Criterion) {
         (
             "fixed_gain",
             ControllerSpec::FixedGain(FixedGain {
-                k: Vector5::new(10.0, -50.0, -50.0, 0.0, 0.0),
+                k: Vector5::new(1272.0, 5321.0, -5073.0, 75369.0, -152820.0),
+                u0: 0.0,
+            }),
+        ),
+        (
+            "pi",
+            ControllerSpec::PI(PI {
+                kp: 0.5,
+                ki: 5.0,
                 u0: 100.0,
             }),
         ),
-        ("adaptive", adaptive()),
-    ];
-    for (name, ctrl) in controllers {
-        let sc = paper_scenario(ctrl, t_end);
+        ("adaptive", ControllerSpec::AdaptiveFtc(paper_adaptive())),
+    ]
+}
+
+fn batch_of(n: usize) -> Vec<Scenario> {
+    (0..n)
+        .map(|i| {
+            let mut sc = scenario(ControllerSpec::AdaptiveFtc(paper_adaptive()), 2.0);
+            sc.params.speed = 83.3 + 22.2 * i as f64 / n as f64; // 300-380 km/h
+            sc
+        })
+        .collect()
+}
+
+fn step(c: &mut Criterion) {
+    let mut g = c.benchmark_group("step_per_controller");
+    let stop = AtomicBool::new(false);
+    for (name, ctrl) in controllers() {
+        let sc = scenario(ctrl, 1.0);
         g.throughput(Throughput::Elements(sc.n_steps() as u64));
-        g.bench_function(name, |b| b.iter(|| simulate(black_box(&sc)).expect("runs")));
+        g.bench_function(format!("{name}/recorded"), |b| {
+            b.iter(|| simulate(black_box(&sc)).expect("runs"))
+        });
+        g.bench_function(format!("{name}/metrics_only"), |b| {
+            b.iter(|| simulate_metrics_until(black_box(&sc), &WINDOW, None, &stop))
+        });
+        let pack = vec![sc.clone(); panto_core::lanes::LANES];
+        g.throughput(Throughput::Elements((pack.len() * sc.n_steps()) as u64));
+        g.bench_function(format!("{name}/lanes_one_thread"), |b| {
+            b.iter(|| batch_metrics_until(black_box(&pack), &WINDOW, None, 1, &stop))
+        });
     }
     g.finish();
 }
 
 fn batch(c: &mut Criterion) {
-    let mut g = c.benchmark_group("batch_16x1s_adaptive");
+    let mut g = c.benchmark_group("batch_64x2s_adaptive_metrics");
     g.sample_size(10);
-    let scenarios: Vec<Scenario> = (0..16)
-        .map(|i| {
-            let mut sc = paper_scenario(adaptive(), 1.0);
-            sc.noise.seed = i;
-            sc
-        })
-        .collect();
+    let scenarios = batch_of(64);
+    let stop = AtomicBool::new(false);
     let steps: usize = scenarios.iter().map(Scenario::n_steps).sum();
     g.throughput(Throughput::Elements(steps as u64));
-    g.bench_function("all_cores", |b| {
-        b.iter(|| simulate_batch(black_box(&scenarios), 0))
-    });
-    g.bench_function("one_core", |b| {
-        b.iter(|| simulate_batch(black_box(&scenarios), 1))
+    for threads in [1, 2] {
+        g.bench_function(format!("lanes/{threads}_threads"), |b| {
+            b.iter(|| batch_metrics_until(black_box(&scenarios), &WINDOW, None, threads, &stop))
+        });
+    }
+    g.bench_function("scalar_loop/1_thread", |b| {
+        b.iter(|| {
+            scenarios
+                .iter()
+                .map(|s| simulate_metrics_until(black_box(s), &WINDOW, None, &stop))
+                .collect::<Vec<_>>()
+        })
     });
     g.finish();
 }
 
-criterion_group!(benches, single, batch);
+criterion_group!(benches, step, batch);
 criterion_main!(benches);

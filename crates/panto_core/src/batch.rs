@@ -7,10 +7,9 @@ use core::sync::atomic::AtomicBool;
 use rayon::prelude::*;
 
 use crate::error::CoreError;
+use crate::lanes;
 use crate::metrics::Window;
-use crate::sim::{
-    RunMetrics, Scenario, SimResult, simulate, simulate_metrics_until, simulate_until,
-};
+use crate::sim::{RunMetrics, Scenario, SimResult, check_metrics_run, simulate, simulate_until};
 
 /// Runs every scenario on a pool of `workers` threads (0 = one per core). A refused scenario
 /// gives its error in its slot; the others still run.
@@ -44,12 +43,36 @@ pub fn batch_metrics_until(
     workers: usize,
     stop: &AtomicBool,
 ) -> Vec<Result<Option<RunMetrics>, CoreError>> {
-    in_pool(workers, || {
-        scenarios
+    // Scenarios go in lanes, packed by kind in input order; a lane's result does not depend
+    // on its pack (crate::lanes), so neither does the batch's on the packing or the workers.
+    let checked: Vec<Result<(), CoreError>> = scenarios
+        .iter()
+        .map(|sc| check_metrics_run(sc, windows, trace_every))
+        .collect();
+    let valid = scenarios
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| checked[*i].is_ok());
+    let packs = lanes::packs(valid);
+    let ran: Vec<Option<Vec<RunMetrics>>> = in_pool(workers, || {
+        packs
             .par_iter()
-            .map(|sc| simulate_metrics_until(sc, windows, trace_every, stop))
+            .map(|p| {
+                let pack: Vec<&Scenario> = p.iter().map(|&i| &scenarios[i]).collect();
+                lanes::run_pack(&pack, windows, trace_every, stop)
+            })
             .collect()
-    })
+    });
+    let mut out: Vec<Result<Option<RunMetrics>, CoreError>> =
+        checked.into_iter().map(|c| c.map(|()| None)).collect();
+    for (p, r) in packs.iter().zip(ran) {
+        if let Some(metrics) = r {
+            for (&i, m) in p.iter().zip(metrics) {
+                out[i] = Ok(Some(m));
+            }
+        }
+    }
+    out
 }
 
 fn in_pool<T: Send>(workers: usize, work: impl FnOnce() -> T + Send) -> T {

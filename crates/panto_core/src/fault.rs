@@ -90,25 +90,68 @@ impl Piecewise {
     #[inline]
     pub fn at(&self, t: f64) -> f64 {
         let ts = &self.times;
-        let n = ts.len();
         // A NaN t goes here too: partition_point would return 0 for it and the index below
         // would underflow.
         if t.is_nan() || t <= ts[0] {
-            // Hold and linear agree before the first breakpoint.
             return self.values[0];
         }
-        if t >= ts[n - 1] {
-            return self.values[n - 1];
-        }
         // Index of the last breakpoint <= t; profiles are short, so a linear scan is fastest.
-        let i = ts.partition_point(|&ti| ti <= t) - 1;
+        self.on_segment(ts.partition_point(|&ti| ti <= t) - 1, t)
+    }
+
+    /// The value at t [s] on segment i (the last breakpoint <= t), t > times[0].
+    #[inline]
+    fn on_segment(&self, i: usize, t: f64) -> f64 {
+        let (ts, vs) = (&self.times, &self.values);
+        // Hold and linear agree before the first breakpoint and after the last.
+        if i + 1 >= ts.len() {
+            return vs[ts.len() - 1];
+        }
         match self.interp {
-            Interp::Hold => self.values[i],
+            Interp::Hold => vs[i],
             Interp::Linear => {
                 let w = (t - ts[i]) / (ts[i + 1] - ts[i]);
-                self.values[i] + w * (self.values[i + 1] - self.values[i])
+                vs[i] + w * (vs[i + 1] - vs[i])
             }
         }
+    }
+
+    /// A reader for times that move little between calls (a run's stage times): the same
+    /// values as [`Piecewise::at`], found by walking from the last segment instead of
+    /// searching.
+    pub fn cursor(&self) -> PiecewiseCursor<'_> {
+        PiecewiseCursor {
+            profile: self,
+            segment: 0,
+        }
+    }
+}
+
+/// [`Piecewise::cursor`]: reads a profile from where it read last.
+#[derive(Debug, Clone)]
+pub struct PiecewiseCursor<'a> {
+    profile: &'a Piecewise,
+    segment: usize,
+}
+
+impl PiecewiseCursor<'_> {
+    /// The value at t [s], the same as [`Piecewise::at`]; fast when t moves little between
+    /// calls.
+    #[inline]
+    pub fn at(&mut self, t: f64) -> f64 {
+        let p = self.profile;
+        let ts = &p.times;
+        if t.is_nan() || t <= ts[0] {
+            return p.values[0];
+        }
+        // Stage times can come back by an ulp (t + dt against the next step's (k + 1) dt).
+        while self.segment > 0 && ts[self.segment] > t {
+            self.segment -= 1;
+        }
+        while self.segment + 1 < ts.len() && ts[self.segment + 1] <= t {
+            self.segment += 1;
+        }
+        p.on_segment(self.segment, t)
     }
 }
 
@@ -136,6 +179,14 @@ pub struct Sinusoid {
     pub phase: f64,
 }
 
+impl Sinusoid {
+    /// The argument of its sine at time t [s]: omega t + phase [rad].
+    #[inline]
+    pub fn phase_at(&self, t: f64) -> f64 {
+        self.omega * t + self.phase
+    }
+}
+
 /// Bias f(t) = constant + sum of sinusoids + an optional piecewise profile [N].
 #[derive(Debug, Clone, PartialEq)]
 pub struct BiasProfile {
@@ -160,12 +211,20 @@ impl BiasProfile {
     /// The bias at time t [s], in N.
     #[inline]
     pub fn at(&self, t: f64) -> f64 {
+        let sines = self.sinusoids.iter().map(|s| libm::sin(s.phase_at(t)));
+        self.sum(sines, self.piecewise.as_ref().map_or(0.0, |p| p.at(t)))
+    }
+
+    /// The bias [N] from the sines of its sinusoids' phases (in order) and its piecewise
+    /// part's value: [`BiasProfile::at`] for callers that have the sines already.
+    #[inline]
+    pub fn sum(&self, sines: impl IntoIterator<Item = f64>, piecewise: f64) -> f64 {
         let mut f = self.constant;
-        for s in &self.sinusoids {
-            f += s.amplitude * libm::sin(s.omega * t + s.phase);
+        for (s, sine) in self.sinusoids.iter().zip(sines) {
+            f += s.amplitude * sine;
         }
-        if let Some(p) = &self.piecewise {
-            f += p.at(t);
+        if self.piecewise.is_some() {
+            f += piecewise;
         }
         f
     }
@@ -554,6 +613,26 @@ mod tests {
             interp: Interp::Hold,
         });
         assert_eq!(path(&fault.validate().unwrap_err()), "fault.bias_times[2]");
+    }
+
+    #[test]
+    fn a_cursor_reads_what_at_reads_even_an_ulp_back() {
+        for interp in [Interp::Linear, Interp::Hold] {
+            let p = Piecewise::new(
+                RHO_FIELDS,
+                vec![0.0, 1.0, 1.0, 1.5, 2.0],
+                vec![1.0, 1.0, 0.4, 0.8, 0.2],
+                interp,
+            )
+            .unwrap();
+            let mut c = p.cursor();
+            for k in 0..=2500 {
+                let t = k as f64 * 1e-3;
+                for tt in [t, t - 1e-16, t + 5e-4, t + 1e-3] {
+                    assert_eq!(c.at(tt).to_bits(), p.at(tt).to_bits(), "{interp:?} t {tt}");
+                }
+            }
+        }
     }
 
     #[test]

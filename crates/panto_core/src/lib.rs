@@ -33,6 +33,8 @@ pub mod error;
 pub mod fault;
 pub mod filter;
 pub mod integrate;
+#[cfg(feature = "std")]
+pub mod lanes;
 pub mod metrics;
 pub mod noise;
 pub mod paper;

@@ -107,8 +107,19 @@ impl Plant {
     /// Catenary stiffness kc(t) [N/m] and damping bc(t) [N s/m] at the contact point, eq. (1).
     #[inline]
     pub fn catenary(&self, t: f64) -> Catenary {
+        self.catenary_from_sine(libm::sin(self.span_phase(t)))
+    }
+
+    /// The argument of the catenary's sine at time t [s]: omega_span t [rad].
+    #[inline]
+    pub fn span_phase(&self, t: f64) -> f64 {
+        self.omega_span * t
+    }
+
+    /// [`Plant::catenary`] from sin(omega_span t), for callers that have the sine already.
+    #[inline]
+    pub fn catenary_from_sine(&self, s: f64) -> Catenary {
         let p = &self.params;
-        let s = libm::sin(self.omega_span * t);
         Catenary {
             stiffness: p.kc0 + p.kc1 * s,
             damping: p.bc0 + p.bc1 * s,

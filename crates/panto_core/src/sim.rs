@@ -149,7 +149,7 @@ impl Scenario {
         self.n_records() as u64 * RECORDED_BYTES_PER_SAMPLE
     }
 
-    fn steps_per_noise_sample(&self) -> usize {
+    pub(crate) fn steps_per_noise_sample(&self) -> usize {
         (libm::round(self.noise.sample_time / self.dt) as usize).max(1)
     }
 
@@ -325,7 +325,19 @@ pub(crate) struct Stage {
 }
 
 impl Stage {
-    fn demand(&self) -> f64 {
+    /// Before any evaluation.
+    pub(crate) const ZERO: Stage = Stage {
+        u: 0.0,
+        rho: 0.0,
+        f: 0.0,
+        delivered: Delivered {
+            force: 0.0,
+            rate: 0.0,
+            limited: false,
+        },
+    };
+
+    pub(crate) fn demand(&self) -> f64 {
         self.rho * self.u + self.f
     }
 }
@@ -373,6 +385,17 @@ pub fn simulate_metrics_until(
     trace_every: Option<usize>,
     stop: &AtomicBool,
 ) -> Result<Option<RunMetrics>, CoreError> {
+    check_metrics_run(sc, windows, trace_every)?;
+    let mut sink = MetricsSink::new(sc, windows, trace_every);
+    Ok(drive_loop(sc, &mut sink, stop).map(|diverged_at| sink.finish(diverged_at)))
+}
+
+/// The checks of a metrics-only run: the scenario, the windows and the trace's decimation.
+pub(crate) fn check_metrics_run(
+    sc: &Scenario,
+    windows: &[Window],
+    trace_every: Option<usize>,
+) -> Result<(), CoreError> {
     sc.validate()?;
     for w in windows {
         w.validate()?;
@@ -384,46 +407,22 @@ pub fn simulate_metrics_until(
             Rule::AtLeast { limit: 1.0 },
         ));
     }
-    let sample_time = sc.record_every as f64 * sc.dt;
-    let mut sink = MetricsSink {
-        windows: windows
-            .iter()
-            .map(|w| RunningMetrics::new(*w, sc.reference, sample_time))
-            .collect(),
-        trace: trace_every.map(|m| {
-            (
-                m,
-                0usize,
-                SimResult::with_capacity(sc.n_records().div_ceil(m)),
-            )
-        }),
-    };
-    Ok(drive_loop(sc, &mut sink, stop).map(|diverged_at| {
-        let trace = sink.trace.map(|(_, _, mut t)| {
-            t.diverged_at = diverged_at;
-            t
-        });
-        RunMetrics {
-            windows: sink.windows.iter().map(RunningMetrics::finish).collect(),
-            diverged_at,
-            trace,
-        }
-    }))
+    Ok(())
 }
 
 /// What the loop does with each sample it would record.
-trait Sink {
+pub(crate) trait Sink {
     fn take(&mut self, s: &Sample<'_>);
 }
 
 /// One recorded instant.
-struct Sample<'a> {
-    t: f64,
+pub(crate) struct Sample<'a> {
+    pub(crate) t: f64,
     /// The joined state: xbar, then the controller's own state (then the actuator's force).
-    y: &'a [f64],
-    raw: f64,
-    stage: &'a Stage,
-    aero: AeroForces,
+    pub(crate) y: &'a [f64],
+    pub(crate) raw: f64,
+    pub(crate) stage: &'a Stage,
+    pub(crate) aero: AeroForces,
 }
 
 impl Sink for SimResult {
@@ -445,10 +444,44 @@ impl Sink for SimResult {
     }
 }
 
-struct MetricsSink {
+/// Running metrics of a run's windows, and its decimated trace if one was asked for.
+pub(crate) struct MetricsSink {
     windows: Vec<RunningMetrics>,
     /// (every, samples seen, the trace), when a trace is kept.
     trace: Option<(usize, usize, SimResult)>,
+}
+
+impl MetricsSink {
+    /// For a validated scenario and windows, `trace_every` >= 1 if given.
+    pub(crate) fn new(sc: &Scenario, windows: &[Window], trace_every: Option<usize>) -> Self {
+        let sample_time = sc.record_every as f64 * sc.dt;
+        MetricsSink {
+            windows: windows
+                .iter()
+                .map(|w| RunningMetrics::new(*w, sc.reference, sample_time))
+                .collect(),
+            trace: trace_every.map(|m| {
+                (
+                    m,
+                    0usize,
+                    SimResult::with_capacity(sc.n_records().div_ceil(m)),
+                )
+            }),
+        }
+    }
+
+    /// The run's metrics, once it ended (diverged at `diverged_at`, or not).
+    pub(crate) fn finish(self, diverged_at: Option<f64>) -> RunMetrics {
+        let trace = self.trace.map(|(_, _, mut t)| {
+            t.diverged_at = diverged_at;
+            t
+        });
+        RunMetrics {
+            windows: self.windows.iter().map(RunningMetrics::finish).collect(),
+            diverged_at,
+            trace,
+        }
+    }
 }
 
 impl Sink for MetricsSink {
@@ -546,6 +579,19 @@ pub(crate) struct TimeTerms {
     pub(crate) rho: f64,
     pub(crate) f: f64,
     pub(crate) decay: f64,
+}
+
+impl TimeTerms {
+    /// Before any evaluation.
+    pub(crate) const ZERO: TimeTerms = TimeTerms {
+        catenary: Catenary {
+            stiffness: 0.0,
+            damping: 0.0,
+        },
+        rho: 0.0,
+        f: 0.0,
+        decay: 0.0,
+    };
 }
 
 /// The closed loop's fixed parts: plant, controller, drive and reference. Its
@@ -654,15 +700,7 @@ fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
     // What depends on time alone: RK4's two middle stages share a time, so the last evaluation
     // is kept and reused.
     let mut last_time = f64::NAN;
-    let mut last_terms = TimeTerms {
-        catenary: Catenary {
-            stiffness: 0.0,
-            damping: 0.0,
-        },
-        rho: 0.0,
-        f: 0.0,
-        decay: 0.0,
-    };
+    let mut last_terms = TimeTerms::ZERO;
     let mut eval = |t: f64, y: &Joined<N>, aero: AeroForces| -> (Joined<N>, Stage) {
         if t != last_time {
             let (rho, f) = fault.at(t);

@@ -32,15 +32,15 @@ pub struct Actuator {
     pub anti_windup: bool,
 }
 
-/// The force delivered at one instant and whether a limit binds.
+/// The force delivered at one instant and whether a limit binds (f64 and bool, or lanes).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Delivered {
+pub struct Delivered<T = f64, B = bool> {
     /// The force on the frame [N].
-    pub force: f64,
+    pub force: T,
     /// d(force)/dt of a dynamic actuator [N/s] (0 for a static one).
-    pub rate: f64,
+    pub rate: T,
     /// A saturation or rate limit binds.
-    pub limited: bool,
+    pub limited: B,
 }
 
 impl Actuator {

@@ -123,6 +123,7 @@ impl Piecewise {
         PiecewiseCursor {
             profile: self,
             segment: 0,
+            steady: (f64::INFINITY, f64::NEG_INFINITY, 0.0),
         }
     }
 }
@@ -132,13 +133,19 @@ impl Piecewise {
 pub struct PiecewiseCursor<'a> {
     profile: &'a Piecewise,
     segment: usize,
+    /// A stretch [from, to) where the profile is constant, and its value.
+    steady: (f64, f64, f64),
 }
 
 impl PiecewiseCursor<'_> {
     /// The value at t [s], the same as [`Piecewise::at`]; fast when t moves little between
-    /// calls.
+    /// calls, fastest where the profile is constant.
     #[inline]
     pub fn at(&mut self, t: f64) -> f64 {
+        let (from, to, value) = self.steady;
+        if from <= t && t < to {
+            return value;
+        }
         let p = self.profile;
         let ts = &p.times;
         if t.is_nan() || t <= ts[0] {
@@ -151,7 +158,16 @@ impl PiecewiseCursor<'_> {
         while self.segment + 1 < ts.len() && ts[self.segment + 1] <= t {
             self.segment += 1;
         }
-        p.on_segment(self.segment, t)
+        let value = p.on_segment(self.segment, t);
+        // On a flat segment (or past the last breakpoint) every t to the next breakpoint gives
+        // these very bits (v + w 0 = v), so they are kept for it.
+        let i = self.segment;
+        let last = i + 1 >= ts.len();
+        if last || p.values[i] == p.values[i + 1] || p.interp == Interp::Hold {
+            let to = if last { f64::INFINITY } else { ts[i + 1] };
+            self.steady = (ts[i], to, value);
+        }
+        value
     }
 }
 

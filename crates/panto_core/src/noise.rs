@@ -7,13 +7,13 @@ use rand_pcg::Pcg64Mcg;
 
 use crate::error::{CoreError, Rule, non_negative, positive};
 
-/// The aerodynamic forces held over one noise sample [N].
+/// The aerodynamic forces held over one noise sample [N] (f64, or lanes of f64).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct AeroForces {
+pub struct AeroForces<T = f64> {
     /// omega_1, on the frame beside the uplift [N].
-    pub frame: f64,
+    pub frame: T,
     /// omega_2, on the head [N].
-    pub head: f64,
+    pub head: T,
 }
 
 /// Noise settings.

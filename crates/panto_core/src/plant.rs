@@ -4,27 +4,130 @@
 //! The matrices are derived from eq. (2); the printed A (rows 3-4), B1 and a23/a24 (m3) are
 //! typos (docs/paper.md).
 
-use nalgebra::{Matrix1x4, Matrix4, SVector, Vector4};
+use nalgebra::{Matrix1x4, Matrix4, SVector, SimdRealField, Vector4};
 
 use crate::noise::AeroForces;
 use crate::params::PantographParams;
 
-/// The catenary at the contact point at one instant, eq. (1).
+/// The catenary at the contact point at one instant, eq. (1) (f64, or lanes of f64).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Catenary {
+pub struct Catenary<T = f64> {
     /// kc(t) [N/m].
-    pub stiffness: f64,
+    pub stiffness: T,
     /// bc(t) [N s/m].
-    pub damping: f64,
+    pub damping: T,
 }
 
 /// The forces that drive the plant at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct PlantInputs {
+pub struct PlantInputs<T = f64> {
     /// What the (faulty) actuator delivers to the frame, rho u + f [N].
-    pub actuator: f64,
+    pub actuator: T,
     /// The aerodynamic forces [N].
-    pub aero: AeroForces,
+    pub aero: AeroForces<T>,
+}
+
+/// What eqs. (1)-(3) need of the parameters, in one scalar type: f64 for one run, or lanes
+/// of f64 (one scenario per lane) for a pack. The one place the plant's equations live.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantCoefficients<T = f64> {
+    /// Head mass m1 [kg].
+    pub m1: T,
+    /// Frame mass m2 [kg].
+    pub m2: T,
+    /// Head suspension stiffness k1 [N/m].
+    pub k1: T,
+    /// Head suspension damping b1 [N s/m].
+    pub b1: T,
+    /// Frame damping b2 [N s/m].
+    pub b2: T,
+    /// Mean catenary stiffness kc0 [N/m].
+    pub kc0: T,
+    /// Catenary stiffness swing kc1 [N/m].
+    pub kc1: T,
+    /// Mean catenary damping bc0 [N s/m].
+    pub bc0: T,
+    /// Catenary damping swing bc1 [N s/m].
+    pub bc1: T,
+    /// delta_1..delta_8 of (4).
+    pub deltas: [T; 8],
+}
+
+impl PlantCoefficients<f64> {
+    /// The coefficients of parameters already made effective (nominal honoured).
+    fn of(p: &PantographParams) -> Self {
+        PlantCoefficients {
+            m1: p.m1,
+            m2: p.m2,
+            k1: p.k1,
+            b1: p.b1,
+            b2: p.b2,
+            kc0: p.kc0,
+            kc1: p.kc1,
+            bc0: p.bc0,
+            bc1: p.bc1,
+            deltas: p.deltas,
+        }
+    }
+}
+
+impl<T: SimdRealField + Copy> PlantCoefficients<T> {
+    /// kc(t) and bc(t) from s = sin(omega_span t), eq. (1).
+    #[inline(always)]
+    pub fn catenary_from_sine(&self, s: T) -> Catenary<T> {
+        Catenary {
+            stiffness: self.kc0 + self.kc1 * s,
+            damping: self.bc0 + self.bc1 * s,
+        }
+    }
+
+    /// Unclipped contact force C x [N] (head-suspension force).
+    #[inline(always)]
+    pub fn contact_force_raw(&self, x: &Vector4<T>) -> T {
+        self.k1 * (x[3] - x[2]) + self.b1 * (x[1] - x[0])
+    }
+
+    /// dx/dt of eq. (6) on the catenary `catenary` under `inputs`.
+    #[inline(always)]
+    pub fn derivative_on(
+        &self,
+        catenary: &Catenary<T>,
+        x: &Vector4<T>,
+        inputs: &PlantInputs<T>,
+    ) -> Vector4<T> {
+        let (kc, bc) = (catenary.stiffness, catenary.damping);
+        let (w1, w2) = (inputs.aero.frame, inputs.aero.head);
+        let (v1, v2, x1, x2) = (x[0], x[1], x[2], x[3]);
+        let d = &self.deltas;
+        // Suspension force on the head (the raw contact force) acts on both masses.
+        let suspension = self.k1 * (x2 - x1) + self.b1 * (v2 - v1);
+        let acc1 = (-bc * v1 - kc * x1 + suspension + w2) / self.m1
+            + (d[0] * v1 + d[1] * v2 + d[2] * x1 + d[3] * x2);
+        let acc2 = (-self.b2 * v2 - suspension + inputs.actuator + w1) / self.m2
+            + (d[4] * v1 + d[5] * v2 + d[6] * x1 + d[7] * x2);
+        Vector4::new(acc1, acc2, v1, v2)
+    }
+
+    /// d/dt of the augmented state xbar = [chi, x] (eq. 7): chi' = y_r - C x and eq. (6) for
+    /// x, for the reference y_r [N].
+    #[inline(always)]
+    pub fn augmented_derivative_on(
+        &self,
+        catenary: &Catenary<T>,
+        xbar: &SVector<T, 5>,
+        reference: T,
+        inputs: &PlantInputs<T>,
+    ) -> SVector<T, 5> {
+        let x = plant_part(xbar);
+        let dx = self.derivative_on(catenary, &x, inputs);
+        SVector::<T, 5>::new(
+            reference - self.contact_force_raw(&x),
+            dx[0],
+            dx[1],
+            dx[2],
+            dx[3],
+        )
+    }
 }
 
 /// The nominal linear model (4): xdot = A x + B1 (u + w1) + B2 w2, y = C x.
@@ -87,6 +190,7 @@ impl PlantMatrices {
 pub struct Plant {
     params: PantographParams,
     omega_span: f64,
+    coefficients: PlantCoefficients,
 }
 
 impl Plant {
@@ -96,12 +200,18 @@ impl Plant {
         Plant {
             params,
             omega_span: params.span_frequency(),
+            coefficients: PlantCoefficients::of(&params),
         }
     }
 
     /// The parameters in force (kc1, bc1, deltas zeroed for the nominal plant).
     pub fn params(&self) -> &PantographParams {
         &self.params
+    }
+
+    /// Their coefficients, the plant's equations ([`PlantCoefficients`]).
+    pub fn coefficients(&self) -> &PlantCoefficients {
+        &self.coefficients
     }
 
     /// Catenary stiffness kc(t) [N/m] and damping bc(t) [N s/m] at the contact point, eq. (1).
@@ -119,18 +229,13 @@ impl Plant {
     /// [`Plant::catenary`] from sin(omega_span t), for callers that have the sine already.
     #[inline]
     pub fn catenary_from_sine(&self, s: f64) -> Catenary {
-        let p = &self.params;
-        Catenary {
-            stiffness: p.kc0 + p.kc1 * s,
-            damping: p.bc0 + p.bc1 * s,
-        }
+        self.coefficients.catenary_from_sine(s)
     }
 
     /// Unclipped contact force C x [N] (head-suspension force).
     #[inline]
     pub fn contact_force_raw(&self, x: &Vector4<f64>) -> f64 {
-        let p = &self.params;
-        p.k1 * (x[3] - x[2]) + p.b1 * (x[1] - x[0])
+        self.coefficients.contact_force_raw(x)
     }
 
     /// Contact force (3): max(C x, 0) [N].
@@ -154,18 +259,7 @@ impl Plant {
         x: &Vector4<f64>,
         inputs: &PlantInputs,
     ) -> Vector4<f64> {
-        let p = &self.params;
-        let (kc, bc) = (catenary.stiffness, catenary.damping);
-        let (w1, w2) = (inputs.aero.frame, inputs.aero.head);
-        let (v1, v2, x1, x2) = (x[0], x[1], x[2], x[3]);
-        let d = &p.deltas;
-        // Suspension force on the head (the raw contact force) acts on both masses.
-        let suspension = p.k1 * (x2 - x1) + p.b1 * (v2 - v1);
-        let acc1 = (-bc * v1 - kc * x1 + suspension + w2) / p.m1
-            + (d[0] * v1 + d[1] * v2 + d[2] * x1 + d[3] * x2);
-        let acc2 = (-p.b2 * v2 - suspension + inputs.actuator + w1) / p.m2
-            + (d[4] * v1 + d[5] * v2 + d[6] * x1 + d[7] * x2);
-        Vector4::new(acc1, acc2, v1, v2)
+        self.coefficients.derivative_on(catenary, x, inputs)
     }
 
     /// d/dt of the augmented state xbar = [chi, x] (eq. 7): chi' = y_r - C x and eq. (6) for x,
@@ -190,21 +284,14 @@ impl Plant {
         reference: f64,
         inputs: &PlantInputs,
     ) -> SVector<f64, 5> {
-        let x = plant_part(xbar);
-        let dx = self.derivative_on(catenary, &x, inputs);
-        SVector::<f64, 5>::new(
-            reference - self.contact_force_raw(&x),
-            dx[0],
-            dx[1],
-            dx[2],
-            dx[3],
-        )
+        self.coefficients
+            .augmented_derivative_on(catenary, xbar, reference, inputs)
     }
 }
 
 /// Views the plant part [x1', x2', x1, x2] of an augmented state [chi, x1', x2', x1, x2].
-#[inline]
-pub fn plant_part(xbar: &SVector<f64, 5>) -> Vector4<f64> {
+#[inline(always)]
+pub fn plant_part<T: SimdRealField + Copy>(xbar: &SVector<T, 5>) -> Vector4<T> {
     Vector4::new(xbar[1], xbar[2], xbar[3], xbar[4])
 }
 

@@ -4,20 +4,18 @@
 use alloc::vec::Vec;
 use core::sync::atomic::{AtomicBool, Ordering};
 
-use nalgebra::{SVector, Vector5};
+use nalgebra::{SVector, SimdRealField};
 
 use crate::actuator::{Actuator, Delivered};
 use crate::control::adaptive::AdaptiveFtc;
-use crate::control::{
-    CONTROLLER_STATES, Controller, ControllerState, FixedGain, Measurement, PI, Passive,
-};
+use crate::control::{CONTROLLER_STATES, Controller, FixedGain, Measurement, PI, Passive};
 use crate::error::{CoreError, Rule, all_finite, non_negative, positive};
 use crate::fault::FaultProfile;
 use crate::integrate::rk4_step_from_k1;
 use crate::metrics::{Effort, Metrics, RunningMetrics, Window};
 use crate::noise::{AeroForces, Noise, NoiseSource};
 use crate::params::PantographParams;
-use crate::plant::{Catenary, Plant, PlantInputs, plant_part};
+use crate::plant::{Catenary, Plant, PlantCoefficients, PlantInputs, plant_part};
 use crate::plausible::{Implausible, Slip, outside};
 
 /// Size of the joined state: xbar (5) and the controller's own state; with an [`Actuator`],
@@ -317,26 +315,14 @@ impl SimResult {
 
 /// What one evaluation of the joined derivative tells the record.
 #[derive(Clone, Copy)]
-pub(crate) struct Stage {
-    u: f64,
-    rho: f64,
-    f: f64,
-    delivered: Delivered,
+pub(crate) struct Stage<T: SimdRealField + Copy = f64> {
+    pub(crate) u: T,
+    pub(crate) rho: T,
+    pub(crate) f: T,
+    pub(crate) delivered: Delivered<T, T::SimdBool>,
 }
 
 impl Stage {
-    /// Before any evaluation.
-    pub(crate) const ZERO: Stage = Stage {
-        u: 0.0,
-        rho: 0.0,
-        f: 0.0,
-        delivered: Delivered {
-            force: 0.0,
-            rate: 0.0,
-            limited: false,
-        },
-    };
-
     pub(crate) fn demand(&self) -> f64 {
         self.rho * self.u + self.f
     }
@@ -518,24 +504,25 @@ fn drive_loop<S: Sink>(sc: &Scenario, sink: &mut S, stop: &AtomicBool) -> Option
 
 /// What carries the demand rho u + f to the frame: the paper's ideal actuator, or an
 /// [`Actuator`] with limits. The loop is monomorphised over it, so the ideal case costs nothing.
-pub(crate) trait Drive {
+/// Over f64, or (the ideal one) over lanes of f64.
+pub(crate) trait Drive<T: SimdRealField + Copy = f64> {
     /// Size of the loop's joined state with this drive.
     const STATES: usize;
-    fn deliver(&self, demand: f64, state: f64) -> Delivered;
+    fn deliver(&self, demand: T, state: T) -> Delivered<T, T::SimdBool>;
     fn anti_windup(&self) -> bool;
 }
 
 pub(crate) struct Ideal;
 
-impl Drive for Ideal {
+impl<T: SimdRealField + Copy> Drive<T> for Ideal {
     const STATES: usize = JOINED_STATES;
 
     #[inline(always)]
-    fn deliver(&self, demand: f64, _state: f64) -> Delivered {
+    fn deliver(&self, demand: T, _state: T) -> Delivered<T, T::SimdBool> {
         Delivered {
             force: demand,
-            rate: 0.0,
-            limited: false,
+            rate: T::zero(),
+            limited: T::zero().simd_ne(T::zero()),
         }
     }
 
@@ -574,11 +561,11 @@ fn with_drive<C: Controller, S: Sink>(
 /// What the joined derivative needs of time alone: the catenary, rho, f and the controller's
 /// decay. The scalar loop evaluates them once per stage time; the lane kernel by recurrences.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct TimeTerms {
-    pub(crate) catenary: Catenary,
-    pub(crate) rho: f64,
-    pub(crate) f: f64,
-    pub(crate) decay: f64,
+pub(crate) struct TimeTerms<T = f64> {
+    pub(crate) catenary: Catenary<T>,
+    pub(crate) rho: T,
+    pub(crate) f: T,
+    pub(crate) decay: T,
 }
 
 impl TimeTerms {
@@ -594,30 +581,33 @@ impl TimeTerms {
     };
 }
 
-/// The closed loop's fixed parts: plant, controller, drive and reference. Its
-/// [`ClosedLoop::derivative`] is the one joined right-hand side of every loop.
-pub(crate) struct ClosedLoop<'a, C, D> {
-    pub(crate) plant: Plant,
+/// The closed loop's fixed parts: plant, controller, drive and reference, over f64 (one run)
+/// or lanes of f64 (a pack). Its [`ClosedLoop::derivative`] is the one joined right-hand side
+/// of every loop.
+pub(crate) struct ClosedLoop<'a, C, D, T = f64> {
+    pub(crate) plant: PlantCoefficients<T>,
     pub(crate) ctrl: &'a C,
     pub(crate) drive: &'a D,
-    pub(crate) reference: f64,
+    pub(crate) reference: T,
 }
 
-impl<C: Controller, D: Drive> ClosedLoop<'_, C, D> {
+impl<T: SimdRealField + Copy, C: Controller<T>, D: Drive<T>> ClosedLoop<'_, C, D, T> {
     /// Joined derivative at time t [s] for the time-only `terms` at t: the rate and, for
     /// recording, what the stage commanded and delivered.
     #[inline(always)]
     pub(crate) fn derivative<const N: usize>(
         &self,
         t: f64,
-        y: &SVector<f64, N>,
-        terms: &TimeTerms,
-        aero: AeroForces,
-    ) -> (SVector<f64, N>, Stage) {
+        y: &SVector<T, N>,
+        terms: &TimeTerms<T>,
+        aero: AeroForces<T>,
+    ) -> (SVector<T, N>, Stage<T>) {
         // The actuator's force, for the drive that has one (a constant index, folded away).
         let has_force = N > ACTUATOR_FORCE;
-        let xbar: Vector5<f64> = y.fixed_rows::<5>(0).into_owned();
-        let z: ControllerState = y.fixed_rows::<CONTROLLER_STATES>(5).into_owned();
+        // Built element by element (no nalgebra iterators), so that lanes of f64 compile to
+        // straight-line SIMD code; the same operations, so f64 gives the same bits.
+        let xbar = SVector::<T, 5>::from([y[0], y[1], y[2], y[3], y[4]]);
+        let z = SVector::<T, CONTROLLER_STATES>::from([y[5], y[6], y[7], y[8], y[9], y[10], y[11]]);
         let raw = self.plant.contact_force_raw(&plant_part(&xbar));
         let m = Measurement {
             t,
@@ -629,28 +619,37 @@ impl<C: Controller, D: Drive> ClosedLoop<'_, C, D> {
         let (u, dz) = self.ctrl.evaluate(&m, &z);
         let (rho, f) = (terms.rho, terms.f);
         let demand = rho * u + f;
-        let state = if has_force { y[ACTUATOR_FORCE] } else { 0.0 };
+        let state = if has_force {
+            y[ACTUATOR_FORCE]
+        } else {
+            T::zero()
+        };
         let delivered = self.drive.deliver(demand, state);
-        let mut d = SVector::<f64, N>::zeros();
-        d.fixed_rows_mut::<5>(0)
-            .copy_from(&self.plant.augmented_derivative_on(
-                &terms.catenary,
-                &xbar,
-                self.reference,
-                &PlantInputs {
-                    actuator: delivered.force,
-                    aero,
-                },
-            ));
-        d.fixed_rows_mut::<CONTROLLER_STATES>(5).copy_from(&dz);
+        let dxbar = self.plant.augmented_derivative_on(
+            &terms.catenary,
+            &xbar,
+            self.reference,
+            &PlantInputs {
+                actuator: delivered.force,
+                aero,
+            },
+        );
+        let mut d = [T::zero(); N];
+        d[..5].copy_from_slice(dxbar.as_slice());
+        d[5..JOINED_STATES].copy_from_slice(dz.as_slice());
         if has_force {
             d[ACTUATOR_FORCE] = delivered.rate;
         }
-        if delivered.limited && self.drive.anti_windup() {
-            // Conditional integration: hold chi and the controller's own states.
-            d[0] = 0.0;
-            d.fixed_rows_mut::<CONTROLLER_STATES>(5).fill(0.0);
+        if self.drive.anti_windup() {
+            // Conditional integration: hold chi and the controller's own states while a limit
+            // binds.
+            let hold = delivered.limited;
+            d[0] = T::zero().select(hold, d[0]);
+            for di in &mut d[5..JOINED_STATES] {
+                *di = T::zero().select(hold, *di);
+            }
         }
+        let d = SVector::<T, N>::from(d);
         (
             d,
             Stage {
@@ -674,13 +673,13 @@ fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
     debug_assert_eq!(N, D::STATES);
     type Joined<const N: usize> = SVector<f64, N>;
     let has_force = N > ACTUATOR_FORCE;
+    let plant = Plant::new(&sc.params);
     let lp = ClosedLoop {
-        plant: Plant::new(&sc.params),
+        plant: *plant.coefficients(),
         ctrl,
         drive,
         reference: sc.reference,
     };
-    let plant = &lp.plant;
     let fault = &sc.fault;
     let decay = ctrl.decay();
     let n = sc.n_steps();

@@ -13,9 +13,9 @@
 //! states. The maths is generic over nalgebra's `RealField` (f64 in the simulator, f32 on a
 //! small microcontroller), allocation-free and `no_std`.
 
-use nalgebra::{RealField, SMatrix, SVector};
+use nalgebra::{RealField, SMatrix, SVector, SimdRealField};
 
-use super::{Controller, ControllerState, Decay, Measurement};
+use super::{Controller, Decay, Measurement, gather};
 use crate::error::{CoreError, Rule};
 use crate::integrate::rk4_step_from_k1;
 
@@ -23,13 +23,37 @@ fn to_f64<T: RealField + Copy>(v: T) -> f64 {
     v.to_subset().unwrap_or(f64::NAN)
 }
 
-fn c<T: RealField + Copy>(v: f64) -> T {
+fn c<T: SimdRealField + Copy>(v: f64) -> T {
     nalgebra::convert(v)
+}
+
+/// a . b in nalgebra's order of operations for length 5 (0 + a0 b0 + a1 b1 + ...), written
+/// out so that lanes of f64 compile to straight-line SIMD code.
+#[inline(always)]
+fn dot5<T: SimdRealField + Copy>(a: &SVector<T, 5>, b: &SVector<T, 5>) -> T {
+    let mut r = T::zero();
+    for i in 0..5 {
+        r += a[i] * b[i];
+    }
+    r
+}
+
+/// m x in nalgebra's order of operations (gemv: column by column), written out as [`dot5`].
+#[inline(always)]
+fn mat_vec5<T: SimdRealField + Copy>(m: &SMatrix<T, 5, 5>, x: &SVector<T, 5>) -> [T; 5] {
+    let first = |i: usize| m[(i, 0)] * x[0];
+    let mut r = [first(0), first(1), first(2), first(3), first(4)];
+    for j in 1..5 {
+        for (i, ri) in r.iter_mut().enumerate() {
+            *ri = m[(i, j)] * x[j] + *ri;
+        }
+    }
+    r
 }
 
 /// Gains of the adaptive laws (Section 4's values by [`AdaptiveGains::paper`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AdaptiveGains<T: RealField + Copy> {
+pub struct AdaptiveGains<T: SimdRealField + Copy> {
     /// Gamma of (31): symmetric positive definite 5x5.
     pub gamma: SMatrix<T, 5, 5>,
     /// gamma_1 of (33), > 0.
@@ -46,7 +70,7 @@ pub struct AdaptiveGains<T: RealField + Copy> {
     pub beta: T,
 }
 
-impl<T: RealField + Copy> AdaptiveGains<T> {
+impl<T: SimdRealField + Copy> AdaptiveGains<T> {
     /// Section 4: Gamma = 5 I, gamma1 = gamma2 = 1000, eta = 500, rho0 = 3, epsilon = 2, beta = 0.01.
     pub fn paper() -> Self {
         AdaptiveGains {
@@ -59,7 +83,9 @@ impl<T: RealField + Copy> AdaptiveGains<T> {
             beta: c(0.01),
         }
     }
+}
 
+impl<T: RealField + Copy> AdaptiveGains<T> {
     /// Refuses gains of the wrong sign, non-finite gains and a Gamma that is not symmetric
     /// positive definite.
     pub fn validate(&self) -> Result<(), CoreError> {
@@ -115,7 +141,7 @@ pub fn check_spd<T: RealField + Copy>(
 
 /// The controller's own state: K1hat (1x5), k4hat, k5hat.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AdaptiveState<T: RealField + Copy> {
+pub struct AdaptiveState<T: SimdRealField + Copy> {
     /// Estimate of the fault-compensating state gain K1 [N per unit of each xbar entry].
     pub k1_hat: SVector<T, 5>,
     /// Estimate k4hat of the bound on |f + omega_1| / mu [N].
@@ -124,7 +150,7 @@ pub struct AdaptiveState<T: RealField + Copy> {
     pub k5_hat: T,
 }
 
-impl<T: RealField + Copy> AdaptiveState<T> {
+impl<T: SimdRealField + Copy> AdaptiveState<T> {
     /// Section 4: K1hat(0) = [3, 2, 0, 1, 0], k4hat(0) = 1, k5hat(0) = 2.
     pub fn paper() -> Self {
         AdaptiveState {
@@ -148,7 +174,9 @@ impl<T: RealField + Copy> AdaptiveState<T> {
             k5_hat: v[6],
         }
     }
+}
 
+impl<T: RealField + Copy> AdaptiveState<T> {
     /// Refuses non-finite estimates and negative k4hat, k5hat (Remark 4: they stay positive
     /// from a positive start; a negative k4hat can zero the denominator of K2).
     pub fn validate(&self) -> Result<(), CoreError> {
@@ -173,7 +201,7 @@ impl<T: RealField + Copy> AdaptiveState<T> {
 
 /// The adaptive robust FTC: its gains, P Bbar1 from Lemma 2, and the estimates at t = 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AdaptiveFtc<T: RealField + Copy> {
+pub struct AdaptiveFtc<T: SimdRealField + Copy> {
     gains: AdaptiveGains<T>,
     /// P Bbar1 (P symmetric), so s = Bbar1^T P xbar = (P Bbar1) . xbar.
     p_b1: SVector<T, 5>,
@@ -220,11 +248,38 @@ impl<T: RealField + Copy> AdaptiveFtc<T> {
     pub fn gains(&self) -> &AdaptiveGains<T> {
         &self.gains
     }
+}
 
+impl<T: SimdRealField<Element = f64> + Copy> AdaptiveFtc<T> {
+    /// A pack of controllers, one per lane: lane l is `lanes[l]` (T::LANES of them).
+    pub fn from_lanes(lanes: &[&AdaptiveFtc<f64>]) -> Self {
+        assert_eq!(lanes.len(), T::LANES, "one controller per lane");
+        let g = |f: &dyn Fn(&AdaptiveFtc<f64>) -> f64| gather::<T>(|l| f(lanes[l]));
+        AdaptiveFtc {
+            gains: AdaptiveGains {
+                gamma: SMatrix::from_fn(|i, j| g(&|a| a.gains.gamma[(i, j)])),
+                gamma1: g(&|a| a.gains.gamma1),
+                gamma2: g(&|a| a.gains.gamma2),
+                eta: g(&|a| a.gains.eta),
+                rho0: g(&|a| a.gains.rho0),
+                epsilon: g(&|a| a.gains.epsilon),
+                beta: g(&|a| a.gains.beta),
+            },
+            p_b1: SVector::from_fn(|i, _| g(&|a| a.p_b1[i])),
+            initial: AdaptiveState {
+                k1_hat: SVector::from_fn(|i, _| g(&|a| a.initial.k1_hat[i])),
+                k4_hat: g(&|a| a.initial.k4_hat),
+                k5_hat: g(&|a| a.initial.k5_hat),
+            },
+        }
+    }
+}
+
+impl<T: SimdRealField + Copy> AdaptiveFtc<T> {
     /// s = Bbar1^T P xbar, the scalar every term of the controller is built on.
     #[inline(always)]
     pub fn sliding_variable(&self, xbar: &SVector<T, 5>) -> T {
-        self.p_b1.dot(xbar)
+        dot5(&self.p_b1, xbar)
     }
 
     /// Commanded u [N] at time t [s] and the rates of the estimates (31), (33), (35).
@@ -236,7 +291,7 @@ impl<T: RealField + Copy> AdaptiveFtc<T> {
         st: &AdaptiveState<T>,
     ) -> (T, AdaptiveState<T>) {
         let g = &self.gains;
-        self.output_and_rates_with(g.epsilon * (-g.beta * t).exp(), xbar, st)
+        self.output_and_rates_with(g.epsilon * (-g.beta * t).simd_exp(), xbar, st)
     }
 
     /// [`AdaptiveFtc::output_and_rates`] for e_t = epsilon exp(-beta t) already evaluated.
@@ -250,12 +305,16 @@ impl<T: RealField + Copy> AdaptiveFtc<T> {
         let g = &self.gains;
         let half: T = c(0.5);
         let s = self.sliding_variable(xbar);
-        let abs_s = s.abs();
+        let abs_s = s.simd_abs();
         let k2 = -s * st.k4_hat * st.k4_hat / (abs_s * st.k4_hat + e_t);
         let k3 = -half * g.eta * st.k5_hat * s;
-        let u = st.k1_hat.dot(xbar) + k2 + k3;
+        let u = dot5(&st.k1_hat, xbar) + k2 + k3;
+        let gx = mat_vec5(&g.gamma, xbar);
         let rates = AdaptiveState {
-            k1_hat: -(g.gamma * xbar) * s - st.k1_hat * g.rho0,
+            k1_hat: {
+                let rate = |i: usize| -gx[i] * s - st.k1_hat[i] * g.rho0;
+                SVector::from([rate(0), rate(1), rate(2), rate(3), rate(4)])
+            },
             k4_hat: g.gamma1 * abs_s - half * g.gamma1 * e_t * st.k4_hat,
             k5_hat: -half * g.gamma2 * e_t * st.k5_hat + half * g.gamma2 * g.eta * s * s,
         };
@@ -291,12 +350,12 @@ impl<T: RealField + Copy> AdaptiveFtc<T> {
     }
 }
 
-impl Controller for AdaptiveFtc<f64> {
-    fn initial_state(&self) -> ControllerState {
+impl<T: SimdRealField + Copy> Controller<T> for AdaptiveFtc<T> {
+    fn initial_state(&self) -> SVector<T, 7> {
         self.initial.to_vector()
     }
 
-    fn decay(&self) -> Decay {
+    fn decay(&self) -> Decay<T> {
         Decay {
             scale: self.gains.epsilon,
             rate: self.gains.beta,
@@ -304,7 +363,7 @@ impl Controller for AdaptiveFtc<f64> {
     }
 
     #[inline(always)]
-    fn evaluate(&self, m: &Measurement, z: &ControllerState) -> (f64, ControllerState) {
+    fn evaluate(&self, m: &Measurement<T>, z: &SVector<T, 7>) -> (T, SVector<T, 7>) {
         let (u, rates) =
             self.output_and_rates_with(m.decay, &m.xbar, &AdaptiveState::from_vector(z));
         (u, rates.to_vector())

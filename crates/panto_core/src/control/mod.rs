@@ -6,43 +6,53 @@
 
 pub mod adaptive;
 
-use nalgebra::{SVector, Vector5};
+use nalgebra::{SVector, SimdRealField, SimdValue, Vector5};
 
 use crate::error::{CoreError, all_finite, finite, non_negative};
 
 /// Room for a controller's own state: K1hat (5), k4hat, k5hat for the adaptive controller.
 pub const CONTROLLER_STATES: usize = 7;
 
+/// A lane value from one f64 per lane (lane l gets `f(l)`; f64 itself has one lane).
+#[inline]
+pub fn gather<T: SimdValue<Element = f64>>(mut f: impl FnMut(usize) -> f64) -> T {
+    let mut v = T::splat(f(0));
+    for l in 1..T::LANES {
+        v.replace(l, f(l));
+    }
+    v
+}
+
 /// A controller's own state (unused entries stay zero).
 pub type ControllerState = SVector<f64, CONTROLLER_STATES>;
 
-/// What a controller sees at one instant.
+/// What a controller sees at one instant (f64, or lanes of f64 in a pack of scenarios).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Measurement {
+pub struct Measurement<T = f64> {
     /// Time [s].
     pub t: f64,
     /// Augmented state [chi (N s), x1' (m/s), x2' (m/s), x1 (m), x2 (m)].
-    pub xbar: Vector5<f64>,
+    pub xbar: SVector<T, 5>,
     /// Reference contact force y_r [N].
-    pub reference: f64,
+    pub reference: T,
     /// Unclipped contact force C x [N].
-    pub contact_force_raw: f64,
+    pub contact_force_raw: T,
     /// The controller's [`Decay`] at `t`, evaluated by the loop with the other time-only terms.
-    pub decay: f64,
+    pub decay: T,
 }
 
 /// A controller's one time-only term, `scale exp(-rate t)`: the adaptive law's
 /// e_t = epsilon exp(-beta t), none for the others. The loop evaluates it once per stage time
 /// (the lane kernel by a recurrence), so no controller calls exp per stage.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Decay {
+pub struct Decay<T = f64> {
     /// Value at t = 0.
-    pub scale: f64,
+    pub scale: T,
     /// Rate [1/s].
-    pub rate: f64,
+    pub rate: T,
 }
 
-impl Decay {
+impl Decay<f64> {
     /// No time-only term.
     pub const NONE: Decay = Decay {
         scale: 0.0,
@@ -59,27 +69,35 @@ impl Decay {
     }
 }
 
-/// A state-feedback controller of the uplift force.
-pub trait Controller {
+/// A state-feedback controller of the uplift force, over f64 or over lanes of f64 (a pack of
+/// scenarios, one per lane: the same law, [`crate::lanes`]).
+pub trait Controller<T: SimdRealField + Copy = f64> {
     /// The controller's own state at t = 0.
-    fn initial_state(&self) -> ControllerState {
-        ControllerState::zeros()
+    fn initial_state(&self) -> SVector<T, CONTROLLER_STATES> {
+        SVector::from([T::zero(); CONTROLLER_STATES])
     }
 
     /// The controller's time-only term, handed back in [`Measurement::decay`].
-    fn decay(&self) -> Decay {
-        Decay::NONE
+    fn decay(&self) -> Decay<T> {
+        Decay {
+            scale: T::zero(),
+            rate: T::zero(),
+        }
     }
 
     /// Commanded uplift u [N] and the time derivative of the controller's own state.
-    fn evaluate(&self, m: &Measurement, z: &ControllerState) -> (f64, ControllerState);
+    fn evaluate(
+        &self,
+        m: &Measurement<T>,
+        z: &SVector<T, CONTROLLER_STATES>,
+    ) -> (T, SVector<T, CONTROLLER_STATES>);
 }
 
 /// The passive pantograph: a constant static uplift u = F0 (air spring or spring loading).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Passive {
+pub struct Passive<T = f64> {
     /// Static uplift F0 [N].
-    pub uplift: f64,
+    pub uplift: T,
 }
 
 impl Passive {
@@ -96,21 +114,21 @@ impl Passive {
     }
 }
 
-impl Controller for Passive {
+impl<T: SimdRealField + Copy> Controller<T> for Passive<T> {
     #[inline(always)]
-    fn evaluate(&self, _m: &Measurement, _z: &ControllerState) -> (f64, ControllerState) {
-        (self.uplift, ControllerState::zeros())
+    fn evaluate(&self, _m: &Measurement<T>, _z: &SVector<T, 7>) -> (T, SVector<T, 7>) {
+        (self.uplift, SVector::from([T::zero(); 7]))
     }
 }
 
 /// Fixed state feedback u = K xbar + u0 (e.g. the LMI gain K1 of Lemma 2: integral action
 /// through chi, no adaptation).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FixedGain {
+pub struct FixedGain<T = f64> {
     /// Gain on [chi, x1', x2', x1, x2] [N/(N s), N s/m, N s/m, N/m, N/m].
-    pub k: Vector5<f64>,
+    pub k: SVector<T, 5>,
     /// Feedforward offset [N].
-    pub u0: f64,
+    pub u0: T,
 }
 
 impl FixedGain {
@@ -128,10 +146,14 @@ impl FixedGain {
     }
 }
 
-impl Controller for FixedGain {
+impl<T: SimdRealField + Copy> Controller<T> for FixedGain<T> {
     #[inline(always)]
-    fn evaluate(&self, m: &Measurement, _z: &ControllerState) -> (f64, ControllerState) {
-        (self.k.dot(&m.xbar) + self.u0, ControllerState::zeros())
+    fn evaluate(&self, m: &Measurement<T>, _z: &SVector<T, 7>) -> (T, SVector<T, 7>) {
+        let mut kx = T::zero();
+        for i in 0..5 {
+            kx += self.k[i] * m.xbar[i];
+        }
+        (kx + self.u0, SVector::from([T::zero(); 7]))
     }
 }
 
@@ -139,13 +161,13 @@ impl Controller for FixedGain {
 /// (the augmented state already carries the integral).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[allow(clippy::upper_case_acronyms)] // the name Python users know: pantors.PI
-pub struct PI {
+pub struct PI<T = f64> {
     /// Proportional gain [N/N].
-    pub kp: f64,
+    pub kp: T,
     /// Integral gain [1/s].
-    pub ki: f64,
+    pub ki: T,
     /// Feedforward offset [N].
-    pub u0: f64,
+    pub u0: T,
 }
 
 impl PI {
@@ -164,13 +186,13 @@ impl PI {
     }
 }
 
-impl Controller for PI {
+impl<T: SimdRealField + Copy> Controller<T> for PI<T> {
     #[inline(always)]
-    fn evaluate(&self, m: &Measurement, _z: &ControllerState) -> (f64, ControllerState) {
+    fn evaluate(&self, m: &Measurement<T>, _z: &SVector<T, 7>) -> (T, SVector<T, 7>) {
         let e = m.reference - m.contact_force_raw;
         (
             self.u0 + self.kp * e + self.ki * m.xbar[0],
-            ControllerState::zeros(),
+            SVector::from([T::zero(); 7]),
         )
     }
 }

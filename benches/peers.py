@@ -629,9 +629,10 @@ def single_case(sc: pantors.Scenario, nb: NumbaPeer, repeats: int, checks: Check
     name = (f"single, {sc.params.speed_kmh:.0f} km/h, {sc.t_end:g} s @ {sc.dt:g} s "
             f"({n} steps)")
     pk = pack([sc])
-    # pantors and numba round-robin, so that load drift hits both alike.
+    # pantors and numba round-robin, so that load drift hits both alike; single runs are
+    # short, so three times the rounds.
     wall, cpu, outs = round_robin({"pt": lambda: pantors.simulate(sc),
-                                   "nb": lambda: nb.single(0, pk)}, repeats)
+                                   "nb": lambda: nb.single(0, pk)}, 3 * repeats)
     ref, t_ref = outs["pt"], wall["pt"]
     assert not ref.diverged, f"pantors diverged at {ref.diverged_at}"
     rows.append(Row(name, "**pantors.simulate**", 1, t_ref, n, t_ref, "-", cpu["pt"]))
@@ -769,6 +770,33 @@ def load() -> str:
     return ", ".join(f"{v:.2f}" for v in os.getloadavg())
 
 
+def summary(rows: list[Row]) -> str:
+    """One paragraph of the headline numbers, from the rows."""
+    # The first single case has the solve_ivp rows, the second is the long run.
+    short_case, long_case = list(dict.fromkeys(r.case for r in rows
+                                               if r.case.startswith("single")))
+
+    def ns(case: str, prefix: str) -> float:
+        r = next(r for r in rows if r.case == case and r.tool.strip("*").startswith(prefix))
+        return r.seconds / r.steps * 1e9
+
+    batch = next(r.case for r in rows if r.case.startswith("batch"))
+    pt_l, nb_l = ns(long_case, "pantors.simulate"), ns(long_case, "numba")
+    ivp = min((r for r in rows if r.case == short_case and r.tool.startswith("solve_ivp")),
+              key=lambda r: r.seconds)
+    parts = [f"Summary: on one trajectory ({long_case.split(', ', 2)[2]}) pantors takes "
+             f"{pt_l:.0f} ns per RK4 step and the numba kernel {nb_l:.0f} ns "
+             f"({nb_l / pt_l:.2f}x). The fastest solve_ivp ({ivp.tool.split()[1]}) is "
+             f"{ivp.seconds / ivp.ref_seconds:.0f}x slower than pantors.simulate on "
+             f"{short_case.split(', ', 2)[2]}. Batch, ns per scenario-step (wall): "
+             f"pantors.batch_metrics {ns(batch, 'pantors.batch_metrics, workers=1'):.0f} "
+             f"(1 worker) / {ns(batch, 'pantors.batch_metrics, workers=2'):.0f} (2), numba "
+             f"prange {ns(batch, 'numba prange, 1'):.0f} / {ns(batch, 'numba prange, 2'):.0f}"]
+    if any(r.tool.startswith("JAX") for r in rows):
+        parts.append(f", JAX {ns(batch, 'JAX'):.0f}")
+    return "".join(parts) + "."
+
+
 def write_section(text: str) -> None:
     """Replaces the section between the markers of BENCHMARKS.md (appends it when absent)."""
     path = ROOT / "BENCHMARKS.md"
@@ -828,7 +856,8 @@ def main() -> int:
     x0 = ", ".join(f"{v:.6g}" for v in scs[0].x0)
     text = (
         f"{HEADING}\n\n"
-        f"Measured {stamp}, `{cmd}`; median of {repeats} runs after a warm-up (batch variants "
+        f"Measured {stamp}, `{cmd}`; median of {repeats} runs after a warm-up ({3 * repeats} "
+        f"for pantors and numba on one trajectory; the pairs and the batch variants "
         f"round-robin). Load average (1, 5, 15 min) before {load_before}, after {load_after}; "
         f"{machine()}. The machine is shared: read ratios below ~1.5x as about equal.\n\n"
         f"Workload: the adaptive paper loop (`AdaptiveFtc(paper_design())`), paper fault, "
@@ -844,7 +873,7 @@ def main() -> int:
         f"times; tolerances {TOL_STATE:g} (state), {TOL_METRIC:g} (mean/std), "
         f"{TOL_FORCE_RK4:g} N (F_c of the same RK4), {TOL_FORCE_IVP:g} N (solve_ivp at rtol "
         f"{IVP_RTOL:g}, atol = compare_peers' per-state atol x {IVP_RTOL / cp.RTOL:g}).\n\n"
-        f"{table(rows)}\n\n{ref_line}\n")
+        f"{table(rows)}\n\n{summary(rows)}\n\n{ref_line}\n")
     print(text)
     print(f"total runtime {time.perf_counter() - t_start:.1f} s")
     if checks.failures:

@@ -79,7 +79,7 @@ fn step(c: &mut Criterion) {
         g.bench_function(format!("{name}/metrics_only"), |b| {
             b.iter(|| simulate_metrics_until(black_box(&sc), &WINDOW, None, &stop))
         });
-        let pack = vec![sc.clone(); panto_core::lanes::LANES];
+        let pack = vec![sc.clone(); panto_core::lanes::GROUP];
         g.throughput(Throughput::Elements((pack.len() * sc.n_steps()) as u64));
         g.bench_function(format!("{name}/lanes_one_thread"), |b| {
             b.iter(|| batch_metrics_until(black_box(&pack), &WINDOW, None, 1, &stop))

@@ -169,6 +169,12 @@ impl PiecewiseCursor<'_> {
         }
         value
     }
+
+    /// The stretch [from, to) [s] on which the last value read holds, and that value (an
+    /// empty stretch when the profile was not flat there).
+    pub fn steady(&self) -> (f64, f64, f64) {
+        self.steady
+    }
 }
 
 impl Piecewise {

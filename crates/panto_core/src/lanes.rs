@@ -42,6 +42,11 @@ use crate::sim::{
 /// Scenarios per pack: 8 f64 lanes fill one AVX-512 register or two AVX2 ones.
 pub const LANES: usize = 8;
 
+/// Scenarios per group: the packs of a group step side by side, stage by stage (group_loop is
+/// generic over their number). Two packs (16 scenarios) measured slower than one on AVX-512
+/// (register pressure: 2 x 12 states of 8 lanes), so a group is one pack.
+pub const GROUP: usize = LANES;
+
 /// The lane type of a pack.
 pub type Lanes = AutoF64x8;
 
@@ -83,6 +88,49 @@ impl<T: SimdRealField<Element = f64> + Copy> Rotor<T> {
     }
 }
 
+/// A piecewise profile per lane (None: zero), read for all lanes at once: while every lane
+/// sits on a flat stretch, one vector test answers; otherwise each lane's cursor.
+struct LanePiecewise<'a, T> {
+    cursors: Vec<Option<PiecewiseCursor<'a>>>,
+    from: T,
+    to: T,
+    value: T,
+}
+
+impl<'a, T: SimdRealField<Element = f64> + Copy> LanePiecewise<'a, T> {
+    fn new(cursors: Vec<Option<PiecewiseCursor<'a>>>) -> Self {
+        LanePiecewise {
+            cursors,
+            // Empty stretches, so the first read asks every cursor.
+            from: T::splat(f64::INFINITY),
+            to: T::splat(f64::NEG_INFINITY),
+            value: T::zero(),
+        }
+    }
+
+    #[inline(always)]
+    fn at(&mut self, t: f64) -> T {
+        let tv = T::splat(t);
+        if (self.from.simd_le(tv) & tv.simd_lt(self.to)).all() {
+            return self.value;
+        }
+        for (l, c) in self.cursors.iter_mut().enumerate() {
+            let (from, to, value) = match c {
+                Some(c) => {
+                    let v = c.at(t);
+                    let (from, to, _) = c.steady();
+                    (from, to, v)
+                }
+                None => (f64::NEG_INFINITY, f64::INFINITY, 0.0),
+            };
+            self.from.replace(l, from);
+            self.to.replace(l, to);
+            self.value.replace(l, value);
+        }
+        self.value
+    }
+}
+
 /// A pack's time-only terms at RK4's stage times t, t + dt/2, t + dt, by recurrences.
 struct PackClock<'a, T> {
     plants: Vec<Plant>,
@@ -93,10 +141,13 @@ struct PackClock<'a, T> {
     /// Per sinusoid index (padded to the pack's most): amplitudes [N] and phases.
     bias: Vec<(T, Rotor<T>)>,
     bias_constant: T,
-    rho: Vec<PiecewiseCursor<'a>>,
-    bias_piecewise: Vec<Option<PiecewiseCursor<'a>>>,
+    rho: LanePiecewise<'a, T>,
+    bias_piecewise: LanePiecewise<'a, T>,
     decay_value: T,
     decay_factor: T,
+    /// The pack's step [s] and step count.
+    dt: f64,
+    steps: usize,
 }
 
 impl<'a, T: SimdRealField<Element = f64> + Copy> PackClock<'a, T> {
@@ -124,11 +175,13 @@ impl<'a, T: SimdRealField<Element = f64> + Copy> PackClock<'a, T> {
             span: Rotor::new(|l| plants[l].span_phase(half)),
             bias,
             bias_constant: gather(|l| faults[l].bias.constant),
-            rho: faults.iter().map(|f| f.rho.cursor()).collect(),
-            bias_piecewise: faults
-                .iter()
-                .map(|f| f.bias.piecewise.as_ref().map(|p| p.cursor()))
-                .collect(),
+            rho: LanePiecewise::new(faults.iter().map(|f| Some(f.rho.cursor())).collect()),
+            bias_piecewise: LanePiecewise::new(
+                faults
+                    .iter()
+                    .map(|f| f.bias.piecewise.as_ref().map(|p| p.cursor()))
+                    .collect(),
+            ),
             decay_value: T::zero(),
             decay_factor: gather(|l| {
                 Decay {
@@ -141,6 +194,8 @@ impl<'a, T: SimdRealField<Element = f64> + Copy> PackClock<'a, T> {
             coefficients,
             plants,
             faults,
+            dt,
+            steps: scs[0].n_steps(),
         }
     }
 
@@ -178,12 +233,10 @@ impl<'a, T: SimdRealField<Element = f64> + Copy> PackClock<'a, T> {
         for (amplitude, r) in &self.bias {
             f += *amplitude * r.sin;
         }
-        let pieces = &mut self.bias_piecewise;
-        f += gather::<T>(|l| pieces[l].as_mut().map_or(0.0, |c| c.at(t)));
-        let rho = &mut self.rho;
+        f += self.bias_piecewise.at(t);
         TimeTerms {
             catenary: self.coefficients.catenary_from_sine(self.span.sin),
-            rho: gather(|l| rho[l].at(t)),
+            rho: self.rho.at(t),
             f,
             decay: self.decay_value,
         }
@@ -278,7 +331,7 @@ impl PackKey {
 }
 
 /// Packs of scenario indices, in input order: each scenario joins the first open pack of its
-/// [`PackKey`], which closes at [`LANES`]; the open ones close at the end.
+/// [`PackKey`], which closes at [`GROUP`]; the open ones close at the end.
 pub(crate) fn packs<'a>(
     scenarios: impl IntoIterator<Item = (usize, &'a Scenario)>,
 ) -> Vec<Vec<usize>> {
@@ -289,7 +342,7 @@ pub(crate) fn packs<'a>(
         match open.iter_mut().position(|(k, _)| *k == key) {
             Some(p) => {
                 open[p].1.push(i);
-                if open[p].1.len() == LANES {
+                if open[p].1.len() == GROUP {
                     done.push(open.swap_remove(p).1);
                 }
             }
@@ -300,7 +353,7 @@ pub(crate) fn packs<'a>(
     done
 }
 
-/// Runs a pack of 1..=[`LANES`] validated, compatible scenarios (as [`packs`] makes them) and
+/// Runs a group of 1..=[`GROUP`] validated, compatible scenarios (as [`packs`] makes them) and
 /// returns each one's metrics, in order, or None once `stop` is set.
 pub(crate) fn run_pack(
     pack: &[&Scenario],
@@ -308,7 +361,7 @@ pub(crate) fn run_pack(
     trace_every: Option<usize>,
     stop: &AtomicBool,
 ) -> Option<Vec<RunMetrics>> {
-    debug_assert!(!pack.is_empty() && pack.len() <= LANES);
+    debug_assert!(!pack.is_empty() && pack.len() <= GROUP);
     fn pick<'s, C>(
         pack: &[&'s Scenario],
         f: impl Fn(&'s ControllerSpec) -> Option<&'s C>,
@@ -357,213 +410,303 @@ pub(crate) fn run_pack(
 type RunArgs<'a> = (&'a [Window], Option<usize>, &'a AtomicBool);
 
 fn with_drive<C: Packable>(
-    pack: &[&Scenario],
+    group: &[&Scenario],
     ctrls: &[&C],
     (windows, trace_every, stop): RunArgs<'_>,
 ) -> Option<Vec<RunMetrics>> {
-    if let Some(a) = &pack[0].actuator {
-        debug_assert_eq!(pack.len(), 1);
+    if let Some(a) = &group[0].actuator {
+        debug_assert_eq!(group.len(), 1);
         let ctrl = C::pack::<f64>(ctrls);
         let lp = ClosedLoop {
-            plant: *Plant::new(&pack[0].params).coefficients(),
+            plant: *Plant::new(&group[0].params).coefficients(),
             ctrl: &ctrl,
             drive: a,
-            reference: pack[0].reference,
+            reference: group[0].reference,
         };
-        return pack_loop::<f64, C, Actuator, { JOINED_STATES + 1 }>(
-            pack,
-            ctrls,
-            &lp,
-            windows,
-            trace_every,
-            stop,
-        );
+        let pack = Pack::new(group, ctrls, lp, windows, trace_every);
+        return group_loop::<f64, C, Actuator, { JOINED_STATES + 1 }, 1>([pack], stop);
     }
     // Unused lanes repeat the first scenario; their results are dropped.
-    let scs: Vec<&Scenario> = (0..LANES)
-        .map(|l| *pack.get(l).unwrap_or(&pack[0]))
+    let packs = group.len().div_ceil(LANES);
+    let scs: Vec<&Scenario> = (0..packs * LANES)
+        .map(|l| *group.get(l).unwrap_or(&group[0]))
         .collect();
-    let full: Vec<&C> = (0..LANES)
+    let full: Vec<&C> = (0..packs * LANES)
         .map(|l| *ctrls.get(l).unwrap_or(&ctrls[0]))
         .collect();
-    let packed = C::pack::<Lanes>(&full);
-    let plants: Vec<Plant> = scs.iter().map(|s| Plant::new(&s.params)).collect();
-    let lp = ClosedLoop {
-        plant: gather_plant(&plants),
-        ctrl: &packed,
-        drive: &Ideal,
-        reference: gather(|l| scs[l].reference),
+    let packed: Vec<C::Lanes<Lanes>> = full.chunks(LANES).map(|c| C::pack::<Lanes>(c)).collect();
+    let pack = |p: usize| {
+        let (scs, full) = (
+            &scs[p * LANES..(p + 1) * LANES],
+            &full[p * LANES..(p + 1) * LANES],
+        );
+        let plants: Vec<Plant> = scs.iter().map(|s| Plant::new(&s.params)).collect();
+        let lp = ClosedLoop {
+            plant: gather_plant(&plants),
+            ctrl: &packed[p],
+            drive: &Ideal,
+            reference: gather(|l| scs[l].reference),
+        };
+        Pack::new(scs, full, lp, windows, trace_every)
     };
-    let mut out = pack_loop::<Lanes, C, Ideal, { JOINED_STATES }>(
-        &scs,
-        &full,
-        &lp,
-        windows,
-        trace_every,
-        stop,
-    )?;
-    out.truncate(pack.len());
+    debug_assert_eq!(packs, 1, "a group is one pack (GROUP = LANES)");
+    let mut out = group_loop::<Lanes, C, Ideal, { JOINED_STATES }, 1>([pack(0)], stop)?;
+    out.truncate(group.len());
     Some(out)
 }
 
-/// The pack's loop: RK4 (rk4_step_from_k1's order of operations) over the lanes.
-#[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
-fn pack_loop<T, C, D, const N: usize>(
-    scs: &[&Scenario],
-    ctrls: &[&C],
-    lp: &ClosedLoop<'_, C::Lanes<T>, D, T>,
-    windows: &[Window],
-    trace_every: Option<usize>,
-    stop: &AtomicBool,
-) -> Option<Vec<RunMetrics>>
+/// One pack of lanes in a group: its closed loop, clock, noise, sinks and state.
+struct Pack<'a, T: SimdRealField<Element = f64> + Copy, C: Packable, D, const N: usize> {
+    lp: ClosedLoop<'a, C::Lanes<T>, D, T>,
+    clock: PackClock<'a, T>,
+    noise: Vec<NoiseSource>,
+    sinks: Vec<MetricsSink>,
+    per_sample: Vec<usize>,
+    every: Vec<usize>,
+    /// The next step at which each lane draws its noise and records (no division per step).
+    next_draw: Vec<usize>,
+    next_record: Vec<usize>,
+    bounds: T,
+    y: SVector<T, N>,
+    w: AeroForces<T>,
+    alive_mask: u64,
+    diverged_at: Vec<Option<f64>>,
+}
+
+impl<'a, T, C, D, const N: usize> Pack<'a, T, C, D, N>
 where
     T: SimdRealField<Element = f64> + Copy,
     C: Packable,
-    D: Drive<T> + Drive,
+    D: Drive<T>,
 {
-    type Joined<T, const N: usize> = SVector<T, N>;
-    let lanes = T::LANES;
-    debug_assert_eq!(scs.len(), lanes);
-    let has_force = N > JOINED_STATES;
-    let mut clock = PackClock::<T>::new(scs, ctrls.iter().map(|c| c.decay()).collect(), scs[0].dt);
-    let mut noise: Vec<NoiseSource> = scs.iter().map(|s| NoiseSource::new(&s.noise)).collect();
-    let mut sinks: Vec<MetricsSink> = scs
-        .iter()
-        .map(|s| MetricsSink::new(s, windows, trace_every))
-        .collect();
-    let per_sample: Vec<usize> = scs.iter().map(|s| s.steps_per_noise_sample()).collect();
-    let every: Vec<usize> = scs.iter().map(|s| s.record_every).collect();
-    // The next step at which each lane draws its noise and records (no division per step).
-    let mut next_draw: Vec<usize> = alloc::vec![0; lanes];
-    let mut next_record: Vec<usize> = alloc::vec![0; lanes];
-    let bounds: T = gather(|l| scs[l].divergence_bound);
-    let n = scs[0].n_steps();
-    let dt = scs[0].dt;
-    let (half, sixth) = (0.5 * dt, dt / 6.0);
-    let (t_half, t_dt, two, t_sixth) =
-        (T::splat(half), T::splat(dt), T::splat(2.0), T::splat(sixth));
-
-    let initial: Vec<SVector<f64, CONTROLLER_STATES>> =
-        ctrls.iter().map(|c| c.initial_state()).collect();
-    let mut y = Joined::<T, N>::from_fn(|i, _| {
-        gather(|l| match i {
-            0..5 => scs[l].x0[i],
-            _ if i < JOINED_STATES => initial[l][i - 5],
-            _ => 0.0,
-        })
-    });
-    // A dynamic actuator starts at what it is asked for at t = 0 (within its limits), as in
-    // the scalar loop (packs with an actuator have one lane).
-    if let Some(a) = scs[0].actuator.filter(|a| has_force && a.is_dynamic()) {
-        clock.resync(0.0);
-        let terms = clock.terms(0.0);
-        let calm = AeroForces {
-            frame: T::zero(),
-            head: T::zero(),
+    fn new(
+        scs: &[&'a Scenario],
+        ctrls: &[&C],
+        lp: ClosedLoop<'a, C::Lanes<T>, D, T>,
+        windows: &[Window],
+        trace_every: Option<usize>,
+    ) -> Self {
+        let lanes = T::LANES;
+        debug_assert_eq!(scs.len(), lanes);
+        let initial: Vec<SVector<f64, CONTROLLER_STATES>> =
+            ctrls.iter().map(|c| c.initial_state()).collect();
+        let mut pack = Pack {
+            clock: PackClock::new(scs, ctrls.iter().map(|c| c.decay()).collect(), scs[0].dt),
+            noise: scs.iter().map(|s| NoiseSource::new(&s.noise)).collect(),
+            sinks: scs
+                .iter()
+                .map(|s| MetricsSink::new(s, windows, trace_every))
+                .collect(),
+            per_sample: scs.iter().map(|s| s.steps_per_noise_sample()).collect(),
+            every: scs.iter().map(|s| s.record_every).collect(),
+            next_draw: alloc::vec![0; lanes],
+            next_record: alloc::vec![0; lanes],
+            bounds: gather(|l| scs[l].divergence_bound),
+            y: SVector::from_fn(|i, _| {
+                gather(|l| match i {
+                    0..5 => scs[l].x0[i],
+                    _ if i < JOINED_STATES => initial[l][i - 5],
+                    _ => 0.0,
+                })
+            }),
+            w: AeroForces {
+                frame: T::zero(),
+                head: T::zero(),
+            },
+            alive_mask: if lanes == 64 {
+                u64::MAX
+            } else {
+                (1 << lanes) - 1
+            },
+            diverged_at: alloc::vec![None; lanes],
+            lp,
         };
-        let stage = lp.derivative(0.0, &y, &terms, calm).1;
-        let demand = stage.rho * stage.u + stage.f;
-        y[JOINED_STATES] = T::splat(a.saturate(demand.extract(0)).0);
+        // A dynamic actuator starts at what it is asked for at t = 0 (within its limits), as
+        // in the scalar loop (packs with an actuator have one lane).
+        if let Some(a) = scs[0]
+            .actuator
+            .filter(|a| N > JOINED_STATES && a.is_dynamic())
+        {
+            pack.clock.resync(0.0);
+            let terms = pack.clock.terms(0.0);
+            let stage = pack.lp.derivative(0.0, &pack.y, &terms, pack.w).1;
+            let demand = stage.rho * stage.u + stage.f;
+            pack.y[JOINED_STATES] = T::splat(a.saturate(demand.extract(0)).0);
+        }
+        pack
     }
 
-    let mut alive: Vec<bool> = alloc::vec![true; lanes];
-    let mut alive_mask: u64 = if lanes == 64 {
-        u64::MAX
-    } else {
-        (1 << lanes) - 1
-    };
-    let mut diverged_at: Vec<Option<f64>> = alloc::vec![None; lanes];
-    let mut w = AeroForces::<T> {
-        frame: T::zero(),
-        head: T::zero(),
-    };
-    for k in 0..=n {
-        if k % STOP_CHECK_STEPS == 0 && stop.load(Ordering::Relaxed) {
-            return None;
-        }
-        let t = k as f64 * dt;
-        let (t_mid, t_end) = (t + half, t + dt);
+    /// Draws the noise due at step k (time t [s]) and returns the time-only terms at t,
+    /// t + dt/2 and t + dt.
+    #[inline(always)]
+    fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms<T>; 3] {
         if k % RESYNC_STEPS == 0 {
-            clock.resync(t);
+            self.clock.resync(t);
         }
-        for l in 0..lanes {
-            if k == next_draw[l] {
-                next_draw[l] += per_sample[l];
-                let pair = noise[l].next_pair();
-                w.frame.replace(l, pair.frame);
-                w.head.replace(l, pair.head);
+        for l in 0..T::LANES {
+            if k == self.next_draw[l] {
+                self.next_draw[l] += self.per_sample[l];
+                let pair = self.noise[l].next_pair();
+                self.w.frame.replace(l, pair.frame);
+                self.w.head.replace(l, pair.head);
             }
         }
-        let terms0 = clock.terms(t);
-        clock.advance_half();
-        let terms1 = clock.terms(t_mid);
-        clock.advance_half();
-        let terms2 = clock.terms(t_end);
+        let terms0 = self.clock.terms(t);
+        self.clock.advance_half();
+        let terms1 = self.clock.terms(t + 0.5 * dt);
+        self.clock.advance_half();
+        [terms0, terms1, self.clock.terms(t + dt)]
+    }
 
-        let (k1, stage) = lp.derivative(t, &y, &terms0, w);
-        for l in 0..lanes {
-            if k == next_record[l] {
-                next_record[l] += every[l];
-                if alive[l] {
-                    record(&mut sinks[l], l, t, &y, &stage, &w, &lp.plant);
+    /// Hands the samples due at step k to the sinks of the lanes still alive.
+    #[inline(always)]
+    fn record(&mut self, k: usize, t: f64, stage: &Stage<T>) {
+        for l in 0..T::LANES {
+            if k == self.next_record[l] {
+                self.next_record[l] += self.every[l];
+                if (self.alive_mask >> l) & 1 == 1 {
+                    record(
+                        &mut self.sinks[l],
+                        l,
+                        t,
+                        &self.y,
+                        stage,
+                        &self.w,
+                        &self.lp.plant,
+                    );
                 }
             }
         }
-        if k == n {
-            break;
-        }
-        let k2 = lp.derivative(t_mid, &axpy(&y, &k1, t_half), &terms1, w).0;
-        let k3 = lp.derivative(t_mid, &axpy(&y, &k2, t_half), &terms1, w).0;
-        let k4 = lp.derivative(t_end, &axpy(&y, &k3, t_dt), &terms2, w).0;
-        for i in 0..N {
-            y[i] += (k1[i] + (k2[i] + k3[i]) * two + k4[i]) * t_sixth;
+    }
+
+    /// y += (k1 + 2 k2 + 2 k3 + k4) dt / 6, then masks the lanes that diverged at step k.
+    #[inline(always)]
+    fn finish_step(&mut self, k: usize, dt: f64, ks: [&SVector<T, N>; 4]) {
+        let sixth = dt / 6.0;
+        let [k1, k2, k3, k4] = ks;
+        let y = &mut self.y;
+        // Lane by lane, element by element: LLVM then vectorises over the (contiguous) lanes,
+        // where element-major loops got gathers across the elements.
+        for l in 0..T::LANES {
+            for i in 0..N {
+                let v = y[i].extract(l)
+                    + (k1[i].extract(l)
+                        + (k2[i].extract(l) + k3[i].extract(l)) * 2.0
+                        + k4[i].extract(l))
+                        * sixth;
+                y[i].replace(l, v);
+            }
         }
         // Sane lanes: every value finite (v * 0 is NaN otherwise) and |x1|, |x2| in bounds,
         // tested for all lanes at once; only a lane that just failed is looked at.
         let mut probe = T::zero();
-        for v in y.iter() {
-            probe += *v * T::zero();
+        for l in 0..T::LANES {
+            let mut p = 0.0;
+            for i in 0..N {
+                p += y[i].extract(l) * 0.0;
+            }
+            probe.replace(l, p);
         }
         let sane = probe.simd_eq(T::zero())
-            & y[3].simd_abs().simd_le(bounds)
-            & y[4].simd_abs().simd_le(bounds);
+            & y[3].simd_abs().simd_le(self.bounds)
+            & y[4].simd_abs().simd_le(self.bounds);
         let sane_mask = sane.bitmask();
-        if sane_mask & alive_mask != alive_mask {
-            for l in 0..lanes {
-                if alive[l] && (sane_mask >> l) & 1 == 0 {
+        if sane_mask & self.alive_mask != self.alive_mask {
+            for l in 0..T::LANES {
+                if (self.alive_mask >> l) & 1 == 1 && (sane_mask >> l) & 1 == 0 {
                     // Masked: the lane stops counting and steps on from rest, harmlessly.
-                    alive[l] = false;
-                    alive_mask &= !(1 << l);
-                    diverged_at[l] = Some((k + 1) as f64 * dt);
+                    self.alive_mask &= !(1 << l);
+                    self.diverged_at[l] = Some((k + 1) as f64 * dt);
                     for v in y.iter_mut() {
                         v.replace(l, 0.0);
                     }
                 }
             }
         }
-        if !alive.iter().any(|&a| a) {
+    }
+
+    fn finish(self) -> impl Iterator<Item = RunMetrics> {
+        self.sinks
+            .into_iter()
+            .zip(self.diverged_at)
+            .map(|(s, d)| s.finish(d))
+    }
+}
+
+/// The group's loop: RK4 (rk4_step_from_k1's order of operations) over P packs of lanes,
+/// stage by stage, so that the CPU overlaps their independent chains.
+#[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
+fn group_loop<T, C, D, const N: usize, const P: usize>(
+    mut packs: [Pack<'_, T, C, D, N>; P],
+    stop: &AtomicBool,
+) -> Option<Vec<RunMetrics>>
+where
+    T: SimdRealField<Element = f64> + Copy,
+    C: Packable,
+    D: Drive<T>,
+{
+    let n = packs[0].clock.steps;
+    let dt = packs[0].clock.dt;
+    let (t_half, t_dt) = (T::splat(0.5 * dt), T::splat(dt));
+    for k in 0..=n {
+        if k % STOP_CHECK_STEPS == 0 && stop.load(Ordering::Relaxed) {
+            return None;
+        }
+        let t = k as f64 * dt;
+        let (t_mid, t_end) = (t + 0.5 * dt, t + dt);
+        let terms: [[TimeTerms<T>; 3]; P] = core::array::from_fn(|p| packs[p].start_step(k, t, dt));
+        let first: [(SVector<T, N>, Stage<T>); P] = core::array::from_fn(|p| {
+            packs[p]
+                .lp
+                .derivative(t, &packs[p].y, &terms[p][0], packs[p].w)
+        });
+        for (pack, (_, stage)) in packs.iter_mut().zip(&first) {
+            pack.record(k, t, stage);
+        }
+        if k == n {
+            break;
+        }
+        let k2: [SVector<T, N>; P] = core::array::from_fn(|p| {
+            let pk = &packs[p];
+            pk.lp
+                .derivative(t_mid, &axpy(&pk.y, &first[p].0, t_half), &terms[p][1], pk.w)
+                .0
+        });
+        let k3: [SVector<T, N>; P] = core::array::from_fn(|p| {
+            let pk = &packs[p];
+            pk.lp
+                .derivative(t_mid, &axpy(&pk.y, &k2[p], t_half), &terms[p][1], pk.w)
+                .0
+        });
+        let k4: [SVector<T, N>; P] = core::array::from_fn(|p| {
+            let pk = &packs[p];
+            pk.lp
+                .derivative(t_end, &axpy(&pk.y, &k3[p], t_dt), &terms[p][2], pk.w)
+                .0
+        });
+        for (p, pack) in packs.iter_mut().enumerate() {
+            pack.finish_step(k, dt, [&first[p].0, &k2[p], &k3[p], &k4[p]]);
+        }
+        if packs.iter().all(|p| p.alive_mask == 0) {
             break;
         }
     }
-    Some(
-        sinks
-            .into_iter()
-            .zip(diverged_at)
-            .map(|(s, d)| s.finish(d))
-            .collect(),
-    )
+    Some(packs.into_iter().flat_map(Pack::finish).collect())
 }
 
 /// y + k h, element by element (rk4_step_from_k1's y + k * h).
 #[inline(always)]
-fn axpy<T: SimdRealField + Copy, const N: usize>(
+fn axpy<T: SimdRealField<Element = f64> + Copy, const N: usize>(
     y: &SVector<T, N>,
     k: &SVector<T, N>,
     h: T,
 ) -> SVector<T, N> {
     let mut r = *y;
-    for i in 0..N {
-        r[i] = y[i] + k[i] * h;
+    for l in 0..T::LANES {
+        let h = h.extract(l);
+        for i in 0..N {
+            r[i].replace(l, y[i].extract(l) + k[i].extract(l) * h);
+        }
     }
     r
 }

@@ -10,7 +10,8 @@ use std::sync::atomic::AtomicBool;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector5;
-use panto_core::batch::batch_metrics_until;
+use panto_core::batch::{batch_metrics_until, batch_metrics_width_until};
+use panto_core::lanes::LaneWidth;
 use panto_core::metrics::Window;
 use panto_core::paper::paper_adaptive;
 use panto_core::sim::simulate_metrics_until;
@@ -79,10 +80,30 @@ fn step(c: &mut Criterion) {
         g.bench_function(format!("{name}/metrics_only"), |b| {
             b.iter(|| simulate_metrics_until(black_box(&sc), &WINDOW, None, &stop))
         });
-        let pack = vec![sc.clone(); panto_core::lanes::GROUP];
+        let pack = vec![sc.clone(); panto_core::lanes::LANES];
         g.throughput(Throughput::Elements((pack.len() * sc.n_steps()) as u64));
         g.bench_function(format!("{name}/lanes_one_thread"), |b| {
             b.iter(|| batch_metrics_until(black_box(&pack), &WINDOW, None, 1, &stop))
+        });
+    }
+    g.finish();
+}
+
+fn lane_width(c: &mut Criterion) {
+    let mut g = c.benchmark_group("lane_kernel_per_width_adaptive");
+    let stop = AtomicBool::new(false);
+    let scenarios = batch_of(8);
+    let steps: usize = scenarios.iter().map(Scenario::n_steps).sum();
+    g.throughput(Throughput::Elements(steps as u64));
+    for (name, width) in [
+        ("x2", LaneWidth::Two),
+        ("x4", LaneWidth::Four),
+        ("x8", LaneWidth::Eight),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                batch_metrics_width_until(black_box(&scenarios), &WINDOW, None, 1, width, &stop)
+            })
         });
     }
     g.finish();
@@ -111,5 +132,5 @@ fn batch(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, step, batch);
+criterion_group!(benches, step, lane_width, batch);
 criterion_main!(benches);

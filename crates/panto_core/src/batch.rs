@@ -7,7 +7,7 @@ use core::sync::atomic::AtomicBool;
 use rayon::prelude::*;
 
 use crate::error::CoreError;
-use crate::lanes;
+use crate::lanes::{self, LaneWidth};
 use crate::metrics::Window;
 use crate::sim::{RunMetrics, Scenario, SimResult, check_metrics_run, simulate, simulate_until};
 
@@ -34,13 +34,34 @@ pub fn simulate_batch_until(
 }
 
 /// The metrics of `windows` (and a trace, with `trace_every`) for every scenario
-/// ([`crate::sim::simulate_metrics_until`]), on `workers` threads; `Ok(None)` for the scenarios
-/// `stop` caught unfinished.
+/// ([`crate::sim::simulate_metrics_until`]), on `workers` threads, through the lane kernel
+/// ([`crate::lanes`], packs of [`LaneWidth::Eight`]); `Ok(None)` for the scenarios `stop`
+/// caught unfinished.
 pub fn batch_metrics_until(
     scenarios: &[Scenario],
     windows: &[Window],
     trace_every: Option<usize>,
     workers: usize,
+    stop: &AtomicBool,
+) -> Vec<Result<Option<RunMetrics>, CoreError>> {
+    batch_metrics_width_until(
+        scenarios,
+        windows,
+        trace_every,
+        workers,
+        LaneWidth::default(),
+        stop,
+    )
+}
+
+/// [`batch_metrics_until`] with packs of `width` scenarios: the same results, bit for bit, at
+/// every width; only the speed differs.
+pub fn batch_metrics_width_until(
+    scenarios: &[Scenario],
+    windows: &[Window],
+    trace_every: Option<usize>,
+    workers: usize,
+    width: LaneWidth,
     stop: &AtomicBool,
 ) -> Vec<Result<Option<RunMetrics>, CoreError>> {
     // Scenarios go in lanes, packed by kind in input order; a lane's result does not depend
@@ -53,13 +74,13 @@ pub fn batch_metrics_until(
         .iter()
         .enumerate()
         .filter(|(i, _)| checked[*i].is_ok());
-    let packs = lanes::packs(valid);
+    let packs = lanes::packs(valid, width);
     let ran: Vec<Option<Vec<RunMetrics>>> = in_pool(workers, || {
         packs
             .par_iter()
             .map(|p| {
                 let pack: Vec<&Scenario> = p.iter().map(|&i| &scenarios[i]).collect();
-                lanes::run_pack(&pack, windows, trace_every, stop)
+                lanes::run_pack(&pack, width, windows, trace_every, stop)
             })
             .collect()
     });

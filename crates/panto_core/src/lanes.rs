@@ -25,7 +25,7 @@ use core::sync::atomic::{AtomicBool, Ordering};
 
 use multiversion::multiversion;
 use nalgebra::{SVector, SimdBool, SimdRealField, SimdValue};
-use simba::simd::AutoF64x8;
+use simba::simd::{AutoF64x2, AutoF64x4, AutoF64x8};
 
 use crate::actuator::{Actuator, Delivered};
 use crate::control::adaptive::AdaptiveFtc;
@@ -39,16 +39,32 @@ use crate::sim::{
     STOP_CHECK_STEPS, Sample, Scenario, Sink, Stage, TimeTerms,
 };
 
-/// Scenarios per pack: 8 f64 lanes fill one AVX-512 register or two AVX2 ones.
+/// Scenarios per pack by default: 8 f64 lanes fill one AVX-512 register or two AVX2 ones.
 pub const LANES: usize = 8;
 
-/// Scenarios per group: the packs of a group step side by side, stage by stage (group_loop is
-/// generic over their number). Two packs (16 scenarios) measured slower than one on AVX-512
-/// (register pressure: 2 x 12 states of 8 lanes), so a group is one pack.
-pub const GROUP: usize = LANES;
+/// How many scenarios share a pack. A scenario's result is the same, bit for bit, at every
+/// width (tests/lanes.rs); only the speed differs (BENCHMARKS.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum LaneWidth {
+    /// simba's AutoF64x2 (one SSE2 register).
+    Two,
+    /// AutoF64x4 (one AVX2 register).
+    Four,
+    /// AutoF64x8 (one AVX-512 register): the default.
+    #[default]
+    Eight,
+}
 
-/// The lane type of a pack.
-pub type Lanes = AutoF64x8;
+impl LaneWidth {
+    /// Scenarios per pack.
+    pub fn lanes(self) -> usize {
+        match self {
+            LaneWidth::Two => 2,
+            LaneWidth::Four => 4,
+            LaneWidth::Eight => 8,
+        }
+    }
+}
 
 /// The recurrences of the time-only terms restart from libm every this many steps: 2048
 /// rotations keep the sines within about 5e-13 of libm's.
@@ -331,9 +347,10 @@ impl PackKey {
 }
 
 /// Packs of scenario indices, in input order: each scenario joins the first open pack of its
-/// [`PackKey`], which closes at [`GROUP`]; the open ones close at the end.
+/// [`PackKey`], which closes at `width`'s lanes; the open ones close at the end.
 pub(crate) fn packs<'a>(
     scenarios: impl IntoIterator<Item = (usize, &'a Scenario)>,
+    width: LaneWidth,
 ) -> Vec<Vec<usize>> {
     let mut open: Vec<(PackKey, Vec<usize>)> = Vec::new();
     let mut done = Vec::new();
@@ -342,7 +359,7 @@ pub(crate) fn packs<'a>(
         match open.iter_mut().position(|(k, _)| *k == key) {
             Some(p) => {
                 open[p].1.push(i);
-                if open[p].1.len() == GROUP {
+                if open[p].1.len() == width.lanes() {
                     done.push(open.swap_remove(p).1);
                 }
             }
@@ -353,15 +370,28 @@ pub(crate) fn packs<'a>(
     done
 }
 
-/// Runs a group of 1..=[`GROUP`] validated, compatible scenarios (as [`packs`] makes them) and
+/// Runs a pack of 1..=`width` validated, compatible scenarios (as [`packs`] makes them) and
 /// returns each one's metrics, in order, or None once `stop` is set.
 pub(crate) fn run_pack(
     pack: &[&Scenario],
+    width: LaneWidth,
     windows: &[Window],
     trace_every: Option<usize>,
     stop: &AtomicBool,
 ) -> Option<Vec<RunMetrics>> {
-    debug_assert!(!pack.is_empty() && pack.len() <= GROUP);
+    debug_assert!(!pack.is_empty() && pack.len() <= width.lanes());
+    let args = (windows, trace_every, stop);
+    match width {
+        LaneWidth::Two => by_controller::<AutoF64x2>(pack, args),
+        LaneWidth::Four => by_controller::<AutoF64x4>(pack, args),
+        LaneWidth::Eight => by_controller::<AutoF64x8>(pack, args),
+    }
+}
+
+fn by_controller<T: SimdRealField<Element = f64> + Copy>(
+    pack: &[&Scenario],
+    args: RunArgs<'_>,
+) -> Option<Vec<RunMetrics>> {
     fn pick<'s, C>(
         pack: &[&'s Scenario],
         f: impl Fn(&'s ControllerSpec) -> Option<&'s C>,
@@ -370,9 +400,8 @@ pub(crate) fn run_pack(
             .map(|s| f(&s.controller).expect("a pack has one controller kind"))
             .collect()
     }
-    let args = (windows, trace_every, stop);
     match &pack[0].controller {
-        ControllerSpec::Passive(_) => with_drive(
+        ControllerSpec::Passive(_) => with_drive::<_, T>(
             pack,
             &pick(pack, |c| match c {
                 ControllerSpec::Passive(c) => Some(c),
@@ -380,7 +409,7 @@ pub(crate) fn run_pack(
             }),
             args,
         ),
-        ControllerSpec::FixedGain(_) => with_drive(
+        ControllerSpec::FixedGain(_) => with_drive::<_, T>(
             pack,
             &pick(pack, |c| match c {
                 ControllerSpec::FixedGain(c) => Some(c),
@@ -388,7 +417,7 @@ pub(crate) fn run_pack(
             }),
             args,
         ),
-        ControllerSpec::PI(_) => with_drive(
+        ControllerSpec::PI(_) => with_drive::<_, T>(
             pack,
             &pick(pack, |c| match c {
                 ControllerSpec::PI(c) => Some(c),
@@ -396,7 +425,7 @@ pub(crate) fn run_pack(
             }),
             args,
         ),
-        ControllerSpec::AdaptiveFtc(_) => with_drive(
+        ControllerSpec::AdaptiveFtc(_) => with_drive::<_, T>(
             pack,
             &pick(pack, |c| match c {
                 ControllerSpec::AdaptiveFtc(c) => Some(c),
@@ -409,7 +438,7 @@ pub(crate) fn run_pack(
 
 type RunArgs<'a> = (&'a [Window], Option<usize>, &'a AtomicBool);
 
-fn with_drive<C: Packable>(
+fn with_drive<C: Packable, T: SimdRealField<Element = f64> + Copy>(
     group: &[&Scenario],
     ctrls: &[&C],
     (windows, trace_every, stop): RunArgs<'_>,
@@ -427,18 +456,19 @@ fn with_drive<C: Packable>(
         return group_loop::<f64, C, Actuator, { JOINED_STATES + 1 }, 1>([pack], stop);
     }
     // Unused lanes repeat the first scenario; their results are dropped.
-    let packs = group.len().div_ceil(LANES);
-    let scs: Vec<&Scenario> = (0..packs * LANES)
+    let lanes = T::LANES;
+    let packs = group.len().div_ceil(lanes);
+    let scs: Vec<&Scenario> = (0..packs * lanes)
         .map(|l| *group.get(l).unwrap_or(&group[0]))
         .collect();
-    let full: Vec<&C> = (0..packs * LANES)
+    let full: Vec<&C> = (0..packs * lanes)
         .map(|l| *ctrls.get(l).unwrap_or(&ctrls[0]))
         .collect();
-    let packed: Vec<C::Lanes<Lanes>> = full.chunks(LANES).map(|c| C::pack::<Lanes>(c)).collect();
+    let packed: Vec<C::Lanes<T>> = full.chunks(lanes).map(|c| C::pack::<T>(c)).collect();
     let pack = |p: usize| {
         let (scs, full) = (
-            &scs[p * LANES..(p + 1) * LANES],
-            &full[p * LANES..(p + 1) * LANES],
+            &scs[p * lanes..(p + 1) * lanes],
+            &full[p * lanes..(p + 1) * lanes],
         );
         let plants: Vec<Plant> = scs.iter().map(|s| Plant::new(&s.params)).collect();
         let lp = ClosedLoop {
@@ -449,8 +479,10 @@ fn with_drive<C: Packable>(
         };
         Pack::new(scs, full, lp, windows, trace_every)
     };
-    debug_assert_eq!(packs, 1, "a group is one pack (GROUP = LANES)");
-    let mut out = group_loop::<Lanes, C, Ideal, { JOINED_STATES }, 1>([pack(0)], stop)?;
+    // One pack at a time: two side by side measured slower on AVX-512 (register pressure:
+    // 2 x 12 states of 8 lanes), though group_loop takes any number.
+    debug_assert_eq!(packs, 1, "a pack holds at most T::LANES scenarios");
+    let mut out = group_loop::<T, C, Ideal, { JOINED_STATES }, 1>([pack(0)], stop)?;
     out.truncate(group.len());
     Some(out)
 }

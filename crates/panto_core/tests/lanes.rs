@@ -4,7 +4,8 @@
 
 use core::sync::atomic::AtomicBool;
 
-use panto_core::batch::batch_metrics_until;
+use panto_core::batch::{batch_metrics_until, batch_metrics_width_until};
+use panto_core::lanes::LaneWidth;
 use panto_core::metrics::{Effort, Metrics, Window};
 use panto_core::paper::paper_scenario;
 use panto_core::sim::{ControllerSpec, RunMetrics, Scenario, simulate_metrics_until};
@@ -148,7 +149,7 @@ fn lanes_agree_with_the_scalar_loop_for_every_controller_and_drive() {
 }
 
 #[test]
-fn a_result_does_not_depend_on_its_pack_or_the_workers() {
+fn a_result_does_not_depend_on_its_pack_the_lane_width_or_the_workers() {
     let base = short_paper(1.5);
     // Twelve adaptive runs that differ (speed, seed), so packs of 8 and 4 form.
     let scs: Vec<Scenario> = (0..12)
@@ -163,6 +164,14 @@ fn a_result_does_not_depend_on_its_pack_or_the_workers() {
     for (i, sc) in scs.iter().enumerate() {
         let alone = lanes(core::slice::from_ref(sc), &WINDOWS, 1);
         assert_eq!(alone[0], together[i], "scenario {i} alone and in a pack");
+    }
+    for width in [LaneWidth::Two, LaneWidth::Four] {
+        let narrow: Vec<RunMetrics> =
+            batch_metrics_width_until(&scs, &WINDOWS, None, 2, width, &never())
+                .into_iter()
+                .map(|r| r.unwrap().unwrap())
+                .collect();
+        assert_eq!(narrow, together, "{width:?} against Eight");
     }
     let mut reversed = scs.clone();
     reversed.reverse();

@@ -93,7 +93,7 @@ except pt.BatchInterrupted as e:
 
 
 def test_a_command_exits_130_on_ctrl_c() -> None:
-    args = [sys.executable, "-m", "pantors", "montecarlo", "--runs", "40", "--out",
+    args = [sys.executable, "-m", "pantors", "montecarlo", "--runs", "2000", "--out",
             os.devnull + ".d"]
     status, out, _, took = _interrupt(args, "pantors study", 1.0)
     _no_panic(out)

@@ -13,7 +13,7 @@
 //! states. The maths is generic over nalgebra's `RealField` (f64 in the simulator, f32 on a
 //! small microcontroller), allocation-free and `no_std`.
 
-use nalgebra::{RealField, SMatrix, SVector, SimdRealField};
+use nalgebra::{RealField, SMatrix, SVector, SimdBool, SimdRealField};
 
 use super::{Controller, Decay, Measurement, gather};
 use crate::error::{CoreError, Rule};
@@ -206,6 +206,14 @@ pub struct AdaptiveFtc<T: SimdRealField + Copy> {
     /// P Bbar1 (P symmetric), so s = Bbar1^T P xbar = (P Bbar1) . xbar.
     p_b1: SVector<T, 5>,
     initial: AdaptiveState<T>,
+    /// Gamma is diagonal (in every lane): Gamma xbar then takes 5 products, not 25 (the same
+    /// values: the off-diagonal products are zeros added).
+    gamma_diagonal: bool,
+}
+
+/// Whether every off-diagonal entry of m is zero (in every lane).
+fn is_diagonal<T: SimdRealField + Copy>(m: &SMatrix<T, 5, 5>) -> bool {
+    (0..5).all(|i| (0..5).all(|j| i == j || m[(i, j)].simd_eq(T::zero()).all()))
 }
 
 impl<T: RealField + Copy> AdaptiveFtc<T> {
@@ -219,6 +227,7 @@ impl<T: RealField + Copy> AdaptiveFtc<T> {
     ) -> Result<Self, CoreError> {
         check_spd("controller.P", p)?;
         let ftc = AdaptiveFtc {
+            gamma_diagonal: is_diagonal(&gains.gamma),
             gains,
             p_b1: p * b_bar1,
             initial,
@@ -266,6 +275,7 @@ impl<T: SimdRealField<Element = f64> + Copy> AdaptiveFtc<T> {
                 beta: g(&|a| a.gains.beta),
             },
             p_b1: SVector::from_fn(|i, _| g(&|a| a.p_b1[i])),
+            gamma_diagonal: lanes.iter().all(|a| a.gamma_diagonal),
             initial: AdaptiveState {
                 k1_hat: SVector::from_fn(|i, _| g(&|a| a.initial.k1_hat[i])),
                 k4_hat: g(&|a| a.initial.k4_hat),
@@ -309,7 +319,12 @@ impl<T: SimdRealField + Copy> AdaptiveFtc<T> {
         let k2 = -s * st.k4_hat * st.k4_hat / (abs_s * st.k4_hat + e_t);
         let k3 = -half * g.eta * st.k5_hat * s;
         let u = dot5(&st.k1_hat, xbar) + k2 + k3;
-        let gx = mat_vec5(&g.gamma, xbar);
+        let gx = if self.gamma_diagonal {
+            let d = |i: usize| g.gamma[(i, i)] * xbar[i];
+            [d(0), d(1), d(2), d(3), d(4)]
+        } else {
+            mat_vec5(&g.gamma, xbar)
+        };
         let rates = AdaptiveState {
             k1_hat: {
                 let rate = |i: usize| -gx[i] * s - st.k1_hat[i] * g.rho0;

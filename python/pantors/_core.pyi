@@ -34,7 +34,7 @@ __all__ = [
     "__version__",
     "RECORDED_VALUES_PER_SAMPLE", "RECORDED_BYTES_PER_SAMPLE", "RATE_TRACKING_TIME",
     "CONTROLLER_STATES", "MAX_STEPS", "DEFAULT_MAX_OUTPUT_BYTES", "MAX_WORKERS",
-    "MAX_NOISE_SAMPLES", "PAPER_DT", "PAPER_RECORD_EVERY",
+    "MAX_NOISE_SAMPLES", "PAPER_DT", "PAPER_RECORD_EVERY", "LANES",
 ]
 
 __version__: str
@@ -49,6 +49,7 @@ MAX_NOISE_SAMPLES: int
 PAPER_DT: float
 CONTACT_FORCE_CUTOFF_HZ: float
 PAPER_RECORD_EVERY: int
+LANES: int
 
 def check_actuator(spec: ActuatorSpec) -> None: ...
 def check_params(spec: ParamsSpec) -> list[tuple[str, float, str]]: ...

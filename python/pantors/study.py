@@ -35,8 +35,9 @@ from .simulate import MAX_WORKERS, default_workers
 METRIC_NAMES = ("mean", "std", "min", "max", "stat_max", "stat_min", "loss_of_contact_pct",
                 "rms_error", "iae", "samples", "u_rms", "u_peak", "applied_rms", "applied_peak",
                 "limited_pct")
-#: Scenarios per chunk handed to the core (and per checkpoint line), per worker.
-CHUNK_PER_WORKER = 8
+#: Scenarios per chunk handed to the core (and per checkpoint line), per worker: four packs of
+#: the core's lane kernel (its LANES scenarios step together in SIMD lanes).
+CHUNK_PER_WORKER = 4 * _core.LANES
 #: Scenarios per chunk sent to an executor (a process pool, a Dask cluster): large enough that
 #: shipping a chunk costs little against integrating it.
 EXECUTOR_CHUNK = 100
@@ -292,7 +293,8 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
         progress: a tqdm bar over scenarios (with an ETA).
         checkpoint: an append-only file; finished chunks are written durably, and running the
             same study again skips them. A checkpoint of another study is refused.
-        chunk: scenarios per chunk (default: 8 per worker; 100 with an executor).
+        chunk: scenarios per chunk (default: 32 per worker, four lane packs; 100 with an
+            executor).
         record: ``Traces`` to write to an HDF5 file as each chunk finishes (channels, a
             decimation); without it no trace is kept at all.
 
@@ -353,7 +355,8 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
 
     try:
         for index, labels, specs in chunks():
-            digest = _digest(specs, pairs)
+            # The chunk's identity matters only to a checkpoint (hashing costs ~50 us a scenario).
+            digest = "" if ckpt is None else _digest(specs, pairs)
             saved = None if ckpt is None else ckpt.rows(index, digest)
             if saved is not None:
                 rows.extend(saved)

@@ -141,6 +141,7 @@ mod _core {
             panto_core::filter::CONTACT_FORCE_CUTOFF_HZ,
         )?;
         m.add("PAPER_RECORD_EVERY", panto_core::sim::PAPER_RECORD_EVERY)?;
+        m.add("LANES", panto_core::lanes::LANES)?;
         Ok(())
     }
 

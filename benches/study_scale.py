@@ -31,6 +31,16 @@ total = time.perf_counter() - t
 rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 print(f"10,000 scenarios of 0.05 s, metrics only: {total:.2f} s, peak RSS {rss:.0f} MB, "
       f"{100 * (total - inside) / total:.1f} % outside _core.batch_metrics")
+
+# The same batch with the scenarios built first: what is left outside the core is the
+# conversion (specs in, rows out), apart from the generator's cost of building each Scenario.
+points = list(pt.sweep(short, {"noise.seed": range(10_000)}))
+inside = 0.0
+t = time.perf_counter()
+pt.batch_metrics(points, (0.01, 0.05), progress=False)
+total = time.perf_counter() - t
+print(f"the same, scenarios built first: {total:.2f} s, "
+      f"{100 * (total - inside) / total:.1f} % outside _core.batch_metrics")
 st.run_chunk = core_chunk
 
 runs = list(pt.sweep(pt.Scenario.paper(t_end=2.0), {"noise.seed": range(64)}))

@@ -16,6 +16,7 @@ import hashlib
 import itertools
 import json
 import math
+import operator
 import os
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
@@ -83,14 +84,24 @@ def _pair(field: str, w: object) -> tuple[float, float]:
     return a, b
 
 
-def _row(labels: Labels, raw: dict[str, Any], names: list[str | None]) -> dict[str, Any]:
+#: Reads a window's metrics in METRIC_NAMES order.
+_METRICS_OF = operator.itemgetter(*METRIC_NAMES)
+_NO_METRICS = (math.nan,) * len(METRIC_NAMES)
+
+
+def _columns(names: list[str | None]) -> list[tuple[str, ...]]:
+    """Per window, its column names: ``mean`` for an unnamed window, ``after.mean`` for one
+    named "after" (made once per batch, not once per row)."""
+    return [tuple(key if name is None else f"{name}.{key}" for key in METRIC_NAMES)
+            for name in names]
+
+
+def _row(labels: Labels, raw: dict[str, Any], columns: list[tuple[str, ...]]) -> dict[str, Any]:
     row = dict(labels)
     row["diverged"] = raw["diverged_at"] is not None
     row["diverged_at"] = raw["diverged_at"]
-    for name, w in zip(names, raw["windows"], strict=True):
-        prefix = "" if name is None else f"{name}."
-        for key in METRIC_NAMES:
-            row[prefix + key] = math.nan if w is None else w[key]
+    for cols, w in zip(columns, raw["windows"], strict=True):
+        row.update(zip(cols, _NO_METRICS if w is None else _METRICS_OF(w), strict=True))
     return row
 
 
@@ -303,6 +314,7 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
     chunk; the chunks not started are absent).
     """
     names, pairs = _windows(window)
+    columns = _columns(names)
     n_workers = default_workers() if workers is None else check.integer(
         "workers", workers, 1, MAX_WORKERS)
     if chunk is not None:
@@ -341,7 +353,7 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
             yield index, [lab for lab, _ in labelled], [sc.to_core() for _, sc in labelled]
 
     def collect(labels: list[Labels], raws: list[Any]) -> list[dict[str, Any]]:
-        return [_row(lab, raw, names) for lab, raw in zip(labels, raws, strict=True)]
+        return [_row(lab, raw, columns) for lab, raw in zip(labels, raws, strict=True)]
 
     def finish(index: int, digest: str, labels: list[Labels], raws: list[Any]) -> None:
         if writer is not None:
@@ -368,7 +380,7 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
                     raws = run_chunk(specs, pairs, n_workers, trace_every)
                 except KeyboardInterrupt as exc:
                     partial = getattr(exc, "partial_results", [])
-                    done = [None if raw is None else _row(lab, raw, names)
+                    done = [None if raw is None else _row(lab, raw, columns)
                             for lab, raw in zip(labels, partial, strict=False)]
                     raise BatchInterrupted([*rows, *done]) from exc
                 finish(index, digest, labels, raws)

@@ -16,7 +16,7 @@ use panto_core::{
 };
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyBool, PyByteArray, PyBytes, PyDict, PyInt, PyString, PyType};
+use pyo3::types::{PyBool, PyByteArray, PyBytes, PyDict, PyInt, PyList, PyString, PyTuple, PyType};
 
 static INPUT_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
@@ -99,10 +99,12 @@ fn path(ctx: &str, key: &str) -> String {
     }
 }
 
+// The field's path is made only for a refusal: a scenario check reads ~45 fields.
 fn get<'py>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<Bound<'py, PyAny>> {
-    let field = path(ctx, key);
-    d.get_item(key)?
-        .ok_or_else(|| input_error(d.py(), &field, d.py().None(), format!("{field} is missing")))
+    d.get_item(key)?.ok_or_else(|| {
+        let field = path(ctx, key);
+        input_error(d.py(), &field, d.py().None(), format!("{field} is missing"))
+    })
 }
 
 /// Reads `key` from a spec dict; a missing or mistyped entry names `ctx.key`.
@@ -110,7 +112,13 @@ fn item<'py, T>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<T>
 where
     T: for<'a> FromPyObject<'a, 'py>,
 {
-    arg(&get(d, ctx, key)?, &path(ctx, key))
+    let v = get(d, ctx, key)?;
+    if !v.is_instance_of::<PyBool>()
+        && let Ok(x) = v.extract::<T>()
+    {
+        return Ok(x);
+    }
+    arg(&v, &path(ctx, key))
 }
 
 /// Reads a bool flag (the one place a bool is the right type).
@@ -138,7 +146,11 @@ pub fn as_dict<'py>(v: &Bound<'py, PyAny>, field: &str) -> PyResult<Bound<'py, P
 }
 
 fn sub<'py>(d: &Bound<'py, PyDict>, ctx: &str, key: &str) -> PyResult<Bound<'py, PyDict>> {
-    as_dict(&get(d, ctx, key)?, &path(ctx, key))
+    let v = get(d, ctx, key)?;
+    if let Ok(dict) = v.cast::<PyDict>() {
+        return Ok(dict.clone());
+    }
+    as_dict(&v, &path(ctx, key))
 }
 
 fn fixed<const N: usize>(v: Vec<f64>, src: &Bound<'_, PyAny>, field: &str) -> PyResult<[f64; N]> {
@@ -156,6 +168,14 @@ fn fixed<const N: usize>(v: Vec<f64>, src: &Bound<'_, PyAny>, field: &str) -> Py
 /// are refused (pyo3 alone would read b"abcde" as [97.0, 98.0, ...] and True as 1.0), and a
 /// bad entry is named by its index.
 pub fn float_vec(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<f64>> {
+    // Tuples and lists first: tried as numpy arrays first, each would cost two raised errors
+    // (most of a scenario check's time: a spec holds six such tuples).
+    if let Ok(t) = v.cast::<PyTuple>() {
+        return numbers(t.iter(), field);
+    }
+    if let Ok(l) = v.cast::<PyList>() {
+        return numbers(l.iter(), field);
+    }
     if let Ok(arr) = v.extract::<PyReadonlyArray1<'_, f64>>() {
         return Ok(arr.as_array().iter().copied().collect());
     }
@@ -180,10 +200,21 @@ pub fn float_vec(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<f64>> {
         ));
     }
     let items: Vec<Bound<'_, PyAny>> = arg(v, field)?;
+    numbers(items.into_iter(), field)
+}
+
+/// The numbers of a sequence; a bad entry is refused by [`arg`], named by its index (the name
+/// is made only then).
+fn numbers<'py>(items: impl Iterator<Item = Bound<'py, PyAny>>, field: &str) -> PyResult<Vec<f64>> {
     items
-        .iter()
         .enumerate()
-        .map(|(i, x)| arg::<f64>(x, &format!("{field}[{i}]")))
+        .map(|(i, x)| match x.is_instance_of::<PyBool>() {
+            false => match x.extract::<f64>() {
+                Ok(f) => Ok(f),
+                Err(_) => arg::<f64>(&x, &format!("{field}[{i}]")),
+            },
+            true => arg::<f64>(&x, &format!("{field}[{i}]")),
+        })
         .collect()
 }
 

@@ -205,3 +205,25 @@ def test_traces_are_written_to_hdf5_as_chunks_finish(tmp_path) -> None:  # type:
     with pytest.raises(pt.InputError) as info:
         pt.Traces(path, channels=("force",))
     assert info.value.field == "record.channels[0]"
+
+
+def test_a_sweep_over_noise_and_params_hands_its_specs_over_with_the_same_rows() -> None:
+    base = pt.Scenario.paper(t_end=1.0)
+    study = pt.sweep(base, {"params.speed": [80.0, 95.0], "noise.seed": range(5)})
+    assert study.specs() is not None
+    fast = pt.batch_metrics(study, WINDOWS, progress=False).rows
+    slow = pt.batch_metrics(list(study), WINDOWS, progress=False).rows
+    assert fast == slow and not math.isnan(fast[0]["after.mean"])
+    assert [r["params.speed"] for r in fast[:6]] == [80.0] * 5 + [95.0]
+    # Axes a Scenario-level rule looks at go through whole Scenarios.
+    assert pt.sweep(base, {"fault": [pt.FaultProfile.none()]}).specs() is None
+
+
+def test_a_bad_point_of_a_spec_sweep_is_refused_with_its_field() -> None:
+    base = pt.Scenario.paper(t_end=0.3)
+    study = pt.sweep(base, {"noise.sample_time": [0.01, 0.01234]})  # not whole steps of dt
+    with pytest.raises(pt.InputError) as fast:
+        pt.batch_metrics(study, WINDOWS, progress=False)
+    with pytest.raises(pt.InputError) as slow:
+        list(study)
+    assert fast.value.field == slow.value.field == "noise.sample_time"

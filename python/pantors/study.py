@@ -28,6 +28,7 @@ import numpy as np
 
 from . import _checks as check
 from . import _core
+from ._spec import ScenarioSpec
 from .errors import BatchInterrupted, InputError
 from .scenario import Scenario
 from .simulate import MAX_WORKERS, default_workers
@@ -343,7 +344,16 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
     counter = itertools.count()
     pending: list[tuple[int, str, list[Labels], Any]] = []
 
+    # A sweep over noise and parameter fields hands its specs over directly (Sweep.specs).
+    fast = scenarios.specs() if isinstance(scenarios, Sweep) else None
+
     def chunks() -> Iterator[tuple[int, list[Labels], list[Any]]]:
+        if fast is not None:
+            for index in itertools.count():
+                points = list(itertools.islice(fast, size))
+                if not points:
+                    return
+                yield index, [lab for lab, _ in points], [spec for _, spec in points]
         it = iter(scenarios)
         for index in itertools.count():
             items = list(itertools.islice(it, size))
@@ -432,6 +442,11 @@ def _label(value: Any, index: int) -> Any:
     return f"{type(value).__name__}[{index}]"
 
 
+#: The scenario fields a sweep can set spec by spec (Sweep.specs): their sub-objects check
+#: themselves, and no Scenario-level warning depends on them.
+_SPEC_HEADS = ("noise", "params")
+
+
 @dataclass(frozen=True)
 class Sweep:
     """The cartesian product of `axes` over `base`: lazy, with ``len()``; yields
@@ -442,6 +457,46 @@ class Sweep:
 
     def __len__(self) -> int:
         return math.prod(len(values) for _, values in self.axes)
+
+    def specs(self) -> Iterator[tuple[Labels, ScenarioSpec]] | None:
+        """(labels, spec) pairs, the specs of ``iter(self)``'s scenarios, without building a
+        Scenario per point, when every axis sets a field of ``noise`` or ``params``; else None.
+
+        Each point's Noise or PantographParams is still built (and so checked, with its
+        plausibility warnings); the rules that join fields (e.g. the noise hold against dt) are
+        the core's, which checks every spec when the batch runs and refuses a bad one with the
+        same InputError. Nothing a Scenario-level warning looks at (the controller, the fault,
+        t_end) changes along such axes. ``batch_metrics`` uses this: building and checking a
+        Scenario per point took most of a short-scenario study's time."""
+        heads = [name.partition(".")[0] for name, _ in self.axes]
+        if not all(h in _SPEC_HEADS and "." in n for h, (n, _) in zip(heads, self.axes,
+                                                                        strict=True)):
+            return None
+        return self._specs(heads)
+
+    def _specs(self, heads: list[str]) -> Iterator[tuple[Labels, ScenarioSpec]]:
+        base_spec = self.base.to_core()
+        axes = [(name, head, name.partition(".")[2])
+                for (name, _), head in zip(self.axes, heads, strict=True)]
+        start = {head: getattr(self.base, head) for head in heads}
+        fixed: Labels = {"controller": _controller_name(self.base),
+                         "noise.seed": self.base.noise.seed}
+        for combo in itertools.product(*(values for _, values in self.axes)):
+            parts = dict(start)
+            labels: Labels = {}
+            for (name, head, attr), (label, value) in zip(axes, combo, strict=True):
+                parts[head] = parts[head].replace(**{attr: value})
+                labels[name] = label
+            if "noise" in parts:
+                labels.setdefault("controller", fixed["controller"])
+                labels.setdefault("noise.seed", parts["noise"].seed)
+            else:
+                for key, v in fixed.items():
+                    labels.setdefault(key, v)
+            spec: dict[str, Any] = dict(base_spec)
+            for head, part in parts.items():
+                spec[head] = part.to_core()
+            yield labels, spec  # type: ignore[misc]
 
     def __iter__(self) -> Iterator[tuple[Labels, Scenario]]:
         names = [name for name, _ in self.axes]

@@ -337,16 +337,20 @@ def batch_case(n: int, repeats: int, rows: list[Row]) -> None:
                         f"CPU/wall {statistics.median(cpu[key]):.2f}"))
 
 
-def machine() -> str:
-    """nproc, CPU model, Python and library versions."""
-    cpu = "unknown"
+def cpu_model() -> str:
+    """The CPU's model name from /proc/cpuinfo ("unknown" elsewhere)."""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
+                return line.split(":", 1)[1].strip()
     except OSError:
         pass
+    return "unknown"
+
+
+def machine() -> str:
+    """nproc, CPU model, Python and library versions."""
+    cpu = cpu_model()
     import control
     import scipy
 

@@ -751,14 +751,7 @@ def machine() -> str:
     import numba
     import scipy
 
-    cpu = "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    cpu = cp.cpu_model()
     return (f"{os.cpu_count()} logical CPUs ({cpu}); Python {platform.python_version()}, "
             f"NumPy {np.__version__}, SciPy {scipy.__version__}, numba {numba.__version__} "
             f"(threading layer {numba.threading_layer()}), JAX {jax.__version__}, "

@@ -369,13 +369,14 @@ def table(rows: list[Row]) -> str:
     return "\n".join(lines)
 
 
-def write_section(text: str) -> None:
-    """Replaces the section between the markers of BENCHMARKS.md (appends it when absent)."""
+def write_section(text: str, begin: str = BEGIN, end: str = END) -> None:
+    """Replaces the section between the markers `begin` and `end` of BENCHMARKS.md (appends it
+    when absent)."""
     path = ROOT / "BENCHMARKS.md"
-    block = f"{BEGIN}\n{text}\n{END}"
+    block = f"{begin}\n{text}\n{end}"
     old = path.read_text() if path.exists() else "# Benchmarks\n"
-    if BEGIN in old and END in old:
-        new = old[:old.index(BEGIN)] + block + old[old.index(END) + len(END):]
+    if begin in old and end in old:
+        new = old[:old.index(begin)] + block + old[old.index(end) + len(end):]
     else:
         new = old.rstrip("\n") + "\n\n" + block + "\n"
     path.write_text(new)

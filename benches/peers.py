@@ -790,18 +790,6 @@ def summary(rows: list[Row]) -> str:
     return "".join(parts) + "."
 
 
-def write_section(text: str) -> None:
-    """Replaces the section between the markers of BENCHMARKS.md (appends it when absent)."""
-    path = ROOT / "BENCHMARKS.md"
-    block = f"{BEGIN}\n{text}\n{END}"
-    old = path.read_text()
-    if BEGIN in old and END in old:
-        new = old[:old.index(BEGIN)] + block + old[old.index(END) + len(END):]
-    else:
-        new = old.rstrip("\n") + "\n\n" + block + "\n"
-    path.write_text(new)
-
-
 def main() -> int:
     """Runs the cases, prints the table, optionally writes it; 1 if a peer disagrees."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -873,7 +861,7 @@ def main() -> int:
         print("DISAGREEMENT:\n  " + "\n  ".join(checks.failures), file=sys.stderr)
         return 1
     if args.write:
-        write_section(text)
+        cp.write_section(text, BEGIN, END)
         print(f"wrote {ROOT / 'BENCHMARKS.md'}")
     return 0
 

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -50,3 +53,21 @@ def test_lqr_with_integral_action_tracks_the_reference() -> None:
     res = pt.simulate(pt.Scenario(params=params, controller=gain, x0=(0, 0, 0, 0, 0),
                                   t_end=5.0))
     assert res.metrics(4.0, 5.0).mean == pytest.approx(100.0, abs=0.5)
+
+
+def test_lqr_by_scipy_riccati_equals_python_control() -> None:
+    """FixedGain.lqr needs no python-control (scipy's Riccati solver), and gives its gain."""
+    params = pt.PantographParams()
+    m = pt.plant_matrices(params)
+    q = np.diag([1.0, 100.0, 100.0, 1e4, 1e4])
+    k_control, _, _ = control.lqr(m["Abar"], m["Bbar1"], q, 1e-4)
+    np.testing.assert_allclose(pt.FixedGain.lqr(params).K, -np.asarray(k_control).reshape(5),
+                               rtol=1e-8)
+
+
+def test_lqr_imports_no_python_control() -> None:
+    code = ("import sys; sys.modules['control'] = None; import pantors as pt; "
+            "pt.FixedGain.lqr(); print('ok')")
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                         text=True)
+    assert out.stdout.strip() == "ok"

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 import warnings
 
 import numpy as np
@@ -19,6 +21,7 @@ from pantors.paper import (
     PAPER_R,
     PAPER_UNCERTAINTY_SCALE,
     bryson_design,
+    solve_paper_design,
 )
 
 
@@ -39,28 +42,51 @@ def test_full_paper_uncertainty_is_infeasible_and_design_scale_is_inside_the_lim
     assert paper_design.uncertainty_scale == PAPER_UNCERTAINTY_SCALE
 
 
-def test_rust_paper_p_satisfies_the_lmis(
+def test_shipped_design_satisfies_the_lmis_and_matches_a_fresh_solve(
     paper_params: pt.PantographParams, paper_design: pt.LmiDesign,
 ) -> None:
-    """The Rust constant PAPER_P is a certificate by itself: with X = PAPER_P^-1 held fixed,
-    (22)-(23) of the paper design (paper plant at PAPER_UNCERTAINTY_SCALE, PAPER_Q and PAPER_R) are
-    feasible in W, T, gamma, tau, and the NumPy check of the solution has strict signs."""
-    P = np.asarray(_core.paper_p(), dtype=np.float64)
+    """The design the core ships (panto_core::paper) is what Scenario.paper() runs; the NumPy
+    check of (22)-(23) on it has strict signs; P alone is a certificate (with X = P^-1 held,
+    (22)-(23) are feasible in W, T, gamma, tau); and a fresh cvxpy + Clarabel solve lands on it
+    to the solver's tolerance (its last digits depend on the solver build and the BLAS)."""
+    shipped = _core.paper_design()
+    np.testing.assert_array_equal(paper_design.P, shipped["P"])
+    np.testing.assert_array_equal(paper_design.K1, shipped["K1"])
+    assert paper_design.solver_status == "shipped" and paper_design.verified
+    assert paper_design.lmi22_max_eig is not None and paper_design.lmi22_max_eig < 0.0
+    assert paper_design.lmi23_min_eig is not None and paper_design.lmi23_min_eig > 0.0
+    sc = pt.Scenario.paper()
+    assert isinstance(sc.controller, pt.AdaptiveFtc)
+    np.testing.assert_array_equal(sc.controller.P, shipped["P"])
+
+    P = np.asarray(shipped["P"], dtype=np.float64)
     cert = design_lmi_fixed_p(paper_params, P, uncertainty_scale=PAPER_UNCERTAINTY_SCALE,
                               Q=PAPER_Q, R=PAPER_R)
     np.testing.assert_array_equal(cert.P, 0.5 * (P + P.T))
     assert cert.tau is not None and cert.tau > 0.0
-    assert cert.gamma is not None and cert.gamma > 0.0
-    assert cert.lmi22_max_eig is not None and cert.lmi22_max_eig < 0.0
     assert cert.lmi22_max_eig_scaled is not None and cert.lmi22_max_eig_scaled < 0.0
-    assert cert.lmi23_min_eig is not None and cert.lmi23_min_eig > 0.0
     assert cert.lmi23_min_eig_scaled is not None and cert.lmi23_min_eig_scaled > 0.0
     assert cert.P_min_eig > 0.0 and cert.verified
-    # PAPER_P came from this very design, so with its X the bound is (almost) the optimal one,
-    # and a fresh solve lands close to it (loosely: a solver upgrade may move the last digits).
-    assert paper_design.gamma is not None
-    assert cert.gamma == pytest.approx(paper_design.gamma, rel=1e-3)
-    np.testing.assert_allclose(paper_design.P, P, rtol=1e-3, atol=1e-3 * np.abs(P).max())
+
+    fresh = solve_paper_design()
+    assert fresh.verified and fresh.gamma is not None and paper_design.gamma is not None
+    # Clarabel's default tolerances are 1e-8 on the scaled problem; across BLAS builds P moved
+    # in its 7th digit. 1e-5 of the largest entry holds that with a margin and still fails on
+    # any other design (the next weight set differs in its first digit).
+    np.testing.assert_allclose(fresh.P, P, rtol=0.0, atol=1e-5 * np.abs(P).max())
+    np.testing.assert_allclose(fresh.K1, paper_design.K1, rtol=0.0,
+                               atol=1e-5 * np.abs(paper_design.K1).max())
+    assert fresh.gamma == pytest.approx(paper_design.gamma, rel=1e-5)
+    assert fresh.objective == pytest.approx(paper_design.objective, rel=1e-5)
+
+
+def test_import_and_paper_scenario_load_no_solver() -> None:
+    """`import pantors` and `Scenario.paper()` import no cvxpy (so neither JAX, which cvxpy
+    imports when it is installed): the design is data."""
+    code = ("import sys, pantors; pantors.Scenario.paper(); "
+            "bad = [m for m in ('cvxpy', 'jax', 'clarabel') if m in sys.modules]; "
+            "assert not bad, bad")
+    subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_adaptive_parameters_stay_bounded_and_nothing_diverges(paper_runs: dict) -> None:

@@ -17,6 +17,7 @@ from pantors._spec import (
     Matrix,
     MetricsSpec,
     NoiseSpec,
+    PaperDesignSpec,
     ParamsSpec,
     PlantMatricesSpec,
     RunMetricsSpec,
@@ -29,7 +30,7 @@ __all__ = [
     "AdaptiveStepper", "check_actuator", "check_params", "check_fault", "check_noise",
     "check_controller", "check_gains", "check_scenario", "check_spd", "fault_at", "fault_onsets",
     "simulate",
-    "simulate_batch", "batch_metrics", "plant_matrices", "metrics", "effort", "low_pass", "paper_p",
+    "simulate_batch", "batch_metrics", "plant_matrices", "metrics", "effort", "low_pass", "paper_design",
     "noise_samples", "CONTACT_FORCE_CUTOFF_HZ", "fe_static", "fe_elasticity", "fe_simulate",
     "__version__",
     "RECORDED_VALUES_PER_SAMPLE", "RECORDED_BYTES_PER_SAMPLE", "RATE_TRACKING_TIME",
@@ -96,7 +97,7 @@ def effort(
     t_to: float,
 ) -> EffortSpec: ...
 def low_pass(values: NDArray[np.float64], sample_time: float) -> NDArray[np.float64]: ...
-def paper_p() -> NDArray[np.float64]: ...
+def paper_design() -> PaperDesignSpec: ...
 def noise_samples(noise: NoiseSpec, n: int) -> NDArray[np.float64]: ...
 
 @final

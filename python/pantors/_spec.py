@@ -172,6 +172,19 @@ class EffortSpec(TypedDict):
     limited_pct: float
 
 
+class PaperDesignSpec(TypedDict):
+    """The paper's default LMI design as the core ships it (``panto_core::paper``)."""
+
+    P: NDArray[np.float64]
+    K1: NDArray[np.float64]
+    T: NDArray[np.float64]
+    gamma: float
+    tau: float
+    uncertainty_scale: float
+    Q_diag: NDArray[np.float64]
+    R: float
+
+
 class PlantMatricesSpec(TypedDict):
     """The nominal plant's and the augmented system's matrices."""
 

@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import _checks as check
 from . import _core
 from ._spec import AdaptiveFtcSpec, AdaptiveGainsSpec, FixedGainSpec, PassiveSpec, PISpec
-from .errors import InputError, require
+from .errors import InputError
 
 
 class HasP(Protocol):
@@ -68,13 +68,15 @@ class FixedGain:
     @classmethod
     def lqr(cls, params: Any = None, Q: ArrayLike | None = None, R: float = 1e-4,
             u0: float = 0.0) -> FixedGain:
-        """LQR with integral action on the nominal augmented plant (7), by python-control:
-        minimises the integral of xbar' Q xbar + R u^2, u = -K_lqr xbar (so K = -K_lqr).
+        """LQR with integral action on the nominal augmented plant (7): minimises the integral
+        of xbar' Q xbar + R u^2 with u = -K_lqr xbar (so K = -K_lqr), K_lqr = B' X / R and X
+        the stabilising solution of the continuous algebraic Riccati equation (scipy's
+        ``solve_continuous_are``; python-control's ``lqr`` gives the same gain).
 
         Q defaults to the LMI's Bryson weights diag(1, 100, 100, 1e4, 1e4) (chi ~ 1 N s,
         velocities ~ 0.1 m/s, displacements ~ 1 cm); R [1/N^2] to 1e-4 (u ~ 100 N).
         """
-        control = require("control", "control", "FixedGain.lqr")
+        from scipy.linalg import solve_continuous_are
 
         from .model import plant_matrices
         from .params import PantographParams
@@ -82,8 +84,16 @@ class FixedGain:
         m = plant_matrices(params if params is not None else PantographParams())
         q = np.diag([1.0, 100.0, 100.0, 1e4, 1e4]) if Q is None else check.finite_array(
             "Q", Q, (5, 5))
-        k, _, _ = control.lqr(m["Abar"], m["Bbar1"], q, check.positive("R", R))
-        return cls(K=-np.asarray(k, float).reshape(5), u0=u0)
+        r = check.positive("R", R)
+        a = np.asarray(m["Abar"], dtype=np.float64)
+        b = np.asarray(m["Bbar1"], dtype=np.float64).reshape(5, 1)
+        try:
+            x = solve_continuous_are(a, b, q, np.array([[r]]))
+        except (ValueError, np.linalg.LinAlgError) as err:
+            raise InputError("Q", q.tolist(), f"no stabilising LQR solution for Q, R={r}: "
+                             f"{err}") from None
+        k = (b.T @ x) / r
+        return cls(K=-k.reshape(5), u0=u0)
 
     def to_core(self) -> FixedGainSpec:
         """The spec handed to the Rust core."""

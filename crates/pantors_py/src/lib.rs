@@ -399,10 +399,21 @@ mod _core {
         Ok(y.into_pyarray(py))
     }
 
-    /// P of the paper design baked into the Rust core (panto_core::paper::PAPER_P), (5, 5).
+    /// The paper's default LMI design as the core ships it (`panto_core::paper`): P, K1 and T
+    /// (as arrays), gamma, tau, the uncertainty scale, Q's diagonal and R.
     #[pyfunction]
-    fn paper_p(py: Python<'_>) -> PyResult<Bound<'_, PyArray2<f64>>> {
-        convert::array2(py, 5, 5, |i, j| panto_core::paper::PAPER_P[i][j])
+    fn paper_design(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        use panto_core::paper as pp;
+        let d = PyDict::new(py);
+        d.set_item("P", convert::array2(py, 5, 5, |i, j| pp::PAPER_P[i][j])?)?;
+        d.set_item("K1", pp::PAPER_K1.to_vec().into_pyarray(py))?;
+        d.set_item("T", convert::array2(py, 5, 5, |i, j| pp::PAPER_T[i][j])?)?;
+        d.set_item("gamma", pp::PAPER_GAMMA)?;
+        d.set_item("tau", pp::PAPER_TAU)?;
+        d.set_item("uncertainty_scale", pp::PAPER_UNCERTAINTY_SCALE)?;
+        d.set_item("Q_diag", pp::PAPER_Q_DIAG.to_vec().into_pyarray(py))?;
+        d.set_item("R", pp::PAPER_R)?;
+        Ok(d)
     }
 
     /// `n` held noise pairs (omega_1, omega_2) [N] of a noise spec, shape (n, 2).

@@ -197,15 +197,10 @@ def _design_matrices(
     else:
         X_si, P_si = X_given, P_fixed
         K_si = W_si @ P_si
-    m22, m22z, m23, m23z = _check(A, B1, B2, Hm, Em, q, r, X_si, W_si, T_si, sol.gamma,
-                                  sol.tau, p)
-    design = LmiDesign(
-        K1=K_si, P=_sym(P_si), X=_sym(X_si), W=W_si, T=_sym(T_si), gamma=sol.gamma,
-        tau=sol.tau if k else None, uncertainty_scale=uncertainty_scale, H=Hm, E=Em,
-        lmi22_max_eig=m22, lmi22_max_eig_scaled=m22z, lmi23_min_eig=m23,
-        lmi23_min_eig_scaled=m23z, objective=sol.objective, solver_status=sol.status,
-        solve_time=time.perf_counter() - t_start, state_scale=s,
-    )
+    design = _checked_design(A, B1, B2, Hm, Em, q, r, p, K1=K_si, P=P_si, X=X_si, W=W_si,
+                             T=T_si, gamma=sol.gamma, tau=sol.tau, objective=sol.objective,
+                             status=sol.status, uncertainty_scale=uncertainty_scale,
+                             t_start=t_start)
     if not design.verified:
         raise LmiInfeasibleError(
             f"solver status {sol.status!r} but the a posteriori check failed "
@@ -215,6 +210,64 @@ def _design_matrices(
             status=sol.status, scale=uncertainty_scale, solver_failed=True,
         )
     return design
+
+
+def _checked_design(
+    A: np.ndarray, B1: np.ndarray, B2: np.ndarray, H: np.ndarray, E: np.ndarray,
+    q: np.ndarray, r: float, p: _Scaled, *, K1: np.ndarray, P: np.ndarray, X: np.ndarray,
+    W: np.ndarray, T: np.ndarray, gamma: float, tau: float | None, objective: float | None,
+    status: str, uncertainty_scale: float | None, t_start: float,
+) -> LmiDesign:
+    """An LmiDesign (SI) with the a posteriori NumPy check of (22)-(23) filled in."""
+    k = H.shape[1]
+    m22, m22z, m23, m23z = _check(A, B1, B2, H, E, q, r, X, W, T, gamma, tau, p)
+    return LmiDesign(
+        K1=K1, P=_sym(P), X=_sym(X), W=W, T=_sym(T), gamma=gamma,
+        tau=tau if k else None, uncertainty_scale=uncertainty_scale, H=H, E=E,
+        lmi22_max_eig=m22, lmi22_max_eig_scaled=m22z, lmi23_min_eig=m23,
+        lmi23_min_eig_scaled=m23z, objective=objective, solver_status=status,
+        solve_time=time.perf_counter() - t_start, state_scale=p.s,
+    )
+
+
+def certify_design(
+    params: PantographParams, *, K1: Any, P: Any, T: Any, gamma: float, tau: float | None,
+    uncertainty_scale: float, Q: Any = None, R: Any = None, split: str = "balanced",
+    status: str = "given",
+) -> LmiDesign:
+    """A design solved before (K1, P, T, gamma, tau), checked against (22)-(23) in NumPy alone.
+
+    The same plant, uncertainty structure, scaling and objective as `design_lmi`, with
+    X = P^-1 and W = K1 X; no solver runs, so cvxpy is not imported. The result's `verified`
+    says whether the LMIs hold (the check `design_lmi` applies to its own solutions).
+
+    Args:
+        params: the plant the design is for.
+        K1: (5,) gain [N per unit of each state]; P: (5, 5) SPD; T: (5, 5) of (23).
+        gamma: attenuation level of (24); tau: S-procedure multiplier (None without
+            uncertainty).
+        uncertainty_scale: the scale of the catenary periodic part it was designed for.
+        Q, R: the weights of (21) it was designed with (None: design_lmi's defaults).
+        split: how H, E share each uncertainty term (see uncertainty_structure).
+        status: recorded as `solver_status` (where the design came from).
+    """
+    t_start = time.perf_counter()
+    sc = check.non_negative("uncertainty_scale", uncertainty_scale)
+    A, B1, B2 = _plant(params)
+    H, E = uncertainty_structure(params, sc, split=split)
+    q, r = _weights(Q, R)
+    k1 = check.finite_array("K1", K1, (N_STATE,))
+    p_si = _sym_spd("P", P)
+    t_si = check.finite_array("T", T, (N_STATE, N_STATE))
+    g = check.positive("gamma", gamma)
+    t = check.optional_finite("tau", tau, positive_only=True)
+    s = np.asarray(DEFAULT_STATE_SCALE)
+    p = _scale(A, B1, B2, H, E, q, r, s, DEFAULT_INPUT_SCALE, DEFAULT_DISTURBANCE_SCALE)
+    X = _sym(np.linalg.inv(p_si))
+    objective = DEFAULT_DISTURBANCE_SCALE**2 * g + float(np.sum(s**2 * np.diag(t_si)))
+    return _checked_design(A, B1, B2, H, E, q, r, p, K1=k1, P=p_si, X=X, W=k1 @ X, T=t_si,
+                           gamma=g, tau=t, objective=objective, status=status,
+                           uncertainty_scale=sc, t_start=t_start)
 
 
 def _raise_failure(

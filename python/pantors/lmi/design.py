@@ -204,7 +204,8 @@ def _design_matrices(
     if not design.verified:
         raise LmiInfeasibleError(
             f"solver status {sol.status!r} but the a posteriori check failed "
-            f"(max eig (22) scaled = {m22z:.3e}, min eig (23) scaled = {m23z:.3e}, "
+            f"(max eig (22) scaled = {design.lmi22_max_eig_scaled:.3e}, min eig (23) scaled = "
+            f"{design.lmi23_min_eig_scaled:.3e}, "
             f"min eig P = {design.P_min_eig:.3e}) at uncertainty_scale={uncertainty_scale}: "
             "numerical failure, not a proof of infeasibility",
             status=sol.status, scale=uncertainty_scale, solver_failed=True,

@@ -42,6 +42,8 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", type=Path, default=Path("reproduce-out"),
                      help="output directory (default: ./reproduce-out)")
     rep.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    rep.add_argument("--seeds", type=int, default=50, help="noise seeds of the spread (median, "
+                     "5-95 %%) beside the seed's tables (default 50; 0: none)")
     rep.add_argument("--catenary", choices=("lumped", "fe"), default="lumped",
                      help="the paper's lumped spring (default), or the finite-element catenary "
                      "(simple 55 m, 10 spans) with the fault moved into the run")
@@ -239,7 +241,8 @@ def _run(args: argparse.Namespace) -> int:
 
         print("pantors reproduce: LMI design and 8 runs of 20 s (adaptive FTC, passive, fixed "
               "LMI gain, PI; the paper's ideal actuator and a realistic one) ...", flush=True)
-        rep_out = reproduce(args.out, seed=args.seed, progress=not args.no_progress)
+        rep_out = reproduce(args.out, seed=args.seed, progress=not args.no_progress,
+                            seeds=args.seeds)
         print((args.out / "metrics.md").read_text())
         print(f"\nwrote {len(rep_out.files)} files to {args.out}/ in {rep_out.seconds:.1f} s:")
         for f in rep_out.files:

@@ -95,3 +95,28 @@ def spd(field: str, value: object) -> NDArray[np.float64]:
     arr = finite_array(field, value, (5, 5))
     _core.check_spd(field, arr)
     return arr
+
+
+def window(t_from: object, t_to: object, *, field: str = "", t_end: float | None = None,
+           run: str = "the run") -> tuple[float, float]:
+    """A metrics window (t_from, t_to) [s] as two floats: finite, t_to >= t_from, and with
+    `t_end` (the run's end) not past it, so a window is never labelled with times it has no
+    data for. `field` prefixes the fields named (``window['after']`` gives
+    ``window['after'].t_to``); `run` says whose t_end it is."""
+    name_from, name_to = (f"{field}.t_from", f"{field}.t_to") if field else ("t_from", "t_to")
+    a, b = finite(name_from, t_from), finite(name_to, t_to)
+    if b < a:
+        raise InputError(name_to, t_to, f"{name_to} must be >= t_from = {a!r}, got {b!r}")
+    # t_end = n dt, whose last sample time may come out an ulp or so past it.
+    if t_end is not None and b > t_end + 1e-9 * max(1.0, abs(t_end)):
+        raise InputError(name_to, t_to, f"{name_to} = {b!r} is past the end of {run}, t_end = "
+                         f"{t_end!r} s: the window {a:g}-{b:g} s would be labelled with times "
+                         "that have no data; end it at t_end or simulate longer")
+    return a, b
+
+
+def window_pair(field: str, value: object, t_end: float | None = None) -> tuple[float, float]:
+    """A window given as one value, a (t_from, t_to) pair [s], checked as ``window``."""
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise InputError(field, value, f"{field} must be (t_from, t_to) in s, got {value!r}")
+    return window(value[0], value[1], field=field, t_end=t_end)

@@ -31,7 +31,11 @@ def _stored(value: object) -> NDArray[np.float64]:
 
 @dataclass(frozen=True)
 class Passive:
-    """The passive pantograph: a constant static uplift [N] (air spring or spring loading)."""
+    """The passive pantograph: a constant static uplift [N] (air spring or spring loading).
+
+    Attributes:
+        uplift: the static uplift force [N].
+    """
 
     uplift: float = 100.0
 
@@ -49,7 +53,11 @@ class FixedGain:
     """Fixed state feedback u = K xbar + u0 on xbar = [chi, x1', x2', x1, x2].
 
     With the LMI gain K1 of Lemma 2 this is the paper's u_c with integral action through chi and
-    no adaptation. K units: [1/s, N s/m, N s/m, N/m, N/m]; u0 [N].
+    no adaptation.
+
+    Attributes:
+        K: gain (5,) on [chi, x1', x2', x1, x2] [1/s, N s/m, N s/m, N/m, N/m].
+        u0: constant feedforward [N].
     """
 
     K: NDArray[np.float64]

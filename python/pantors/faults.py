@@ -27,6 +27,16 @@ class FaultProfile:
 
     f(t) = bias_constant + sum(amp * sin(omega t + phase) for amp [N], omega [rad/s], phase [rad]
     in bias_sinusoids) + the piecewise profile (bias_times, bias_values) if given.
+
+    Attributes:
+        rho_times: breakpoint times of rho(t) [s], non-decreasing.
+        rho_values: rho at those times, in (0, 1] (dimensionless).
+        bias_constant: constant part of the bias f(t) [N].
+        bias_sinusoids: (amplitude [N], omega [rad/s], phase [rad]) of each sinusoid of f(t).
+        bias_times: breakpoint times of the piecewise part of f(t) [s].
+        bias_values: the piecewise part of f(t) at those times [N].
+        rho_interp: "linear" or "hold" between rho breakpoints.
+        bias_interp: "linear" or "hold" between bias breakpoints.
     """
 
     rho_times: tuple[float, ...] = (0.0,)

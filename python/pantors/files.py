@@ -68,24 +68,76 @@ def _names(cls: type) -> set[str]:
 
 _CONTROLLERS: dict[str, tuple[type, set[str]]] = {
     "passive": (Passive, {"uplift"}),
-    "fixed_gain": (FixedGain, {"K", "u0"}),
+    "fixed_gain": (FixedGain, {"K", "design", "u0"}),
     "pi": (PI, {"kp", "ki", "u0"}),
-    "adaptive": (AdaptiveFtc, {"P", "gains", "k1_hat0", "k4_hat0", "k5_hat0"}),
+    "adaptive": (AdaptiveFtc, {"P", "design", "gains", "k1_hat0", "k4_hat0", "k5_hat0"}),
 }
+#: The matrix each kind takes from a design: P for the adaptive FTC, K (= K1) for a fixed gain.
+_DESIGN_MATRIX = {"adaptive": "P", "fixed_gain": "K"}
+#: Keys of a design recipe: design_lmi's arguments.
+DESIGN_RECIPE_KEYS = ("uncertainty_scale", "Q", "R", "gamma", "tau", "split")
+#: Q by name in a recipe: the identity (the paper design's), or Bryson's weights
+#: (design_lmi's default, ``lmi.default_weights``).
+_Q_NAMES = ("identity", "bryson")
 
 
-def _controller(d: object) -> Any:
-    table = _table(d, "controller", {"kind"} | set().union(*(k for _, k in _CONTROLLERS.values())),
+def _design(value: object, where: str, params: PantographParams) -> Any:
+    """A design from a file: "paper" (the shipped default design) or a recipe table of
+    design_lmi's arguments, solved for `params` when the file is read."""
+    if value == "paper":
+        from .paper import paper_design
+
+        return paper_design()
+    if not isinstance(value, Mapping):
+        raise InputError(where, value, f"{where} must be \"paper\" or a table of "
+                         f"{', '.join(DESIGN_RECIPE_KEYS)} (design_lmi's arguments), got "
+                         f"{value!r}")
+    recipe = _table(value, where, DESIGN_RECIPE_KEYS)
+    q = recipe.get("Q")
+    if isinstance(q, str):
+        if q not in _Q_NAMES:
+            raise InputError(f"{where}.Q", q, f"{where}.Q must be one of {', '.join(_Q_NAMES)}"
+                             f", a diagonal (5 numbers) or a 5x5 matrix, got {q!r}")
+        recipe["Q"] = np.eye(5) if q == "identity" else None
+    from .lmi import design_lmi
+
+    try:
+        return design_lmi(params, **recipe)
+    except InputError as err:
+        raise InputError(f"{where}.{err.field}", err.value, f"{where}: {err}") from None
+    except ValueError as err:  # LmiInfeasibleError: the recipe has no solution
+        raise InputError(where, value, f"{where}: {err}") from None
+
+
+def _controller(d: object, params: PantographParams | None = None,
+                where: str = "controller") -> Any:
+    """A controller from its table; a ``design`` (for adaptive and fixed_gain) is solved for
+    `params` (the paper plant's defaults when None)."""
+    table = _table(d, where, {"kind"} | set().union(*(k for _, k in _CONTROLLERS.values())),
                    {"kind"})
     kind = table.pop("kind")
     if kind not in _CONTROLLERS:
-        raise InputError("controller.kind", kind, f"controller.kind must be one of "
+        raise InputError(f"{where}.kind", kind, f"{where}.kind must be one of "
                          f"{', '.join(_CONTROLLERS)}, got {kind!r}")
     cls, keys = _CONTROLLERS[kind]
-    table = _table(table, "controller", keys)
+    table = _table(table, where, keys)
+    design = None
+    if kind in _DESIGN_MATRIX:
+        matrix = _DESIGN_MATRIX[kind]
+        if ("design" in table) == (matrix in table):
+            raise InputError(f"{where}.design", table.get("design"),
+                             f"{where} (kind = {kind!r}) needs either design = \"paper\" (or a "
+                             f"recipe table) or {matrix}, not "
+                             f"{'both' if 'design' in table else 'neither'}")
+        if "design" in table:
+            design = _design(table.pop("design"), f"{where}.design",
+                             params if params is not None else PantographParams())
     if kind == "adaptive":
-        gains = _table(table.pop("gains", {}), "controller.gains", _names(AdaptiveGains))
-        return AdaptiveFtc(table.pop("P"), gains=AdaptiveGains(**gains), **table)
+        gains = _table(table.pop("gains", {}), f"{where}.gains", _names(AdaptiveGains))
+        p = design if design is not None else table.pop("P")
+        return AdaptiveFtc(p, gains=AdaptiveGains(**gains), **table)
+    if kind == "fixed_gain" and design is not None:
+        return FixedGain.from_design(design, **table)
     return cls(**table)
 
 
@@ -104,7 +156,8 @@ def scenario_from_dict(d: Mapping[str, Any], where: str = "") -> Scenario:
             fault["bias_sinusoids"] = tuple(tuple(s) for s in fault["bias_sinusoids"])
         kw["fault"] = FaultProfile(**fault)
     if "controller" in top:
-        kw["controller"] = _controller(top.pop("controller"))
+        kw["controller"] = _controller(top.pop("controller"), kw.get("params"),
+                                       f"{where}.controller" if where else "controller")
     for key in ("x0",):
         if key in top:
             top[key] = tuple(top[key])
@@ -144,9 +197,10 @@ def study_from_toml(text_or_path: str | Path) -> Study:
     doc = _table(_load(text_or_path), "study", {"scenario", "sweep", "monte_carlo", "windows",
                                                 "output"}, {"scenario", "windows"})
     base = scenario_from_dict(doc["scenario"], "scenario")
-    windows_t = _table(doc["windows"], "windows", set(doc["windows"]))
-    windows = {str(k): (v[0], v[1]) if isinstance(v, list) and len(v) == 2 else v
-               for k, v in windows_t.items()}
+    from ._checks import window_pair
+
+    windows_t = _table(doc["windows"], "windows", doc["windows"])
+    windows = {str(k): window_pair(f"windows.{k}", v) for k, v in windows_t.items()}
     output = _table(doc.get("output", {}), "output", {"table", "plots"})
     scenarios: Any = None
     if "monte_carlo" in doc:
@@ -160,26 +214,28 @@ def study_from_toml(text_or_path: str | Path) -> Study:
         if scenarios is not None:
             raise InputError("sweep", axes, "a study file takes [sweep] or [monte_carlo], not "
                              "both (sweep a monte_carlo field by seed instead)")
-        scenarios = sweep(base, {k: _axis(k, v) for k, v in axes.items()})
+        scenarios = sweep(base, {k: _axis(k, v, base.params) for k, v in axes.items()})
     if scenarios is None:
         raise InputError("sweep", None, "a study file needs [sweep] or [monte_carlo]")
     return Study(base, scenarios, windows, output)
 
 
-def _axis(name: str, values: object) -> Any:
+def _axis(name: str, values: object, params: PantographParams) -> Any:
     if isinstance(values, Mapping):  # {label = table}: a controller or fault per label
-        return {label: _value(name, v) for label, v in values.items()}
+        return {label: _value(name, v, params, f"sweep.{name}.{label}")
+                for label, v in values.items()}
     if not isinstance(values, list):
         raise InputError(f"sweep.{name}", values, f"sweep.{name} must be a list of values")
-    return [_value(name, v) for v in values]
+    return [_value(name, v, params, f"sweep.{name}[{i}]") for i, v in enumerate(values)]
 
 
-def _value(name: str, v: object) -> Any:
-    """Axis values: numbers as they are; tables are controllers, faults or noise."""
+def _value(name: str, v: object, params: PantographParams, where: str) -> Any:
+    """Axis values: numbers as they are; tables are controllers (a design is solved for the
+    base scenario's plant), faults or actuators."""
     if not isinstance(v, Mapping):
         return v
     if name == "controller":
-        return _controller(v)
+        return _controller(v, params, where)
     if name == "fault":
         return FaultProfile(**_table(v, "fault", _names(FaultProfile)))
     if name == "actuator":

@@ -220,7 +220,7 @@ def test_a_sweep_over_noise_and_params_hands_its_specs_over_with_the_same_rows()
 
 
 def test_a_bad_point_of_a_spec_sweep_is_refused_with_its_field() -> None:
-    base = pt.Scenario.paper(t_end=0.3)
+    base = pt.Scenario.paper(t_end=1.0)  # WINDOWS end at 1 s
     study = pt.sweep(base, {"noise.sample_time": [0.01, 0.01234]})  # not whole steps of dt
     with pytest.raises(pt.InputError) as fast:
         pt.batch_metrics(study, WINDOWS, progress=False)

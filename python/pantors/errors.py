@@ -4,6 +4,9 @@ wording of the message."""
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
+from collections.abc import Iterator
 from typing import Any
 
 
@@ -56,12 +59,102 @@ class PlausibilityWarning(UserWarning):
         self.value = value
 
 
-def warn_implausible(findings: list[tuple[str, float, str]], stacklevel: int = 3) -> None:
-    """Issues one PlausibilityWarning per (field, value, message) the core found."""
+def user_stacklevel() -> int:
+    """The ``stacklevel`` that points a warning issued by this function's caller at the user's
+    line: the first frame outside pantors and the machinery it runs through (``contextlib``,
+    ``dataclasses.replace`` and the generated ``__init__``, which runs in the globals of the
+    class's module)."""
+    import sys
+
+    frame = sys._getframe(1)
+    level = 1
+    while frame is not None and _internal(frame.f_globals.get("__name__", "")):
+        frame, level = frame.f_back, level + 1  # type: ignore[assignment]
+    return level
+
+
+def _internal(module: str) -> bool:
+    return module in ("pantors", "dataclasses", "contextlib") or module.startswith("pantors.")
+
+
+class _Findings:
+    """The plausibility findings of a batch: per (field, kind of slip), the scenarios that had
+    one and the first finding as the example."""
+
+    def __init__(self) -> None:
+        self.scenarios = 0
+        self.current: list[tuple[str, float, str]] = []
+        self.kinds: dict[tuple[str, str], tuple[int, tuple[str, float, str]]] = {}
+
+    def add(self, findings: list[tuple[str, float, str]]) -> None:
+        self.current.extend(findings)
+
+    def next_scenario(self) -> None:
+        """The findings added since the last call belong to one more scenario."""
+        self.scenarios += 1
+        seen = set()
+        for finding in self.current:
+            key = (finding[0], _slip(finding[2]))
+            if key in seen:
+                continue
+            seen.add(key)
+            count, example = self.kinds.get(key, (0, finding))
+            self.kinds[key] = (count + 1, example)
+        self.current = []
+
+
+def _slip(message: str) -> str:
+    """The kind of slip a core message names: its text after "is outside the usual lo..hi: ",
+    with the numbers taken out (they are the value's)."""
+    import re
+
+    return re.sub(r"[-+]?\d[\d.e+-]*", "#", message.partition(": ")[2])
+
+
+#: The findings of the batch running now in this thread, if any (``batch_warnings``).
+_batch: contextvars.ContextVar[_Findings | None] = contextvars.ContextVar("pantors_batch",
+                                                                          default=None)
+
+
+def warn_implausible(findings: list[tuple[str, float, str]]) -> None:
+    """Issues one PlausibilityWarning per (field, value, message) the core found, pointed at the
+    user's line; inside ``batch_warnings`` they are kept for its summary."""
     import warnings
 
+    if not findings:
+        return
+    batch = _batch.get()
+    if batch is not None:
+        batch.add(findings)
+        return
+    level = user_stacklevel()
     for field, value, message in findings:
-        warnings.warn(PlausibilityWarning(field, value, message), stacklevel=stacklevel)
+        warnings.warn(PlausibilityWarning(field, value, message), stacklevel=level)
+
+
+@contextlib.contextmanager
+def batch_warnings() -> Iterator[_Findings]:
+    """Inside, plausibility findings are gathered (call ``.next_scenario()`` after each scenario
+    is built); on leaving, one PlausibilityWarning per field and kind of slip says how many
+    scenarios had it, the slip, and the first scenario's value, pointed at the user's line. A
+    batch nested in another reports to the outer one."""
+    import warnings
+
+    outer = _batch.get()
+    if outer is not None:
+        yield outer
+        return
+    found = _Findings()
+    token = _batch.set(found)
+    try:
+        yield found
+    finally:
+        _batch.reset(token)
+    level = user_stacklevel()
+    for (field, _), (count, (_, value, message)) in found.kinds.items():
+        warnings.warn(PlausibilityWarning(
+            field, value, f"{count} of {found.scenarios} scenarios: {field} is implausible, "
+            f"e.g. {message}"), stacklevel=level)
 
 
 def require(module: str, extra: str, what: str) -> Any:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -79,6 +80,19 @@ def _perturbed(base: Scenario, rng: np.random.Generator, spread: float) -> Scena
     return base.replace(params=p.replace(**changes))
 
 
+class _Sized:
+    """`n` items made by `make()` as they are consumed, with a len() (for the progress bar)."""
+
+    def __init__(self, n: int, make: Callable[[], Iterator[Any]]) -> None:
+        self.n, self.make = n, make
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __iter__(self) -> Iterator[Any]:
+        return self.make()
+
+
 def run_monte_carlo(base: Scenario, controllers: dict[str, Controller], runs: int, *,
                     window: tuple[float, float], seed: int = 0, params_spread: float = 0.0,
                     workers: int | None = None, progress: bool = True) -> MonteCarloResult:
@@ -91,15 +105,23 @@ def run_monte_carlo(base: Scenario, controllers: dict[str, Controller], runs: in
     if spread >= 1.0:
         raise InputError("params_spread", params_spread,
                          f"params_spread must be < 1, got {params_spread!r}")
-    rng = np.random.default_rng(check.integer("seed", seed, 0))
+    master = check.integer("seed", seed, 0)
     seeds = [seed + i for i in range(n)]
-    plants = [_perturbed(base, rng, spread).replace(noise=base.noise.replace(seed=s))
-              for s in seeds]
     names = list(controllers)
     t_from, t_to = window
-    labelled = [({"controller": name, "seed": sc.noise.seed}, sc.replace(
-        controller=controllers[name])) for name in names for sc in plants]
-    rows = batch_metrics(labelled, (t_from, t_to), workers=workers, progress=progress).rows
+
+    def labelled() -> Iterator[tuple[dict[str, Any], Scenario]]:
+        # Built as batch_metrics consumes them, so an implausible plant is warned about once
+        # for the whole batch; every controller draws the same plants from the same seed.
+        for name in names:
+            rng = np.random.default_rng(master)
+            for s in seeds:
+                sc = _perturbed(base, rng, spread)
+                yield {"controller": name, "seed": s}, sc.replace(
+                    noise=base.noise.replace(seed=s), controller=controllers[name])
+
+    rows = batch_metrics(_Sized(len(names) * n, labelled), (t_from, t_to), workers=workers,
+                         progress=progress).rows
     metrics: dict[str, list[Metrics | None]] = {}
     fields = [f.name for f in dataclasses.fields(Metrics) if f.name not in ("t_from", "t_to")]
     for i, name in enumerate(names):

@@ -10,8 +10,14 @@ from . import _core
 from ._spec import ParamsSpec
 from .errors import InputError, warn_implausible
 
+
+class _DefaultSpeed(float):
+    """The default of `speed`, told apart by identity from a speed the caller gives (even an
+    equal 100.0), so that `speed` and `speed_kmh` given together are refused."""
+
+
 #: The default train speed [m/s] (360 km/h).
-_DEFAULT_SPEED = 100.0
+_DEFAULT_SPEED = _DefaultSpeed(100.0)
 
 
 def _paper_deltas() -> tuple[float, ...]:
@@ -61,7 +67,7 @@ class PantographParams:
 
     def __post_init__(self, speed_kmh: float | None) -> None:
         if speed_kmh is not None:
-            if self.speed != _DEFAULT_SPEED:
+            if self.speed is not _DEFAULT_SPEED:
                 raise InputError("speed_kmh", speed_kmh, "give speed [m/s] or speed_kmh, not "
                                  f"both (speed={self.speed!r}, speed_kmh={speed_kmh!r})")
             if isinstance(speed_kmh, bool) or not isinstance(speed_kmh, (int, float)):
@@ -70,7 +76,7 @@ class PantographParams:
             object.__setattr__(self, "speed", speed_kmh / 3.6)
         # The core checks (types and values); then the fields are stored as the core read them.
         # What is possible but implausible (a slip of unit) is warned about.
-        warn_implausible(_core.check_params(self.to_core()), stacklevel=4)
+        warn_implausible(_core.check_params(self.to_core()))
         for name in ("m1", "b1", "k1", "m2", "b2", "kc0", "kc1", "bc0", "bc1", "speed",
                      "span_length"):
             object.__setattr__(self, name, float(getattr(self, name)))

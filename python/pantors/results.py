@@ -148,8 +148,21 @@ class SimResult:
     def contact_force_filtered(self) -> Array:
         """The contact force through the standards' 20 Hz low-pass (the core's 4th-order
         Butterworth, causal, started at the first sample's value) [N], (N,)."""
-        dt = float(self.time[1] - self.time[0]) if len(self) > 1 else self.scenario.dt
-        return _core.low_pass(self.contact_force, dt)
+        sc = self.scenario
+        interval = float(self.time[1] - self.time[0]) if len(self) > 1 else sc.dt
+        try:
+            return _core.low_pass(self.contact_force, interval)
+        except InputError as err:
+            if err.field != "sample_time":
+                raise
+            # The core's rule (the cut-off below the Nyquist frequency), in the user's fields.
+            limit = 0.5 / _core.CONTACT_FORCE_CUTOFF_HZ
+            raise InputError("record_every", sc.record_every, (
+                f"the {_core.CONTACT_FORCE_CUTOFF_HZ:g} Hz filter of the contact force needs "
+                f"samples less than {limit:g} s apart, but dt * record_every = "
+                f"{sc.dt:g} s * {sc.record_every} = {sc.dt * sc.record_every:g} s: lower "
+                "record_every or dt"
+            )) from None
 
     def metrics(self, t_from: float = 0.0, t_to: float | None = None, *,
                 filtered: bool = False) -> Metrics:
@@ -159,8 +172,8 @@ class SimResult:
         low-passed force (``contact_force_filtered``), as EN 50317 / EN 50318 evaluate it; the
         loss of contact stays that of the raw C x. The filter runs over the whole run, so the
         window sees no start-up transient of its own."""
-        start = check.finite("t_from", t_from)
-        end = float(self.time[-1]) if t_to is None else check.finite("t_to", t_to)
+        start, end = check.window(t_from, float(self.time[-1]) if t_to is None else t_to,
+                                  t_end=self.scenario.t_end)
         if not isinstance(filtered, bool):
             raise InputError("filtered", filtered, f"filtered must be a bool, got {filtered!r}")
         force_values = self.contact_force_filtered if filtered else self.contact_force

@@ -82,7 +82,7 @@ class Scenario:
             raise InputError("controller", self.controller, "controller must be Passive, "
                              f"FixedGain, PI or AdaptiveFtc, got {type(self.controller).__name__}")
         # The core checks every field and their relations (steps, noise hold, recording budget).
-        warn_implausible(_core.check_scenario(self.to_core()), stacklevel=4)
+        warn_implausible(_core.check_scenario(self.to_core()))
         object.__setattr__(self, "reference", float(self.reference))
         object.__setattr__(self, "x0", tuple(float(v) for v in self.x0))
         object.__setattr__(self, "t_end", float(self.t_end))

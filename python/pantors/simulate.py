@@ -8,7 +8,7 @@ from collections.abc import Iterable, Sequence
 
 from . import _checks as check
 from . import _core
-from .errors import BatchInterrupted, InputError
+from .errors import BatchInterrupted, InputError, batch_warnings
 from .results import SimResult
 from .scenario import Scenario
 
@@ -74,11 +74,13 @@ def simulate_batch(scenarios: Sequence[Scenario], workers: int | None = None,
         raise InputError("scenarios", scenarios,
                          f"scenarios must be a sequence of Scenario, got {scenarios!r}")
     items: list[Scenario] = []
-    for i, sc in enumerate(scenarios):
-        if not isinstance(sc, Scenario):
-            raise InputError(f"scenarios[{i}]", sc,
-                             f"scenarios[{i}] must be a Scenario, got {type(sc).__name__}")
-        items.append(sc)
+    with batch_warnings() as findings:  # scenarios built lazily: one summary per kind
+        for i, sc in enumerate(scenarios):
+            if not isinstance(sc, Scenario):
+                raise InputError(f"scenarios[{i}]", sc,
+                                 f"scenarios[{i}] must be a Scenario, got {type(sc).__name__}")
+            items.append(sc)
+            findings.next_scenario()
     n_workers = default_workers() if workers is None else check.integer(
         "workers", workers, 1, MAX_WORKERS)
     size = 4 * n_workers if chunk is None else check.integer("chunk", chunk, 1)

@@ -29,7 +29,7 @@ import numpy as np
 from . import _checks as check
 from . import _core
 from ._spec import ScenarioSpec
-from .errors import BatchInterrupted, InputError
+from .errors import BatchInterrupted, InputError, batch_warnings
 from .scenario import Scenario
 from .simulate import MAX_WORKERS, default_workers
 
@@ -77,12 +77,18 @@ def _windows(window: Windows) -> tuple[list[str | None], list[tuple[float, float
 
 
 def _pair(field: str, w: object) -> tuple[float, float]:
-    if not isinstance(w, Sequence) or isinstance(w, str) or len(w) != 2:
-        raise InputError(field, w, f"{field} must be (t_from, t_to) in s, got {w!r}")
-    a, b = check.finite(f"{field}.t_from", w[0]), check.finite(f"{field}.t_to", w[1])
-    if b < a:
-        raise InputError(f"{field}.t_to", b, f"{field}.t_to must be >= t_from = {a!r}, got {b!r}")
-    return a, b
+    return check.window_pair(field, w)
+
+
+def _check_ends(names: list[str | None], pairs: list[tuple[float, float]], specs: list[Any],
+                first: int) -> None:
+    """Every window ends by the t_end of every scenario (``check.window``'s rule)."""
+    latest = max(b for _, b in pairs)
+    for i, spec in enumerate(specs):
+        if spec["t_end"] < latest:
+            for name, (a, b) in zip(names, pairs, strict=True):
+                check.window(a, b, field="window" if name is None else f"window[{name!r}]",
+                             t_end=spec["t_end"], run=f"scenario {first + i}")
 
 
 #: Reads a window's metrics in METRIC_NAMES order.
@@ -350,13 +356,19 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
     def chunks() -> Iterator[tuple[int, list[Labels], list[Any]]]:
         if fast is not None:
             for index in itertools.count():
-                points = list(itertools.islice(fast, size))
+                points = []
+                for point in itertools.islice(fast, size):
+                    points.append(point)
+                    findings.next_scenario()
                 if not points:
                     return
                 yield index, [lab for lab, _ in points], [spec for _, spec in points]
         it = iter(scenarios)
         for index in itertools.count():
-            items = list(itertools.islice(it, size))
+            items = []
+            for x in itertools.islice(it, size):
+                items.append(x)
+                findings.next_scenario()  # the warnings of building x are x's
             if not items:
                 return
             labelled = [_labelled(x, next(counter)) for x in items]
@@ -375,35 +387,39 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
         if bar is not None:
             bar.update(len(done))
 
+    first = 0
     try:
-        for index, labels, specs in chunks():
-            # The chunk's identity matters only to a checkpoint (hashing costs ~50 us a scenario).
-            digest = "" if ckpt is None else _digest(specs, pairs)
-            saved = None if ckpt is None else ckpt.rows(index, digest)
-            if saved is not None:
-                rows.extend(saved)
-                if bar is not None:
-                    bar.update(len(saved))
-                continue
-            if executor is None:
-                try:
-                    raws = run_chunk(specs, pairs, n_workers, trace_every)
-                except KeyboardInterrupt as exc:
-                    partial = getattr(exc, "partial_results", [])
-                    done = [None if raw is None else _row(lab, raw, columns)
-                            for lab, raw in zip(labels, partial, strict=False)]
-                    raise BatchInterrupted([*rows, *done]) from exc
-                finish(index, digest, labels, raws)
-            else:
-                # Keep a bounded number of chunks in flight: memory stays flat.
-                pending.append((index, digest, labels,
-                                executor.submit(run_chunk, specs, pairs, n_workers,
-                                                trace_every)))
-                if len(pending) >= 2 * n_workers:
-                    i, d, lab, fut = pending.pop(0)
-                    finish(i, d, lab, fut.result())
-        for i, d, lab, fut in pending:
-            finish(i, d, lab, fut.result())
+        with batch_warnings() as findings:  # one summary per kind of implausible value
+            for index, labels, specs in chunks():
+                _check_ends(names, pairs, specs, first)
+                first += len(specs)
+                # The chunk's identity matters only to a checkpoint (hashing: ~50 us a scenario).
+                digest = "" if ckpt is None else _digest(specs, pairs)
+                saved = None if ckpt is None else ckpt.rows(index, digest)
+                if saved is not None:
+                    rows.extend(saved)
+                    if bar is not None:
+                        bar.update(len(saved))
+                    continue
+                if executor is None:
+                    try:
+                        raws = run_chunk(specs, pairs, n_workers, trace_every)
+                    except KeyboardInterrupt as exc:
+                        partial = getattr(exc, "partial_results", [])
+                        done = [None if raw is None else _row(lab, raw, columns)
+                                for lab, raw in zip(labels, partial, strict=False)]
+                        raise BatchInterrupted([*rows, *done]) from exc
+                    finish(index, digest, labels, raws)
+                else:
+                    # Keep a bounded number of chunks in flight: memory stays flat.
+                    pending.append((index, digest, labels,
+                                    executor.submit(run_chunk, specs, pairs, n_workers,
+                                                    trace_every)))
+                    if len(pending) >= 2 * n_workers:
+                        i, d, lab, fut = pending.pop(0)
+                        finish(i, d, lab, fut.result())
+            for i, d, lab, fut in pending:
+                finish(i, d, lab, fut.result())
     except KeyboardInterrupt as exc:
         if isinstance(exc, BatchInterrupted):
             raise

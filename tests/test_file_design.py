@@ -83,3 +83,26 @@ def test_the_file_reference_is_current_and_names_every_key() -> None:
                 continue
             line = next(ln for ln in text.splitlines() if ln.startswith(f"| `{f.name}` |"))
             assert line.count("|") - line.count("\\|") == 4 and not line.endswith("|  |"), line
+
+
+def test_the_hand_written_example_file_is_the_paper_scenario() -> None:
+    path = Path(__file__).resolve().parents[1] / "examples" / "files" / "adaptive_paper.toml"
+    assert pt.Scenario.from_toml(path).to_toml() == pt.Scenario.paper().to_toml()
+
+
+def test_a_metrics_batch_of_10000_scenarios_stays_small_and_loads_no_solver() -> None:
+    """Memory stays flat: 10,000 metrics-only scenarios peak well under 200 MB, and neither
+    cvxpy nor (through it) JAX is imported on the way (the paper design is data)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import resource, sys, pantors as pt\n"
+        "short = pt.Scenario.paper(t_end=0.05, fault=pt.FaultProfile.step(0.02, 0.5))\n"
+        "pt.batch_metrics(pt.sweep(short, {'noise.seed': range(10_000)}), (0.01, 0.05),\n"
+        "                 progress=False)\n"
+        "assert not [m for m in ('cvxpy', 'jax') if m in sys.modules]\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)\n")
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                         text=True)
+    assert float(out.stdout.split()[-1]) <= 200.0

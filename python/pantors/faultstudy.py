@@ -157,17 +157,71 @@ def run_fault_study(out: Path, seeds: int = 3, workers: int | None = None,
     (out / "study.ckpt").unlink()
     summary = out / "summary.md"
     summary.write_text(summary_markdown(table))
-    table.plot(out / "figures", metrics=("std", "loss_of_contact_pct", "u_rms"))
+    write_figures(table, out / "figures")
     return table, summary
+
+
+def _design_names(df: Any) -> Any:
+    """Each row's LMI design as "scale / weights" ("-" for the baselines)."""
+    return np.where(df["design weights"] == "-", "-",
+                    df["design scale"].map(lambda s: f"{s:g}") + " / " + df["design weights"])
+
+
+#: The metrics of the study's figures, in both windows.
+FIGURE_METRICS = ("std", "loss_of_contact_pct", "u_rms")
+
+
+def write_figures(table: BatchMetrics, out: Path) -> list[Path]:
+    """The study's figures into `out`, for each of FIGURE_METRICS in both windows. No figure
+    pools designs: the ten LMI designs do not behave alike, and one "adaptive FTC" box over all
+    of them would hide the best one behind the worst.
+
+    - ``distribution_<metric>.png``: one box per controller and design, each over every fault
+      and seed (the title says so);
+    - ``heatmap_<metric>.png``: the median over seeds per fault (rows) and controller and
+      design (columns), written in the cells;
+    - ``<metric>_vs_design_scale.png`` (with more than one scale): one panel per fault, one line
+      per controller and weight set, median and 5-95 % band over seeds.
+    """
+    from . import plots
+
+    df = table.to_pandas()
+    design = _design_names(df)
+    df["fault"] = df["fault"] + ": " + df["severity"]
+    df["design"] = design
+    df["controller, design"] = np.where(design == "-", df["controller"],
+                                        df["controller"] + " " + design)
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+
+    def keep(fig: Any, name: str) -> None:
+        path = out / plots.file_name(name)
+        plots.save(fig, path)
+        plots.plt.close(fig)
+        files.append(path)
+
+    lmi = df[df["design weights"] != "-"]
+    for window in ("after", "before"):
+        for metric in FIGURE_METRICS:
+            col = f"{window}.{metric}"
+            keep(plots.plot_study_distribution(df[["controller", "design", "fault", "seed", col]],
+                                               col, pool=["fault"]),
+                 f"distribution_{col}.png")
+            keep(plots.plot_study_heatmap(df[["controller, design", "fault", "seed", col]],
+                                          "controller, design", "fault", col),
+                 f"heatmap_{col}.png")
+            if lmi["design scale"].nunique() > 1:
+                keep(plots.plot_study_axis(
+                    lmi[["controller", "design scale", "design weights", "fault", "seed", col]],
+                    "design scale", col, facet="fault"), f"{col}_vs_design_scale.png")
+    return files
 
 
 def summary_markdown(table: BatchMetrics) -> str:
     """The answer: per fault, the median (over seeds) after-fault std, loss of contact and u
     RMS of each controller and design; and where adaptation beats its own fixed gain."""
     df = table.to_pandas()
-    df["design"] = np.where(df["design weights"] == "-", "-",
-                            df["design scale"].map(lambda s: f"{s:g}") + " / "
-                            + df["design weights"])
+    df["design"] = _design_names(df)
     keys = ["fault", "severity", "controller", "design"]
     med = df.groupby(keys, sort=False)[["after.std", "after.loss_of_contact_pct",
                                         "after.u_rms", "diverged"]].median()

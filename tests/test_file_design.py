@@ -97,12 +97,14 @@ def test_a_metrics_batch_of_10000_scenarios_stays_small_and_loads_no_solver() ->
     import sys
 
     code = (
-        "import resource, sys, pantors as pt\n"
+        "import sys, pantors as pt\n"
         "short = pt.Scenario.paper(t_end=0.05, fault=pt.FaultProfile.step(0.02, 0.5))\n"
         "pt.batch_metrics(pt.sweep(short, {'noise.seed': range(10_000)}), (0.01, 0.05),\n"
         "                 progress=False)\n"
         "assert not [m for m in ('cvxpy', 'jax') if m in sys.modules]\n"
-        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)\n")
+        # VmHWM, not getrusage: ru_maxrss keeps the forking parent's (pytest's) peak.
+        "hwm = next(ln for ln in open('/proc/self/status') if ln.startswith('VmHWM'))\n"
+        "print(int(hwm.split()[1]) / 1024)\n")
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
                          text=True)
     assert float(out.stdout.split()[-1]) <= 200.0

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from . import en50318, fe
+from . import en50318, fe, plots
 from .faults import FaultProfile
 from .reproduce import paper_runs
 from .scenario import Scenario
@@ -120,13 +120,21 @@ def _plot(results: dict[str, fe.RunResult], x_fault: float, path: Path) -> None:
     plt.close(fig)
 
 
-def _plot_command(results: dict[str, fe.RunResult], x_fault: float, path: Path) -> None:
+def _plot_command(results: dict[str, fe.RunResult], x_fault: float, x_start: float,
+                  path: Path) -> None:
+    """The delivered force along the passage; the y axis fits it from `x_start` [m] on when the
+    start-up from x0 before would flatten the rest, and the figure says what it leaves off."""
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(10, 3.6))
-    for name, res in results.items():
-        if res.applied is not None:
-            ax.plot(res.position, res.applied, lw=0.7, label=name)
+    fig, ax = plt.subplots(figsize=(10, 3.8))
+    traces = [(name, res.position, res.applied) for name, res in results.items()
+              if res.applied is not None]
+    for name, x, values in traces:
+        ax.plot(x, values, lw=0.7, label=name)
+    fitted = plots.fit_past_start(ax, traces, x_start)
+    plots.flag_off_scale(ax, traces, "N", of="of the passage",
+                         head=f"axes fit the passage from {x_start:.0f} m on (the start-up from "
+                         "x0 before leaves them)" if fitted else "")
     ax.axvline(x_fault, color="tab:red", ls="--", lw=1.0, label="fault starts")
     ax.set_xlabel("position from the first support [m]")
     ax.set_ylabel("delivered force rho u + f [N]")
@@ -166,5 +174,5 @@ def reproduce_fe(out: Path, seed: int = 0, progress: bool = True,
     figure = out / "contact_force_fe.png"
     _plot(results, speed * t_fault, figure)
     effort = out / "command_fe.png"
-    _plot_command(results, speed * t_fault, effort)
+    _plot_command(results, speed * t_fault, speed * plots.START_UP, effort)
     return FeReproduction(results, rows, [table, figure, effort], time.perf_counter() - start)

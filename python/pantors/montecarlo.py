@@ -139,14 +139,14 @@ def plot_monte_carlo(mc: MonteCarloResult, path: Path) -> Path:
 
     fig, axes = plots.plt.subplots(1, 2, figsize=(11, 4.5))
     names = list(mc.metrics)
-    for ax, field, label in zip(axes, ("mean", "std"), ("mean F_c [N]", "std of F_c [N]"),
-                                strict=True):
+    for ax, field in zip(axes, ("mean", "std"), strict=True):
         data = [[getattr(m, field) for m in mc.metrics[n] if m is not None] for n in names]
-        ax.boxplot(data, tick_labels=names)
-        ax.set_ylabel(label)
+        ax.boxplot(data, tick_labels=[plots.display_name(n) for n in names])
+        ax.set_ylabel(f"{field} of F_c [{plots.UNITS[field]}]")
         ax.grid(alpha=0.3)
         ax.tick_params(axis="x", labelrotation=15)
-    axes[0].axhline(100.0, color="k", ls="--", lw=1)
+    axes[0].axhline(100.0, color="k", ls="--", lw=1, label="reference 100 N")
+    axes[0].legend(fontsize=8)
     spread = 100 * mc.params_spread
     fig.suptitle(f"Monte Carlo: {len(mc.seeds)} runs per controller, window "
                  f"{mc.window[0]:g}-{mc.window[1]:g} s, plant spread +/-{spread:g} %")

@@ -9,6 +9,8 @@ a different seed is checked to give different arrays, so the comparisons can fai
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -123,3 +125,23 @@ def test_recorded_noise_is_the_documented_stream() -> None:
     held = sc.noise.samples(sc.n_steps // per_sample + 1)
     k = np.arange(len(res))
     assert res.omega.tobytes() == held[k // per_sample].tobytes()
+
+
+def test_the_same_bits_whatever_maths_variant_the_cpu_picks() -> None:
+    """glibc picks its exp (and sin, log) by CPU: FMA/AVX2 variants or plain SSE2. The Python
+    build runs the core's transcendental functions on libm (feature libm-maths), so a run is
+    the same on every x86-64 machine: here the glibc variants are switched off for a
+    subprocess, and the saturated, chaotic realistic-actuator run must not move by one bit."""
+    import subprocess
+    import sys
+
+    code = ("import sys, hashlib, pantors as pt\n"
+            "sc = pt.Scenario.paper(actuator=pt.Actuator.realistic())\n"
+            "r = pt.simulate(sc)\n"
+            "print(hashlib.sha256(r.states.tobytes() + r.contact_force.tobytes()).hexdigest())\n")
+    env = dict(os.environ, GLIBC_TUNABLES="glibc.cpu.hwcaps=-AVX2,-FMA,-AVX,-AVX512F,-FMA4")
+    plain = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                           text=True, env=env).stdout
+    here = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                          text=True).stdout
+    assert plain == here

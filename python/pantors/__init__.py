@@ -5,25 +5,35 @@ RK4; this package holds the scenario dataclasses, the LMI design of Lemma 2 (cvx
 results, plots and the ``pantors`` command. SI units throughout.
 """
 
-from . import _core
-from .actuator import Actuator
-from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
-from .errors import BatchInterrupted, InputError, PlausibilityWarning
-from .faults import FaultProfile
-from .lmi import (
-    LmiDesign,
-    LmiInfeasibleError,
-    design_lmi,
-    max_feasible_uncertainty_scale,
-    robustness_report,
-)
-from .model import plant_matrices, plant_statespace
-from .noise import Noise
-from .params import PantographParams
-from .results import Metrics, SimResult
-from .scenario import Scenario
-from .simulate import DivergenceWarning, simulate, simulate_batch
-from .study import BatchMetrics, Traces, batch_metrics, monte_carlo, sweep
+# The names below load on first use (PEP 562): `import pantors` itself imports nothing heavy, so
+# the `pantors` command (pantors.cli) starts in a few milliseconds and handles Ctrl-C from its
+# first line, and a script pays only for what it uses.
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .actuator import Actuator
+    from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
+    from .errors import BatchInterrupted, InputError, PlausibilityWarning
+    from .faults import FaultProfile
+    from .lmi import (
+        LmiDesign,
+        LmiInfeasibleError,
+        design_lmi,
+        max_feasible_uncertainty_scale,
+        robustness_report,
+    )
+    from .model import plant_matrices, plant_statespace
+    from .noise import Noise
+    from .params import PantographParams
+    from .results import Metrics, SimResult
+    from .scenario import Scenario
+    from .simulate import DivergenceWarning, simulate, simulate_batch
+    from .study import BatchMetrics, Traces, batch_metrics, monte_carlo, sweep
+
+    __version__: str
 
 __all__ = [
     "PI",
@@ -58,4 +68,60 @@ __all__ = [
     "sweep",
 ]
 
-__version__: str = _core.__version__
+#: Where each public name lives.
+_EXPORTS = {
+    "PI": "controllers",
+    "Actuator": "actuator",
+    "AdaptiveFtc": "controllers",
+    "AdaptiveGains": "controllers",
+    "BatchInterrupted": "errors",
+    "BatchMetrics": "study",
+    "DivergenceWarning": "simulate",
+    "FaultProfile": "faults",
+    "FixedGain": "controllers",
+    "InputError": "errors",
+    "LmiDesign": "lmi",
+    "LmiInfeasibleError": "lmi",
+    "Metrics": "results",
+    "Noise": "noise",
+    "PantographParams": "params",
+    "Passive": "controllers",
+    "PlausibilityWarning": "errors",
+    "Scenario": "scenario",
+    "SimResult": "results",
+    "Traces": "study",
+    "batch_metrics": "study",
+    "design_lmi": "lmi",
+    "max_feasible_uncertainty_scale": "lmi",
+    "monte_carlo": "study",
+    "plant_matrices": "model",
+    "plant_statespace": "model",
+    "robustness_report": "lmi",
+    "simulate": "simulate",
+    "simulate_batch": "simulate",
+    "sweep": "study",
+}
+
+
+def __getattr__(name: str) -> Any:
+    """A public name (imported from its module on first use), ``__version__`` (the core's), or
+    a submodule (``pantors.study``)."""
+    if name == "__version__":
+        from ._core import __version__
+
+        return __version__
+    module = _EXPORTS.get(name)
+    if module is not None:
+        value = getattr(importlib.import_module(f".{module}", __name__), name)
+        globals()[name] = value
+        return value
+    try:
+        return importlib.import_module(f".{name}", __name__)
+    except ModuleNotFoundError as err:
+        if err.name != f"{__name__}.{name}":
+            raise
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_EXPORTS, "__version__"})

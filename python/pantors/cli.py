@@ -1,37 +1,128 @@
 """The `pantors` command."""
 
+# This module imports nothing heavy at its top: `import pantors.cli` (the console script's first
+# line) stays a few milliseconds, and main() imports the rest where a Ctrl-C is handled.
 from __future__ import annotations
 
-import argparse
+import contextlib
+import importlib
 import sys
-from collections.abc import Sequence
-from pathlib import Path
+from collections.abc import Callable, Iterator, Sequence
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from .errors import InputError
+
+if TYPE_CHECKING:
+    import argparse
+    from pathlib import Path
 
 #: Exit status after Ctrl-C, as a shell reports a command ended by SIGINT (128 + 2).
 EXIT_INTERRUPTED = 130
 #: Exit status of a usage error (argparse's own).
 EXIT_USAGE = 2
+#: Exit status when the work was done but its result could not be written, or a check failed.
+EXIT_FAILED = 1
+#: How long `pantors batch --dask` waits for the scheduler [s].
+DASK_TIMEOUT = 5.0
+#: The start-up `pantors run`'s figure leaves out [s], as `pantors reproduce`'s figures do.
+FIGURE_START = 0.5
+
+_T = TypeVar("_T")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of `pantors`: 0 on success, 2 on bad input (a one-line message, no
-    traceback), 130 after Ctrl-C."""
-    parser = _parser()
-    args = parser.parse_args(argv)
+    traceback), 130 after Ctrl-C at any moment, imports included."""
+    parser = None
     try:
-        return _run(args)
+        with _warnings_on_one_line():
+            with _interrupts_held():
+                _import_core()
+                parser = _parser()
+                args = parser.parse_args(argv)
+                for module in _MODULES[args.command]:
+                    with contextlib.suppress(ImportError):  # said by the command if needed
+                        importlib.import_module(module)
+            return _run(args)
     except KeyboardInterrupt:
         print("pantors: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except InputError as err:
-        parser.print_usage(sys.stderr)
+        if parser is not None:
+            parser.print_usage(sys.stderr)
         print(f"pantors: error: {err}", file=sys.stderr)
         return EXIT_USAGE
 
 
+#: The modules each command uses, imported by main() while a Ctrl-C is held.
+_MODULES = {
+    "reproduce": ("pantors.reproduce", "pantors.fe_reproduce", "pantors.plots", "tqdm.auto"),
+    "montecarlo": ("pantors.montecarlo", "pantors.reproduce", "pantors.plots", "tqdm.auto"),
+    "run": ("pantors.scenario", "pantors.simulate", "pantors.en50367", "pantors.plots"),
+    "batch": ("pantors.files", "pantors.study", "pantors.plots", "pandas", "tqdm.auto"),
+    "study": ("pantors.faultstudy", "pantors.plots", "pandas", "tqdm.auto", "cvxpy"),
+    "validate": ("pantors.en50318", "pantors.fe", "pantors.plots"),
+}
+
+
+@contextlib.contextmanager
+def _interrupts_held() -> Iterator[None]:
+    """A Ctrl-C inside the block is held until the block ends, then raised as a
+    KeyboardInterrupt. Inside an import an interrupt can surface as another error (numpy's
+    ImportError, a RuntimeError from ``__set_name__``, a panic of the core's start-up), so the
+    command imports what it needs in such a block."""
+    import signal
+
+    caught: list[int] = []
+    try:
+        previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    except ValueError:  # not the main thread, which alone receives signals
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
+
+
+def _import_core() -> None:
+    """numpy, then the core (whose module start-up imports numpy itself)."""
+    import numpy  # noqa: F401
+
+    from . import _core  # noqa: F401
+
+
+@contextlib.contextmanager
+def _warnings_on_one_line() -> Iterator[None]:
+    """Warnings print as one line, ``pantors: warning: ...``, without the source line a
+    command's user has no use for."""
+    import warnings
+
+    def show(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+             file: object = None, line: str | None = None) -> None:
+        print(f"pantors: warning: {message}", file=sys.stderr)
+
+    with warnings.catch_warnings():
+        warnings.showwarning = show
+        yield
+
+
+def _read(what: str, path: Path, read: Callable[[Path], _T]) -> _T:
+    """`read(path)`, with a file that cannot be read refused in one line naming it."""
+    try:
+        return read(path)
+    except (OSError, UnicodeDecodeError) as err:
+        reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
+        raise InputError(what, str(path), f"cannot read the {what} file {path}: "
+                         f"{reason}") from None
+
+
 def _parser() -> argparse.ArgumentParser:
+    import argparse
+    from pathlib import Path
+
     from . import __version__
 
     parser = argparse.ArgumentParser(prog="pantors", description=__doc__)
@@ -99,6 +190,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="time step [s] (default: the run settings', 1e-4 s)")
     val.add_argument("--out", type=Path, default=None, metavar="DIR",
                      help="also write the table, the JSON and the figures (PNG) into DIR")
+    val.add_argument("--report-only", action="store_true",
+                     help="exit 0 even when figures are out of range (default: exit 1 then)")
     return parser
 
 
@@ -118,7 +211,7 @@ def _run_validate(args: argparse.Namespace) -> int:
     statics = el.summary(val.catenary)
     print(statics, file=log)
     if args.out is None:
-        return 0
+        return _validation_status(val, args.report_only)
     args.out.mkdir(parents=True, exist_ok=True)
     files = [args.out / "en50318.md", args.out / "en50318.json",
              args.out / "contact_force.png", args.out / "elasticity.png"]
@@ -127,24 +220,46 @@ def _run_validate(args: argparse.Namespace) -> int:
     plots.plt.close(plots.plot_en50318_contact_force(val, files[2]))
     plots.plt.close(plots.plot_elasticity(el, files[3]))
     print(f"wrote {', '.join(str(f) for f in files)}", file=log)
-    return 0
+    return _validation_status(val, args.report_only)
+
+
+def _validation_status(val: Any, report_only: bool) -> int:
+    """0 if every figure with a range lies in it (or with --report-only), else 1, said in a
+    line on stderr."""
+    verdicts = [ok for s in val.speeds.values() if (r := s.in_range) is not None
+                for ok in r.values()]
+    out = verdicts.count(False)
+    if out == 0:
+        return 0
+    print(f"pantors validate: {out} of {len(verdicts)} figures out of range"
+          + (" (--report-only: exit 0)" if report_only else " (exit 1; --report-only exits 0)"),
+          file=sys.stderr)
+    return 0 if report_only else EXIT_FAILED
 
 
 def _run_one(args: argparse.Namespace) -> int:
+    from . import _checks as check
     from . import plots
     from .scenario import Scenario
     from .simulate import simulate
 
-    sc = Scenario.from_toml(args.scenario)
+    sc = _read("scenario", args.scenario, Scenario.from_toml)
     a, b = args.window if args.window else (max(0.0, sc.t_end - 5.0), sc.t_end)
+    a, b = check.window(a, b, field="--window", t_end=sc.t_end, run="the scenario")
     res = simulate(sc)
     args.out.mkdir(parents=True, exist_ok=True)
     m = res.metrics(a, b)
+    # The start-up from x0 (the paper's frame 1 m off by default) would set the figure's scale.
+    t_min = FIGURE_START if sc.t_end > 2 * FIGURE_START else 0.0
+    trimmed = (f"; the first {t_min:g} s (start-up from x0 = "
+               f"[{', '.join(f'{v:g}' for v in sc.x0)}]) not shown" if t_min else "")
     text = (f"# pantors run {args.scenario}\n\nmetrics over {a:g}-{b:g} s: {m}\n\n"
-            + res.assess_en50367(a, b).markdown() + "\n")
+            + res.assess_en50367(a, b).markdown() + "\n\n"
+            + f"Figure: contact_force.png{trimmed}.\n")
     (args.out / "metrics.md").write_text(text)
     fig = plots.plot_contact_force({str(args.scenario.name): res}, args.out / "contact_force.png",
-                                   title=f"Contact force, {args.scenario.name}")
+                                   t_min=t_min,
+                                   title=f"Contact force, {args.scenario.name}{trimmed}")
     plots.plt.close(fig)
     print(text)
     print(f"wrote {args.out / 'metrics.md'} and {args.out / 'contact_force.png'}")
@@ -152,38 +267,79 @@ def _run_one(args: argparse.Namespace) -> int:
 
 
 def _run_batch(args: argparse.Namespace) -> int:
+    from . import _checks as check
     from .files import study_from_toml
     from .study import batch_metrics
 
-    study = study_from_toml(args.study)
-    if args.out.suffix not in (".parquet", ".csv"):
-        raise InputError("--out", str(args.out), f"--out must end in .parquet or .csv, got "
-                         f"{args.out}")
-    ckpt = args.out.with_name(args.out.name + ".ckpt")
+    # Everything that can be refused is refused before the study runs.
+    out = args.out
+    if out.suffix not in (".parquet", ".csv"):
+        raise InputError("--out", str(out), f"--out must end in .parquet or .csv, got {out}")
+    if out.suffix == ".parquet":
+        try:
+            with _interrupts_held():
+                import pyarrow  # noqa: F401
+        except ImportError:
+            raise InputError("--out", str(out), f"--out {out}: writing Parquet needs pyarrow, "
+                             "which is not installed (pip install 'pantors[parquet]'); or "
+                             f"write CSV: --out {out.with_suffix('.csv')}") from None
+    if out.is_dir():
+        raise InputError("--out", str(out), f"--out {out} is a directory; give a file name")
+    study = _read("study", args.study, study_from_toml)
+    for name, (a, b) in study.windows.items():  # batch_metrics checks every scenario's t_end
+        check.window(a, b, field=f"windows.{name}", t_end=study.base.t_end,
+                     run="the study's [scenario]")
+    ckpt = out.with_name(out.name + ".ckpt")
     if ckpt.exists() and not args.resume:
-        raise InputError("--resume", str(ckpt), f"{ckpt} holds an interrupted run of a study: "
-                         "pass --resume to go on from it, or delete it")
-    executor = None
-    if args.dask:
-        from .errors import require
-
-        distributed = require("distributed", "dask", "pantors batch --dask")
-        executor = distributed.Client(args.dask).get_executor()
-    print(f"pantors batch: {len(study.scenarios)} scenarios, windows "
-          + ", ".join(f"{k} {a:g}-{b:g} s" for k, (a, b) in study.windows.items()), flush=True)
-    table = batch_metrics(study.scenarios, study.windows, workers=args.workers,
-                          executor=executor, progress=not args.no_progress, checkpoint=ckpt)
-    if args.out.suffix == ".csv":
-        table.to_pandas().to_csv(args.out, index=False)
-    else:
-        table.to_parquet(args.out)
+        raise InputError("--resume", str(ckpt), f"{ckpt} holds the finished part of an "
+                         f"earlier run that did not write {out}: pass --resume to go on from "
+                         "it, or delete it")
+    client = _dask_client(args.dask) if args.dask else None
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        print(f"pantors batch: {len(study.scenarios)} scenarios, windows "
+              + ", ".join(f"{k} {a:g}-{b:g} s" for k, (a, b) in study.windows.items()),
+              flush=True)
+        table = batch_metrics(study.scenarios, study.windows, workers=args.workers,
+                              executor=None if client is None else client.get_executor(),
+                              progress=not args.no_progress, checkpoint=ckpt)
+    finally:
+        if client is not None:
+            client.close()
+    try:
+        if out.suffix == ".csv":
+            table.to_pandas().to_csv(out, index=False)
+        else:
+            table.to_parquet(out)
+    except (OSError, ImportError) as err:
+        print(f"pantors: error: the study ran ({len(table)} scenarios) but its table could not "
+              f"be written to {out}: {err}. Its rows are kept in {ckpt}: the same command with "
+              "--resume writes the table without running the study again", file=sys.stderr)
+        return EXIT_FAILED
     ckpt.unlink()
-    print(f"wrote {len(table)} rows to {args.out}")
+    print(f"wrote {len(table)} rows to {out}")
     plots_dir = args.plots or study.output.get("plots")
     if plots_dir:
         files = table.plot(plots_dir)
         print(f"wrote {len(files)} figures to {plots_dir}")
     return 0
+
+
+def _dask_client(address: str) -> Any:
+    """A client of the Dask scheduler at `address`, or a refusal within DASK_TIMEOUT s."""
+    try:
+        with _interrupts_held():
+            import distributed
+    except ImportError:
+        raise InputError("--dask", address, "--dask needs distributed: pip install "
+                         "'pantors[dask]'") from None
+    try:
+        return distributed.Client(address, timeout=DASK_TIMEOUT)
+    except Exception as err:  # noqa: BLE001 - whatever the address gives back, it is no scheduler
+        reason = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise InputError("--dask", address, f"--dask {address}: no Dask scheduler to use there "
+                         f"({type(err).__name__}: {reason}; waited at most {DASK_TIMEOUT:g} s)"
+                         ) from None
 
 
 def _run(args: argparse.Namespace) -> int:

@@ -5,8 +5,8 @@ Source: EN 50318:2002, "Railway applications - Current collection systems - Vali
 simulation of the dynamic interaction between pantograph and overhead contact line": a model of
 its reference catenary and pantograph must give statistics of the contact force, and the uplift
 at the steady arms, inside the ranges of its table, at 250 and 300 km/h. We could not consult
-the standard (it is licensed): the ranges below are as public papers quote them (issue 12 of
-this project), and so are the bundled data sets (``meta.verified = false`` in each).
+the standard (it is licensed): the ranges below are as public papers quote them, and so are
+the bundled data sets (``meta.verified = false`` in each).
 
 The evaluation of one passage (``evaluate``):
 
@@ -41,7 +41,7 @@ from .errors import InputError
 from .fe import DataSet, RunResult
 
 #: Where the ranges come from.
-SOURCE = "EN 50318:2002 reference ranges as quoted in public papers (issue 12); unverified"
+SOURCE = "EN 50318:2002 reference ranges as quoted in public papers; unverified"
 #: The evaluated quantities, in the order of the table.
 METRICS = ("mean", "std", "stat_max", "stat_min", "max", "min", "uplift_mm",
            "loss_of_contact_pct")

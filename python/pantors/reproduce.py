@@ -234,6 +234,24 @@ def _spread_intro(seeds: range) -> str:
             "controller; metrics only, through `batch_metrics`): median [5 %, 95 %].")
 
 
+def en50367_rows(results: dict[str, SimResult], window: tuple[float, float]
+                 ) -> list[dict[str, Any]]:
+    """What `en50367_table` shows, as data: per run, the 20 Hz filtered force's mean, sigma and
+    mean - 3 sigma over `window`, Fm and each criterion's verdict (None: diverged)."""
+    rows = []
+    for name, res in results.items():
+        row: dict[str, Any] = {"controller": name}
+        if res.diverged:
+            row.update(mean=None, sigma=None, mean_minus_3sigma=None, Fm=None, passed=None)
+        else:
+            a = res.assess_en50367(*window)
+            row.update(mean=a.metrics.mean, sigma=a.metrics.std,
+                       mean_minus_3sigma=a.metrics.stat_min, Fm=a.target_mean,
+                       passed={c.name: c.passed for c in a.criteria})
+        rows.append(row)
+    return rows
+
+
 def _describe(a: Actuator) -> str:
     lag = "" if a.time_constant is None else f", lag {a.time_constant:g} s"
     rate = "" if a.rate_max is None else f", {a.rate_max:g} N/s"
@@ -303,9 +321,11 @@ def metrics_payload(results: dict[str, SimResult], results_limited: dict[str, Si
         "seed": seed, "lmi_uncertainty_scale": design.uncertainty_scale,
         "windows": {"before_fault": PRE_FAULT, "after_fault": POST_FAULT},
         "rows": metrics_rows(results), "recovery": recovery_rows(results),
+        "en50367": en50367_rows(results, POST_FAULT),
         "realistic_actuator": {"actuator": REALISTIC_ACTUATOR.to_core(),
                                "rows": metrics_rows(results_limited),
-                               "recovery": recovery_rows(results_limited)}}
+                               "recovery": recovery_rows(results_limited),
+                               "en50367": en50367_rows(results_limited, POST_FAULT)}}
     if seeds > 0:
         payload["spread_seeds"] = {"first": spread_seeds.start, "count": len(spread_seeds),
                                    "quantiles": list(SPREAD_QUANTILES),

@@ -15,6 +15,7 @@ from . import plots
 from .actuator import Actuator
 from .controllers import PI, AdaptiveFtc, FixedGain, Passive
 from .en50367 import SOURCE
+from .errors import InputError
 from .paper import PAPER_R, paper_design
 from .results import SimResult
 from .scenario import Scenario
@@ -265,6 +266,8 @@ def reproduce(out: Path, seed: int = 0, progress: bool = True,
     what it made (`results`, `rows` and `recovery` are the ideal actuator's, as in the paper;
     the realistic variant is in the files). Beside seed `seed`'s tables it publishes the seed
     spread over seeds `seed` .. `seed + seeds - 1` (``seed_spread``; 0 skips it)."""
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 0:
+        raise InputError("seeds", seeds, f"--seeds must be a whole number >= 0, got {seeds!r}")
     start = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
     results, results_limited = paper_results(seed, progress)

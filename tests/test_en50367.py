@@ -36,7 +36,8 @@ def test_filter_refuses_samples_too_sparse_for_20_hz() -> None:
     res = pt.simulate(pt.Scenario(t_end=1.0, dt=1e-3, record_every=30))
     with pytest.raises(pt.InputError) as info:
         res.metrics(filtered=True)
-    assert info.value.field == "sample_time"
+    # Said in the fields the user wrote: dt * record_every = 0.03 s.
+    assert info.value.field == "record_every" and "dt" in str(info.value)
 
 
 def test_target_mean_force_is_en50367_for_ac_lines() -> None:

@@ -140,3 +140,34 @@ except KeyboardInterrupt:
     _no_panic(out)
     assert status == 7, out
     assert took < STOP_WITHIN, f"stopped {took:.2f} s after SIGINT"
+
+
+def _console_script() -> list[str]:
+    """The console script's own lines (``from pantors.cli import main``), under -S with the
+    test's sys.path: the environment's site hooks (.pth files) run before any line of the
+    package and are outside its reach, so the moments below fall in the package's start-up."""
+    return [sys.executable, "-S", "-c",
+            "import sys; from pantors.cli import main; sys.exit(main())"]
+
+
+def test_a_command_exits_130_on_ctrl_c_at_any_moment_of_its_start_up() -> None:
+    """From main's first line on a Ctrl-C ends the command with 130 and one line, whether it
+    lands in the imports (numpy, the core's start-up, matplotlib), the parser or the work."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    args = [*_console_script(), "montecarlo", "--runs", "2000", "--no-progress", "--out",
+            os.devnull + ".d"]
+    # When the package's first line runs: the interpreter's own start-up, measured.
+    started = time.monotonic()
+    subprocess.run([*_console_script()[:2], "-c", "import pantors.cli"], env=env, check=True)
+    startup = time.monotonic() - started
+    for delay in sorted({max(0.05, 1.5 * startup), 0.1, 0.2, 0.4, 1.0}):
+        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                env=env)
+        time.sleep(delay)
+        assert proc.poll() is None, "finished before the signal"
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+        _no_panic(err)
+        assert proc.returncode == 130, f"{delay:.2f} s: exit {proc.returncode}\n{err}"
+        assert "Traceback" not in err, f"{delay:.2f} s:\n{err}"
+        assert err.strip().splitlines()[-1] == "pantors: interrupted", f"{delay:.2f} s:\n{err}"

@@ -307,7 +307,7 @@ def test_metrics_refused() -> None:
     refused(lambda: res.metrics(NAN), "t_from", "nan")
     refused(lambda: res.metrics(0.0, "end"), "t_to", "'end'")  # type: ignore[arg-type]
     refused(lambda: res.metrics(0.04, 0.01), "t_to", ">= 0.04")
-    refused(lambda: res.metrics(1.0, 2.0), "t_from", "no samples")
+    refused(lambda: res.metrics(1.0, 2.0), "t_to", "t_end = 0.05")  # past the run's end
 
 
 def test_plant_matrices_refused() -> None:

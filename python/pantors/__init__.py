@@ -11,6 +11,8 @@ results, plots and the ``pantors`` command. SI units throughout.
 from __future__ import annotations
 
 import importlib
+import sys
+import types
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
@@ -125,3 +127,16 @@ def __getattr__(name: str) -> Any:
 
 def __dir__() -> list[str]:
     return sorted({*globals(), *_EXPORTS, "__version__"})
+
+
+class _Package(types.ModuleType):
+    """The package's module type. The import system binds each submodule it loads to the
+    package's attribute of that name; ``pantors.simulate`` is the function, not its module."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name == "simulate" and isinstance(value, types.ModuleType):
+            value = value.simulate
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package

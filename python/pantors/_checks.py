@@ -106,7 +106,7 @@ def window(t_from: object, t_to: object, *, field: str = "", t_end: float | None
     name_from, name_to = (f"{field}.t_from", f"{field}.t_to") if field else ("t_from", "t_to")
     a, b = finite(name_from, t_from), finite(name_to, t_to)
     if b < a:
-        raise InputError(name_to, t_to, f"{name_to} must be >= t_from = {a!r}, got {b!r}")
+        raise InputError(name_to, t_to, f"{name_to} must be >= {a!r} ({name_from}), got {b!r}")
     # t_end = n dt, whose last sample time may come out an ulp or so past it.
     if t_end is not None and b > t_end + 1e-9 * max(1.0, abs(t_end)):
         raise InputError(name_to, t_to, f"{name_to} = {b!r} is past the end of {run}, t_end = "

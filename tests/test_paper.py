@@ -170,13 +170,20 @@ def test_fixed_lmi_gain_and_pi_track_without_faults(
 
 
 def test_reproduce_writes_figures_and_metrics(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
-    assert main(["reproduce", "--out", str(tmp_path), "--no-progress"]) == 0
+    # Two seeds of spread keep it short; the README's 50 are checked by test_readme_tables.py.
+    assert main(["reproduce", "--out", str(tmp_path), "--no-progress", "--seeds", "2"]) == 0
     for name in ("fig2_displacements.png", "fig3_velocities.png", "fig4_contact_force.png",
                  "adaptive_parameters.png", "metrics.md", "metrics.json"):
         assert (tmp_path / name).stat().st_size > 1000, name
     data = json.loads((tmp_path / "metrics.json").read_text())
     rows = {(r["controller"], r["window"].split(" [")[0]): r for r in data["rows"]}
     assert abs(rows[("adaptive FTC", "after fault")]["mean"] - 100.0) < 5.0
+    assert data["spread_seeds"] == {"first": 0, "count": 2, "quantiles": [0.05, 0.5, 0.95],
+                                    "source": "batch_metrics"}
+    spread = {(r["controller"], r["window"].split(" [")[0]): r for r in data["spread"]}
+    s = spread[("adaptive FTC", "after fault")]
+    assert s["seeds"] == 2 and s["p5"]["std"] <= s["median"]["std"] <= s["p95"]["std"]
+    assert len(data["realistic_actuator"]["spread"]) == len(data["rows"])
     assert "| adaptive FTC |" in capsys.readouterr().out
 
 

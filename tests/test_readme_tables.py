@@ -1,6 +1,6 @@
 """The README's generated tables are what `pantors reproduce` computes now, to every printed
 digit: scripts/readme_tables.py regenerates them (seed 0 and the spread over the same 50 seeds
-the README states) and they must equal the README's blocks. About 20 s on 2 cores."""
+the README states) and they must equal the README's blocks. 20-30 s on 2 cores."""
 
 from __future__ import annotations
 

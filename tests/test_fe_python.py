@@ -415,12 +415,15 @@ def test_a_bad_file_is_one_line_naming_it(tmp_path: Path,
 
 def test_validate_command_prints_the_table_and_writes_the_figures(
         fake_core: FakeCore, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["validate", "en50318", "--dt", "1e-3", "--out", str(tmp_path)]) == 0
+    # The fake core's passage is out of range: exit 1, unless --report-only.
+    assert main(["validate", "en50318", "--dt", "1e-3", "--out", str(tmp_path),
+                 "--report-only"]) == 0
     out = capsys.readouterr().out
     assert "| mean [N] |" in out and "wrote" in out
     for name in ("en50318.md", "en50318.json", "contact_force.png", "elasticity.png"):
         assert (tmp_path / name).stat().st_size > 100
-    assert main(["validate", "en50318", "--json", "--dt", "1e-3", "--element-length", "1"]) == 0
+    assert main(["validate", "en50318", "--json", "--dt", "1e-3", "--element-length", "1",
+                 "--report-only"]) == 0
     doc = json.loads(capsys.readouterr().out)  # stdout is the JSON alone
     assert doc["meta"]["element_length"] == 1.0 and fake_core.runs[-1][0]["element_length"] == 1
 
@@ -494,7 +497,9 @@ def test_validate_command_on_a_three_span_file(tmp_path: Path,
     mine = tmp_path / "three.toml"
     mine.write_text(Path(fe.catenary("simple_55m").where).read_text()
                     .replace("n_spans = 10", "n_spans = 3"))
+    # Three spans are not EN 50318's model, so figures fall out of range: exit 1 (that is the
+    # rule); --report-only writes the same report with exit 0.
     assert main(["validate", "en50318", "--catenary", str(mine), "--element-length", "0.5",
-                 "--dt", "2e-4", "--out", str(tmp_path / "out")]) == 0
+                 "--dt", "2e-4", "--out", str(tmp_path / "out"), "--report-only"]) == 0
     assert "| uplift at the steady arm [mm] |" in capsys.readouterr().out
     assert (tmp_path / "out" / "elasticity.png").exists()

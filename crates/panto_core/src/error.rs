@@ -23,6 +23,11 @@ pub enum Rule {
         /// The largest value allowed.
         limit: f64,
     },
+    /// Finite and < `limit` (strictly).
+    Below {
+        /// The bound it must stay under.
+        limit: f64,
+    },
     /// Finite and >= `limit`.
     AtLeast {
         /// The smallest value allowed.
@@ -160,6 +165,7 @@ impl fmt::Display for CoreError {
             Rule::NonNegative => write!(f, " must be finite and >= 0, got {v:?}"),
             Rule::UnitInterval => write!(f, " must be in (0, 1], got {v:?}"),
             Rule::AtMost { limit } => write!(f, " must be <= {limit:?}, got {v:?}"),
+            Rule::Below { limit } => write!(f, " must be < {limit:?}, got {v:?}"),
             Rule::AtLeast { limit } => write!(f, " must be >= {limit:?}, got {v:?}"),
             Rule::WholeSteps { dt } => {
                 write!(f, " must be a whole number of steps dt = {dt:?}, got {v:?}")

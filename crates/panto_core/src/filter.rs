@@ -75,11 +75,12 @@ impl LowPass4 {
         }
         let nyquist = 0.5 / sample_time;
         if !(cutoff_hz > 0.0 && cutoff_hz < nyquist) {
-            // The samples are too far apart to resolve the cut-off.
+            // The samples are too far apart to resolve the cut-off: the cut-off must lie below
+            // the Nyquist frequency, so sample_time below 1 / (2 cutoff), strictly.
             return Err(CoreError::new(
                 "sample_time",
                 sample_time,
-                Rule::AtMost {
+                Rule::Below {
                     limit: 0.5 / cutoff_hz,
                 },
             ));
@@ -153,7 +154,7 @@ mod tests {
     fn refuses_a_cut_off_the_samples_cannot_resolve() {
         let e = LowPass4::butterworth(20.0, 0.03).unwrap_err();
         assert_eq!(e.field, "sample_time");
-        assert!(matches!(e.rule, Rule::AtMost { .. }));
+        assert!(matches!(e.rule, Rule::Below { .. }));
         assert!(LowPass4::butterworth(20.0, 0.0).is_err());
     }
 }

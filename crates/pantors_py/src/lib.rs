@@ -116,7 +116,9 @@ mod _core {
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         // Look numpy's C API up now, at import: a first lookup later, inside a run, could meet
-        // a pending KeyboardInterrupt and fail.
+        // a pending KeyboardInterrupt and fail. numpy is imported first so that a Ctrl-C
+        // during its import is an error of this import, not a panic in rust-numpy's lookup.
+        m.py().import("numpy")?;
         let _ = PyArray1::<f64>::zeros(m.py(), 0, false);
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         m.add(

@@ -148,6 +148,17 @@ def plot_velocities(results: SimResult | Mapping[str, SimResult],
     return _two_masses(results, (1, 2), 1.0, "m/s", title, path)
 
 
+def _span_mean_after(res: SimResult, t_min: float) -> tuple[np.ndarray, np.ndarray]:
+    """The span mean (a trailing window of one span passage) where its whole window lies at or
+    after t_min, so a trimmed start-up does not leak into it."""
+    t, mean = res.span_mean()
+    if t_min <= 0.0:
+        return t, mean
+    p = res.scenario.params
+    keep = t >= t_min + (p.span_length / p.speed if p.speed > 0 else 0.0)
+    return t[keep], mean[keep]
+
+
 def plot_contact_force(results: SimResult | Mapping[str, SimResult],
                        path: Path | str | None = None, t_min: float = 0.0,
                        title: str = "Contact force") -> Figure:
@@ -163,8 +174,8 @@ def plot_contact_force(results: SimResult | Mapping[str, SimResult],
         keep = res.time >= t_min
         axes[0].plot(res.time[keep], res.contact_force[keep], lw=0.5, ls=style, label=name,
                      alpha=0.8)
-        t, mean = res.span_mean()
-        axes[1].plot(t[t >= t_min], mean[t >= t_min], lw=1.3, ls=style, label=name)
+        t, mean = _span_mean_after(res, t_min)
+        axes[1].plot(t, mean, lw=1.3, ls=style, label=name)
     for ax in axes:
         ax.axhline(first.scenario.reference, color="k", ls="--", lw=1,
                    label=f"reference {first.scenario.reference:g} N")
@@ -186,9 +197,8 @@ def plot_contact_force_panel(res: SimResult, ax: Axes, t_min: float = 0.0,
     reference and the fault instant."""
     keep = res.time >= t_min
     ax.plot(res.time[keep], res.contact_force[keep], lw=0.4, color="0.7", label="F_c")
-    t, mean = res.span_mean()
-    ax.plot(t[t >= t_min], mean[t >= t_min], lw=1.4, color="tab:blue",
-            label="averaged over a span")
+    t, mean = _span_mean_after(res, t_min)
+    ax.plot(t, mean, lw=1.4, color="tab:blue", label="averaged over a span")
     ax.axhline(res.scenario.reference, color="k", ls="--", lw=1, label="reference")
     _mark_fault(ax, res)
     ax.set_title(label, fontsize=10)

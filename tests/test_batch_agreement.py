@@ -30,6 +30,8 @@ from pantors.reproduce import (
     paper_runs,
 )
 
+pytestmark = pytest.mark.slow  # tens of seconds: CI runs it with pytest -m slow
+
 WINDOWS = {"before": PRE_FAULT, "after": POST_FAULT}
 #: The bounds the README states (measured on seeds 0-49, with a margin).
 IDEAL_BOUND = 1e-10

@@ -22,6 +22,7 @@ def test_quick_start_runs() -> None:
     exec(compile(code, "README quick start", "exec"), {})  # noqa: S102
 
 
+@pytest.mark.slow  # the full two-speed EN 50318 validation (about 45 s)
 def test_the_fe_example_runs(capsys: pytest.CaptureFixture[str]) -> None:
     text = README.read_text()
     block = re.search(r"## Beyond the lumped catenary.*?```python\n(.*?)```", text, re.S)

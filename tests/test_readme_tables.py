@@ -15,6 +15,8 @@ import pytest
 
 from pantors import reproduce
 
+pytestmark = pytest.mark.slow  # tens of seconds: CI runs it with pytest -m slow
+
 ROOT = Path(__file__).resolve().parents[1]
 
 

@@ -1,0 +1,44 @@
+"""Golden hashes of the paper run: the eight runs `pantors reproduce` publishes (the adaptive FTC
+and three baselines, with the ideal and the realistic actuator, noise seed 0), hashed over
+time, states, contact force, command and delivered force. A refactor of the loop must keep
+them to the bit; a change that moves them says so in its commit, with the size of the move,
+and updates them here (the hashes are the published numbers' fingerprint).
+
+The Python build runs the core's transcendental functions on libm (feature libm-maths), so the
+hashes hold on every x86-64 CPU whatever maths variant glibc picks (test_determinism.py)."""
+
+from __future__ import annotations
+
+import hashlib
+
+import pytest
+
+import pantors as pt
+from pantors.reproduce import REALISTIC_ACTUATOR, paper_runs
+
+GOLDEN = {
+    ("ideal", "adaptive FTC"): "41c4927e996c85b0",
+    ("ideal", "passive 100 N"): "8b0e44e96b209166",
+    ("ideal", "fixed LMI gain K1"): "a2ccc98b23174790",
+    ("ideal", "PI"): "70032a5e588d3a18",
+    ("realistic", "adaptive FTC"): "c3fe516f547cd7fc",
+    ("realistic", "passive 100 N"): "c5982523af229301",
+    ("realistic", "fixed LMI gain K1"): "f35239e27975b73e",
+    ("realistic", "PI"): "59d9925f81b74ea6",
+}
+
+
+def _digest(res: pt.SimResult) -> str:
+    h = hashlib.sha256()
+    for arr in (res.time, res.states, res.contact_force, res.u, res.u_applied):
+        h.update(arr.tobytes())
+    return h.hexdigest()[:16]
+
+
+@pytest.mark.parametrize("actuator", ["ideal", "realistic"])
+def test_the_paper_runs_keep_their_bits(actuator: str) -> None:
+    runs = paper_runs(seed=0, actuator=REALISTIC_ACTUATOR if actuator == "realistic" else None)
+    results = pt.simulate_batch(list(runs.values()), progress=False)
+    got = {(actuator, name): _digest(r) for name, r in zip(runs, results, strict=True)}
+    want = {k: v for k, v in GOLDEN.items() if k[0] == actuator}
+    assert got == want

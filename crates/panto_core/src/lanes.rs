@@ -279,9 +279,24 @@ fn gather_plant<T: SimdValue<Element = f64>>(plants: &[Plant]) -> PlantCoefficie
 pub(crate) trait Packable: Controller {
     type Lanes<T: SimdRealField<Element = f64> + Copy>: Controller<T>;
     fn pack<T: SimdRealField<Element = f64> + Copy>(lanes: &[&Self]) -> Self::Lanes<T>;
+    /// This kind's controller in `spec`, if `spec` is of this kind.
+    fn of(spec: &ControllerSpec) -> Option<&Self>;
+}
+
+/// [`Packable::of`] for each kind: its variant of [`ControllerSpec`].
+macro_rules! of_variant {
+    ($variant:ident) => {
+        fn of(spec: &ControllerSpec) -> Option<&Self> {
+            match spec {
+                ControllerSpec::$variant(c) => Some(c),
+                _ => None,
+            }
+        }
+    };
 }
 
 impl Packable for Passive {
+    of_variant!(Passive);
     type Lanes<T: SimdRealField<Element = f64> + Copy> = Passive<T>;
     fn pack<T: SimdRealField<Element = f64> + Copy>(lanes: &[&Self]) -> Passive<T> {
         Passive {
@@ -291,6 +306,7 @@ impl Packable for Passive {
 }
 
 impl Packable for FixedGain {
+    of_variant!(FixedGain);
     type Lanes<T: SimdRealField<Element = f64> + Copy> = FixedGain<T>;
     fn pack<T: SimdRealField<Element = f64> + Copy>(lanes: &[&Self]) -> FixedGain<T> {
         FixedGain {
@@ -301,6 +317,7 @@ impl Packable for FixedGain {
 }
 
 impl Packable for PI {
+    of_variant!(PI);
     type Lanes<T: SimdRealField<Element = f64> + Copy> = PI<T>;
     fn pack<T: SimdRealField<Element = f64> + Copy>(lanes: &[&Self]) -> PI<T> {
         PI {
@@ -312,6 +329,7 @@ impl Packable for PI {
 }
 
 impl Packable for AdaptiveFtc<f64> {
+    of_variant!(AdaptiveFtc);
     type Lanes<T: SimdRealField<Element = f64> + Copy> = AdaptiveFtc<T>;
     fn pack<T: SimdRealField<Element = f64> + Copy>(lanes: &[&Self]) -> AdaptiveFtc<T> {
         AdaptiveFtc::from_lanes(lanes)
@@ -321,7 +339,8 @@ impl Packable for AdaptiveFtc<f64> {
 /// What decides whether two scenarios can share a pack.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub(crate) struct PackKey {
-    controller: u8,
+    /// The controller's kind.
+    controller: core::mem::Discriminant<ControllerSpec>,
     /// A limited actuator's scenarios run alone (its force limits branch per lane); the index
     /// keeps each in a pack of its own.
     actuator: Option<usize>,
@@ -333,12 +352,7 @@ impl PackKey {
     /// The key of scenario `index`.
     pub(crate) fn of(index: usize, sc: &Scenario) -> Self {
         PackKey {
-            controller: match sc.controller {
-                ControllerSpec::Passive(_) => 0,
-                ControllerSpec::FixedGain(_) => 1,
-                ControllerSpec::PI(_) => 2,
-                ControllerSpec::AdaptiveFtc(_) => 3,
-            },
+            controller: core::mem::discriminant(&sc.controller),
             actuator: sc.actuator.map(|_| index),
             dt_bits: sc.dt.to_bits(),
             steps: sc.n_steps(),
@@ -392,48 +406,15 @@ fn by_controller<T: SimdRealField<Element = f64> + Copy>(
     pack: &[&Scenario],
     args: RunArgs<'_>,
 ) -> Option<Vec<RunMetrics>> {
-    fn pick<'s, C>(
-        pack: &[&'s Scenario],
-        f: impl Fn(&'s ControllerSpec) -> Option<&'s C>,
-    ) -> Vec<&'s C> {
-        pack.iter()
-            .map(|s| f(&s.controller).expect("a pack has one controller kind"))
-            .collect()
-    }
-    match &pack[0].controller {
-        ControllerSpec::Passive(_) => with_drive::<_, T>(
-            pack,
-            &pick(pack, |c| match c {
-                ControllerSpec::Passive(c) => Some(c),
-                _ => None,
-            }),
-            args,
-        ),
-        ControllerSpec::FixedGain(_) => with_drive::<_, T>(
-            pack,
-            &pick(pack, |c| match c {
-                ControllerSpec::FixedGain(c) => Some(c),
-                _ => None,
-            }),
-            args,
-        ),
-        ControllerSpec::PI(_) => with_drive::<_, T>(
-            pack,
-            &pick(pack, |c| match c {
-                ControllerSpec::PI(c) => Some(c),
-                _ => None,
-            }),
-            args,
-        ),
-        ControllerSpec::AdaptiveFtc(_) => with_drive::<_, T>(
-            pack,
-            &pick(pack, |c| match c {
-                ControllerSpec::AdaptiveFtc(c) => Some(c),
-                _ => None,
-            }),
-            args,
-        ),
-    }
+    crate::with_controller!(&pack[0].controller, first => {
+        let ctrls: Vec<_> = pack.iter().map(|s| same_kind(first, &s.controller)).collect();
+        with_drive::<_, T>(pack, &ctrls, args)
+    })
+}
+
+/// The controller of `spec`, of the kind of `_first` (a pack holds one kind: [`PackKey`]).
+fn same_kind<'s, C: Packable>(_first: &C, spec: &'s ControllerSpec) -> &'s C {
+    C::of(spec).expect("a pack holds one controller kind (PackKey)")
 }
 
 type RunArgs<'a> = (&'a [Window], Option<usize>, &'a AtomicBool);

@@ -51,6 +51,46 @@ pub const PAPER_DT: f64 = 5e-5;
 /// Record every this many steps in the paper scenario (1 kHz at [`PAPER_DT`]).
 pub const PAPER_RECORD_EVERY: usize = 20;
 
+/// Binds `$c` to the controller inside a [`ControllerSpec`], whatever its kind, and evaluates
+/// `$body` for it: the one dispatch over the controller kinds. Each arm is monomorphised, so
+/// the loop it starts has no dynamic dispatch.
+#[macro_export]
+macro_rules! with_controller {
+    ($spec:expr, $c:ident => $body:expr) => {
+        match $spec {
+            $crate::sim::ControllerSpec::Passive($c) => $body,
+            $crate::sim::ControllerSpec::FixedGain($c) => $body,
+            $crate::sim::ControllerSpec::PI($c) => $body,
+            $crate::sim::ControllerSpec::AdaptiveFtc($c) => $body,
+        }
+    };
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome {
+    /// It reached t_end.
+    Finished,
+    /// A state stopped being finite, or |x1| or |x2| passed the bound, after the step that
+    /// ends at `at` [s].
+    Diverged {
+        /// The end of the first step whose state was not sane [s].
+        at: f64,
+    },
+    /// The stop flag was set (Ctrl-C), so the run gave up.
+    Stopped,
+}
+
+impl Outcome {
+    /// When the run diverged, if it did [s].
+    pub fn diverged_at(self) -> Option<f64> {
+        match self {
+            Outcome::Diverged { at } => Some(at),
+            Outcome::Finished | Outcome::Stopped => None,
+        }
+    }
+}
+
 /// Which controller closes the loop.
 // Built once per run and never moved in the loop, so the adaptive variant's size costs nothing.
 #[allow(clippy::large_enum_variant)]
@@ -70,12 +110,7 @@ impl ControllerSpec {
     /// Checks the controller's configuration (its fields are public, so a spec built by hand is
     /// checked again before a run).
     pub fn validate(&self) -> Result<(), CoreError> {
-        match self {
-            ControllerSpec::Passive(c) => c.validate(),
-            ControllerSpec::FixedGain(c) => c.validate(),
-            ControllerSpec::PI(c) => c.validate(),
-            ControllerSpec::AdaptiveFtc(c) => c.validate(),
-        }
+        with_controller!(self, c => c.validate())
     }
 }
 
@@ -341,10 +376,13 @@ pub fn simulate(sc: &Scenario) -> Result<SimResult, CoreError> {
 pub fn simulate_until(sc: &Scenario, stop: &AtomicBool) -> Result<Option<SimResult>, CoreError> {
     sc.validate()?;
     let mut out = SimResult::with_capacity(sc.n_records());
-    Ok(drive_loop(sc, &mut out, stop).map(|diverged_at| {
-        out.diverged_at = diverged_at;
-        out
-    }))
+    Ok(match drive_loop(sc, &mut out, stop) {
+        Outcome::Stopped => None,
+        ended => {
+            out.diverged_at = ended.diverged_at();
+            Some(out)
+        }
+    })
 }
 
 /// A run's metrics over windows, taken while it integrates, with no trace kept (unless asked
@@ -374,7 +412,10 @@ pub fn simulate_metrics_until(
 ) -> Result<Option<RunMetrics>, CoreError> {
     check_metrics_run(sc, windows, trace_every)?;
     let mut sink = MetricsSink::new(sc, windows, trace_every);
-    Ok(drive_loop(sc, &mut sink, stop).map(|diverged_at| sink.finish(diverged_at)))
+    Ok(match drive_loop(sc, &mut sink, stop) {
+        Outcome::Stopped => None,
+        ended => Some(sink.finish(ended.diverged_at())),
+    })
 }
 
 /// The checks of a metrics-only run: the scenario, the windows and the trace's decimation.
@@ -493,14 +534,9 @@ impl Sink for MetricsSink {
     }
 }
 
-/// The loop for the scenario's controller and drive: `Some(diverged_at)`, or None if stopped.
-fn drive_loop<S: Sink>(sc: &Scenario, sink: &mut S, stop: &AtomicBool) -> Option<Option<f64>> {
-    match &sc.controller {
-        ControllerSpec::Passive(c) => with_drive(sc, c, sink, stop),
-        ControllerSpec::FixedGain(c) => with_drive(sc, c, sink, stop),
-        ControllerSpec::PI(c) => with_drive(sc, c, sink, stop),
-        ControllerSpec::AdaptiveFtc(c) => with_drive(sc, c, sink, stop),
-    }
+/// The loop for the scenario's controller and drive.
+fn drive_loop<S: Sink>(sc: &Scenario, sink: &mut S, stop: &AtomicBool) -> Outcome {
+    with_controller!(&sc.controller, c => with_drive(sc, c, sink, stop))
 }
 
 /// What carries the demand rho u + f to the frame: the paper's ideal actuator, or an
@@ -552,7 +588,7 @@ fn with_drive<C: Controller, S: Sink>(
     ctrl: &C,
     sink: &mut S,
     stop: &AtomicBool,
-) -> Option<Option<f64>> {
+) -> Outcome {
     match &sc.actuator {
         None => run::<C, Ideal, S, { JOINED_STATES }>(sc, ctrl, &Ideal, sink, stop),
         Some(a) => run::<C, Actuator, S, { JOINED_STATES + 1 }>(sc, ctrl, a, sink, stop),
@@ -670,7 +706,7 @@ fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
     drive: &D,
     sink: &mut S,
     stop: &AtomicBool,
-) -> Option<Option<f64>> {
+) -> Outcome {
     debug_assert_eq!(N, D::STATES);
     type Joined<const N: usize> = SVector<f64, N>;
     let has_force = N > ACTUATOR_FORCE;
@@ -724,7 +760,7 @@ fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
     let mut w = AeroForces::default();
     for k in 0..=n {
         if k % STOP_CHECK_STEPS == 0 && stop.load(Ordering::Relaxed) {
-            return None;
+            return Outcome::Stopped;
         }
         let t = k as f64 * dt;
         if k % per_sample == 0 {
@@ -748,8 +784,10 @@ fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
         y = rk4_step_from_k1(t, dt, &y, &k1, |tt, yy| eval(tt, yy, w).0);
         let sane = y.iter().all(|v| v.is_finite()) && y[3].abs() <= bound && y[4].abs() <= bound;
         if !sane {
-            return Some(Some((k + 1) as f64 * dt));
+            return Outcome::Diverged {
+                at: (k + 1) as f64 * dt,
+            };
         }
     }
-    Some(None)
+    Outcome::Finished
 }

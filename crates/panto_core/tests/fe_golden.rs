@@ -1,0 +1,295 @@
+//! Golden hashes of the FE catenary: short passages through `simulate_fe` (the binding's entry
+//! point), every recorded channel hashed bit for bit. They pin the results while the module is
+//! refactored: a change that moves one bit of one channel fails here.
+//!
+//! The hashes were recorded with the default features on x86-64 Linux. The adaptive FTC calls
+//! `exp`, which std takes from the platform's libm, so another libm may move its case's bits
+//! (the `libm-maths` feature pins them; see Cargo.toml).
+
+use std::sync::atomic::AtomicBool;
+
+use panto_core::fe::{
+    ActivePantograph, CatenarySpec, Damping, DropperSpec, DropperStiffness, FeResult, FeRun,
+    Pantograph, SteadyArm, WireSpec, simulate_fe,
+};
+use panto_core::{
+    Actuator, BiasProfile, ControllerSpec, FaultProfile, Interp, Noise, PI, PantographParams,
+    Piecewise, Sinusoid,
+};
+
+/// FNV-1a, 64 bits, over bytes.
+fn fnv1a(hash: &mut u64, bytes: &[u8]) {
+    for &b in bytes {
+        *hash ^= u64::from(b);
+        *hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+}
+
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// Hash of one channel's bit patterns, its length first.
+fn channel_hash(values: impl ExactSizeIterator<Item = u64>) -> u64 {
+    let mut h = FNV_OFFSET;
+    fnv1a(&mut h, &(values.len() as u64).to_le_bytes());
+    for v in values {
+        fnv1a(&mut h, &v.to_le_bytes());
+    }
+    h
+}
+
+fn bits(v: &[f64]) -> u64 {
+    channel_hash(v.iter().map(|x| x.to_bits()))
+}
+
+/// Every output of a run, channel by channel.
+fn channels(r: &FeResult) -> Vec<(&'static str, u64)> {
+    vec![
+        ("time", bits(&r.time)),
+        ("position", bits(&r.position)),
+        ("contact_force", bits(&r.contact_force)),
+        ("head", bits(&r.head)),
+        ("wire_at_contact", bits(&r.wire_at_contact)),
+        ("support_uplift", bits(&r.support_uplift)),
+        ("command", bits(&r.command)),
+        ("applied", bits(&r.applied)),
+        (
+            "slack_droppers",
+            channel_hash(r.slack_droppers.iter().map(|&s| u64::from(s))),
+        ),
+        ("energy", bits(&r.energy)),
+        ("work", bits(&r.work)),
+        (
+            "counts",
+            channel_hash(
+                [
+                    r.refactorisations as u64,
+                    r.steps as u64,
+                    r.diverged_at.map_or(u64::MAX, f64::to_bits),
+                ]
+                .into_iter(),
+            ),
+        ),
+    ]
+}
+
+/// One hash over every channel, in order.
+fn run_hash(r: &FeResult) -> u64 {
+    let mut h = FNV_OFFSET;
+    for (_, c) in channels(r) {
+        fnv1a(&mut h, &c.to_le_bytes());
+    }
+    h
+}
+
+/// Two spans of the 55 m simple catenary (python/pantors/data/catenary/simple_55m.toml) on
+/// 0.5 m elements: small enough for a few hundred steps in well under a second.
+fn catenary() -> CatenarySpec {
+    CatenarySpec {
+        span_length: 55.0,
+        n_spans: 2,
+        encumbrance: 1.2,
+        presag: 0.055,
+        dropper_positions: vec![4.5, 10.25, 16.0, 21.75, 27.5, 33.25, 39.0, 44.75, 50.5],
+        contact_wire: WireSpec {
+            mass_per_length: 1.35,
+            tension: 22_000.0,
+            bending_stiffness: 179.05,
+        },
+        messenger: WireSpec {
+            mass_per_length: 1.08,
+            tension: 16_000.0,
+            bending_stiffness: 111.15,
+        },
+        dropper: DropperSpec {
+            mass_per_length: 0.117,
+            stiffness: DropperStiffness::Axial(200_000.0),
+        },
+        clamp_mass_messenger: 0.195,
+        clamp_mass_contact: 0.165,
+        messenger_support_stiffness: 500_000.0,
+        steady_arm: SteadyArm {
+            mass: 1.0,
+            stiffness: 0.0,
+        },
+        damping: Damping::Ratio {
+            ratio: 0.005,
+            f_low: 1.0,
+            f_high: 20.0,
+        },
+        element_length: 0.5,
+        gravity: 9.81,
+    }
+}
+
+/// 12 m from 40 m at 80 m/s, dt = 2e-4 s: 750 steps over the first support.
+fn passage(energy: bool) -> FeRun {
+    FeRun {
+        speed: 80.0,
+        dt: 2e-4,
+        contact_stiffness: 50_000.0,
+        start: 40.0,
+        distance: 12.0,
+        record_every: 3,
+        energy,
+    }
+}
+
+fn two_mass(static_force: f64) -> Pantograph {
+    Pantograph::Lumped {
+        masses: vec![7.2, 15.0],
+        stiffness: vec![4200.0, 50.0],
+        damping: vec![10.0, 90.0],
+        static_force,
+    }
+}
+
+/// The paper's fault brought forward into the passage: rho from 1 to 0.2 over 0.02 s from
+/// 0.05 s (the paper: from 10 s), and the bias 20 sin(3 t) N.
+fn early_paper_fault() -> FaultProfile {
+    FaultProfile::new(
+        Piecewise::new(
+            panto_core::fault::RHO_FIELDS,
+            vec![0.0, 0.05, 0.07],
+            vec![1.0, 1.0, 0.2],
+            Interp::Linear,
+        )
+        .unwrap(),
+        BiasProfile {
+            constant: 0.0,
+            sinusoids: vec![Sinusoid {
+                amplitude: 20.0,
+                omega: 3.0,
+                phase: 0.0,
+            }],
+            piecewise: None,
+        },
+    )
+    .unwrap()
+}
+
+/// The paper's pantograph with `controller`, the fault, the paper's noise (100 N^2 s held
+/// 0.01 s) and an actuator that saturates, rate-limits and lags.
+fn active(controller: ControllerSpec) -> Pantograph {
+    Pantograph::Active(Box::new(ActivePantograph {
+        params: PantographParams::default(),
+        controller,
+        fault: early_paper_fault(),
+        noise: Noise {
+            power: 100.0,
+            sample_time: 0.01,
+            seed: 7,
+        },
+        reference: 100.0,
+        actuator: Some(Actuator {
+            u_min: 0.0,
+            u_max: 140.0,
+            rate_max: Some(4000.0),
+            time_constant: Some(0.002),
+            anti_windup: true,
+        }),
+    }))
+}
+
+fn cases() -> Vec<(&'static str, Pantograph, FeRun)> {
+    vec![
+        ("moving force", Pantograph::Force(150.0), passage(true)),
+        ("two-mass", two_mass(120.0), passage(true)),
+        (
+            "three-mass",
+            Pantograph::Lumped {
+                masses: vec![6.0, 9.0, 12.0],
+                stiffness: vec![7000.0, 15_000.0, 0.0],
+                damping: vec![0.0, 0.0, 60.0],
+                static_force: 90.0,
+            },
+            passage(false),
+        ),
+        (
+            "adaptive FTC",
+            active(ControllerSpec::AdaptiveFtc(
+                panto_core::paper::paper_adaptive(),
+            )),
+            passage(false),
+        ),
+        (
+            "PI",
+            active(ControllerSpec::PI(PI::new(0.5, 5.0, 100.0).unwrap())),
+            passage(true),
+        ),
+        // A hard push at speed: droppers near the head go slack (and the factor is refreshed).
+        ("slack droppers", two_mass(400.0), passage(true)),
+    ]
+}
+
+/// Hashes recorded from the code before the FE module was split into rooms (issue 18).
+const GOLDEN: [(&str, u64); 6] = [
+    ("moving force", 0x4962_5c5d_3115_13f3),
+    ("two-mass", 0x598a_8a13_6146_28b0),
+    ("three-mass", 0x3a3d_eafd_9c25_9ad1),
+    ("adaptive FTC", 0x813a_6090_0faf_e46a),
+    ("PI", 0x3a0d_764c_faae_db90),
+    ("slack droppers", 0xb52d_f193_2f0f_abbe),
+];
+
+#[test]
+fn every_recorded_channel_of_the_golden_passages_is_the_same_bit_for_bit() {
+    let mut failed = Vec::new();
+    for ((name, panto, run), (golden_name, golden)) in cases().into_iter().zip(GOLDEN) {
+        assert_eq!(name, golden_name);
+        let r = simulate_fe(&catenary(), &panto, &run, &AtomicBool::new(false))
+            .unwrap()
+            .unwrap();
+        assert_eq!(r.diverged_at, None, "{name} diverged");
+        let h = run_hash(&r);
+        if h != golden {
+            eprintln!(
+                "{name}: {h:#018x} (golden {golden:#018x}), {} records, {} refactorisations, \
+                 slack at most {}; channels:",
+                r.time.len(),
+                r.refactorisations,
+                r.slack_droppers.iter().max().unwrap_or(&0)
+            );
+            for (c, v) in channels(&r) {
+                eprintln!("  {c}: {v:#018x}");
+            }
+            failed.push(name);
+        }
+    }
+    assert!(failed.is_empty(), "moved: {failed:?}");
+}
+
+#[test]
+fn the_golden_passages_exercise_what_they_are_named_for() {
+    let cases = cases();
+    let run = |i: usize| {
+        let (_, p, r) = &cases[i];
+        simulate_fe(&catenary(), p, r, &AtomicBool::new(false))
+            .unwrap()
+            .unwrap()
+    };
+    let slack = run(5);
+    assert!(slack.slack_droppers.iter().any(|&s| s >= 5));
+    assert!(slack.refactorisations > 0);
+    // The adaptive FTC's demand falls below the actuator's u_min: it saturates there (the
+    // lag approaches 0 N).
+    assert!(run(3).applied.iter().any(|&a| a < 1e-9));
+    for i in [3, 4] {
+        let r = run(i);
+        assert!(r.command.iter().all(|c| c.is_finite()));
+        // The actuator never delivers beyond its limits, and the head leaves the wire.
+        assert!(r.applied.iter().all(|&a| (0.0..=140.0).contains(&a)));
+        assert!(r.contact_force.contains(&0.0));
+    }
+}
+
+#[test]
+fn a_raised_stop_flag_ends_the_run_without_a_result() {
+    let r = simulate_fe(
+        &catenary(),
+        &two_mass(120.0),
+        &passage(false),
+        &AtomicBool::new(true),
+    )
+    .unwrap();
+    assert!(r.is_none());
+}

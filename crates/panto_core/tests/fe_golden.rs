@@ -293,3 +293,29 @@ fn a_raised_stop_flag_ends_the_run_without_a_result() {
     .unwrap();
     assert!(r.is_none());
 }
+
+/// The static state and the elasticity, bit for bit (the runs start from them, and they use
+/// the solver the runs' start uses).
+const GOLDEN_STATICS: u64 = 0x08e0_c798_4e1f_9e0d;
+
+#[test]
+fn the_static_state_and_the_elasticity_are_the_same_bit_for_bit() {
+    let spec = catenary();
+    let st = panto_core::fe::static_state(&spec).unwrap();
+    let positions: Vec<f64> = (0..23)
+        .map(|i| 5.0 * i as f64 - 0.5 * (i % 2) as f64)
+        .collect();
+    let e = panto_core::fe::elasticity(&spec, &positions, 100.0).unwrap();
+    let mut h = FNV_OFFSET;
+    for c in [
+        bits(&st.mesh.x),
+        bits(&st.q),
+        bits(&st.dropper_length),
+        bits(&st.dropper_tension),
+        bits(&st.dropper_stiffness),
+        bits(&e),
+    ] {
+        fnv1a(&mut h, &c.to_le_bytes());
+    }
+    assert_eq!(h, GOLDEN_STATICS, "{h:#018x}");
+}

@@ -23,7 +23,14 @@ def test_monte_carlo_is_reproducible_and_summarised() -> None:
                         progress=False)
     b = run_monte_carlo(_base(), ctrls, 4, window=(1.5, 2.0), seed=5, params_spread=0.1,
                         workers=1, progress=False)
-    assert a.metrics == b.metrics and a.seeds == [5, 6, 7, 8]
+    # The one Monte Carlo of the package: the draws of pantors.monte_carlo, the same for every
+    # controller.
+    spreads = {f"params.{f}": 0.1 for f in ("m1", "b1", "k1", "m2", "b2", "kc0", "bc0")}
+    draws = list(pt.monte_carlo(_base(), 4, seed=5, spreads=spreads))
+    assert a.metrics == b.metrics and a.seeds == [sc.noise.seed for _, sc in draws]
+    one = pt.batch_metrics([sc.replace(controller=ctrls["pi"]) for _, sc in draws], (1.5, 2.0),
+                           progress=False)
+    assert [r["std"] for r in one.rows] == [m.std for m in a.metrics["pi"] if m is not None]
     s = a.summary()
     assert s["passive"]["runs"] == 4 and s["passive"]["diverged"] == 0
     spread = s["passive"]["mean"]

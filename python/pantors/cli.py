@@ -142,7 +142,9 @@ def _parser() -> argparse.ArgumentParser:
     mc = sub.add_parser("montecarlo", help="the paper scenario over many noise seeds (and "
                         "optionally random plants) for the adaptive FTC and the baselines")
     mc.add_argument("--runs", type=int, default=50, help="runs per controller (default 50)")
-    mc.add_argument("--seed", type=int, default=0, help="first noise seed (default 0)")
+    mc.add_argument("--seed", type=int, default=0,
+                    help="the Monte Carlo's seed: run i draws its noise seed (and plant) from "
+                    "SeedSequence(seed, spawn_key=(i,)), as pantors.monte_carlo (default 0)")
     mc.add_argument("--spread", type=float, default=0.0,
                     help="relative spread of m1, b1, k1, m2, b2, kc0, bc0 (e.g. 0.1 = +/-10 %%)")
     mc.add_argument("--t-end", type=float, default=20.0, help="simulated time [s]")

@@ -17,7 +17,7 @@ from .controllers import Controller
 from .errors import InputError
 from .results import Metrics
 from .scenario import Scenario
-from .study import batch_metrics
+from .study import batch_metrics, monte_carlo
 
 #: Metrics summarised across runs.
 SUMMARY_FIELDS = ("mean", "std", "stat_min", "stat_max", "loss_of_contact_pct", "rms_error",
@@ -70,14 +70,8 @@ class MonteCarloResult:
         return "\n".join(lines)
 
 
-def _perturbed(base: Scenario, rng: np.random.Generator, spread: float) -> Scenario:
-    """The base plant with m1, b1, k1, m2, b2, kc0, bc0 each scaled by U(1 - spread, 1 + spread)."""
-    if spread == 0.0:
-        return base
-    p = base.params
-    changes = {n: getattr(p, n) * float(rng.uniform(1 - spread, 1 + spread))
-               for n in ("m1", "b1", "k1", "m2", "b2", "kc0", "bc0")}
-    return base.replace(params=p.replace(**changes))
+#: The plant parameters a run draws when the spread is > 0.
+SPREAD_FIELDS = ("m1", "b1", "k1", "m2", "b2", "kc0", "bc0")
 
 
 class _Sized:
@@ -96,29 +90,32 @@ class _Sized:
 def run_monte_carlo(base: Scenario, controllers: dict[str, Controller], runs: int, *,
                     window: tuple[float, float], seed: int = 0, params_spread: float = 0.0,
                     workers: int | None = None, progress: bool = True) -> MonteCarloResult:
-    """`runs` noise seeds (seed, seed + 1, ...) per controller on `base`; with params_spread > 0
-    each run also draws its plant (the same plant for every controller in that run, from
-    numpy's default_rng(seed)). The runs go to the Rust core through ``batch_metrics``: metrics
-    only, no traces, so memory stays flat however many runs."""
+    """`runs` draws per controller on `base`, the draws of ``pantors.monte_carlo(base, runs,
+    seed, spreads)`` (the one Monte Carlo of the package: draw i from numpy's
+    ``SeedSequence(seed, spawn_key=(i,))``): each run's noise seed and, with params_spread > 0,
+    its plant (m1, b1, k1, m2, b2, kc0, bc0 each times U(1 - spread, 1 + spread)). Every
+    controller runs on the same draws, so their differences are the controllers'. The runs go
+    to the Rust core through ``batch_metrics``: metrics only, no traces, so memory stays flat
+    however many runs."""
     n = check.integer("runs", runs, 1)
     spread = check.non_negative("params_spread", params_spread)
     if spread >= 1.0:
         raise InputError("params_spread", params_spread,
                          f"params_spread must be < 1, got {params_spread!r}")
     master = check.integer("seed", seed, 0)
-    seeds = [seed + i for i in range(n)]
+    draws = monte_carlo(base, n, seed=master,
+                        spreads={f"params.{f}": spread for f in SPREAD_FIELDS} if spread else {})
+    seeds = [sc.noise.seed for _, sc in draws]
     names = list(controllers)
     t_from, t_to = window
 
     def labelled() -> Iterator[tuple[dict[str, Any], Scenario]]:
         # Built as batch_metrics consumes them, so an implausible plant is warned about once
-        # for the whole batch; every controller draws the same plants from the same seed.
+        # for the whole batch.
         for name in names:
-            rng = np.random.default_rng(master)
-            for s in seeds:
-                sc = _perturbed(base, rng, spread)
-                yield {"controller": name, "seed": s}, sc.replace(
-                    noise=base.noise.replace(seed=s), controller=controllers[name])
+            for labels, sc in draws:
+                yield {"controller": name, "seed": labels["noise.seed"]}, sc.replace(
+                    controller=controllers[name])
 
     rows = batch_metrics(_Sized(len(names) * n, labelled), (t_from, t_to), workers=workers,
                          progress=progress).rows

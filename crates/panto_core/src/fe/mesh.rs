@@ -186,19 +186,15 @@ pub fn element_weight(w: &WireSpec, h: f64, gravity: f64) -> [f64; 4] {
 pub struct Assembler<'a> {
     /// Reduced index of each full index (None: not an unknown).
     pub numbering: &'a [Option<usize>],
-    rows: Vec<usize>,
-    cols: Vec<usize>,
-    values: Vec<f64>,
+    coo: CooMatrix<f64>,
 }
 
 impl<'a> Assembler<'a> {
-    /// An empty matrix over `numbering`'s unknowns.
-    pub fn new(numbering: &'a [Option<usize>]) -> Self {
+    /// An empty matrix of order `n` over `numbering`'s unknowns (its reduced indices < n).
+    pub fn new(numbering: &'a [Option<usize>], n: usize) -> Self {
         Assembler {
             numbering,
-            rows: Vec::new(),
-            cols: Vec::new(),
-            values: Vec::new(),
+            coo: CooMatrix::new(n, n),
         }
     }
 
@@ -206,9 +202,7 @@ impl<'a> Assembler<'a> {
     /// on the values.
     pub fn add(&mut self, a: usize, b: usize, v: f64) {
         if let (Some(r), Some(c)) = (self.numbering[a], self.numbering[b]) {
-            self.rows.push(r);
-            self.cols.push(c);
-            self.values.push(v);
+            self.coo.push(r, c, v);
         }
     }
 
@@ -221,11 +215,9 @@ impl<'a> Assembler<'a> {
         }
     }
 
-    /// The matrix (duplicates summed), of order `n`.
-    pub fn finish(self, n: usize) -> CscMatrix<f64> {
-        let coo = CooMatrix::try_from_triplets(n, n, self.rows, self.cols, self.values)
-            .expect("indices come from the numbering");
-        CscMatrix::from(&coo)
+    /// The matrix (duplicates summed).
+    pub fn finish(self) -> CscMatrix<f64> {
+        CscMatrix::from(&self.coo)
     }
 }
 

@@ -9,17 +9,32 @@
 //! Coordinates: x along the track from the first support [m], heights upward [m] with the
 //! contact wire's support height at 0. The dynamics are written for displacements from the
 //! static state, so gravity and the preloads of supports and droppers cancel; a dropper that
-//! goes slack gives its static tension back (`dynamics`).
+//! goes slack gives its static tension back ([`run`]).
 //!
-//! Modules: [`mesh`] (nodes, degrees of freedom, element matrices), [`statics`], [`dynamics`].
+//! Rooms, one job each:
+//! - [`mesh`]: nodes, degrees of freedom, element matrices, the sparse assembler;
+//! - [`statics`]: the catenary at rest (dropper lengths, tensions) and its elasticity;
+//! - `assembly`: the catenary's stiffness and mass on one pattern, and products over it;
+//! - `factor`: the one linear solver (sparse Cholesky);
+//! - [`pantograph`]: what runs on the wire (a force, a chain of masses, the paper's active
+//!   pantograph and its firmware);
+//! - `contact`: the penalty contact, solved by Sherman-Morrison;
+//! - `newmark`: the integrator;
+//! - [`run`]: the passage loop ([`simulate_fe`]) on a stepper, recording through a sink.
 
-pub mod dynamics;
+mod assembly;
+mod contact;
+mod factor;
 pub mod mesh;
+mod newmark;
+pub mod pantograph;
+pub mod run;
 pub mod statics;
 
 use crate::error::{CoreError, Rule, non_negative, positive};
 
-pub use dynamics::{ActivePantograph, FeResult, FeRun, Pantograph, simulate_fe};
+pub use pantograph::{ActivePantograph, Pantograph};
+pub use run::{FeResult, FeRun, MAX_FE_STEPS, simulate_fe};
 pub use statics::{StaticState, elasticity, static_state};
 
 /// A wire as a tensioned beam.

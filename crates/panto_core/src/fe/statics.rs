@@ -9,9 +9,9 @@
 use alloc::vec::Vec;
 
 use nalgebra::DVector;
-use nalgebra_sparse::factorization::CscCholesky;
 
-use super::dynamics::System;
+use super::assembly::{System, read};
+use super::factor::Factor;
 use super::mesh::{
     Assembler, CONTACT_W, MESSENGER_W, Mesh, PER_NODE, WireKind, element_stiffness, element_weight,
     shape,
@@ -54,15 +54,22 @@ impl StaticState {
     }
 }
 
-/// One wire at rest with its heights prescribed at some nodes: (heights and slopes on the
-/// wire's full indices, the force each prescribed node needs [N], upward).
+/// One wire at rest.
+struct Hung {
+    /// Heights and slopes on the wire's full indices [m, rad].
+    q: Vec<f64>,
+    /// The upward force each prescribed node needs [N].
+    forces: Vec<f64>,
+}
+
+/// One wire at rest with its heights prescribed at some nodes.
 fn hang_wire(
     spec: &CatenarySpec,
     mesh: &Mesh,
     kind: WireKind,
     prescribed: &[(usize, f64)],
     point_loads: &[(usize, f64)],
-) -> Result<(Vec<f64>, Vec<f64>), CoreError> {
+) -> Result<Hung, CoreError> {
     let w = kind.of(spec);
     let n_full = PER_NODE * mesh.n_nodes();
     let mut fixed: Vec<Option<f64>> = alloc::vec![None; n_full];
@@ -81,7 +88,7 @@ fn hang_wire(
             }
         }
     }
-    let mut asm = Assembler::new(&numbering);
+    let mut asm = Assembler::new(&numbering, n);
     let mut load = alloc::vec![0.0; n_full];
     for j in 0..mesh.n_nodes() - 1 {
         let h = mesh.element_length(j);
@@ -102,21 +109,19 @@ fn hang_wire(
     for &(node, f) in point_loads {
         load[PER_NODE * node + kind.offset()] += f;
     }
-    let k = asm.finish(n);
-    let chol = CscCholesky::factor(&k).map_err(|_| {
-        CoreError::new(
-            "catenary.element_length",
-            spec.element_length,
-            Rule::PositiveDefinite,
-        )
-    })?;
+    let k = asm.finish();
+    let chol = Factor::new(&k).ok_or(CoreError::new(
+        "catenary.element_length",
+        spec.element_length,
+        Rule::PositiveDefinite,
+    ))?;
     let mut rhs = DVector::zeros(n);
     for (i, r) in numbering.iter().enumerate() {
         if let Some(r) = *r {
             rhs[r] = load[i];
         }
     }
-    let sol = super::dynamics::solve(&chol, &rhs);
+    let sol = chol.solve_dividing(&rhs);
     let mut q = alloc::vec![0.0; n_full];
     for (i, r) in numbering.iter().enumerate() {
         q[i] = match (*r, fixed[i]) {
@@ -150,7 +155,7 @@ fn hang_wire(
         .iter()
         .map(|&(node, _)| need[PER_NODE * node + kind.offset()])
         .collect();
-    Ok((q, forces))
+    Ok(Hung { q, forces })
 }
 
 /// The static state of `spec` (validated here).
@@ -175,8 +180,8 @@ pub fn static_state(spec: &CatenarySpec) -> Result<StaticState, CoreError> {
             .collect();
         let mut held = supports.clone();
         held.extend_from_slice(&droppers);
-        let (qc, forces) = hang_wire(spec, &mesh, WireKind::Contact, &held, &contact_loads)?;
-        tension = forces[supports.len()..].to_vec();
+        let contact = hang_wire(spec, &mesh, WireKind::Contact, &held, &contact_loads)?;
+        tension = contact.forces[supports.len()..].to_vec();
         if let Some((d, &t)) = tension.iter().enumerate().find(|(_, t)| **t <= 0.0) {
             return Err(CoreError::at(
                 "catenary.dropper_positions",
@@ -193,17 +198,17 @@ pub fn static_state(spec: &CatenarySpec) -> Result<StaticState, CoreError> {
                 )
             })
             .collect();
-        let (qm, _) = hang_wire(
+        let messenger = hang_wire(
             spec,
             &mesh,
             WireKind::Messenger,
             &supports,
             &messenger_loads,
         )?;
-        q = qc;
+        q = contact.q;
         for node in 0..mesh.n_nodes() {
             for d in [MESSENGER_W, MESSENGER_W + 1] {
-                q[PER_NODE * node + d] = qm[PER_NODE * node + d];
+                q[PER_NODE * node + d] = messenger.q[PER_NODE * node + d];
             }
         }
         stiffness.clear();
@@ -250,8 +255,11 @@ pub fn elasticity(
     crate::error::finite("force", force)?;
     let st = static_state(spec)?;
     let sys = System::new(spec, &st);
-    let chol = CscCholesky::factor(&sys.stiffness)
-        .map_err(|_| CoreError::new("catenary", f64::NAN, Rule::PositiveDefinite))?;
+    let chol = Factor::new(&sys.stiffness).ok_or(CoreError::new(
+        "catenary",
+        f64::NAN,
+        Rule::PositiveDefinite,
+    ))?;
     let mut out = Vec::with_capacity(positions.len());
     for (i, &x) in positions.iter().enumerate() {
         if !(0.0..=spec.length()).contains(&x) {
@@ -266,8 +274,8 @@ pub fn elasticity(
             ));
         }
         let (rhs, taps) = sys.point_load(&st.mesh, x, force);
-        let u = super::dynamics::solve(&chol, &rhs);
-        out.push(taps.iter().map(|&(r, n)| n * u[r]).sum());
+        let u = chol.solve_dividing(&rhs);
+        out.push(read(&taps, &u));
     }
     Ok(out)
 }

@@ -1,0 +1,219 @@
+//! The assembled catenary: stiffness (every dropper taut) and mass on one sparse pattern, the
+//! droppers' places in it, and the products a run takes over that pattern.
+
+use alloc::vec::Vec;
+
+use nalgebra::DVector;
+use nalgebra_sparse::CscMatrix;
+
+use super::CatenarySpec;
+use super::mesh::{
+    Assembler, CONTACT_W, MESSENGER_W, Mesh, PER_NODE, WireKind, element_mass, element_stiffness,
+    entry_index, shape,
+};
+use super::statics::StaticState;
+
+/// One degree of freedom that reads the contact wire's height at a point: its reduced index
+/// and the shape function's value there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Tap {
+    pub(crate) row: usize,
+    pub(crate) shape: f64,
+}
+
+/// The height the taps read from `v` (a displacement, a velocity, ...).
+pub(crate) fn read(taps: &[Tap], v: &DVector<f64>) -> f64 {
+    taps.iter().map(|t| t.shape * v[t.row]).sum()
+}
+
+/// A dropper in the assembled system.
+pub(crate) struct DropperEntries {
+    /// Its stiffness when taut [N/m].
+    pub(crate) stiffness: f64,
+    /// Value indices of its (c,c), (m,m), (c,m), (m,c) entries (None: an anchored height).
+    pub(crate) entries: [Option<usize>; 4],
+    /// Reduced index of its contact-wire height.
+    pub(crate) contact: Option<usize>,
+    /// Reduced index of its messenger height.
+    pub(crate) messenger: Option<usize>,
+}
+
+impl DropperEntries {
+    /// Its stretch (messenger minus contact wire) in `u` [m] (or its rate, ...).
+    pub(crate) fn stretch(&self, u: &[f64]) -> f64 {
+        self.messenger.map_or(0.0, |m| u[m]) - self.contact.map_or(0.0, |c| u[c])
+    }
+}
+
+/// The assembled catenary.
+pub(crate) struct System {
+    /// Reduced index of each full degree of freedom (the anchors' heights are fixed).
+    pub(crate) numbering: Vec<Option<usize>>,
+    pub(crate) stiffness: CscMatrix<f64>,
+    pub(crate) mass: CscMatrix<f64>,
+    pub(crate) droppers: Vec<DropperEntries>,
+}
+
+/// Reduced indices: every degree of freedom but the anchors' heights.
+fn numbering(mesh: &Mesh) -> (Vec<Option<usize>>, usize) {
+    let last = mesh.n_nodes() - 1;
+    let mut numbering = alloc::vec![None; PER_NODE * mesh.n_nodes()];
+    let mut n = 0;
+    for (i, slot) in numbering.iter_mut().enumerate() {
+        let (node, d) = (i / PER_NODE, i % PER_NODE);
+        let anchored = (node == 0 || node == last) && (d == CONTACT_W || d == MESSENGER_W);
+        if !anchored {
+            *slot = Some(n);
+            n += 1;
+        }
+    }
+    (numbering, n)
+}
+
+impl System {
+    pub(crate) fn new(spec: &CatenarySpec, st: &StaticState) -> Self {
+        let mesh = &st.mesh;
+        let (numbering, n) = numbering(mesh);
+        // Stiffness and mass take the same entries (zeros included), so they share a pattern.
+        let mut k = Assembler::new(&numbering, n);
+        let mut m = Assembler::new(&numbering, n);
+        for kind in [WireKind::Contact, WireKind::Messenger] {
+            let w = kind.of(spec);
+            for j in 0..mesh.n_nodes() - 1 {
+                let h = mesh.element_length(j);
+                let dofs = mesh.element_dofs(kind, j);
+                k.add_element(&dofs, &element_stiffness(w, h), 1.0);
+                m.add_element(&dofs, &element_mass(w, h), 1.0);
+            }
+        }
+        for &node in &mesh.support_nodes[1..mesh.support_nodes.len() - 1] {
+            let c = PER_NODE * node + CONTACT_W;
+            let ms = PER_NODE * node + MESSENGER_W;
+            k.add(c, c, spec.steady_arm.stiffness);
+            m.add(c, c, spec.steady_arm.mass);
+            k.add(ms, ms, spec.messenger_support_stiffness);
+            m.add(ms, ms, 0.0);
+        }
+        for (d, &node) in mesh.dropper_nodes.iter().enumerate() {
+            let (c, ms) = (PER_NODE * node + CONTACT_W, PER_NODE * node + MESSENGER_W);
+            let kd = st.dropper_stiffness[d];
+            let half = 0.5 * spec.dropper.mass_per_length * st.dropper_length[d];
+            for (a, b, v) in [(c, c, kd), (ms, ms, kd), (c, ms, -kd), (ms, c, -kd)] {
+                k.add(a, b, v);
+            }
+            for (a, b, v) in [
+                (c, c, half + spec.clamp_mass_contact),
+                (ms, ms, half + spec.clamp_mass_messenger),
+                (c, ms, 0.0),
+                (ms, c, 0.0),
+            ] {
+                m.add(a, b, v);
+            }
+        }
+        let stiffness = k.finish();
+        let mass = m.finish();
+        debug_assert_eq!(stiffness.col_offsets(), mass.col_offsets());
+        let droppers = mesh
+            .dropper_nodes
+            .iter()
+            .enumerate()
+            .map(|(d, &node)| {
+                let c = numbering[PER_NODE * node + CONTACT_W];
+                let ms = numbering[PER_NODE * node + MESSENGER_W];
+                // Assembled above, so in the pattern unless a height is anchored.
+                let idx = |a: Option<usize>, b: Option<usize>| {
+                    a.zip(b).and_then(|(a, b)| entry_index(&stiffness, a, b))
+                };
+                DropperEntries {
+                    stiffness: st.dropper_stiffness[d],
+                    entries: [idx(c, c), idx(ms, ms), idx(c, ms), idx(ms, c)],
+                    contact: c,
+                    messenger: ms,
+                }
+            })
+            .collect();
+        System {
+            numbering,
+            stiffness,
+            mass,
+            droppers,
+        }
+    }
+
+    /// Order of the system.
+    pub(crate) fn order(&self) -> usize {
+        self.stiffness.nrows()
+    }
+
+    /// The load of an upward force [N] at x [m] on the contact wire, and the taps that read
+    /// the wire's height there.
+    pub(crate) fn point_load(&self, mesh: &Mesh, x: f64, force: f64) -> (DVector<f64>, Vec<Tap>) {
+        let taps = self.taps(mesh, x, 0).0;
+        let mut rhs = DVector::zeros(self.order());
+        for t in &taps {
+            rhs[t.row] += force * t.shape;
+        }
+        (rhs, taps)
+    }
+
+    /// The taps at x [m], and the element holding x (searched from element `hint`).
+    pub(crate) fn taps(&self, mesh: &Mesh, x: f64, hint: usize) -> (Vec<Tap>, usize) {
+        let (j, xi) = mesh.locate(x, hint);
+        let n = shape(mesh.element_length(j), xi);
+        let dofs = mesh.element_dofs(WireKind::Contact, j);
+        let taps = dofs
+            .iter()
+            .zip(n)
+            .filter_map(|(&d, v)| self.numbering[d].map(|row| Tap { row, shape: v }))
+            .collect();
+        (taps, j)
+    }
+
+    /// Reduced index of the contact wire's height at each support (None: an anchor).
+    pub(crate) fn support_rows(&self, mesh: &Mesh) -> Vec<Option<usize>> {
+        mesh.support_nodes
+            .iter()
+            .map(|&s| self.numbering[PER_NODE * s + CONTACT_W])
+            .collect()
+    }
+
+    /// The values of ck K + cm M on the shared pattern.
+    pub(crate) fn combined_values(&self, ck: f64, cm: f64) -> Vec<f64> {
+        self.stiffness
+            .values()
+            .iter()
+            .zip(self.mass.values())
+            .map(|(k, m)| ck * k + cm * m)
+            .collect()
+    }
+
+    /// M p + K r in one pass over the shared pattern; both are symmetric, so a column is also
+    /// a row, and each entry is a gathered dot product (no scattered writes).
+    pub(crate) fn mass_p_plus_stiffness_r(&self, p: &[f64], r: &[f64]) -> DVector<f64> {
+        let (offsets, rows) = (self.stiffness.col_offsets(), self.stiffness.row_indices());
+        let (kv, mv) = (self.stiffness.values(), self.mass.values());
+        DVector::from_fn(self.order(), |c, _| {
+            let span = offsets[c]..offsets[c + 1];
+            rows[span.clone()]
+                .iter()
+                .zip(&mv[span.clone()])
+                .zip(&kv[span])
+                .map(|((&i, m), k)| m * p[i] + k * r[i])
+                .sum()
+        })
+    }
+
+    /// (u K u + v M v) / 2 in one pass over the shared pattern [J].
+    pub(crate) fn energy(&self, u: &DVector<f64>, v: &DVector<f64>) -> f64 {
+        let (offsets, rows) = (self.stiffness.col_offsets(), self.stiffness.row_indices());
+        let (kv, mv) = (self.stiffness.values(), self.mass.values());
+        let mut e = 0.0;
+        for c in 0..self.order() {
+            for i in offsets[c]..offsets[c + 1] {
+                let r = rows[i];
+                e += kv[i] * u[r] * u[c] + mv[i] * v[r] * v[c];
+            }
+        }
+        0.5 * e
+    }
+}

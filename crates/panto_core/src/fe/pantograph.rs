@@ -1,0 +1,490 @@
+//! What runs along the contact wire: a moving force, a chain of lumped masses, or the paper's
+//! pantograph driven by a controller (its firmware: controller, fault, noise, actuator).
+//!
+//! Heights are absolute, in the catenary's frame; a chain starts at rest on the wire its force
+//! deflects, and advances by the same Newmark step as the catenary.
+
+use alloc::boxed::Box;
+use alloc::vec::Vec;
+
+use nalgebra::{DMatrix, DVector};
+
+use super::newmark::{Motion, Newmark};
+use crate::error::{CoreError, Rule, non_negative};
+
+/// What runs along the contact wire.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Pantograph {
+    /// A chain of lumped masses: mass 0 is the head on the wire; spring and damper i join
+    /// mass i to mass i + 1, the last to the ground; the static force pushes the last one up.
+    Lumped {
+        /// Masses, head first [kg].
+        masses: Vec<f64>,
+        /// Stiffnesses [N/m].
+        stiffness: Vec<f64>,
+        /// Dampings [N s/m].
+        damping: Vec<f64>,
+        /// Static uplift on the last mass [N].
+        static_force: f64,
+    },
+    /// A constant upward force [N] on the wire (the textbook moving load).
+    Force(f64),
+    /// The paper's two-mass pantograph driven by one of the package's controllers.
+    Active(Box<ActivePantograph>),
+}
+
+/// The paper's pantograph on the FE catenary: head m1 on the wire, suspension k1 and b1 to the
+/// frame m2, frame damping b2 and no frame spring (eq. 2), the actuator on the frame. Its
+/// controller runs as firmware at the FE step: it reads xbar = [chi, x1', x2', x1, x2] (heights
+/// in the catenary's frame, chi the integral of y_r - C x with C x the head-suspension force, as
+/// designed), and its command is held over the step (zero-order hold). The fault scales and
+/// biases the command (eq. 5); the aerodynamic noise acts on head and frame as in eq. (2).
+/// The lumped catenary's parameters (kc, bc) and the uncertainty deltas are not used: the
+/// catenary is the FE model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActivePantograph {
+    /// m1, b1, k1, m2, b2 are read.
+    pub params: crate::PantographParams,
+    /// The controller.
+    pub controller: crate::ControllerSpec,
+    /// The actuator fault rho(t), f(t).
+    pub fault: crate::FaultProfile,
+    /// The aerodynamic noise.
+    pub noise: crate::Noise,
+    /// Reference contact force y_r [N]; the run starts pressing with it.
+    pub reference: f64,
+    /// The actuator's limits (None: the paper's ideal actuator). Its force state is integrated
+    /// over each step by RK4 with the demand held; with its anti-windup, chi and the
+    /// controller's states are held over a step that starts limited.
+    pub actuator: Option<crate::Actuator>,
+}
+
+/// The controller's view of the pantograph's heights z and speeds zd.
+fn xbar_of(chi: f64, z: &DVector<f64>, zd: &DVector<f64>) -> nalgebra::Vector5<f64> {
+    nalgebra::Vector5::new(chi, zd[0], zd[1], z[0], z[1])
+}
+
+/// One firmware step of `ctrl`: the command u [N] at time t [s] for `xbar`, and its state
+/// advanced over dt by RK4 with xbar held.
+fn controller_step<C: crate::Controller>(
+    ctrl: &C,
+    state: &mut nalgebra::SVector<f64, { crate::control::CONTROLLER_STATES }>,
+    t: f64,
+    dt: f64,
+    xbar: &nalgebra::Vector5<f64>,
+    reference: f64,
+    raw: f64,
+) -> f64 {
+    let decay = ctrl.decay();
+    let at = |tt: f64, z: &nalgebra::SVector<f64, { crate::control::CONTROLLER_STATES }>| {
+        let m = crate::control::Measurement {
+            t: tt,
+            xbar: *xbar,
+            reference,
+            contact_force_raw: raw,
+            decay: decay.at(tt),
+        };
+        ctrl.evaluate(&m, z)
+    };
+    let (u, k1) = at(t, state);
+    *state = crate::integrate::rk4_step_from_k1(t, dt, state, &k1, |tt, z| at(tt, z).1);
+    u
+}
+
+impl ActivePantograph {
+    fn validate(&self) -> Result<(), CoreError> {
+        self.params.validate()?;
+        self.controller.validate()?;
+        self.fault.validate()?;
+        self.noise.validate()?;
+        if let Some(a) = &self.actuator {
+            a.validate(0.0)?;
+        }
+        non_negative("reference", self.reference)?;
+        Ok(())
+    }
+
+    /// The command u [N] at t for the measured state (dispatched once a step); the state is
+    /// left as it was when `hold` (anti-windup).
+    fn command(
+        &self,
+        state: &mut nalgebra::SVector<f64, { crate::control::CONTROLLER_STATES }>,
+        t: f64,
+        dt: f64,
+        xbar: &nalgebra::Vector5<f64>,
+        hold: bool,
+    ) -> f64 {
+        let before = *state;
+        let u = self.command_and_advance(state, t, dt, xbar);
+        if hold {
+            *state = before;
+        }
+        u
+    }
+
+    /// What the actuator delivers over a step of dt [s] for `demand` [N] from its force state
+    /// `force` [N] (advanced), and whether a limit binds at the step's start.
+    fn actuate(&self, demand: f64, force: &mut f64, dt: f64) -> (f64, bool) {
+        match &self.actuator {
+            None => (demand, false),
+            Some(a) if !a.is_dynamic() => a.saturate(demand),
+            Some(a) => {
+                let start = a.deliver(demand, *force);
+                let rate = |f: f64| a.deliver(demand, f).rate;
+                let k1 = start.rate;
+                let k2 = rate(*force + 0.5 * dt * k1);
+                let k3 = rate(*force + 0.5 * dt * k2);
+                let k4 = rate(*force + dt * k3);
+                *force += dt / 6.0 * (k1 + 2.0 * (k2 + k3) + k4);
+                (*force, start.limited)
+            }
+        }
+    }
+
+    fn command_and_advance(
+        &self,
+        state: &mut nalgebra::SVector<f64, { crate::control::CONTROLLER_STATES }>,
+        t: f64,
+        dt: f64,
+        xbar: &nalgebra::Vector5<f64>,
+    ) -> f64 {
+        let p = &self.params;
+        let raw = p.k1 * (xbar[4] - xbar[3]) + p.b1 * (xbar[2] - xbar[1]);
+        let r = self.reference;
+        match &self.controller {
+            crate::ControllerSpec::Passive(c) => controller_step(c, state, t, dt, xbar, r, raw),
+            crate::ControllerSpec::FixedGain(c) => controller_step(c, state, t, dt, xbar, r, raw),
+            crate::ControllerSpec::PI(c) => controller_step(c, state, t, dt, xbar, r, raw),
+            crate::ControllerSpec::AdaptiveFtc(c) => controller_step(c, state, t, dt, xbar, r, raw),
+        }
+    }
+
+    fn initial_state(&self) -> nalgebra::SVector<f64, { crate::control::CONTROLLER_STATES }> {
+        use crate::Controller;
+        match &self.controller {
+            crate::ControllerSpec::Passive(c) => c.initial_state(),
+            crate::ControllerSpec::FixedGain(c) => c.initial_state(),
+            crate::ControllerSpec::PI(c) => c.initial_state(),
+            crate::ControllerSpec::AdaptiveFtc(c) => c.initial_state(),
+        }
+    }
+}
+
+impl Pantograph {
+    pub(crate) fn validate(&self) -> Result<(), CoreError> {
+        match self {
+            Pantograph::Lumped {
+                masses,
+                stiffness,
+                damping,
+                static_force,
+            } => validate_chain(masses, stiffness, damping, *static_force),
+            Pantograph::Force(f) => crate::error::finite("pantograph.force", *f).map(|_| ()),
+            Pantograph::Active(a) => a.validate(),
+        }
+    }
+
+    /// The force it starts pressing the wire with [N]: a chain's static force, a moving
+    /// force's, an active pantograph's reference.
+    pub(crate) fn static_force(&self) -> f64 {
+        match self {
+            Pantograph::Lumped { static_force, .. } => *static_force,
+            Pantograph::Force(f) => *f,
+            Pantograph::Active(a) => a.reference,
+        }
+    }
+
+    /// Its chain of masses (None for a moving force): the paper's pantograph is m1 on k1, b1
+    /// to m2, b2 and no spring to the ground, pressed by its actuator, not a constant uplift.
+    pub(crate) fn chain(&self) -> Option<ChainSpec> {
+        match self {
+            Pantograph::Lumped {
+                masses,
+                stiffness,
+                damping,
+                static_force,
+            } => Some(ChainSpec {
+                masses: masses.clone(),
+                stiffness: stiffness.clone(),
+                damping: damping.clone(),
+                pressing: *static_force,
+                uplift: *static_force,
+            }),
+            Pantograph::Force(_) => None,
+            Pantograph::Active(a) => {
+                let p = &a.params;
+                Some(ChainSpec {
+                    masses: alloc::vec![p.m1, p.m2],
+                    stiffness: alloc::vec![p.k1, 0.0],
+                    damping: alloc::vec![p.b1, p.b2],
+                    pressing: a.reference,
+                    uplift: 0.0,
+                })
+            }
+        }
+    }
+
+    /// The active pantograph, if it is one.
+    pub(crate) fn active(&self) -> Option<&ActivePantograph> {
+        match self {
+            Pantograph::Active(a) => Some(a),
+            _ => None,
+        }
+    }
+}
+
+fn validate_chain(
+    masses: &[f64],
+    stiffness: &[f64],
+    damping: &[f64],
+    static_force: f64,
+) -> Result<(), CoreError> {
+    if masses.is_empty() {
+        return Err(CoreError::new("pantograph.masses", 0.0, Rule::NotEmpty));
+    }
+    for (field, v) in [
+        ("pantograph.stiffness", stiffness),
+        ("pantograph.damping", damping),
+    ] {
+        if v.len() != masses.len() {
+            return Err(CoreError::new(
+                field,
+                v.len() as f64,
+                Rule::SameLength {
+                    other: "pantograph.masses",
+                    len: masses.len(),
+                },
+            ));
+        }
+    }
+    for (i, &m) in masses.iter().enumerate() {
+        if !(m.is_finite() && m > 0.0) {
+            return Err(CoreError::at("pantograph.masses", i, m, Rule::Positive));
+        }
+    }
+    for (field, v) in [
+        ("pantograph.stiffness", stiffness),
+        ("pantograph.damping", damping),
+    ] {
+        for (i, &k) in v.iter().enumerate() {
+            if !(k.is_finite() && k >= 0.0) {
+                return Err(CoreError::at(field, i, k, Rule::NonNegative));
+            }
+        }
+    }
+    // A suspension between two masses carries the static force: it needs a stiffness (the
+    // last spring, to the ground, may have none).
+    for (i, &k) in stiffness[..stiffness.len() - 1].iter().enumerate() {
+        if k <= 0.0 {
+            return Err(CoreError::at("pantograph.stiffness", i, k, Rule::Positive));
+        }
+    }
+    crate::error::finite("pantograph.static_force", static_force)?;
+    Ok(())
+}
+
+/// A chain of masses, head first: spring and damper i join mass i to mass i + 1, the last to
+/// the ground.
+pub(crate) struct ChainSpec {
+    /// [kg].
+    masses: Vec<f64>,
+    /// [N/m].
+    stiffness: Vec<f64>,
+    /// [N s/m].
+    damping: Vec<f64>,
+    /// The force it starts pressing the wire with [N].
+    pressing: f64,
+    /// The constant uplift on the last mass [N].
+    uplift: f64,
+}
+
+/// A chain's matrices, dense (a few masses).
+struct ChainMatrices {
+    mass: DMatrix<f64>,
+    damping: DMatrix<f64>,
+    stiffness: DMatrix<f64>,
+    /// Constant forces: the static uplift plus the ground spring's preload [N].
+    force: DVector<f64>,
+}
+
+impl ChainMatrices {
+    fn new(c: &ChainSpec, rest: f64) -> Self {
+        let n = c.masses.len();
+        let chain = |v: &[f64]| {
+            let mut m = DMatrix::zeros(n, n);
+            for i in 0..n {
+                m[(i, i)] += v[i];
+                if i + 1 < n {
+                    m[(i + 1, i + 1)] += v[i];
+                    m[(i, i + 1)] -= v[i];
+                    m[(i + 1, i)] -= v[i];
+                }
+            }
+            m
+        };
+        let mut force = DVector::zeros(n);
+        force[n - 1] = c.uplift + c.stiffness[n - 1] * rest;
+        ChainMatrices {
+            mass: DMatrix::from_diagonal(&DVector::from_column_slice(&c.masses)),
+            damping: chain(&c.damping),
+            stiffness: chain(&c.stiffness),
+            force,
+        }
+    }
+}
+
+/// A chain in motion: its matrices, the inverse of its Newmark matrix, its heights [m].
+pub(crate) struct MovingChain {
+    matrices: ChainMatrices,
+    /// (K + a1 C + a0 M)^-1.
+    pub(crate) inverse: DMatrix<f64>,
+    pub(crate) motion: Motion,
+}
+
+/// A chain whose masses give no inverse (they are checked > 0, so only a NaN or an overflow).
+fn singular() -> CoreError {
+    CoreError::new("pantograph.masses", f64::NAN, Rule::PositiveDefinite)
+}
+
+impl MovingChain {
+    /// At rest on the wire at height `wire` [m], pressing it by a penalty spring `k_s` [N/m]
+    /// with `static_force` [N] (from its actuator when `actuated`).
+    pub(crate) fn at_rest(
+        c: &ChainSpec,
+        wire: f64,
+        k_s: f64,
+        nm: &Newmark,
+        static_force: f64,
+        actuated: bool,
+    ) -> Result<Self, CoreError> {
+        let np = c.masses.len();
+        let f0 = c.pressing;
+        let mut z = DVector::zeros(np);
+        z[0] = wire + f0 / k_s;
+        // Each suspension, compressed by f0, pushes the mass above it up against the wire.
+        for i in 1..np {
+            z[i] = z[i - 1] + f0 / c.stiffness[i - 1];
+        }
+        let matrices = ChainMatrices::new(c, z[np - 1]);
+        let eff = &matrices.stiffness + &matrices.damping * nm.a1 + &matrices.mass * nm.a0;
+        let inverse = eff.try_inverse().ok_or_else(singular)?;
+        // Accelerations at rest: zero by construction, up to the spring preloads.
+        let mut fc = &matrices.force - &matrices.stiffness * &z;
+        fc[0] -= static_force;
+        if actuated {
+            // The actuator delivers the reference force at t = 0.
+            fc[1] += static_force;
+        }
+        let mut motion = Motion::resting(z);
+        motion.a = matrices.mass.clone().try_inverse().ok_or_else(singular)? * fc;
+        Ok(MovingChain {
+            matrices,
+            inverse,
+            motion,
+        })
+    }
+
+    /// Number of masses.
+    pub(crate) fn len(&self) -> usize {
+        self.motion.u.len()
+    }
+
+    /// Head height [m].
+    pub(crate) fn head(&self) -> f64 {
+        self.motion.u[0]
+    }
+
+    /// The right-hand side of its Newmark step under the forces `drive` [N].
+    pub(crate) fn rhs(&self, nm: &Newmark, drive: &DVector<f64>) -> DVector<f64> {
+        let (hm, hc): (Vec<f64>, Vec<f64>) =
+            (0..self.len()).map(|i| nm.history(&self.motion, i)).unzip();
+        let (hm, hc) = (DVector::from_vec(hm), DVector::from_vec(hc));
+        let m = &self.matrices;
+        &m.force + drive + &m.mass * hm + &m.damping * hc
+    }
+}
+
+/// An active pantograph's firmware in a run: its controller's state, chi, its command and what
+/// its actuator delivers, and the aerodynamic noise it meets.
+pub(crate) struct Firmware<'a> {
+    spec: &'a ActivePantograph,
+    state: nalgebra::SVector<f64, { crate::control::CONTROLLER_STATES }>,
+    /// The integral of y_r - C x [N s].
+    chi: f64,
+    /// The command held over the step [N].
+    pub(crate) command: f64,
+    /// What the actuator delivered over the step [N].
+    pub(crate) applied: f64,
+    /// The actuator's force state [N] (NaN without an actuator).
+    actuator_force: f64,
+    /// A limit bound at the step's start.
+    limited: bool,
+    /// chi is held over this step (anti-windup).
+    hold_chi: bool,
+    noise: crate::NoiseSource,
+    /// Steps a noise sample is held.
+    per_sample: usize,
+    aero: crate::AeroForces,
+}
+
+impl<'a> Firmware<'a> {
+    /// At t = 0: commanding the reference, which the actuator delivers within its limits.
+    pub(crate) fn new(spec: &'a ActivePantograph, dt: f64) -> Self {
+        Firmware {
+            spec,
+            state: spec.initial_state(),
+            chi: 0.0,
+            command: spec.reference,
+            applied: spec.reference,
+            actuator_force: spec
+                .actuator
+                .map_or(f64::NAN, |ac| ac.saturate(spec.reference).0),
+            limited: false,
+            hold_chi: false,
+            noise: crate::NoiseSource::new(&spec.noise),
+            per_sample: (libm::round(spec.noise.sample_time / dt) as usize).max(1),
+            aero: crate::AeroForces::default(),
+        }
+    }
+
+    fn anti_windup(&self) -> bool {
+        self.spec.actuator.is_some_and(|a| a.anti_windup)
+    }
+
+    /// The forces on head and frame over step k (from t = (k - 1) dt) for the chain's state at
+    /// the step's start: the command is held over the step, the fault acts on it at the
+    /// step's end, where Newmark balances the forces.
+    pub(crate) fn drive(&mut self, k: usize, dt: f64, m: &Motion) -> DVector<f64> {
+        let t = (k - 1) as f64 * dt;
+        let xbar = xbar_of(self.chi, &m.u, &m.v);
+        let hold = self.limited && self.anti_windup();
+        self.command = self.spec.command(&mut self.state, t, dt, &xbar, hold);
+        let (rho, f) = self.spec.fault.at(k as f64 * dt);
+        (self.applied, self.limited) =
+            self.spec
+                .actuate(rho * self.command + f, &mut self.actuator_force, dt);
+        self.hold_chi = self.limited && self.anti_windup();
+        if (k - 1) % self.per_sample == 0 {
+            self.aero = self.noise.next_pair();
+        }
+        let mut drive = DVector::zeros(m.u.len());
+        drive[0] = self.aero.head;
+        drive[1] = self.applied + self.aero.frame;
+        drive
+    }
+
+    /// The head-suspension force C x [N].
+    pub(crate) fn suspension(&self, m: &Motion) -> f64 {
+        let p = &self.spec.params;
+        p.k1 * (m.u[1] - m.u[0]) + p.b1 * (m.v[1] - m.v[0])
+    }
+
+    /// chi' = y_r - C x, by the trapezoid over the step from the suspension force `before`
+    /// (unless anti-windup holds it).
+    pub(crate) fn integrate_chi(&mut self, before: f64, m: &Motion, dt: f64) {
+        if !self.hold_chi {
+            let after = self.suspension(m);
+            self.chi += dt * (self.spec.reference - 0.5 * (before + after));
+        }
+    }
+}

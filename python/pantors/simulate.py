@@ -56,7 +56,7 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def simulate_batch(scenarios: Sequence[Scenario], workers: int | None = None,
+def simulate_batch(scenarios: Sequence[Scenario], *, workers: int | None = None,
                    progress: bool = True, chunk: int | None = None) -> list[SimResult]:
     """Runs many scenarios on `workers` threads (default: all cores) in the Rust core.
 

@@ -585,7 +585,7 @@ class MonteCarlo:
         return labels, sc
 
 
-def monte_carlo(base: Scenario, n: int, seed: int = 0,
+def monte_carlo(base: Scenario, n: int, *, seed: int = 0,
                 spreads: Mapping[str, float] | None = None,
                 distribution: str = "uniform") -> MonteCarlo:
     """`n` scenarios with their own noise seeds and, for each dotted path in `spreads`, the base

@@ -11,7 +11,6 @@ use super::mesh::{
     Assembler, CONTACT_W, MESSENGER_W, Mesh, PER_NODE, WireKind, element_mass, element_stiffness,
     entry_index, shape,
 };
-use super::statics::StaticState;
 
 /// One degree of freedom that reads the contact wire's height at a point: its reduced index
 /// and the shape function's value there.
@@ -71,8 +70,14 @@ fn numbering(mesh: &Mesh) -> (Vec<Option<usize>>, usize) {
 }
 
 impl System {
-    pub(crate) fn new(spec: &CatenarySpec, st: &StaticState) -> Self {
-        let mesh = &st.mesh;
+    /// The catenary `spec` on `mesh`, each dropper of unstretched length `dropper_length` [m]
+    /// and stiffness `dropper_stiffness` [N/m] (the static state's).
+    pub(crate) fn new(
+        spec: &CatenarySpec,
+        mesh: &Mesh,
+        dropper_length: &[f64],
+        dropper_stiffness: &[f64],
+    ) -> Self {
         let (numbering, n) = numbering(mesh);
         // Stiffness and mass take the same entries (zeros included), so they share a pattern.
         let mut k = Assembler::new(&numbering, n);
@@ -96,8 +101,8 @@ impl System {
         }
         for (d, &node) in mesh.dropper_nodes.iter().enumerate() {
             let (c, ms) = (PER_NODE * node + CONTACT_W, PER_NODE * node + MESSENGER_W);
-            let kd = st.dropper_stiffness[d];
-            let half = 0.5 * spec.dropper.mass_per_length * st.dropper_length[d];
+            let kd = dropper_stiffness[d];
+            let half = 0.5 * spec.dropper.mass_per_length * dropper_length[d];
             for (a, b, v) in [(c, c, kd), (ms, ms, kd), (c, ms, -kd), (ms, c, -kd)] {
                 k.add(a, b, v);
             }
@@ -125,7 +130,7 @@ impl System {
                     a.zip(b).and_then(|(a, b)| entry_index(&stiffness, a, b))
                 };
                 DropperEntries {
-                    stiffness: st.dropper_stiffness[d],
+                    stiffness: dropper_stiffness[d],
                     entries: [idx(c, c), idx(ms, ms), idx(c, ms), idx(ms, c)],
                     contact: c,
                     messenger: ms,

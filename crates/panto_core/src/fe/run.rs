@@ -322,7 +322,7 @@ impl<'a> FeSim<'a> {
             ac.validate(run.dt)?;
         }
         let st = static_state(spec)?;
-        let sys = System::new(spec, &st);
+        let sys = System::new(spec, &st.mesh, &st.dropper_length, &st.dropper_stiffness);
         let nm = Newmark::new(run.dt);
         let (alpha, beta) = spec.damping.coefficients();
         let effective = Effective::new(&sys, &nm, alpha, beta)?;

@@ -254,7 +254,7 @@ pub fn elasticity(
 ) -> Result<Vec<f64>, CoreError> {
     crate::error::finite("force", force)?;
     let st = static_state(spec)?;
-    let sys = System::new(spec, &st);
+    let sys = System::new(spec, &st.mesh, &st.dropper_length, &st.dropper_stiffness);
     let chol = Factor::new(&sys.stiffness).ok_or(CoreError::new(
         "catenary",
         f64::NAN,

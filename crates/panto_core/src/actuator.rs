@@ -44,27 +44,36 @@ pub struct Delivered<T = f64, B = bool> {
 }
 
 impl Actuator {
-    /// Refuses non-finite or crossed limits, a non-positive rate limit or time constant, and a
-    /// lag too fast for RK4 at the step `dt` [s].
+    /// [`Actuator::check`], its errors located where a scenario or an active pantograph keeps
+    /// its actuator (`actuator.u_min`). The FE run calls this (the FE module still names its
+    /// fields in full); the scenario and the binding call `check` and add the location.
     pub fn validate(&self, dt: f64) -> Result<(), CoreError> {
-        finite("actuator.u_min", self.u_min)?;
-        finite("actuator.u_max", self.u_max)?;
+        self.check(dt).map_err(|e| e.within("actuator"))
+    }
+
+    /// Refuses non-finite or crossed limits, a non-positive rate limit or time constant, and a
+    /// lag too fast for RK4 at the step `dt` [s]. Errors name the actuator's own fields
+    /// (`u_min`; the lag is `time_constant`, the rate limit's lag included); the caller adds
+    /// where it keeps the actuator.
+    pub fn check(&self, dt: f64) -> Result<(), CoreError> {
+        finite("u_min", self.u_min)?;
+        finite("u_max", self.u_max)?;
         if self.u_max <= self.u_min {
             return Err(CoreError::new(
-                "actuator.u_max",
+                "u_max",
                 self.u_max,
                 Rule::AtLeast { limit: self.u_min },
             ));
         }
         if let Some(r) = self.rate_max {
-            positive("actuator.rate_max", r)?;
+            positive("rate_max", r)?;
         }
         if let Some(tau) = self.time_constant {
-            positive("actuator.time_constant", tau)?;
+            positive("time_constant", tau)?;
         }
         if self.is_dynamic() && self.tracking_time() < dt {
             return Err(CoreError::new(
-                "actuator.time_constant",
+                "time_constant",
                 self.tracking_time(),
                 Rule::AtLeast { limit: dt },
             ));

@@ -1,9 +1,10 @@
 //! The one error type of the core: every refusal names the field, the offending value and the
 //! rule it broke.
 //!
-//! Allocation-free: the field is a `&'static str` and the index of an array entry travels
-//! beside it, so checking never formats. Text is made only when the error is displayed (at the
-//! boundary: the Python binding, a firmware log).
+//! Allocation-free: the field and the parts around it are `&'static str`s (the parts added by
+//! the callers as the error travels up, a fixed array of them) and the index of an array entry
+//! travels beside them, so checking never formats. Text is made only when the error is
+//! displayed (at the boundary: the Python binding, a firmware log).
 
 use core::fmt;
 
@@ -52,7 +53,8 @@ pub enum Rule {
     },
     /// As many entries as `other` has (the value is the count given).
     SameLength {
-        /// The field whose length it must match.
+        /// The field whose length it must match: a field of the same part (shown with the
+        /// location, as the refused field is).
         other: &'static str,
         /// That field's length.
         len: usize,
@@ -99,18 +101,53 @@ pub enum Rule {
     },
 }
 
+/// Most parts a field can sit in ([`CoreError::within`], [`CoreError::at_index`] steps), e.g.
+/// `fault`, `bias_sinusoids`, `[1]` of `fault.bias_sinusoids[1].omega`. Deeper locations keep
+/// their innermost parts and show `…` for the rest.
+pub const MAX_DEPTH: usize = 3;
+
+/// One step of a location: a field of a struct, or an entry of a list.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Segment {
+    /// The field of that name (e.g. `controller`).
+    Field(&'static str),
+    /// The entry of that index (e.g. the `[1]` of `bias_sinusoids[1]`).
+    Entry(usize),
+}
+
+/// Where a refused field sits: the parts around it, added by the callers as the error travels
+/// up. Allocation-free (a fixed array of static segments).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Location {
+    /// Innermost first: `within` pushes, so a step costs no shift.
+    steps: [Segment; MAX_DEPTH],
+    /// Steps added (more than `MAX_DEPTH` when the outermost were dropped).
+    depth: u8,
+    /// Index of the offending entry of the field itself, or `NO_INDEX` (kept here, in the
+    /// array's padding, so that the error stays within clippy's 128 bytes).
+    index: u32,
+}
+
+const NO_INDEX: u32 = u32::MAX;
+
 /// Why the core refused an input.
+///
+/// The part that checks a value names only its own field (`gamma1`, `rho_values` with an
+/// index); each caller adds the place it keeps the part as the error travels up
+/// ([`CoreError::within`], [`CoreError::at_index`]), as pydantic-core's
+/// `with_prefix_location` does. The path the user sees is written only when the error is
+/// shown: `controller.gains.gamma1`, `fault.rho_values[2]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CoreError {
-    /// Dotted field path as the user spells it, e.g. `params.m1`. Where an entry of an array is
-    /// meant, `index` gives it: it replaces a `[]` in the path, or is appended as `[i]`.
+    /// The field, as the part that checked it names it, e.g. `m1` of the params. `a / b` names
+    /// a quotient of two of the part's fields (the location is written before each). A field
+    /// may also be a whole dotted path, as one segment (the FE module's still are).
     pub field: &'static str,
-    /// Index of the offending entry, if the field is an array.
-    pub index: Option<usize>,
     /// The offending value (a count for length rules, NaN where no number applies).
     pub value: f64,
     /// The rule the value broke.
     pub rule: Rule,
+    location: Location,
 }
 
 impl CoreError {
@@ -118,28 +155,100 @@ impl CoreError {
     pub const fn new(field: &'static str, value: f64, rule: Rule) -> Self {
         CoreError {
             field,
-            index: None,
             value,
             rule,
+            location: Location {
+                steps: [Segment::Field(""); MAX_DEPTH],
+                depth: 0,
+                index: NO_INDEX,
+            },
         }
     }
 
     /// Entry `index` of array `field` broke `rule` with `value`.
     pub const fn at(field: &'static str, index: usize, value: f64, rule: Rule) -> Self {
-        CoreError {
-            field,
-            index: Some(index),
-            value,
-            rule,
+        let mut e = CoreError::new(field, value, rule);
+        // An index past u32 would need a 32 GB array of f64; it is shown saturated.
+        e.location.index = if index < NO_INDEX as usize {
+            index as u32
+        } else {
+            NO_INDEX - 1
+        };
+        e
+    }
+
+    /// The same error, one part further out: the caller keeps the part that refused in its
+    /// field `part` (`gamma1` within `gains` is `gains.gamma1`).
+    pub const fn within(self, part: &'static str) -> Self {
+        self.step(Segment::Field(part))
+    }
+
+    /// The same error, one part further out: the part that refused is entry `index` of the
+    /// caller's list (then [`CoreError::within`] the list's name: `bias_sinusoids[1].omega`).
+    pub const fn at_index(self, index: usize) -> Self {
+        self.step(Segment::Entry(index))
+    }
+
+    const fn step(mut self, s: Segment) -> Self {
+        let d = self.location.depth as usize;
+        if d < MAX_DEPTH {
+            self.location.steps[d] = s;
         }
+        self.location.depth = self.location.depth.saturating_add(1);
+        self
+    }
+
+    /// Index of the offending entry, if the field is an array.
+    pub const fn index(&self) -> Option<usize> {
+        match self.location.index {
+            NO_INDEX => None,
+            i => Some(i as usize),
+        }
+    }
+
+    /// The parts around the field, outermost first (`controller`, `gains` for
+    /// `controller.gains.gamma1`; empty for a scenario's own `dt`).
+    pub fn location(&self) -> impl DoubleEndedIterator<Item = Segment> + '_ {
+        let kept = (self.location.depth as usize).min(MAX_DEPTH);
+        self.location.steps[..kept].iter().rev().copied()
+    }
+
+    /// `name`, a field of the part that refused, with the location before it.
+    fn write_in(&self, out: &mut impl fmt::Write, name: &str) -> fmt::Result {
+        let mut first = true;
+        if self.location.depth as usize > MAX_DEPTH {
+            out.write_str("…")?;
+            first = false;
+        }
+        for s in self.location() {
+            match s {
+                Segment::Field(f) => {
+                    if !first {
+                        out.write_char('.')?;
+                    }
+                    out.write_str(f)?;
+                }
+                Segment::Entry(i) => write!(out, "[{i}]")?,
+            }
+            first = false;
+        }
+        if !first {
+            out.write_char('.')?;
+        }
+        out.write_str(name)
     }
 
     /// The field path with the index filled in, written to `out` (e.g. `fault.rho_values[2]`).
     pub fn write_field(&self, out: &mut impl fmt::Write) -> fmt::Result {
-        match (self.index, self.field.split_once("[]")) {
-            (Some(i), Some((head, tail))) => write!(out, "{head}[{i}]{tail}"),
-            (Some(i), None) => write!(out, "{}[{i}]", self.field),
-            (None, _) => out.write_str(self.field),
+        for (k, name) in self.field.split(" / ").enumerate() {
+            if k > 0 {
+                out.write_str(" / ")?;
+            }
+            self.write_in(out, name)?;
+        }
+        match self.index() {
+            Some(i) => write!(out, "[{i}]"),
+            None => Ok(()),
         }
     }
 
@@ -152,6 +261,18 @@ impl CoreError {
             }
         }
         Path(self)
+    }
+
+    /// A sibling field (e.g. the `other` of [`Rule::SameLength`]) with the location, as
+    /// [`fmt::Display`].
+    fn sibling(&self, name: &'static str) -> impl fmt::Display + '_ {
+        struct Sibling<'a>(&'a CoreError, &'static str);
+        impl fmt::Display for Sibling<'_> {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                self.0.write_in(f, self.1)
+            }
+        }
+        Sibling(self, name)
     }
 }
 
@@ -175,13 +296,16 @@ impl fmt::Display for CoreError {
             }
             Rule::AtMostTwice => write!(
                 f,
-                " = {v:?} repeats a time twice already (one repeat makes a step), got a third"
+                " must not give a time more than twice (twice makes a step), got {v:?} a third \
+                 time"
             ),
             Rule::Length { expected } => write!(f, " must have {expected} entries, got {v}"),
-            Rule::SameLength { other, len } => {
-                write!(f, " must have as many entries as {other} ({len}), got {v}")
-            }
-            Rule::NotEmpty => write!(f, " needs at least one entry, got {v}"),
+            Rule::SameLength { other, len } => write!(
+                f,
+                " must have as many entries as {} ({len}), got {v}",
+                self.sibling(other)
+            ),
+            Rule::NotEmpty => write!(f, " must have at least one entry, got {v}"),
             Rule::Symmetric { row, col } => write!(
                 f,
                 " must be symmetric, but entries ({row},{col}) and ({col},{row}) differ by {v:e}"
@@ -251,5 +375,92 @@ pub(crate) fn all_finite(field: &'static str, values: &[f64]) -> Result<(), Core
     match values.iter().position(|v| !v.is_finite()) {
         Some(i) => Err(CoreError::at(field, i, values[i], Rule::Finite)),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+
+    use std::string::{String, ToString};
+
+    use super::*;
+
+    fn path(e: &CoreError) -> String {
+        e.field_path().to_string()
+    }
+
+    #[test]
+    fn callers_prefix_the_location_as_the_error_travels_up() {
+        let e = CoreError::new("gamma1", 0.0, Rule::Positive);
+        assert_eq!(path(&e), "gamma1");
+        let e = e.within("gains").within("controller");
+        assert_eq!(path(&e), "controller.gains.gamma1");
+        assert_eq!(
+            e.location().collect::<std::vec::Vec<_>>(),
+            [Segment::Field("controller"), Segment::Field("gains")]
+        );
+        assert_eq!(e.field, "gamma1");
+        assert_eq!(
+            e.to_string(),
+            "controller.gains.gamma1 must be finite and > 0, got 0.0"
+        );
+    }
+
+    #[test]
+    fn an_index_goes_on_the_leaf_or_on_a_list_entry() {
+        let e = CoreError::at("rho_values", 2, 1.5, Rule::UnitInterval).within("fault");
+        assert_eq!(
+            (path(&e), e.index()),
+            ("fault.rho_values[2]".into(), Some(2))
+        );
+        let e = CoreError::new("omega", f64::INFINITY, Rule::Finite)
+            .at_index(1)
+            .within("bias_sinusoids")
+            .within("fault");
+        assert_eq!(path(&e), "fault.bias_sinusoids[1].omega");
+        assert_eq!(e.index(), None);
+        assert_eq!(path(&CoreError::at("x0", 3, 0.0, Rule::Finite)), "x0[3]");
+    }
+
+    #[test]
+    fn a_quotient_and_a_sibling_field_get_the_location_too() {
+        let e = CoreError::new("power / sample_time", f64::INFINITY, Rule::Finite);
+        assert_eq!(path(&e), "power / sample_time");
+        assert_eq!(path(&e.within("noise")), "noise.power / noise.sample_time");
+        let e = CoreError::new(
+            "rho_values",
+            1.0,
+            Rule::SameLength {
+                other: "rho_times",
+                len: 2,
+            },
+        )
+        .within("fault");
+        assert_eq!(
+            e.to_string(),
+            "fault.rho_values must have as many entries as fault.rho_times (2), got 1"
+        );
+    }
+
+    #[test]
+    fn a_whole_dotted_path_is_one_segment() {
+        let e = CoreError::at("pantograph.stiffness", 0, 0.0, Rule::Positive);
+        assert_eq!(path(&e), "pantograph.stiffness[0]");
+    }
+
+    #[test]
+    fn a_location_deeper_than_the_array_keeps_its_innermost_parts() {
+        let mut e = CoreError::new("a", 0.0, Rule::Finite);
+        for part in ["b", "c", "d", "e"] {
+            e = e.within(part);
+        }
+        assert_eq!(path(&e), "….d.c.b.a");
+    }
+
+    #[test]
+    fn the_error_stays_small() {
+        // Under clippy's result_large_err threshold (128 bytes): it is returned everywhere.
+        assert!(core::mem::size_of::<CoreError>() < 128);
     }
 }

@@ -15,26 +15,31 @@ pub enum Interp {
     Hold,
 }
 
-/// The field paths of one breakpoint profile, as the user spells them.
+/// The fields of one breakpoint profile, as the fault names them (the user spells them in
+/// `fault`: `fault.rho_times`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct BreakpointFields {
-    /// Path of the times, e.g. `fault.rho_times`.
+    /// The times, e.g. `rho_times`.
     pub times: &'static str,
-    /// Path of the values, e.g. `fault.rho_values`.
+    /// The values, e.g. `rho_values`.
     pub values: &'static str,
 }
 
 /// rho(t)'s breakpoints.
 pub const RHO_FIELDS: BreakpointFields = BreakpointFields {
-    times: "fault.rho_times",
-    values: "fault.rho_values",
+    times: "rho_times",
+    values: "rho_values",
 };
 
 /// The piecewise bias's breakpoints.
 pub const BIAS_FIELDS: BreakpointFields = BreakpointFields {
-    times: "fault.bias_times",
-    values: "fault.bias_values",
+    times: "bias_times",
+    values: "bias_values",
 };
+
+/// Where a scenario keeps its fault: what [`Piecewise::new`] and [`FaultProfile::new`], which
+/// build a scenario's part, locate their errors in.
+const IN_SCENARIO: &str = "fault";
 
 /// A profile through breakpoints (t_i, v_i), constant before the first and after the last.
 #[derive(Debug, Clone, PartialEq)]
@@ -47,14 +52,14 @@ pub struct Piecewise {
 impl Piecewise {
     /// Validates: at least one point, equal lengths, finite, times not decreasing, a time at
     /// most twice (twice = a step: the profile jumps there, and takes the later value at the
-    /// step's time). Errors name `fields`.
+    /// step's time). Errors name `fields` within the scenario's fault (`fault.rho_times[2]`).
     pub fn new(
         fields: BreakpointFields,
         times: Vec<f64>,
         values: Vec<f64>,
         interp: Interp,
     ) -> Result<Self, CoreError> {
-        check_breakpoints(fields, &times, &values)?;
+        check_breakpoints(fields, &times, &values).map_err(|e| e.within(IN_SCENARIO))?;
         Ok(Piecewise {
             times,
             values,
@@ -207,6 +212,14 @@ impl Sinusoid {
     pub fn phase_at(&self, t: f64) -> f64 {
         self.omega * t + self.phase
     }
+
+    /// Refuses a non-finite amplitude, frequency or phase.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        finite("amplitude", self.amplitude)?;
+        finite("omega", self.omega)?;
+        finite("phase", self.phase)?;
+        Ok(())
+    }
 }
 
 /// Bias f(t) = constant + sum of sinusoids + an optional piecewise profile [N].
@@ -251,18 +264,13 @@ impl BiasProfile {
         f
     }
 
+    /// Named as the fault's fields (`bias_constant`, `bias_sinusoids[1].omega`): the bias is
+    /// spelt flat in the fault.
     fn validate(&self) -> Result<(), CoreError> {
-        finite("fault.bias_constant", self.constant)?;
+        finite("bias_constant", self.constant)?;
         for (i, s) in self.sinusoids.iter().enumerate() {
-            for (field, v) in [
-                ("fault.bias_sinusoids[].amplitude", s.amplitude),
-                ("fault.bias_sinusoids[].omega", s.omega),
-                ("fault.bias_sinusoids[].phase", s.phase),
-            ] {
-                if !v.is_finite() {
-                    return Err(CoreError::at(field, i, v, Rule::Finite));
-                }
-            }
+            s.validate()
+                .map_err(|e| e.at_index(i).within("bias_sinusoids"))?;
         }
         match &self.piecewise {
             Some(p) => check_breakpoints(BIAS_FIELDS, &p.times, &p.values),
@@ -281,15 +289,17 @@ pub struct FaultProfile {
 }
 
 impl FaultProfile {
-    /// Builds and validates: every rho breakpoint value in (0, 1].
+    /// Builds and validates: every rho breakpoint value in (0, 1]. Errors are located in the
+    /// scenario's fault (`fault.rho_values[0]`).
     pub fn new(rho: Piecewise, bias: BiasProfile) -> Result<Self, CoreError> {
         let fault = FaultProfile { rho, bias };
-        fault.validate()?;
+        fault.validate().map_err(|e| e.within(IN_SCENARIO))?;
         Ok(fault)
     }
 
     /// Refuses rho breakpoint values outside (0, 1] and a non-finite bias (the fields are public,
-    /// so a profile built by hand is checked again before a run).
+    /// so a profile built by hand is checked again before a run). Errors name the fault's own
+    /// fields (`rho_values[0]`); a scenario locates them in `fault`.
     pub fn validate(&self) -> Result<(), CoreError> {
         check_breakpoints(RHO_FIELDS, &self.rho.times, &self.rho.values)?;
         for (i, &r) in self.rho.values().iter().enumerate() {
@@ -505,10 +515,16 @@ mod tests {
         assert!(matches!(
             e.rule,
             Rule::SameLength {
-                other: "fault.rho_times",
+                other: "rho_times",
                 len: 2
             }
         ));
+        // The other field is shown where the refused one is.
+        assert!(
+            e.to_string()
+                .contains("as many entries as fault.rho_times (2)"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -606,11 +622,11 @@ mod tests {
         assert_eq!(fault.validate(), Ok(()));
         fault.rho.values[0] = 0.0;
         let e = fault.validate().unwrap_err();
-        assert_eq!(path(&e), "fault.rho_values[0]");
+        assert_eq!(path(&e), "rho_values[0]");
         assert!(matches!(e.rule, Rule::UnitInterval));
         fault.rho.values[0] = f64::NAN;
         let e = fault.validate().unwrap_err();
-        assert_eq!(path(&e), "fault.rho_values[0]");
+        assert_eq!(path(&e), "rho_values[0]");
         assert!(matches!(e.rule, Rule::Finite));
     }
 
@@ -623,18 +639,19 @@ mod tests {
             phase: 0.0,
         });
         let e = fault.validate().unwrap_err();
-        assert_eq!(path(&e), "fault.bias_sinusoids[1].omega");
+        assert_eq!(path(&e), "bias_sinusoids[1].omega");
+        assert_eq!(path(&e.within("fault")), "fault.bias_sinusoids[1].omega");
         assert!(matches!(e.rule, Rule::Finite));
         let mut fault = FaultProfile::none();
         fault.bias.constant = f64::NAN;
-        assert_eq!(path(&fault.validate().unwrap_err()), "fault.bias_constant");
+        assert_eq!(path(&fault.validate().unwrap_err()), "bias_constant");
         let mut fault = FaultProfile::none();
         fault.bias.piecewise = Some(Piecewise {
             times: vec![0.0, 1.0, 0.5],
             values: vec![1.0, 2.0, 3.0],
             interp: Interp::Hold,
         });
-        assert_eq!(path(&fault.validate().unwrap_err()), "fault.bias_times[2]");
+        assert_eq!(path(&fault.validate().unwrap_err()), "bias_times[2]");
     }
 
     #[test]

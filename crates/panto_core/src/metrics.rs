@@ -200,13 +200,14 @@ pub struct Window {
 }
 
 impl Window {
-    /// Refuses non-finite ends and an end before the start.
+    /// Refuses non-finite ends and an end before the start. Errors name the window's own
+    /// fields (`t_to`); a run locates them in `window`.
     pub fn validate(&self) -> Result<(), CoreError> {
-        finite("window.t_from", self.t_from)?;
-        finite("window.t_to", self.t_to)?;
+        finite("t_from", self.t_from)?;
+        finite("t_to", self.t_to)?;
         if self.t_to < self.t_from {
             return Err(CoreError::new(
-                "window.t_to",
+                "t_to",
                 self.t_to,
                 Rule::AtLeast { limit: self.t_from },
             ));

@@ -38,15 +38,16 @@ impl Noise {
     }
 
     /// Refuses negative or non-finite power, a non-positive sample time and a sample variance
-    /// power / sample_time that overflows.
+    /// power / sample_time that overflows. Errors name the noise's own fields (`power`); a
+    /// scenario locates them in `noise`.
     pub fn validate(&self) -> Result<(), CoreError> {
-        non_negative("noise.power", self.power)?;
-        positive("noise.sample_time", self.sample_time)?;
+        non_negative("power", self.power)?;
+        positive("sample_time", self.sample_time)?;
         // 1e300 / 1e-10 overflows: every held sample would be infinite.
         let variance = self.power / self.sample_time;
         if !variance.is_finite() {
             return Err(CoreError::new(
-                "noise.power / noise.sample_time",
+                "power / sample_time",
                 variance,
                 Rule::Finite,
             ));
@@ -249,7 +250,7 @@ mod tests {
     fn validate_refuses_negative_or_non_finite_power() {
         for power in [-1e-9, -1.0, f64::NAN, f64::INFINITY] {
             let e = noise(power, 0.01, 0).validate().unwrap_err();
-            assert_eq!(path(&e), "noise.power");
+            assert_eq!(path(&e), "power");
             assert!(matches!(e.rule, Rule::NonNegative), "{power}");
         }
     }
@@ -258,7 +259,7 @@ mod tests {
     fn validate_refuses_a_non_positive_sample_time() {
         for ts in [0.0, -0.01, f64::NAN] {
             let e = noise(0.5, ts, 0).validate().unwrap_err();
-            assert_eq!(path(&e), "noise.sample_time");
+            assert_eq!(path(&e), "sample_time");
             assert!(matches!(e.rule, Rule::Positive), "{ts}");
         }
     }
@@ -266,7 +267,9 @@ mod tests {
     #[test]
     fn validate_refuses_an_overflowing_variance() {
         let e = noise(1e300, 1e-10, 0).validate().unwrap_err();
-        assert_eq!(path(&e), "noise.power / noise.sample_time");
+        assert_eq!(path(&e), "power / sample_time");
+        // A scenario's location goes before both fields.
+        assert_eq!(path(&e.within("noise")), "noise.power / noise.sample_time");
         assert_eq!(e.value, f64::INFINITY);
         assert!(matches!(e.rule, Rule::Finite));
         assert_eq!(noise(1e300, 1.0, 0).validate(), Ok(()));

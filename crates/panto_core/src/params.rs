@@ -57,32 +57,29 @@ impl Default for PantographParams {
 
 impl PantographParams {
     /// Refuses non-finite values, masses or span <= 0, stiffness, damping or speed < 0, and a
-    /// span frequency v / L that overflows.
+    /// span frequency v / L that overflows. Errors name the params' own fields (`m1`); a
+    /// scenario locates them in `params`.
     pub fn validate(&self) -> Result<(), CoreError> {
-        positive("params.m1", self.m1)?;
-        positive("params.m2", self.m2)?;
-        positive("params.span_length", self.span_length)?;
+        positive("m1", self.m1)?;
+        positive("m2", self.m2)?;
+        positive("span_length", self.span_length)?;
         for (name, v) in [
-            ("params.b1", self.b1),
-            ("params.k1", self.k1),
-            ("params.b2", self.b2),
-            ("params.kc0", self.kc0),
-            ("params.kc1", self.kc1),
-            ("params.bc0", self.bc0),
-            ("params.bc1", self.bc1),
-            ("params.speed", self.speed),
+            ("b1", self.b1),
+            ("k1", self.k1),
+            ("b2", self.b2),
+            ("kc0", self.kc0),
+            ("kc1", self.kc1),
+            ("bc0", self.bc0),
+            ("bc1", self.bc1),
+            ("speed", self.speed),
         ] {
             non_negative(name, v)?;
         }
-        all_finite("params.deltas", &self.deltas)?;
+        all_finite("deltas", &self.deltas)?;
         // speed / span_length overflows for a huge speed over a tiny span: sin(inf t) is NaN.
         let ratio = self.speed / self.span_length;
         if !ratio.is_finite() {
-            return Err(CoreError::new(
-                "params.speed / params.span_length",
-                ratio,
-                Rule::Finite,
-            ));
+            return Err(CoreError::new("speed / span_length", ratio, Rule::Finite));
         }
         Ok(())
     }

@@ -108,7 +108,8 @@ pub enum ControllerSpec {
 
 impl ControllerSpec {
     /// Checks the controller's configuration (its fields are public, so a spec built by hand is
-    /// checked again before a run).
+    /// checked again before a run). Errors name the controller's own fields (`kp`); a scenario
+    /// locates them in `controller`.
     pub fn validate(&self) -> Result<(), CoreError> {
         with_controller!(self, c => c.validate())
     }
@@ -187,12 +188,18 @@ impl Scenario {
         (libm::round(self.noise.sample_time / self.dt) as usize).max(1)
     }
 
-    /// Checks every field; the error names the field and the value.
+    /// Checks every field; the error names the field, located in the scenario
+    /// (`controller.gains.gamma1`), and the value. Each part names its own fields and the
+    /// scenario adds the part's name. A rule that joins a part to the scenario's step is named
+    /// here, at the level that owns both (the noise hold: `noise.sample_time`), or the step is
+    /// handed to the part (the actuator's lag).
     pub fn validate(&self) -> Result<(), CoreError> {
-        self.params.validate()?;
-        self.fault.validate()?;
-        self.noise.validate()?;
-        self.controller.validate()?;
+        self.params.validate().map_err(|e| e.within("params"))?;
+        self.fault.validate().map_err(|e| e.within("fault"))?;
+        self.noise.validate().map_err(|e| e.within("noise"))?;
+        self.controller
+            .validate()
+            .map_err(|e| e.within("controller"))?;
         // A contact force pushes; the pantograph cannot pull the wire down.
         non_negative("reference", self.reference)?;
         all_finite("x0", &self.x0)?;
@@ -234,13 +241,14 @@ impl Scenario {
         // Without noise the hold time is never used, so any sample time is accepted.
         if self.noise.power > 0.0 && !whole {
             return Err(CoreError::new(
-                "noise.sample_time",
+                "sample_time",
                 self.noise.sample_time,
                 Rule::WholeSteps { dt: self.dt },
-            ));
+            )
+            .within("noise"));
         }
         if let Some(a) = &self.actuator {
-            a.validate(self.dt)?;
+            a.check(self.dt).map_err(|e| e.within("actuator"))?;
         }
         if self.max_output_bytes == 0 {
             return Err(CoreError::new(
@@ -426,14 +434,10 @@ pub(crate) fn check_metrics_run(
 ) -> Result<(), CoreError> {
     sc.validate()?;
     for w in windows {
-        w.validate()?;
+        w.validate().map_err(|e| e.within("window"))?;
     }
     if trace_every == Some(0) {
-        return Err(CoreError::new(
-            "record.every",
-            0.0,
-            Rule::AtLeast { limit: 1.0 },
-        ));
+        return Err(CoreError::new("every", 0.0, Rule::AtLeast { limit: 1.0 }).within("record"));
     }
     Ok(())
 }

@@ -302,7 +302,7 @@ pub fn params_from(d: &Bound<'_, PyDict>) -> PyResult<PantographParams> {
         span_length: item(d, c, "span_length")?,
         nominal: flag(d, c, "nominal")?,
     };
-    p.validate().map_err(|e| core_err(d.py(), e))?;
+    p.validate().map_err(|e| core_err(d.py(), e.within(c)))?;
     Ok(p)
 }
 
@@ -328,10 +328,11 @@ pub fn fault_from(d: &Bound<'_, PyDict>) -> PyResult<FaultProfile> {
         )
     };
     let entries_obj = get(d, c, "bias_sinusoids")?;
-    let entries: Vec<Bound<'_, PyAny>> = arg(&entries_obj, "fault.bias_sinusoids")?;
+    let sinusoids_field = path(c, "bias_sinusoids");
+    let entries: Vec<Bound<'_, PyAny>> = arg(&entries_obj, &sinusoids_field)?;
     let mut sinusoids = Vec::with_capacity(entries.len());
     for (i, e) in entries.iter().enumerate() {
-        let field = format!("fault.bias_sinusoids[{i}]");
+        let field = format!("{sinusoids_field}[{i}]");
         let [amplitude, omega, phase] = fixed::<3>(float_vec(e, &field)?, e, &field)?;
         sinusoids.push(Sinusoid {
             amplitude,
@@ -354,14 +355,15 @@ pub fn noise_from(d: &Bound<'_, PyDict>) -> PyResult<Noise> {
         sample_time: item(d, c, "sample_time")?,
         seed: item(d, c, "seed")?,
     };
-    n.validate().map_err(|e| core_err(d.py(), e))?;
+    n.validate().map_err(|e| core_err(d.py(), e.within(c)))?;
     Ok(n)
 }
 
+/// The gains of an adaptive controller dict, named as the scenario's (`controller.gains.eta`).
 pub fn gains_from(g: &Bound<'_, PyDict>) -> PyResult<AdaptiveGains<f64>> {
     let gc = "controller.gains";
     let gains = AdaptiveGains {
-        gamma: matrix5(&get(g, gc, "Gamma")?, "controller.gains.Gamma")?,
+        gamma: matrix5(&get(g, gc, "Gamma")?, &path(gc, "Gamma"))?,
         gamma1: item(g, gc, "gamma1")?,
         gamma2: item(g, gc, "gamma2")?,
         eta: item(g, gc, "eta")?,
@@ -369,7 +371,9 @@ pub fn gains_from(g: &Bound<'_, PyDict>) -> PyResult<AdaptiveGains<f64>> {
         epsilon: item(g, gc, "epsilon")?,
         beta: item(g, gc, "beta")?,
     };
-    gains.validate().map_err(|e| core_err(g.py(), e))?;
+    gains
+        .validate()
+        .map_err(|e| core_err(g.py(), e.within("gains").within("controller")))?;
     Ok(gains)
 }
 
@@ -379,7 +383,7 @@ pub fn adaptive_from(
     params: &PantographParams,
 ) -> PyResult<AdaptiveFtc<f64>> {
     let c = "controller";
-    let p = matrix5(&get(d, c, "P")?, "controller.P")?;
+    let p = matrix5(&get(d, c, "P")?, &path(c, "P"))?;
     let gains = gains_from(&sub(d, c, "gains")?)?;
     let initial = AdaptiveState {
         k1_hat: Vector5::from(vector::<5>(d, c, "k1_hat0")?),
@@ -396,7 +400,8 @@ pub fn controller_from(
     let c = "controller";
     let py = d.py();
     let kind_obj = get(d, c, "kind")?;
-    let kind: String = arg(&kind_obj, "controller.kind")?;
+    let kind_field = path(c, "kind");
+    let kind: String = arg(&kind_obj, &kind_field)?;
     let spec = match kind.as_str() {
         "passive" => ControllerSpec::Passive(
             Passive::new(item(d, c, "uplift")?).map_err(|e| core_err(py, e))?,
@@ -413,9 +418,9 @@ pub fn controller_from(
         _ => {
             return Err(refuse(
                 &kind_obj,
-                "controller.kind",
+                &kind_field,
                 format!(
-                    "controller.kind {} is not one of passive, fixed_gain, pi, adaptive",
+                    "{kind_field} {} is not one of passive, fixed_gain, pi, adaptive",
                     shown(&kind_obj)
                 ),
             ));
@@ -434,14 +439,17 @@ pub(crate) fn optional(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<
     }
 }
 
+/// Where a scenario keeps its actuator.
+pub const ACTUATOR: &str = "actuator";
+
 /// The actuator of a scenario: None (ideal), or its limits. Checked with the scenario (its lag
 /// is checked against dt).
 pub fn actuator_from(v: &Bound<'_, PyAny>) -> PyResult<Option<Actuator>> {
     if v.is_none() {
         return Ok(None);
     }
-    let d = as_dict(v, "actuator")?;
-    let c = "actuator";
+    let c = ACTUATOR;
+    let d = as_dict(v, c)?;
     Ok(Some(Actuator {
         u_min: item(&d, c, "u_min")?,
         u_max: item(&d, c, "u_max")?,

@@ -159,7 +159,9 @@ mod _core {
             return Ok(());
         }
         match convert::actuator_from(spec)? {
-            Some(a) => a.validate(0.0).map_err(|e| core_err(spec.py(), e)),
+            Some(a) => a
+                .check(0.0)
+                .map_err(|e| core_err(spec.py(), e.within(convert::ACTUATOR))),
             None => Ok(()),
         }
     }

@@ -88,15 +88,16 @@ impl<T: SimdRealField + Copy> AdaptiveGains<T> {
 
 impl<T: RealField + Copy> AdaptiveGains<T> {
     /// Refuses gains of the wrong sign, non-finite gains and a Gamma that is not symmetric
-    /// positive definite.
+    /// positive definite. Errors name the gains' own fields (`gamma1`); the controller locates
+    /// them in `gains`.
     pub fn validate(&self) -> Result<(), CoreError> {
         for (name, v, strict) in [
-            ("controller.gains.gamma1", self.gamma1, true),
-            ("controller.gains.gamma2", self.gamma2, true),
-            ("controller.gains.eta", self.eta, true),
-            ("controller.gains.epsilon", self.epsilon, true),
-            ("controller.gains.rho0", self.rho0, false),
-            ("controller.gains.beta", self.beta, false),
+            ("gamma1", self.gamma1, true),
+            ("gamma2", self.gamma2, true),
+            ("eta", self.eta, true),
+            ("epsilon", self.epsilon, true),
+            ("rho0", self.rho0, false),
+            ("beta", self.beta, false),
         ] {
             let x = to_f64(v);
             if !(x.is_finite() && if strict { x > 0.0 } else { x >= 0.0 }) {
@@ -108,7 +109,7 @@ impl<T: RealField + Copy> AdaptiveGains<T> {
                 return Err(CoreError::new(name, x, rule));
             }
         }
-        check_spd("controller.gains.Gamma", &self.gamma)
+        check_spd("Gamma", &self.gamma)
     }
 }
 
@@ -179,18 +180,16 @@ impl<T: SimdRealField + Copy> AdaptiveState<T> {
 
 impl<T: RealField + Copy> AdaptiveState<T> {
     /// Refuses non-finite estimates and negative k4hat, k5hat (Remark 4: they stay positive
-    /// from a positive start; a negative k4hat can zero the denominator of K2).
+    /// from a positive start; a negative k4hat can zero the denominator of K2). Errors name
+    /// the estimates as the controller spells its initial ones, `k1_hat0` (flat in it).
     pub fn validate(&self) -> Result<(), CoreError> {
         for (i, v) in self.k1_hat.iter().enumerate() {
             let x = to_f64(*v);
             if !x.is_finite() {
-                return Err(CoreError::at("controller.k1_hat0", i, x, Rule::Finite));
+                return Err(CoreError::at("k1_hat0", i, x, Rule::Finite));
             }
         }
-        for (name, v) in [
-            ("controller.k4_hat0", self.k4_hat),
-            ("controller.k5_hat0", self.k5_hat),
-        ] {
+        for (name, v) in [("k4_hat0", self.k4_hat), ("k5_hat0", self.k5_hat)] {
             let x = to_f64(v);
             if !(x.is_finite() && x >= 0.0) {
                 return Err(CoreError::new(name, x, Rule::NonNegative));
@@ -219,31 +218,33 @@ fn is_diagonal<T: SimdRealField + Copy>(m: &SMatrix<T, 5, 5>) -> bool {
 
 impl<T: RealField + Copy> AdaptiveFtc<T> {
     /// From P (5x5, symmetric positive definite, from LMIs 22-23), Bbar1 = [0, 0, 1/m2, 0, 0],
-    /// the gains and the initial estimates; every part is checked.
+    /// the gains and the initial estimates; every part is checked. Errors are located in the
+    /// scenario's controller (`controller.P`, `controller.gains.gamma1`).
     pub fn new(
         p: &SMatrix<T, 5, 5>,
         b_bar1: &SVector<T, 5>,
         gains: AdaptiveGains<T>,
         initial: AdaptiveState<T>,
     ) -> Result<Self, CoreError> {
-        check_spd("controller.P", p)?;
+        check_spd("P", p).map_err(|e| e.within(super::IN_SCENARIO))?;
         let ftc = AdaptiveFtc {
             gamma_diagonal: is_diagonal(&gains.gamma),
             gains,
             p_b1: p * b_bar1,
             initial,
         };
-        ftc.validate()?;
+        ftc.validate().map_err(|e| e.within(super::IN_SCENARIO))?;
         Ok(ftc)
     }
 
-    /// Checks the gains, P Bbar1 and the initial estimates.
+    /// Checks the gains, P Bbar1 and the initial estimates. Errors name the controller's own
+    /// fields (`P_Bbar1[0]`, `gains.gamma1`); a scenario locates them in `controller`.
     pub fn validate(&self) -> Result<(), CoreError> {
-        self.gains.validate()?;
+        self.gains.validate().map_err(|e| e.within("gains"))?;
         for (i, v) in self.p_b1.iter().enumerate() {
             let x = to_f64(*v);
             if !x.is_finite() {
-                return Err(CoreError::at("controller.P_Bbar1", i, x, Rule::Finite));
+                return Err(CoreError::at("P_Bbar1", i, x, Rule::Finite));
             }
         }
         self.initial.validate()

@@ -10,6 +10,10 @@ use nalgebra::{SVector, SimdRealField, SimdValue, Vector5};
 
 use crate::error::{CoreError, all_finite, finite, non_negative};
 
+/// Where a scenario keeps its controller: what the controllers' `new`, which build a
+/// scenario's part, locate their errors in (their `validate` names only their own fields).
+pub(crate) const IN_SCENARIO: &str = "controller";
+
 /// Room for a controller's own state: K1hat (5), k4hat, k5hat for the adaptive controller.
 pub const CONTROLLER_STATES: usize = 7;
 
@@ -101,16 +105,17 @@ pub struct Passive<T = f64> {
 }
 
 impl Passive {
-    /// Validated constant uplift [N].
+    /// Validated constant uplift [N]; errors are located in the scenario's controller
+    /// (`controller.uplift`).
     pub fn new(uplift: f64) -> Result<Self, CoreError> {
         let c = Passive { uplift };
-        c.validate()?;
+        c.validate().map_err(|e| e.within(IN_SCENARIO))?;
         Ok(c)
     }
 
     /// Refuses a non-finite uplift.
     pub fn validate(&self) -> Result<(), CoreError> {
-        finite("controller.uplift", self.uplift).map(|_| ())
+        finite("uplift", self.uplift).map(|_| ())
     }
 }
 
@@ -132,17 +137,17 @@ pub struct FixedGain<T = f64> {
 }
 
 impl FixedGain {
-    /// Validated fixed gain.
+    /// Validated fixed gain; errors are located in the scenario's controller (`controller.K[0]`).
     pub fn new(k: Vector5<f64>, u0: f64) -> Result<Self, CoreError> {
         let c = FixedGain { k, u0 };
-        c.validate()?;
+        c.validate().map_err(|e| e.within(IN_SCENARIO))?;
         Ok(c)
     }
 
     /// Refuses a non-finite gain or offset.
     pub fn validate(&self) -> Result<(), CoreError> {
-        all_finite("controller.K", self.k.as_slice())?;
-        finite("controller.u0", self.u0).map(|_| ())
+        all_finite("K", self.k.as_slice())?;
+        finite("u0", self.u0).map(|_| ())
     }
 }
 
@@ -171,18 +176,19 @@ pub struct PI<T = f64> {
 }
 
 impl PI {
-    /// Validated PI gains: kp, ki >= 0.
+    /// Validated PI gains: kp, ki >= 0; errors are located in the scenario's controller
+    /// (`controller.kp`).
     pub fn new(kp: f64, ki: f64, u0: f64) -> Result<Self, CoreError> {
         let c = PI { kp, ki, u0 };
-        c.validate()?;
+        c.validate().map_err(|e| e.within(IN_SCENARIO))?;
         Ok(c)
     }
 
     /// Refuses negative or non-finite gains and a non-finite offset.
     pub fn validate(&self) -> Result<(), CoreError> {
-        non_negative("controller.kp", self.kp)?;
-        non_negative("controller.ki", self.ki)?;
-        finite("controller.u0", self.u0).map(|_| ())
+        non_negative("kp", self.kp)?;
+        non_negative("ki", self.ki)?;
+        finite("u0", self.u0).map(|_| ())
     }
 }
 

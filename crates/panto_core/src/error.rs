@@ -116,9 +116,10 @@ pub enum Segment {
 }
 
 /// Where a refused field sits: the parts around it, added by the callers as the error travels
-/// up. Allocation-free (a fixed array of static segments).
+/// up. Allocation-free (a fixed array of static segments). Also where a plausibility finding
+/// sits ([`crate::plausible::Implausible`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Location {
+pub(crate) struct Location {
     /// Innermost first: `within` pushes, so a step costs no shift.
     steps: [Segment; MAX_DEPTH],
     /// Steps added (more than `MAX_DEPTH` when the outermost were dropped).
@@ -129,6 +130,56 @@ struct Location {
 }
 
 const NO_INDEX: u32 = u32::MAX;
+
+impl Location {
+    /// At the top: no parts, no index.
+    pub(crate) const TOP: Location = Location {
+        steps: [Segment::Field(""); MAX_DEPTH],
+        depth: 0,
+        index: NO_INDEX,
+    };
+
+    /// One part further out.
+    pub(crate) const fn step(mut self, s: Segment) -> Self {
+        let d = self.depth as usize;
+        if d < MAX_DEPTH {
+            self.steps[d] = s;
+        }
+        self.depth = self.depth.saturating_add(1);
+        self
+    }
+
+    /// The parts kept, outermost first.
+    fn parts(&self) -> impl DoubleEndedIterator<Item = Segment> + '_ {
+        let kept = (self.depth as usize).min(MAX_DEPTH);
+        self.steps[..kept].iter().rev().copied()
+    }
+
+    /// `name`, a field of the innermost part, with the parts before it.
+    pub(crate) fn write_in(&self, out: &mut impl fmt::Write, name: &str) -> fmt::Result {
+        let mut first = true;
+        if self.depth as usize > MAX_DEPTH {
+            out.write_str("…")?;
+            first = false;
+        }
+        for s in self.parts() {
+            match s {
+                Segment::Field(f) => {
+                    if !first {
+                        out.write_char('.')?;
+                    }
+                    out.write_str(f)?;
+                }
+                Segment::Entry(i) => write!(out, "[{i}]")?,
+            }
+            first = false;
+        }
+        if !first {
+            out.write_char('.')?;
+        }
+        out.write_str(name)
+    }
+}
 
 /// Why the core refused an input.
 ///
@@ -157,11 +208,7 @@ impl CoreError {
             field,
             value,
             rule,
-            location: Location {
-                steps: [Segment::Field(""); MAX_DEPTH],
-                depth: 0,
-                index: NO_INDEX,
-            },
+            location: Location::TOP,
         }
     }
 
@@ -179,22 +226,15 @@ impl CoreError {
 
     /// The same error, one part further out: the caller keeps the part that refused in its
     /// field `part` (`gamma1` within `gains` is `gains.gamma1`).
-    pub const fn within(self, part: &'static str) -> Self {
-        self.step(Segment::Field(part))
+    pub const fn within(mut self, part: &'static str) -> Self {
+        self.location = self.location.step(Segment::Field(part));
+        self
     }
 
     /// The same error, one part further out: the part that refused is entry `index` of the
     /// caller's list (then [`CoreError::within`] the list's name: `bias_sinusoids[1].omega`).
-    pub const fn at_index(self, index: usize) -> Self {
-        self.step(Segment::Entry(index))
-    }
-
-    const fn step(mut self, s: Segment) -> Self {
-        let d = self.location.depth as usize;
-        if d < MAX_DEPTH {
-            self.location.steps[d] = s;
-        }
-        self.location.depth = self.location.depth.saturating_add(1);
+    pub const fn at_index(mut self, index: usize) -> Self {
+        self.location = self.location.step(Segment::Entry(index));
         self
     }
 
@@ -209,33 +249,12 @@ impl CoreError {
     /// The parts around the field, outermost first (`controller`, `gains` for
     /// `controller.gains.gamma1`; empty for a scenario's own `dt`).
     pub fn location(&self) -> impl DoubleEndedIterator<Item = Segment> + '_ {
-        let kept = (self.location.depth as usize).min(MAX_DEPTH);
-        self.location.steps[..kept].iter().rev().copied()
+        self.location.parts()
     }
 
     /// `name`, a field of the part that refused, with the location before it.
     fn write_in(&self, out: &mut impl fmt::Write, name: &str) -> fmt::Result {
-        let mut first = true;
-        if self.location.depth as usize > MAX_DEPTH {
-            out.write_str("…")?;
-            first = false;
-        }
-        for s in self.location() {
-            match s {
-                Segment::Field(f) => {
-                    if !first {
-                        out.write_char('.')?;
-                    }
-                    out.write_str(f)?;
-                }
-                Segment::Entry(i) => write!(out, "[{i}]")?,
-            }
-            first = false;
-        }
-        if !first {
-            out.write_char('.')?;
-        }
-        out.write_str(name)
+        self.location.write_in(out, name)
     }
 
     /// The field path with the index filled in, written to `out` (e.g. `fault.rho_values[2]`).

@@ -85,33 +85,24 @@ impl PantographParams {
     }
 
     /// The values a pantograph can have but hardly does (a slip of unit, mostly); see
-    /// [`crate::plausible`]. Validate first.
+    /// [`crate::plausible`]. Validate first. Findings name the params' own fields (`speed`);
+    /// the caller locates them (`params.speed`).
     pub fn implausible(&self) -> impl Iterator<Item = Implausible> {
         use crate::plausible::{USUAL_CATENARY_STIFFNESS, USUAL_MASS, USUAL_SPEED, outside};
         let stiffness_range = (0.0, self.kc0);
         let damping_range = (0.0, self.bc0);
         [
-            outside("params.speed", self.speed, USUAL_SPEED, Slip::SpeedInKmh),
+            outside("speed", self.speed, USUAL_SPEED, Slip::SpeedInKmh),
             outside(
-                "params.kc0",
+                "kc0",
                 self.kc0,
                 USUAL_CATENARY_STIFFNESS,
                 Slip::StiffnessInKiloNewton,
             ),
-            outside("params.m1", self.m1, USUAL_MASS, Slip::MassInGrams),
-            outside("params.m2", self.m2, USUAL_MASS, Slip::MassInGrams),
-            outside(
-                "params.kc1",
-                self.kc1,
-                stiffness_range,
-                Slip::NegativeCatenary,
-            ),
-            outside(
-                "params.bc1",
-                self.bc1,
-                damping_range,
-                Slip::NegativeCatenary,
-            ),
+            outside("m1", self.m1, USUAL_MASS, Slip::MassInGrams),
+            outside("m2", self.m2, USUAL_MASS, Slip::MassInGrams),
+            outside("kc1", self.kc1, stiffness_range, Slip::NegativeCatenary),
+            outside("bc1", self.bc1, damping_range, Slip::NegativeCatenary),
         ]
         .into_iter()
         .flatten()

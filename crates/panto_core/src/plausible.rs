@@ -1,9 +1,13 @@
 //! Plausibility: values a pantograph can have but hardly ever does, usually a slip of unit
 //! (360 m/s meant as km/h, 7 N/m meant as kN/m, 12000 kg meant as g). The core refuses what is
 //! impossible (validate); what is only implausible it names here, and the caller warns.
-//! Allocation-free: each finding is a static field, the value and the range it fell out of.
+//! Allocation-free: each finding is a static field, the value and the range it fell out of. As
+//! with [`crate::CoreError`], the part that finds a value names its own field (`speed`) and the
+//! caller adds where it keeps the part ([`Implausible::within`]: `params.speed`).
 
 use core::fmt;
+
+use crate::error::{Location, Segment};
 
 /// What a value probably meant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -25,7 +29,7 @@ pub enum Slip {
 /// One implausible value.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Implausible {
-    /// Dotted field path, e.g. `params.speed`.
+    /// The field, as the part that found it names it, e.g. `speed` of the params.
     pub field: &'static str,
     /// The value given.
     pub value: f64,
@@ -33,12 +37,37 @@ pub struct Implausible {
     pub usual: (f64, f64),
     /// The likely slip.
     pub slip: Slip,
+    location: Location,
+}
+
+impl Implausible {
+    /// The same finding, one part further out: the caller keeps the part in its field `part`
+    /// (`speed` within `params` is `params.speed`).
+    pub const fn within(mut self, part: &'static str) -> Self {
+        self.location = self.location.step(Segment::Field(part));
+        self
+    }
+
+    /// The dotted path, as the user spells it (`params.speed`), as [`fmt::Display`].
+    pub fn field_path(&self) -> impl fmt::Display + '_ {
+        struct Path<'a>(&'a Implausible);
+        impl fmt::Display for Path<'_> {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                self.0.location.write_in(f, self.0.field)
+            }
+        }
+        Path(self)
+    }
 }
 
 impl fmt::Display for Implausible {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let (v, (lo, hi)) = (self.value, self.usual);
-        write!(f, "{} = {v} is outside the usual {lo}..{hi}: ", self.field)?;
+        write!(
+            f,
+            "{} = {v} is outside the usual {lo}..{hi}: ",
+            self.field_path()
+        )?;
         match self.slip {
             Slip::SpeedInKmh => write!(
                 f,
@@ -81,5 +110,6 @@ pub(crate) fn outside(
         value,
         usual,
         slip,
+        location: Location::TOP,
     })
 }

@@ -280,20 +280,18 @@ impl Scenario {
     pub fn implausible(&self) -> impl Iterator<Item = Implausible> + '_ {
         let uplift = match &self.controller {
             ControllerSpec::Passive(p) => outside(
-                "controller.uplift",
+                "uplift",
                 p.uplift,
                 (0.0, f64::INFINITY),
                 Slip::NegativeUplift,
-            ),
+            )
+            .map(|f| f.within("controller")),
             _ => None,
         };
+        // The fault's time against the scenario's end: named here, where both are.
         let late_fault = self.fault.fault_time().and_then(|t| {
-            outside(
-                "fault.fault_time",
-                t,
-                (0.0, self.t_end),
-                Slip::FaultAfterEnd,
-            )
+            outside("fault_time", t, (0.0, self.t_end), Slip::FaultAfterEnd)
+                .map(|f| f.within("fault"))
         });
         uplift.into_iter().chain(late_fault)
     }

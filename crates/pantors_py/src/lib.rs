@@ -99,7 +99,7 @@ fn findings(
     found: impl Iterator<Item = panto_core::plausible::Implausible>,
 ) -> Vec<(String, f64, String)> {
     found
-        .map(|f| (f.field.to_string(), f.value, f.to_string()))
+        .map(|f| (f.field_path().to_string(), f.value, f.to_string()))
         .collect()
 }
 
@@ -171,7 +171,7 @@ mod _core {
     #[pyfunction]
     fn check_params(spec: &Bound<'_, PyAny>) -> PyResult<Vec<(String, f64, String)>> {
         let p = params_from(&as_dict(spec, "params")?)?;
-        Ok(findings(p.implausible()))
+        Ok(findings(p.implausible().map(|f| f.within("params"))))
     }
 
     /// Checks a fault spec (`FaultProfile.to_core()`).

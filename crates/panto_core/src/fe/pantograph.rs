@@ -93,10 +93,13 @@ fn controller_step<C: crate::Controller>(
 
 impl ActivePantograph {
     fn validate(&self) -> Result<(), CoreError> {
-        self.params.validate()?;
-        self.controller.validate()?;
-        self.fault.validate()?;
-        self.noise.validate()?;
+        // Each part names its own fields; the location is added here, as Scenario does.
+        self.params.validate().map_err(|e| e.within("params"))?;
+        self.controller
+            .validate()
+            .map_err(|e| e.within("controller"))?;
+        self.fault.validate().map_err(|e| e.within("fault"))?;
+        self.noise.validate().map_err(|e| e.within("noise"))?;
         if let Some(a) = &self.actuator {
             a.validate(0.0)?;
         }

@@ -31,7 +31,7 @@ batch), the mean and std of the contact force over the run to 1e-9 relative and 
 contact force to 1e-6 N. solve_ivp must match the recorded contact force to 1e-3 N (the
 solve_ivp rows also give their distance to pantors at dt = 1e-5 s, and pantors' own). The
 numba kernel is also checked against the independent NumPy reference of the tests
-(tests/reference_numpy.py) on a short run.
+(tests/core/reference_numpy.py) on a short run.
 
 Environment: numba 0.68.1 and jax[cpu] 0.10.2 support NumPy 2.4, so they were installed with
 pip into the project's own environment (``pip install -e '.[bench]'``; nothing else changed, no
@@ -739,9 +739,9 @@ def reference_check(sc: pantors.Scenario, nb: NumbaPeer, checks: Checks) -> str:
     y_nb = nb.single(0, pack([short]))[0]
     y_pt = final_state(pantors.simulate(short))
     d_nb, d_pt = state_diff(y_nb, y_ref), state_diff(y_pt, y_ref)
-    checks.check("numba vs tests/reference_numpy.py", d_nb, TOL_STATE)
+    checks.check("numba vs tests/core/reference_numpy.py", d_nb, TOL_STATE)
     return (f"Independent check: after {short.n_steps} steps of the first scenario the final "
-            f"joined state of numba differs from tests/reference_numpy.py by {d_nb:.1e} "
+            f"joined state of numba differs from tests/core/reference_numpy.py by {d_nb:.1e} "
             f"(relative), pantors' by {d_pt:.1e}.")
 
 

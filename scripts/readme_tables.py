@@ -8,7 +8,7 @@ Each table sits between `<!-- BEGIN generated: NAME -->` and `<!-- END generated
 everything between the two markers is replaced. Without --metrics the script computes what
 `pantors reproduce` writes to metrics.json (seed 0, the seed spread over
 `reproduce.SPREAD_SEEDS` seeds) in this process, without the figures; the payload goes through
-JSON either way, so both give the same text. tests/test_readme_tables.py checks the README.
+JSON either way, so both give the same text. tests/api/test_readme_tables.py checks the README.
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ P, K1, T, gamma, tau), solved once with cvxpy + Clarabel. So ``Scenario.paper()`
 cvxpy, costs no solve, and gives the same bits on every machine whatever its solver build or
 BLAS (a fresh solve moves P in its 7th digit from one BLAS to another). ``paper_design()``
 checks LMIs (22)-(23) on the shipped matrices in NumPy; ``solve_paper_design()`` solves them
-afresh (tests/test_paper.py compares the two).
+afresh (tests/core/test_paper.py compares the two).
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from .params import PantographParams
 #: RK4 step of the paper scenario [s], the core's. The paper's x(0) = [0, 0, 0, 0, 1] (frame 1 m
 #: off) makes the adaptive laws stiff for the first milliseconds: with the default design RK4
 #: diverges from dt = 8.3e-5 s on (within 0.4 ms); 5e-5 s keeps a margin of 1.6 and agrees with
-#: 5e-6 s (docs/paper.md, tests/test_paper.py).
+#: 5e-6 s (docs/paper.md, tests/core/test_paper.py).
 PAPER_DT: float = _core.PAPER_DT
 #: Record every this many steps in the paper scenario (1 kHz), the core's.
 PAPER_RECORD_EVERY: int = _core.PAPER_RECORD_EVERY

@@ -11,7 +11,7 @@ use crate::sim::{ControllerSpec, Scenario};
 /// P of the default LMI design (22)-(23) of the paper plant: uncertainty scale 0.3 with
 /// Q = I, R = 1e-4, solved once by `pantors.lmi.design_lmi` (cvxpy + Clarabel) and shipped as
 /// data, so every machine runs the same design whatever its solver build or BLAS
-/// (tests/test_paper.py checks that it satisfies LMIs (22)-(23) and matches a fresh solve).
+/// (tests/core/test_paper.py checks that it satisfies LMIs (22)-(23) and matches a fresh solve).
 /// `pantors study faults` chose it: of its ten designs it gives the smallest contact-force
 /// spread after every fault (README). Until 0.2 the default was scale 0.9 with Bryson's weights.
 /// Units follow xbar = [chi (N s), x1' (m/s), x2' (m/s), x1 (m), x2 (m)].

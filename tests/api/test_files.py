@@ -11,7 +11,7 @@ import pantors as pt
 from pantors.cli import main
 from pantors.files import study_from_toml
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "files"
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "files"
 
 
 @pytest.mark.parametrize("sc", [

@@ -11,7 +11,7 @@ import pytest
 
 from pantors.errors import require
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+README = Path(__file__).resolve().parents[2] / "README.md"
 
 
 def test_quick_start_runs() -> None:

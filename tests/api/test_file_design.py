@@ -13,7 +13,7 @@ from pantors.cli import main
 from pantors.file_reference import reference_markdown
 from pantors.paper import paper_design
 
-DOCS = Path(__file__).resolve().parents[1] / "docs" / "files.md"
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "files.md"
 SHORT = "t_end = 0.5\ndt = 5e-5\nrecord_every = 20\n"
 
 
@@ -86,7 +86,7 @@ def test_the_file_reference_is_current_and_names_every_key() -> None:
 
 
 def test_the_hand_written_example_file_is_the_paper_scenario() -> None:
-    path = Path(__file__).resolve().parents[1] / "examples" / "files" / "adaptive_paper.toml"
+    path = Path(__file__).resolve().parents[2] / "examples" / "files" / "adaptive_paper.toml"
     assert pt.Scenario.from_toml(path).to_toml() == pt.Scenario.paper().to_toml()
 
 

@@ -17,7 +17,7 @@ from pantors import reproduce
 
 pytestmark = pytest.mark.slow  # tens of seconds: CI runs it with pytest -m slow
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _script() -> ModuleType:

@@ -42,3 +42,26 @@ def test_the_paper_runs_keep_their_bits(actuator: str) -> None:
     got = {(actuator, name): _digest(r) for name, r in zip(runs, results, strict=True)}
     want = {k: v for k, v in GOLDEN.items() if k[0] == actuator}
     assert got == want
+
+
+def test_batch_rows_keep_their_bits() -> None:
+    """The lane kernel's rows (every float of every row) for the four controllers with the
+    ideal actuator (packs of lanes) and the realistic one (one lane a pack), 5 seeds each."""
+    import struct
+
+    h = hashlib.sha256()
+    for actuator in (None, REALISTIC_ACTUATOR):
+        runs = paper_runs(seed=0, actuator=actuator)
+        scs = [sc.replace(noise=sc.noise.replace(seed=s), t_end=4.0,
+                          fault=pt.FaultProfile.step(2.5, 0.2))
+               for sc in runs.values() for s in range(5)]
+        table = pt.batch_metrics(scs, {"a": (1.0, 2.0), "b": (3.0, 4.0)}, progress=False)
+        for row in table.rows:
+            for key in sorted(row):
+                if isinstance(row[key], float):
+                    h.update(struct.pack("<d", row[key]))
+    assert h.hexdigest()[:16] == GOLDEN_ROWS
+
+
+#: Hash of the rows of test_batch_rows_keep_their_bits.
+GOLDEN_ROWS = "2e446db8cd20ebcc"

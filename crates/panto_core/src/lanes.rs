@@ -434,36 +434,32 @@ fn with_drive<C: Packable, T: SimdRealField<Element = f64> + Copy>(
             reference: group[0].reference,
         };
         let pack = Pack::new(group, ctrls, lp, windows, trace_every);
-        return group_loop::<f64, C, Actuator, { JOINED_STATES + 1 }, 1>([pack], stop);
+        return pack_loop::<f64, C, Actuator, { JOINED_STATES + 1 }>(pack, stop);
     }
-    // Unused lanes repeat the first scenario; their results are dropped.
+    // One pack of T::LANES lanes (two side by side measured slower on AVX-512: register
+    // pressure, 2 x 12 states of 8 lanes). Unused lanes repeat the first scenario; their
+    // results are dropped.
     let lanes = T::LANES;
-    let packs = group.len().div_ceil(lanes);
-    let scs: Vec<&Scenario> = (0..packs * lanes)
+    debug_assert!(
+        group.len() <= lanes,
+        "a pack holds at most T::LANES scenarios"
+    );
+    let scs: Vec<&Scenario> = (0..lanes)
         .map(|l| *group.get(l).unwrap_or(&group[0]))
         .collect();
-    let full: Vec<&C> = (0..packs * lanes)
+    let full: Vec<&C> = (0..lanes)
         .map(|l| *ctrls.get(l).unwrap_or(&ctrls[0]))
         .collect();
-    let packed: Vec<C::Lanes<T>> = full.chunks(lanes).map(|c| C::pack::<T>(c)).collect();
-    let pack = |p: usize| {
-        let (scs, full) = (
-            &scs[p * lanes..(p + 1) * lanes],
-            &full[p * lanes..(p + 1) * lanes],
-        );
-        let plants: Vec<Plant> = scs.iter().map(|s| Plant::new(&s.params)).collect();
-        let lp = ClosedLoop {
-            plant: gather_plant(&plants),
-            ctrl: &packed[p],
-            drive: &Ideal,
-            reference: gather(|l| scs[l].reference),
-        };
-        Pack::new(scs, full, lp, windows, trace_every)
+    let packed = C::pack::<T>(&full);
+    let plants: Vec<Plant> = scs.iter().map(|s| Plant::new(&s.params)).collect();
+    let lp = ClosedLoop {
+        plant: gather_plant(&plants),
+        ctrl: &packed,
+        drive: &Ideal,
+        reference: gather(|l| scs[l].reference),
     };
-    // One pack at a time: two side by side measured slower on AVX-512 (register pressure:
-    // 2 x 12 states of 8 lanes), though group_loop takes any number.
-    debug_assert_eq!(packs, 1, "a pack holds at most T::LANES scenarios");
-    let mut out = group_loop::<T, C, Ideal, { JOINED_STATES }, 1>([pack(0)], stop)?;
+    let pack = Pack::new(&scs, &full, lp, windows, trace_every);
+    let mut out = pack_loop::<T, C, Ideal, { JOINED_STATES }>(pack, stop)?;
     out.truncate(group.len());
     Some(out)
 }
@@ -645,11 +641,10 @@ where
     }
 }
 
-/// The group's loop: RK4 (rk4_step_from_k1's order of operations) over P packs of lanes,
-/// stage by stage, so that the CPU overlaps their independent chains.
+/// A pack's loop: RK4 in rk4_step_from_k1's order of operations, over the lanes of one pack.
 #[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
-fn group_loop<T, C, D, const N: usize, const P: usize>(
-    mut packs: [Pack<'_, T, C, D, N>; P],
+fn pack_loop<T, C, D, const N: usize>(
+    mut pack: Pack<'_, T, C, D, N>,
     stop: &AtomicBool,
 ) -> Option<Vec<RunMetrics>>
 where
@@ -657,8 +652,8 @@ where
     C: Packable,
     D: Drive<T>,
 {
-    let n = packs[0].clock.steps;
-    let dt = packs[0].clock.dt;
+    let n = pack.clock.steps;
+    let dt = pack.clock.dt;
     let (t_half, t_dt) = (T::splat(0.5 * dt), T::splat(dt));
     for k in 0..=n {
         if k % STOP_CHECK_STEPS == 0 && stop.load(Ordering::Relaxed) {
@@ -666,44 +661,28 @@ where
         }
         let t = k as f64 * dt;
         let (t_mid, t_end) = (t + 0.5 * dt, t + dt);
-        let terms: [[TimeTerms<T>; 3]; P] = core::array::from_fn(|p| packs[p].start_step(k, t, dt));
-        let first: [(SVector<T, N>, Stage<T>); P] = core::array::from_fn(|p| {
-            packs[p]
-                .lp
-                .derivative(t, &packs[p].y, &terms[p][0], packs[p].w)
-        });
-        for (pack, (_, stage)) in packs.iter_mut().zip(&first) {
-            pack.record(k, t, stage);
-        }
+        let terms = pack.start_step(k, t, dt);
+        let (k1, stage) = pack.lp.derivative(t, &pack.y, &terms[0], pack.w);
+        pack.record(k, t, &stage);
         if k == n {
             break;
         }
-        let k2: [SVector<T, N>; P] = core::array::from_fn(|p| {
-            let pk = &packs[p];
-            pk.lp
-                .derivative(t_mid, &axpy(&pk.y, &first[p].0, t_half), &terms[p][1], pk.w)
-                .0
-        });
-        let k3: [SVector<T, N>; P] = core::array::from_fn(|p| {
-            let pk = &packs[p];
-            pk.lp
-                .derivative(t_mid, &axpy(&pk.y, &k2[p], t_half), &terms[p][1], pk.w)
-                .0
-        });
-        let k4: [SVector<T, N>; P] = core::array::from_fn(|p| {
-            let pk = &packs[p];
-            pk.lp
-                .derivative(t_end, &axpy(&pk.y, &k3[p], t_dt), &terms[p][2], pk.w)
-                .0
-        });
-        for (p, pack) in packs.iter_mut().enumerate() {
-            pack.finish_step(k, dt, [&first[p].0, &k2[p], &k3[p], &k4[p]]);
-        }
-        if packs.iter().all(|p| p.alive_mask == 0) {
+        let lp = &pack.lp;
+        let k2 = lp
+            .derivative(t_mid, &axpy(&pack.y, &k1, t_half), &terms[1], pack.w)
+            .0;
+        let k3 = lp
+            .derivative(t_mid, &axpy(&pack.y, &k2, t_half), &terms[1], pack.w)
+            .0;
+        let k4 = lp
+            .derivative(t_end, &axpy(&pack.y, &k3, t_dt), &terms[2], pack.w)
+            .0;
+        pack.finish_step(k, dt, [&k1, &k2, &k3, &k4]);
+        if pack.alive_mask == 0 {
             break;
         }
     }
-    Some(packs.into_iter().flat_map(Pack::finish).collect())
+    Some(pack.finish().collect())
 }
 
 /// y + k h, element by element (rk4_step_from_k1's y + k * h).

@@ -4,7 +4,8 @@
 //! and both must hit the same checksum.
 #![cfg(feature = "deterministic")]
 
-use panto_core::paper::paper_scenario;
+mod common;
+
 use panto_core::{NoiseSource, SimResult, simulate};
 
 /// FNV-1a over the bits of every value, in order.
@@ -34,19 +35,7 @@ fn all_channels(out: &SimResult) -> impl Iterator<Item = f64> + '_ {
 /// with the fault moved to 0.2 s so both halves are covered.
 #[test]
 fn paper_run_has_the_same_bits_with_and_without_std() {
-    let mut sc = paper_scenario();
-    sc.t_end = 0.5;
-    sc.fault = panto_core::FaultProfile::new(
-        panto_core::Piecewise::new(
-            panto_core::fault::RHO_FIELDS,
-            vec![0.0, 0.2, 0.25],
-            vec![1.0, 1.0, 0.2],
-            panto_core::Interp::Linear,
-        )
-        .unwrap(),
-        sc.fault.bias.clone(),
-    )
-    .unwrap();
+    let sc = common::paper_with_fault(0.5, 0.2, 0.25);
     let out = simulate(&sc).unwrap();
     assert!(out.diverged_at.is_none());
     let sum = checksum(all_channels(&out));

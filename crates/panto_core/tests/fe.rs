@@ -1,6 +1,8 @@
 //! The finite-element catenary against physics: a moving force on a taut string (analytical),
 //! the pre-sag at rest, the energy balance without damping.
 
+mod common;
+
 use std::sync::atomic::AtomicBool;
 
 use panto_core::fe::{
@@ -142,43 +144,9 @@ fn without_damping_the_energy_balance_closes() {
     }
 }
 
-/// The 55 m simple catenary of issue 12 (python/pantors/data/catenary/simple_55m.toml).
+/// The 55 m simple catenary, 4 spans.
 fn simple_55m(element: f64) -> CatenarySpec {
-    CatenarySpec {
-        span_length: 55.0,
-        n_spans: 4,
-        encumbrance: 1.2,
-        presag: 0.055,
-        dropper_positions: vec![4.5, 10.25, 16.0, 21.75, 27.5, 33.25, 39.0, 44.75, 50.5],
-        contact_wire: WireSpec {
-            mass_per_length: 1.35,
-            tension: 22_000.0,
-            bending_stiffness: 179.05,
-        },
-        messenger: WireSpec {
-            mass_per_length: 1.08,
-            tension: 16_000.0,
-            bending_stiffness: 111.15,
-        },
-        dropper: DropperSpec {
-            mass_per_length: 0.117,
-            stiffness: DropperStiffness::Axial(200_000.0),
-        },
-        clamp_mass_messenger: 0.195,
-        clamp_mass_contact: 0.165,
-        messenger_support_stiffness: 500_000.0,
-        steady_arm: SteadyArm {
-            mass: 1.0,
-            stiffness: 0.0,
-        },
-        damping: Damping::Ratio {
-            ratio: 0.005,
-            f_low: 1.0,
-            f_high: 20.0,
-        },
-        element_length: element,
-        gravity: 9.81,
-    }
+    common::simple_55m(4, element)
 }
 
 #[test]

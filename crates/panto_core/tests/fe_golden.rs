@@ -6,12 +6,11 @@
 //! `exp`, which std takes from the platform's libm, so another libm may move its case's bits
 //! (the `libm-maths` feature pins them; see Cargo.toml).
 
+mod common;
+
 use std::sync::atomic::AtomicBool;
 
-use panto_core::fe::{
-    ActivePantograph, CatenarySpec, Damping, DropperSpec, DropperStiffness, FeResult, FeRun,
-    Pantograph, SteadyArm, WireSpec, simulate_fe,
-};
+use panto_core::fe::{ActivePantograph, CatenarySpec, FeResult, FeRun, Pantograph, simulate_fe};
 use panto_core::{
     Actuator, BiasProfile, ControllerSpec, FaultProfile, Interp, Noise, PI, PantographParams,
     Piecewise, Sinusoid,
@@ -81,44 +80,10 @@ fn run_hash(r: &FeResult) -> u64 {
     h
 }
 
-/// Two spans of the 55 m simple catenary (python/pantors/data/catenary/simple_55m.toml) on
-/// 0.5 m elements: small enough for a few hundred steps in well under a second.
+/// Two spans of the 55 m simple catenary on 0.5 m elements: small enough for a few hundred
+/// steps in well under a second.
 fn catenary() -> CatenarySpec {
-    CatenarySpec {
-        span_length: 55.0,
-        n_spans: 2,
-        encumbrance: 1.2,
-        presag: 0.055,
-        dropper_positions: vec![4.5, 10.25, 16.0, 21.75, 27.5, 33.25, 39.0, 44.75, 50.5],
-        contact_wire: WireSpec {
-            mass_per_length: 1.35,
-            tension: 22_000.0,
-            bending_stiffness: 179.05,
-        },
-        messenger: WireSpec {
-            mass_per_length: 1.08,
-            tension: 16_000.0,
-            bending_stiffness: 111.15,
-        },
-        dropper: DropperSpec {
-            mass_per_length: 0.117,
-            stiffness: DropperStiffness::Axial(200_000.0),
-        },
-        clamp_mass_messenger: 0.195,
-        clamp_mass_contact: 0.165,
-        messenger_support_stiffness: 500_000.0,
-        steady_arm: SteadyArm {
-            mass: 1.0,
-            stiffness: 0.0,
-        },
-        damping: Damping::Ratio {
-            ratio: 0.005,
-            f_low: 1.0,
-            f_high: 20.0,
-        },
-        element_length: 0.5,
-        gravity: 9.81,
-    }
+    common::simple_55m(2, 0.5)
 }
 
 /// 12 m from 40 m at 80 m/s, dt = 2e-4 s: 750 steps over the first support.

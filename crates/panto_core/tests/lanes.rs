@@ -2,6 +2,8 @@
 //! to 1e-9 relative on every metric, and a scenario's result does not depend on its pack.
 #![cfg(feature = "std")]
 
+mod common;
+
 use core::sync::atomic::AtomicBool;
 
 use panto_core::batch::{batch_metrics_until, batch_metrics_width_until};
@@ -9,7 +11,7 @@ use panto_core::lanes::LaneWidth;
 use panto_core::metrics::{Effort, Metrics, Window};
 use panto_core::paper::paper_scenario;
 use panto_core::sim::{ControllerSpec, RunMetrics, Scenario, simulate_metrics_until};
-use panto_core::{Actuator, FaultProfile, FixedGain, PI, Passive, Piecewise};
+use panto_core::{Actuator, FixedGain, PI, Passive};
 
 const WINDOWS: [Window; 2] = [
     Window {
@@ -28,20 +30,7 @@ fn never() -> AtomicBool {
 
 /// The paper run, shortened, with its fault moved inside (a ramp of rho at 1.0-1.2 s).
 fn short_paper(t_end: f64) -> Scenario {
-    let mut sc = paper_scenario();
-    sc.t_end = t_end;
-    sc.fault = FaultProfile::new(
-        Piecewise::new(
-            panto_core::fault::RHO_FIELDS,
-            vec![0.0, 1.0, 1.2],
-            vec![1.0, 1.0, 0.2],
-            panto_core::Interp::Linear,
-        )
-        .unwrap(),
-        sc.fault.bias.clone(),
-    )
-    .unwrap();
-    sc
+    common::paper_with_fault(t_end, 1.0, 1.2)
 }
 
 fn scalar(sc: &Scenario, windows: &[Window]) -> RunMetrics {

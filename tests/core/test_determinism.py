@@ -128,10 +128,11 @@ def test_recorded_noise_is_the_documented_stream() -> None:
 
 
 def test_the_same_bits_whatever_maths_variant_the_cpu_picks() -> None:
-    """glibc picks its exp (and sin, log) by CPU: FMA/AVX2 variants or plain SSE2. The Python
-    build runs the core's transcendental functions on libm (feature libm-maths), so a run is
-    the same on every x86-64 machine: here the glibc variants are switched off for a
-    subprocess, and the saturated, chaotic realistic-actuator run must not move by one bit."""
+    """glibc picks its exp (and sin, log) by CPU: FMA/AVX2 variants or plain SSE2. The core's
+    loop takes its transcendental terms from libm (the plant's and the faults' sines, and the
+    adaptive law's exp through ``Decay::at``), so a run is the same on every x86-64 machine:
+    here the glibc variants are switched off for a subprocess, and the saturated, chaotic
+    realistic-actuator run must not move by one bit."""
     import subprocess
     import sys
 

@@ -4,8 +4,8 @@ time, states, contact force, command and delivered force. A refactor of the loop
 them to the bit; a change that moves them says so in its commit, with the size of the move,
 and updates them here (the hashes are the published numbers' fingerprint).
 
-The Python build runs the core's transcendental functions on libm (feature libm-maths), so the
-hashes hold on every x86-64 CPU whatever maths variant glibc picks (test_determinism.py)."""
+The core's loop takes its transcendental terms from libm (the adaptive law's exp included), so
+the hashes hold on every x86-64 CPU whatever maths variant glibc picks (test_determinism.py)."""
 
 from __future__ import annotations
 

@@ -2,9 +2,9 @@
 //! point), every recorded channel hashed bit for bit. They pin the results while the module is
 //! refactored: a change that moves one bit of one channel fails here.
 //!
-//! The hashes were recorded with the default features on x86-64 Linux. The adaptive FTC calls
-//! `exp`, which std takes from the platform's libm, so another libm may move its case's bits
-//! (the `libm-maths` feature pins them; see Cargo.toml).
+//! The hashes were recorded with the default features on x86-64 Linux. The adaptive FTC's one
+//! transcendental term, exp(-beta t), is libm's in every build (`Decay::at`), so the hashes do
+//! not depend on the platform's maths.
 
 mod common;
 

@@ -63,13 +63,15 @@ impl Decay<f64> {
         rate: 0.0,
     };
 
-    /// `scale exp(-rate t)` at time t [s], with nalgebra's exp (as the adaptive law's own).
+    /// `scale exp(-rate t)` at time t [s], with libm's exp in every build: std's would be the
+    /// platform's, and glibc picks its exp by CPU (an FMA variant or not), which moved the
+    /// paper run's saturated, chaotic rows from one x86-64 machine to another.
     #[inline]
     pub fn at(&self, t: f64) -> f64 {
         if self.scale == 0.0 {
             return 0.0;
         }
-        self.scale * nalgebra::ComplexField::exp(-self.rate * t)
+        self.scale * libm::exp(-self.rate * t)
     }
 }
 

@@ -716,7 +716,7 @@ def batch_case(scs: list[pantors.Scenario], nb: NumbaPeer, jx: JaxPeer | None, r
 
 def reference_check(sc: pantors.Scenario, nb: NumbaPeer, checks: Checks) -> str:
     """numba and pantors against the independent NumPy reference of the tests (0.05 s)."""
-    ref = _load("reference_numpy", ROOT / "tests" / "reference_numpy.py")
+    ref = _load("reference_numpy", ROOT / "tests" / "core" / "reference_numpy.py")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", pantors.PlausibilityWarning)
         short = sc.replace(t_end=0.05)

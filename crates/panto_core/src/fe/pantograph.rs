@@ -132,13 +132,13 @@ impl ActivePantograph {
             None => (demand, false),
             Some(a) if !a.is_dynamic() => a.saturate(demand),
             Some(a) => {
+                // The force's lag over the step by the one RK4 (the demand held).
                 let start = a.deliver(demand, *force);
-                let rate = |f: f64| a.deliver(demand, f).rate;
-                let k1 = start.rate;
-                let k2 = rate(*force + 0.5 * dt * k1);
-                let k3 = rate(*force + 0.5 * dt * k2);
-                let k4 = rate(*force + dt * k3);
-                *force += dt / 6.0 * (k1 + 2.0 * (k2 + k3) + k4);
+                let y = nalgebra::Vector1::new(*force);
+                let k1 = nalgebra::Vector1::new(start.rate);
+                *force = crate::integrate::rk4_step_from_k1(0.0, dt, &y, &k1, |_, f| {
+                    nalgebra::Vector1::new(a.deliver(demand, f[0]).rate)
+                })[0];
                 (*force, start.limited)
             }
         }
@@ -154,22 +154,12 @@ impl ActivePantograph {
         let p = &self.params;
         let raw = p.k1 * (xbar[4] - xbar[3]) + p.b1 * (xbar[2] - xbar[1]);
         let r = self.reference;
-        match &self.controller {
-            crate::ControllerSpec::Passive(c) => controller_step(c, state, t, dt, xbar, r, raw),
-            crate::ControllerSpec::FixedGain(c) => controller_step(c, state, t, dt, xbar, r, raw),
-            crate::ControllerSpec::PI(c) => controller_step(c, state, t, dt, xbar, r, raw),
-            crate::ControllerSpec::AdaptiveFtc(c) => controller_step(c, state, t, dt, xbar, r, raw),
-        }
+        crate::with_controller!(&self.controller, c => controller_step(c, state, t, dt, xbar, r, raw))
     }
 
     fn initial_state(&self) -> nalgebra::SVector<f64, { crate::control::CONTROLLER_STATES }> {
         use crate::Controller;
-        match &self.controller {
-            crate::ControllerSpec::Passive(c) => c.initial_state(),
-            crate::ControllerSpec::FixedGain(c) => c.initial_state(),
-            crate::ControllerSpec::PI(c) => c.initial_state(),
-            crate::ControllerSpec::AdaptiveFtc(c) => c.initial_state(),
-        }
+        crate::with_controller!(&self.controller, c => c.initial_state())
     }
 }
 

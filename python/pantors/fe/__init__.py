@@ -1,4 +1,4 @@
-"""The finite-element catenary (issue 12): data files and the core's FE model, SI units.
+"""The finite-element catenary: data files and the core's FE model, SI units.
 
 The catenary (messenger and contact wire as tensioned beams, droppers, clamps, steady arms,
 supports, Rayleigh damping), the pantograph (two or three masses) and the run settings are TOML

@@ -31,7 +31,7 @@ __all__ = [
     "check_controller", "check_gains", "check_scenario", "check_spd", "fault_at", "fault_onsets",
     "simulate",
     "simulate_batch", "batch_metrics", "plant_matrices", "metrics", "effort", "low_pass",
-    "paper_design",
+    "paper_design", "schemas",
     "noise_samples", "CONTACT_FORCE_CUTOFF_HZ", "fe_static", "fe_elasticity", "fe_simulate",
     "__version__",
     "RECORDED_VALUES_PER_SAMPLE", "RECORDED_BYTES_PER_SAMPLE", "RATE_TRACKING_TIME",
@@ -99,6 +99,7 @@ def effort(
 ) -> EffortSpec: ...
 def low_pass(values: NDArray[np.float64], sample_time: float) -> NDArray[np.float64]: ...
 def paper_design() -> PaperDesignSpec: ...
+def schemas() -> list[dict[str, Any]]: ...
 def noise_samples(noise: NoiseSpec, n: int) -> NDArray[np.float64]: ...
 
 @final

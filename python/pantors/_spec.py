@@ -1,5 +1,7 @@
 """The typed boundary with the Rust core: what each ``to_core()`` hands over and what a run
-hands back (``_core.pyi`` uses these). Arrays may be numpy float64 arrays or sequences of
+hands back (``_core.pyi`` uses these). The specs of the core's flat records (params, noise,
+actuator, metrics, effort) are generated from the core into ``_schema.py`` and re-exported
+here. Arrays may be numpy float64 arrays or sequences of
 numbers; SI units as in the dataclasses."""
 
 from __future__ import annotations
@@ -10,26 +12,10 @@ from typing import Literal, TypedDict
 import numpy as np
 from numpy.typing import NDArray
 
-Vector = NDArray[np.float64] | Sequence[float]
+from ._schema import ActuatorSpec, EffortSpec, MetricsSpec, NoiseSpec, Vector
+from ._schema import PantographParamsSpec as ParamsSpec
+
 Matrix = NDArray[np.float64] | Sequence[Sequence[float]]
-
-
-class ParamsSpec(TypedDict):
-    """PantographParams."""
-
-    m1: float
-    b1: float
-    k1: float
-    m2: float
-    b2: float
-    kc0: float
-    kc1: float
-    bc0: float
-    bc1: float
-    deltas: Vector
-    speed: float
-    span_length: float
-    nominal: bool
 
 
 class FaultSpec(TypedDict):
@@ -43,14 +29,6 @@ class FaultSpec(TypedDict):
     bias_times: Vector
     bias_values: Vector
     bias_interp: Literal["linear", "hold"]
-
-
-class NoiseSpec(TypedDict):
-    """Noise."""
-
-    power: float
-    sample_time: float
-    seed: int
 
 
 class PassiveSpec(TypedDict):
@@ -103,16 +81,6 @@ class AdaptiveFtcSpec(TypedDict):
 ControllerSpec = PassiveSpec | FixedGainSpec | PISpec | AdaptiveFtcSpec
 
 
-class ActuatorSpec(TypedDict):
-    """Actuator."""
-
-    u_min: float
-    u_max: float
-    rate_max: float | None
-    time_constant: float | None
-    anti_windup: bool
-
-
 class ScenarioSpec(TypedDict):
     """Scenario."""
 
@@ -145,31 +113,6 @@ class SimResultSpec(TypedDict):
     omega: NDArray[np.float64]
     controller_states: NDArray[np.float64]
     diverged_at: float | None
-
-
-class MetricsSpec(TypedDict):
-    """Contact-force statistics of a window."""
-
-    mean: float
-    std: float
-    min: float
-    max: float
-    stat_max: float
-    stat_min: float
-    loss_of_contact_pct: float
-    rms_error: float
-    iae: float
-    samples: int
-
-
-class EffortSpec(TypedDict):
-    """Control effort of a window."""
-
-    u_rms: float
-    u_peak: float
-    applied_rms: float
-    applied_peak: float
-    limited_pct: float
 
 
 class PaperDesignSpec(TypedDict):

@@ -10,6 +10,7 @@ from numpy.typing import NDArray
 
 from . import _checks as check
 from . import _core
+from ._schema import EffortFields, MetricsFields
 from ._spec import SimResultSpec
 from .errors import InputError, require
 from .model import AUGMENTED_STATE_NAMES
@@ -21,37 +22,14 @@ Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
-class Metrics:
+class Metrics(EffortFields, MetricsFields):
     """Contact-force statistics and control effort over a window (EN 50367 / EN 50318 style).
+    The fields are the core's (``panto_core::metrics``: Metrics, then Effort), then the window.
 
     Attributes:
-        mean, std, min, max: of the clipped contact force F_c [N] (std: population).
-        stat_max, stat_min: mean +/- 3 std [N].
-        loss_of_contact_pct: share of samples with C x <= 0 [%].
-        rms_error: RMS of y_r - F_c [N].
-        iae: integral of |y_r - F_c| over the window [N s].
-        samples: number of samples in the window.
-        u_rms, u_peak: RMS and largest |u| of the commanded uplift [N].
-        applied_rms, applied_peak: the same of the force the actuator delivers [N].
-        limited_pct: share of samples in which an actuator limit binds [%] (0 without one).
         t_from, t_to: the window [s].
     """
 
-    mean: float
-    std: float
-    min: float
-    max: float
-    stat_max: float
-    stat_min: float
-    loss_of_contact_pct: float
-    rms_error: float
-    iae: float
-    samples: int
-    u_rms: float
-    u_peak: float
-    applied_rms: float
-    applied_peak: float
-    limited_pct: float
     t_from: float
     t_to: float
 

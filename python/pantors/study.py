@@ -28,15 +28,14 @@ import numpy as np
 
 from . import _checks as check
 from . import _core
+from ._schema import EffortFields, MetricsFields
 from ._spec import ScenarioSpec
 from .errors import BatchInterrupted, InputError, batch_warnings
 from .scenario import Scenario
 from .simulate import MAX_WORKERS, default_workers
 
-#: The metric columns of each window, as the core names them.
-METRIC_NAMES = ("mean", "std", "min", "max", "stat_max", "stat_min", "loss_of_contact_pct",
-                "rms_error", "iae", "samples", "u_rms", "u_peak", "applied_rms", "applied_peak",
-                "limited_pct")
+#: The metric columns of each window, as the core names them (its Metrics, then its Effort).
+METRIC_NAMES = (*MetricsFields._kinds, *EffortFields._kinds)
 #: Scenarios per chunk handed to the core (and per checkpoint line), per worker: four packs of
 #: the core's lane kernel (its LANES scenarios step together in SIMD lanes).
 CHUNK_PER_WORKER = 4 * _core.LANES

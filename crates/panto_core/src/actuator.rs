@@ -17,19 +17,24 @@ use crate::error::{CoreError, Rule, finite, positive};
 /// RK4 at the step sizes this simulator uses (dt <= this is checked).
 pub const RATE_TRACKING_TIME: f64 = 1e-4;
 
-/// Limits of the actuator on the force it delivers, rho u + f [N].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Actuator {
-    /// Smallest force it can deliver [N].
-    pub u_min: f64,
-    /// Largest force it can deliver [N].
-    pub u_max: f64,
-    /// Largest |dF/dt| [N/s], or None for no rate limit.
-    pub rate_max: Option<f64>,
-    /// First-order lag of the delivered force [s], or None for none.
-    pub time_constant: Option<f64>,
-    /// Hold chi and the controller's own states while a limit binds.
-    pub anti_windup: bool,
+crate::schema! {
+    /// Limits on the force the actuator delivers, rho u + f [N]. The default (an example, its
+    /// limits must be given) is the realistic actuator without its rate limit and lag.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Actuator {
+        /// smallest force it can deliver [N].
+        u_min: f64 = -300.0 => required,
+        /// largest force it can deliver [N] (> u_min).
+        u_max: f64 = 300.0 => required,
+        /// largest |dF/dt| [N/s], or None for no rate limit.
+        rate_max: Option<f64> = None,
+        /// first-order lag of the delivered force [s], or None for none; at least the step dt.
+        time_constant: Option<f64> = None,
+        /// while a limit binds, hold chi and the controller's own states (the adaptive
+        /// estimates): conditional integration. Without it the paper's laws keep integrating
+        /// against a force the actuator cannot give.
+        anti_windup: bool = true,
+    }
 }
 
 /// The force delivered at one instant and whether a limit binds (f64 and bool, or lanes).

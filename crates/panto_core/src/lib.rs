@@ -44,6 +44,7 @@ pub mod paper;
 pub mod params;
 pub mod plant;
 pub mod plausible;
+pub mod schema;
 #[cfg(feature = "alloc")]
 pub mod sim;
 

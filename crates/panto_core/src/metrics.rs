@@ -4,29 +4,31 @@
 
 use crate::error::{CoreError, Rule, all_finite, finite};
 
-/// Statistics of the contact force over a time window.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Metrics {
-    /// Mean of the clipped contact force [N].
-    pub mean: f64,
-    /// Standard deviation (population) [N].
-    pub std: f64,
-    /// Smallest value [N].
-    pub min: f64,
-    /// Largest value [N].
-    pub max: f64,
-    /// mean + 3 std [N].
-    pub stat_max: f64,
-    /// mean - 3 std [N].
-    pub stat_min: f64,
-    /// Share of samples with C x <= 0 (contact lost in reality) [%].
-    pub loss_of_contact_pct: f64,
-    /// RMS of y_r - F_c [N].
-    pub rms_error: f64,
-    /// Integral of |y_r - F_c| over the window [N s] (rectangle rule on the samples).
-    pub iae: f64,
-    /// Number of samples in the window.
-    pub samples: usize,
+crate::schema! {
+    /// Statistics of the contact force over a time window (EN 50367 / EN 50318 style).
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Metrics {
+        /// mean of the clipped contact force F_c [N].
+        mean: f64 = 0.0 => required,
+        /// standard deviation of F_c (population) [N].
+        std: f64 = 0.0 => required,
+        /// smallest F_c [N].
+        min: f64 = 0.0 => required,
+        /// largest F_c [N].
+        max: f64 = 0.0 => required,
+        /// mean + 3 std [N].
+        stat_max: f64 = 0.0 => required,
+        /// mean - 3 std [N].
+        stat_min: f64 = 0.0 => required,
+        /// share of samples with C x <= 0 (contact lost in reality) [%].
+        loss_of_contact_pct: f64 = 0.0 => required,
+        /// RMS of y_r - F_c [N].
+        rms_error: f64 = 0.0 => required,
+        /// integral of |y_r - F_c| over the window [N s] (rectangle rule on the samples).
+        iae: f64 = 0.0 => required,
+        /// number of samples in the window.
+        samples: usize = 0 => required,
+    }
 }
 
 /// Statistics of the samples with t_from <= time <= t_to. `time` must be uniformly spaced.
@@ -129,19 +131,22 @@ fn one_per_sample(time: &[f64], channels: &[(&'static str, usize)]) -> Result<()
     Ok(())
 }
 
-/// Control effort over a time window: what the controller asked for and what the actuator gave.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Effort {
-    /// RMS of the commanded uplift u [N].
-    pub u_rms: f64,
-    /// Largest |u| [N].
-    pub u_peak: f64,
-    /// RMS of the delivered force [N].
-    pub applied_rms: f64,
-    /// Largest |delivered force| [N].
-    pub applied_peak: f64,
-    /// Share of samples in which an actuator limit binds [%].
-    pub limited_pct: f64,
+crate::schema! {
+    /// Control effort over a time window: what the controller asked for and what the actuator
+    /// gave.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Effort {
+        /// RMS of the commanded uplift u [N].
+        u_rms: f64 = 0.0 => required,
+        /// largest |u| [N].
+        u_peak: f64 = 0.0 => required,
+        /// RMS of the delivered force [N].
+        applied_rms: f64 = 0.0 => required,
+        /// largest |delivered force| [N].
+        applied_peak: f64 = 0.0 => required,
+        /// share of samples in which an actuator limit binds [%] (0 without one).
+        limited_pct: f64 = 0.0 => required,
+    }
 }
 
 /// [`Effort`] of the samples with t_from <= time <= t_to (the window rule of

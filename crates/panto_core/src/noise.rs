@@ -16,15 +16,19 @@ pub struct AeroForces<T = f64> {
     pub head: T,
 }
 
-/// Noise settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Noise {
-    /// Noise power [N^2 s]; the held samples have variance power / sample_time. 0 = off.
-    pub power: f64,
-    /// Hold time Ts [s]; must be a whole number of integration steps.
-    pub sample_time: f64,
-    /// Seed of both streams.
-    pub seed: u64,
+crate::schema! {
+    /// Two independent streams, omega_1 on the frame (beside the uplift) and omega_2 on the
+    /// head. Each held sample ~ N(0, power / sample_time), held for sample_time, as Simulink's
+    /// and Modelica's band-limited white noise blocks do. The default is the paper's.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Noise {
+        /// noise power [N^2 s]; the paper's "power 100". 0 turns the noise off.
+        power: f64 = 100.0,
+        /// hold time Ts [s]; must be a whole number of integration steps.
+        sample_time: f64 = 0.01,
+        /// seed of both streams (same seed, same numbers, bit for bit).
+        seed: u64 = 0,
+    }
 }
 
 impl Noise {

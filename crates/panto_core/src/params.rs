@@ -3,55 +3,40 @@
 use crate::error::{CoreError, Rule, all_finite, non_negative, positive};
 use crate::plausible::{Implausible, Slip};
 
-/// Two-mass pantograph on a periodically varying catenary (eqs. 1-2). SI units.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PantographParams {
-    /// Head mass m1 [kg].
-    pub m1: f64,
-    /// Head suspension damping b1 [N s/m].
-    pub b1: f64,
-    /// Head suspension stiffness k1 [N/m].
-    pub k1: f64,
-    /// Frame mass m2 [kg].
-    pub m2: f64,
-    /// Frame-to-vehicle damping b2 [N s/m].
-    pub b2: f64,
-    /// Mean catenary stiffness kc0 [N/m].
-    pub kc0: f64,
-    /// Amplitude of the catenary stiffness variation kc1 [N/m].
-    pub kc1: f64,
-    /// Mean catenary damping bc0 [N s/m].
-    pub bc0: f64,
-    /// Amplitude of the catenary damping variation bc1 [N s/m].
-    pub bc1: f64,
-    /// delta_1..delta_8 of Delta A1 (x1'' row) and Delta A2 (x2'' row) [1/s or 1/s^2].
-    pub deltas: [f64; 8],
-    /// Train speed v [m/s].
-    pub speed: f64,
-    /// Span length L [m].
-    pub span_length: f64,
-    /// Drop Delta A1(t) and Delta A2 (constant catenary, no deltas).
-    pub nominal: bool,
-}
-
-impl Default for PantographParams {
-    /// Table 1 with Section 4's values: kc1 = kc0, bc1 = bc0, deltas 1, 360 km/h, L = 65 m.
-    fn default() -> Self {
-        PantographParams {
-            m1: 12.0,
-            b1: 70.0,
-            k1: 4740.0,
-            m2: 13.0,
-            b2: 70.0,
-            kc0: 7000.0,
-            kc1: 7000.0,
-            bc0: 240.0,
-            bc1: 240.0,
-            deltas: [1.0; 8],
-            speed: 100.0,
-            span_length: 65.0,
-            nominal: false,
-        }
+crate::schema! {
+    /// Two-mass pantograph on a catenary with periodic stiffness and damping, eqs. (1)-(4).
+    /// SI units. The default is Table 1 of the paper with Section 4's values: kc1 = kc0,
+    /// bc1 = bc0, all deltas 1, 360 km/h, L = 65 m.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct PantographParams {
+        /// head mass m1 [kg].
+        m1: f64 = 12.0,
+        /// head suspension damping b1 [N s/m].
+        b1: f64 = 70.0,
+        /// head suspension stiffness k1 [N/m].
+        k1: f64 = 4740.0,
+        /// frame mass m2 [kg].
+        m2: f64 = 13.0,
+        /// frame-to-vehicle damping b2 [N s/m].
+        b2: f64 = 70.0,
+        /// mean catenary stiffness kc0 [N/m].
+        kc0: f64 = 7000.0,
+        /// amplitude of the catenary stiffness variation over a span kc1 [N/m].
+        kc1: f64 = 7000.0,
+        /// mean catenary damping bc0 [N s/m].
+        bc0: f64 = 240.0,
+        /// amplitude of the catenary damping variation over a span bc1 [N s/m].
+        bc1: f64 = 240.0,
+        /// delta_1..delta_8 of Delta A1 (row of x1'') and Delta A2 (row of x2''),
+        /// [1/s for delta_1,2,5,6; 1/s^2 for delta_3,4,7,8].
+        deltas: [f64; 8] = [1.0; 8],
+        /// train speed v [m/s] (100 m/s = 360 km/h).
+        speed: f64 = 100.0,
+        /// span length L [m]; the paper gives none, 65 m is a usual span.
+        span_length: f64 = 65.0,
+        /// if true the plant drops Delta A1(t) and Delta A2 (constant catenary kc0, bc0, no
+        /// deltas): the nominal plant (4) the LMI is designed on.
+        nominal: bool = false,
     }
 }
 

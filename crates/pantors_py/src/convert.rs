@@ -5,6 +5,7 @@
 //! unparsable entry is an InputError naming the field and holding the object given. Value rules
 //! are the core's: each reader builds the core type and calls its `validate`.
 
+use crate::schema::{read, read_checked, to_dict, write_into};
 use nalgebra::{Matrix5, Vector5};
 use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use panto_core::augmented::b_bar1;
@@ -91,7 +92,7 @@ pub fn finite_arg(v: &Bound<'_, PyAny>, field: &str) -> PyResult<f64> {
 }
 
 /// `ctx.key`, or `key` at the top level (ctx "").
-fn path(ctx: &str, key: &str) -> String {
+pub(crate) fn path(ctx: &str, key: &str) -> String {
     if ctx.is_empty() {
         key.to_string()
     } else {
@@ -163,13 +164,16 @@ pub(crate) fn sub<'py>(
 
 fn fixed<const N: usize>(v: Vec<f64>, src: &Bound<'_, PyAny>, field: &str) -> PyResult<[f64; N]> {
     let n = v.len();
-    v.try_into().map_err(|_| {
-        refuse(
-            src,
-            field,
-            format!("{field} must have {N} entries, got {n}"),
-        )
-    })
+    v.try_into().map_err(|_| refuse_len(src, field, N, n))
+}
+
+/// The refusal of a vector of `got` entries where `want` are needed.
+pub(crate) fn refuse_len(src: &Bound<'_, PyAny>, field: &str, want: usize, got: usize) -> PyErr {
+    refuse(
+        src,
+        field,
+        format!("{field} must have {want} entries, got {got}"),
+    )
 }
 
 /// A vector of floats: a float64 numpy array, or a sequence of numbers. Text, bytes and bools
@@ -286,24 +290,7 @@ fn interp(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<Interp> {
 }
 
 pub fn params_from(d: &Bound<'_, PyDict>) -> PyResult<PantographParams> {
-    let c = "params";
-    let p = PantographParams {
-        m1: item(d, c, "m1")?,
-        b1: item(d, c, "b1")?,
-        k1: item(d, c, "k1")?,
-        m2: item(d, c, "m2")?,
-        b2: item(d, c, "b2")?,
-        kc0: item(d, c, "kc0")?,
-        kc1: item(d, c, "kc1")?,
-        bc0: item(d, c, "bc0")?,
-        bc1: item(d, c, "bc1")?,
-        deltas: vector::<8>(d, c, "deltas")?,
-        speed: item(d, c, "speed")?,
-        span_length: item(d, c, "span_length")?,
-        nominal: flag(d, c, "nominal")?,
-    };
-    p.validate().map_err(|e| core_err(d.py(), e.within(c)))?;
-    Ok(p)
+    read_checked(d, "params", PantographParams::validate)
 }
 
 pub fn fault_from(d: &Bound<'_, PyDict>) -> PyResult<FaultProfile> {
@@ -349,14 +336,7 @@ pub fn fault_from(d: &Bound<'_, PyDict>) -> PyResult<FaultProfile> {
 }
 
 pub fn noise_from(d: &Bound<'_, PyDict>) -> PyResult<Noise> {
-    let c = "noise";
-    let n = Noise {
-        power: item(d, c, "power")?,
-        sample_time: item(d, c, "sample_time")?,
-        seed: item(d, c, "seed")?,
-    };
-    n.validate().map_err(|e| core_err(d.py(), e.within(c)))?;
-    Ok(n)
+    read_checked(d, "noise", Noise::validate)
 }
 
 /// The gains of an adaptive controller dict, named as the scenario's (`controller.gains.eta`).
@@ -448,15 +428,7 @@ pub fn actuator_from(v: &Bound<'_, PyAny>) -> PyResult<Option<Actuator>> {
     if v.is_none() {
         return Ok(None);
     }
-    let c = ACTUATOR;
-    let d = as_dict(v, c)?;
-    Ok(Some(Actuator {
-        u_min: item(&d, c, "u_min")?,
-        u_max: item(&d, c, "u_max")?,
-        rate_max: optional(&d, c, "rate_max")?,
-        time_constant: optional(&d, c, "time_constant")?,
-        anti_windup: flag(&d, c, "anti_windup")?,
-    }))
+    read(&as_dict(v, ACTUATOR)?, ACTUATOR).map(Some)
 }
 
 pub fn scenario_from(d: &Bound<'_, PyDict>) -> PyResult<Scenario> {
@@ -527,39 +499,6 @@ pub fn array2<'py>(
     v.into_pyarray(py).reshape([rows, cols])
 }
 
-/// Contact-force metrics as a dict (`MetricsSpec` of `_core.pyi`).
-pub fn metrics_dict<'py>(
-    py: Python<'py>,
-    m: &panto_core::metrics::Metrics,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("mean", m.mean)?;
-    d.set_item("std", m.std)?;
-    d.set_item("min", m.min)?;
-    d.set_item("max", m.max)?;
-    d.set_item("stat_max", m.stat_max)?;
-    d.set_item("stat_min", m.stat_min)?;
-    d.set_item("loss_of_contact_pct", m.loss_of_contact_pct)?;
-    d.set_item("rms_error", m.rms_error)?;
-    d.set_item("iae", m.iae)?;
-    d.set_item("samples", m.samples)?;
-    Ok(d)
-}
-
-/// Control effort as a dict (`EffortSpec` of `_core.pyi`).
-pub fn effort_dict<'py>(
-    py: Python<'py>,
-    e: &panto_core::metrics::Effort,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("u_rms", e.u_rms)?;
-    d.set_item("u_peak", e.u_peak)?;
-    d.set_item("applied_rms", e.applied_rms)?;
-    d.set_item("applied_peak", e.applied_peak)?;
-    d.set_item("limited_pct", e.limited_pct)?;
-    Ok(d)
-}
-
 /// A run's streamed metrics: {"diverged_at", "windows": [window dict or None]}.
 pub fn run_metrics_dict<'py>(
     py: Python<'py>,
@@ -572,8 +511,8 @@ pub fn run_metrics_dict<'py>(
         .iter()
         .map(|w| match w {
             Ok((m, e)) => {
-                let d = metrics_dict(py, m)?;
-                d.update(effort_dict(py, e)?.as_mapping())?;
+                let d = to_dict(py, m)?;
+                write_into(&d, e)?;
                 Ok(d.into_any())
             }
             Err(_) => Ok(py.None().into_bound(py)),

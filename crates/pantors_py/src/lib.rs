@@ -5,6 +5,7 @@
 mod convert;
 mod fe;
 mod interrupt;
+mod schema;
 mod stepper;
 
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
@@ -112,6 +113,9 @@ mod _core {
 
     #[pymodule_export]
     use crate::fe::{fe_elasticity, fe_simulate, fe_static};
+
+    #[pymodule_export]
+    use crate::schema::schemas;
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -357,7 +361,7 @@ mod _core {
             t_to,
         )
         .map_err(|e| core_err(py, e))?;
-        convert::metrics_dict(py, &m)
+        schema::to_dict(py, &m)
     }
 
     /// Control effort over [t_from, t_to] [s] (panto_core::metrics::effort_metrics): RMS and
@@ -381,7 +385,7 @@ mod _core {
             arg(t_to, "t_to")?,
         )
         .map_err(|e| core_err(py, e))?;
-        convert::effort_dict(py, &e)
+        schema::to_dict(py, &e)
     }
 
     /// `values` sampled every `sample_time` [s] through the core's 20 Hz 4th-order Butterworth

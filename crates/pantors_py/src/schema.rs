@@ -1,0 +1,150 @@
+//! The core's records ([`panto_core::schema`]) to and from spec dicts, field by field through
+//! the records' own tables, and the tables themselves for `pantors.codegen`.
+
+use panto_core::schema::{Field, Schema, Visitor};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::convert::{core_err, flag, float_vec, get, item, optional, path, refuse_len};
+
+/// Reads a record's fields from a spec dict; a refusal names `ctx.field`.
+pub struct DictReader<'a, 'py> {
+    dict: &'a Bound<'py, PyDict>,
+    ctx: &'a str,
+}
+
+impl Visitor for DictReader<'_, '_> {
+    type Error = PyErr;
+    fn f64(&mut self, name: &'static str, value: &mut f64) -> PyResult<()> {
+        *value = item(self.dict, self.ctx, name)?;
+        Ok(())
+    }
+    fn bool(&mut self, name: &'static str, value: &mut bool) -> PyResult<()> {
+        *value = flag(self.dict, self.ctx, name)?;
+        Ok(())
+    }
+    fn u64(&mut self, name: &'static str, value: &mut u64) -> PyResult<()> {
+        *value = item(self.dict, self.ctx, name)?;
+        Ok(())
+    }
+    fn usize(&mut self, name: &'static str, value: &mut usize) -> PyResult<()> {
+        *value = item(self.dict, self.ctx, name)?;
+        Ok(())
+    }
+    fn option_f64(&mut self, name: &'static str, value: &mut Option<f64>) -> PyResult<()> {
+        *value = optional(self.dict, self.ctx, name)?;
+        Ok(())
+    }
+    fn f64s(&mut self, name: &'static str, value: &mut [f64]) -> PyResult<()> {
+        let field = path(self.ctx, name);
+        let v = get(self.dict, self.ctx, name)?;
+        let read = float_vec(&v, &field)?;
+        if read.len() != value.len() {
+            return Err(refuse_len(&v, &field, value.len(), read.len()));
+        }
+        value.copy_from_slice(&read);
+        Ok(())
+    }
+}
+
+/// Writes a record's fields into a dict.
+pub struct DictWriter<'a, 'py> {
+    dict: &'a Bound<'py, PyDict>,
+}
+
+impl Visitor for DictWriter<'_, '_> {
+    type Error = PyErr;
+    fn f64(&mut self, name: &'static str, value: &mut f64) -> PyResult<()> {
+        self.dict.set_item(name, *value)
+    }
+    fn bool(&mut self, name: &'static str, value: &mut bool) -> PyResult<()> {
+        self.dict.set_item(name, *value)
+    }
+    fn u64(&mut self, name: &'static str, value: &mut u64) -> PyResult<()> {
+        self.dict.set_item(name, *value)
+    }
+    fn usize(&mut self, name: &'static str, value: &mut usize) -> PyResult<()> {
+        self.dict.set_item(name, *value)
+    }
+    fn option_f64(&mut self, name: &'static str, value: &mut Option<f64>) -> PyResult<()> {
+        self.dict.set_item(name, *value)
+    }
+    fn f64s(&mut self, name: &'static str, value: &mut [f64]) -> PyResult<()> {
+        self.dict.set_item(name, value.to_vec())
+    }
+}
+
+/// A record read from the spec dict kept at `ctx` (`params`), not yet validated.
+pub fn read<S: Schema>(dict: &Bound<'_, PyDict>, ctx: &str) -> PyResult<S> {
+    let mut record = S::default();
+    record.visit(&mut DictReader { dict, ctx })?;
+    Ok(record)
+}
+
+/// A record read and checked by `check`, whose errors are located at `ctx`.
+pub fn read_checked<S: Schema>(
+    dict: &Bound<'_, PyDict>,
+    ctx: &'static str,
+    check: impl FnOnce(&S) -> Result<(), panto_core::CoreError>,
+) -> PyResult<S> {
+    let record: S = read(dict, ctx)?;
+    check(&record).map_err(|e| core_err(dict.py(), e.within(ctx)))?;
+    Ok(record)
+}
+
+/// A record's fields written into `dict` (fresh or to be extended).
+pub fn write_into<S: Schema + Clone>(dict: &Bound<'_, PyDict>, record: &S) -> PyResult<()> {
+    record.clone().visit(&mut DictWriter { dict })
+}
+
+/// A record as a fresh dict.
+pub fn to_dict<'py, S: Schema + Clone>(
+    py: Python<'py>,
+    record: &S,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    write_into(&d, record)?;
+    Ok(d)
+}
+
+/// One record's table: {"name", "doc", "fields": [{"name", "kind", "len", "doc", "required",
+/// "default"}]}, the defaults read from the record's `Default`.
+fn table<'py, S: Schema + Clone>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    let defaults = to_dict(py, &S::default())?;
+    let fields = PyList::empty(py);
+    for Field {
+        name,
+        kind,
+        doc,
+        required,
+    } in S::FIELDS
+    {
+        let f = PyDict::new(py);
+        f.set_item("name", name)?;
+        f.set_item("kind", kind.name())?;
+        f.set_item("len", kind.array_len())?;
+        f.set_item("doc", doc)?;
+        f.set_item("required", required)?;
+        f.set_item("default", defaults.get_item(name)?)?;
+        fields.append(f)?;
+    }
+    let t = PyDict::new(py);
+    t.set_item("name", S::NAME)?;
+    t.set_item("doc", S::DOC)?;
+    t.set_item("fields", fields)?;
+    Ok(t)
+}
+
+/// The tables of every record the core describes, in the order `pantors.codegen` writes them.
+#[pyfunction]
+pub fn schemas(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    use panto_core::metrics::{Effort, Metrics};
+    use panto_core::{Actuator, Noise, PantographParams};
+    Ok(vec![
+        table::<PantographParams>(py)?,
+        table::<Noise>(py)?,
+        table::<Actuator>(py)?,
+        table::<Metrics>(py)?,
+        table::<Effort>(py)?,
+    ])
+}

@@ -1,0 +1,54 @@
+"""The core's record tables are the one source of the records' fields: the generated module is
+current, and each package class has exactly the core's fields, defaults and documentation."""
+
+import dataclasses
+
+import pytest
+
+import pantors as pt
+from pantors import _core, codegen
+from pantors.results import Metrics
+
+#: The package's class of each record the core describes.
+CLASSES = {"PantographParams": pt.PantographParams, "Noise": pt.Noise,
+           "Actuator": pt.Actuator}
+
+
+def test_the_generated_module_is_current():
+    assert codegen.main(["--check"]) == 0, "run: python -m pantors.codegen"
+
+
+def test_the_tables_cover_the_records():
+    assert [t["name"] for t in _core.schemas()] == [
+        "PantographParams", "Noise", "Actuator", "Metrics", "Effort"]
+
+
+@pytest.mark.parametrize("name", sorted(CLASSES))
+def test_each_class_has_the_core_fields_and_defaults(name):
+    table = next(t for t in _core.schemas() if t["name"] == name)
+    cls = CLASSES[name]
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    for f in table["fields"]:
+        assert f["name"] in fields, f"{name}.{f['name']} is not a field of {cls.__name__}"
+        default = fields[f["name"]].default
+        if f["required"]:
+            assert default is dataclasses.MISSING
+        elif f["kind"] == "f64s":
+            assert default == tuple(f["default"])
+        else:
+            assert default == f["default"]
+        # The core's documentation reaches the class's docstring.
+        assert f"{f['name']}: " in (cls.__doc__ or "")
+    example = cls(**{f["name"]: f["default"] for f in table["fields"] if f["required"]})
+    assert list(example.to_core()) == [f["name"] for f in table["fields"]]
+
+
+def test_metrics_are_the_core_metrics_then_effort_then_the_window():
+    core = [f["name"] for t in _core.schemas()[3:] for f in t["fields"]]
+    assert [f.name for f in dataclasses.fields(Metrics)] == [*core, "t_from", "t_to"]
+    assert list(pt.study.METRIC_NAMES) == core
+
+
+def test_a_wrong_length_array_is_refused_by_name():
+    with pytest.raises(pt.InputError, match=r"params\.deltas must have 8 entries, got 3"):
+        pt.PantographParams(deltas=(1.0, 2.0, 3.0))

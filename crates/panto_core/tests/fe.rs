@@ -6,8 +6,8 @@ mod common;
 use std::sync::atomic::AtomicBool;
 
 use panto_core::fe::{
-    CatenarySpec, Damping, DropperSpec, DropperStiffness, FeRun, Pantograph, SteadyArm, WireSpec,
-    simulate_fe, static_state,
+    CatenarySpec, Damping, DropperSpec, DropperStiffness, FeResult, FeRun, Pantograph, SteadyArm,
+    WireSpec, simulate_fe, static_state,
 };
 
 const RHO: f64 = 1.35;
@@ -52,6 +52,13 @@ fn string(length: f64, element: f64) -> CatenarySpec {
     }
 }
 
+/// `p` run over `spec` as `run` says, to its end (no interrupt, no error).
+fn passage(spec: &CatenarySpec, p: &Pantograph, run: &FeRun) -> FeResult {
+    simulate_fe(spec, p, run, &AtomicBool::new(false))
+        .unwrap()
+        .unwrap()
+}
+
 /// Height under a force p [N] that set off from x = 0 at t = 0 with speed v [m/s] along a
 /// string at rest with fixed ends (modal sum).
 fn string_under_moving_force(length: f64, p: f64, v: f64, t: f64) -> f64 {
@@ -86,14 +93,7 @@ fn a_moving_force_on_a_taut_string_matches_the_modal_solution_within_1_percent_u
             record_every: 8,
             energy: false,
         };
-        let r = simulate_fe(
-            &spec,
-            &Pantograph::Force(100.0),
-            &run,
-            &AtomicBool::new(false),
-        )
-        .unwrap()
-        .unwrap();
+        let r = passage(&spec, &Pantograph::Force(100.0), &run);
         let mut worst: f64 = 0.0;
         let mut peak: f64 = 0.0;
         for (t, w) in r.time.iter().zip(&r.wire_at_contact) {
@@ -130,14 +130,7 @@ fn without_damping_the_energy_balance_closes() {
         record_every: 1,
         energy: true,
     };
-    let r = simulate_fe(
-        &spec,
-        &Pantograph::Force(100.0),
-        &run,
-        &AtomicBool::new(false),
-    )
-    .unwrap()
-    .unwrap();
+    let r = passage(&spec, &Pantograph::Force(100.0), &run);
     let scale = r.energy.iter().cloned().fold(0.0, f64::max);
     for (e, w) in r.energy.iter().zip(&r.work) {
         assert!((e - w).abs() <= 1e-9 * scale, "energy {e} vs work {w}");
@@ -171,7 +164,7 @@ fn at_rest_the_contact_wire_hangs_on_its_presag_and_every_dropper_pulls() {
 
 /// A pantograph crawling 5 cm from mid-string at 0.5 m/s: quasi-static, so its contact force
 /// is its static force if it started in equilibrium.
-fn crawl(p: &Pantograph) -> panto_core::fe::FeResult {
+fn crawl(p: &Pantograph) -> FeResult {
     let run = FeRun {
         speed: 0.5,
         dt: 1e-3,
@@ -181,9 +174,7 @@ fn crawl(p: &Pantograph) -> panto_core::fe::FeResult {
         record_every: 1,
         energy: false,
     };
-    simulate_fe(&string(20.0, 0.1), p, &run, &AtomicBool::new(false))
-        .unwrap()
-        .unwrap()
+    passage(&string(20.0, 0.1), p, &run)
 }
 
 #[test]

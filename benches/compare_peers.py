@@ -64,6 +64,25 @@ def measure(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
     return statistics.median(times), out
 
 
+def round_robin(variants: dict[str, Callable[[], Any]], repeats: int
+                ) -> tuple[dict[str, float], dict[str, float], dict[str, Any]]:
+    """One warm-up round, then `repeats` rounds of every variant: median wall time, median
+    process CPU time / wall time and the last result of each."""
+    wall: dict[str, list[float]] = {k: [] for k in variants}
+    cpu: dict[str, list[float]] = {k: [] for k in variants}
+    outs: dict[str, Any] = {}
+    for rep in range(repeats + 1):
+        for key, fn in variants.items():
+            c0, t0 = time.process_time(), time.perf_counter()
+            outs[key] = fn()
+            t1, c1 = time.perf_counter(), time.process_time()
+            if rep > 0:
+                wall[key].append(t1 - t0)
+                cpu[key].append((c1 - c0) / (t1 - t0))
+    return ({k: statistics.median(v) for k, v in wall.items()},
+            {k: statistics.median(v) for k, v in cpu.items()}, outs)
+
+
 @dataclass
 class Row:
     """One line of the peer table."""
@@ -317,24 +336,13 @@ def batch_case(n: int, repeats: int, rows: list[Row]) -> None:
             lambda: pantors.simulate_batch(scs, workers=2, progress=False),
         "Python loop of pantors.simulate": lambda: [pantors.simulate(s) for s in scs],
     }
-    wall: dict[str, list[float]] = {k: [] for k in variants}
-    cpu: dict[str, list[float]] = {k: [] for k in variants}
-    outs: dict[str, list[pantors.SimResult]] = {}
-    for rep in range(repeats + 1):
-        for key, fn in variants.items():
-            c0, t0 = time.process_time(), time.perf_counter()
-            outs[key] = fn()
-            t1, c1 = time.perf_counter(), time.process_time()
-            if rep > 0:
-                wall[key].append(t1 - t0)
-                cpu[key].append((c1 - c0) / (t1 - t0))
+    wall, cpu, outs = round_robin(variants, repeats)
     loop = outs["Python loop of pantors.simulate"]
-    ref = statistics.median(wall["**pantors.simulate_batch, workers=1**"])
+    ref = wall["**pantors.simulate_batch, workers=1**"]
     for key in variants:
         diff = max(float(np.max(np.abs(a.contact_force - b.contact_force)))
                    for a, b in zip(outs[key], loop, strict=True))
-        rows.append(Row(name, key, statistics.median(wall[key]), steps, ref, diff,
-                        f"CPU/wall {statistics.median(cpu[key]):.2f}"))
+        rows.append(Row(name, key, wall[key], steps, ref, diff, f"CPU/wall {cpu[key]:.2f}"))
 
 
 def cpu_model() -> str:

@@ -51,7 +51,6 @@ import importlib.util
 import math
 import os
 import platform
-import statistics
 import sys
 import time
 import warnings
@@ -100,6 +99,7 @@ def _load(name: str, path: Path) -> ModuleType:
 
 cp = _load("compare_peers", ROOT / "benches" / "compare_peers.py")
 measure = cp.measure
+round_robin = cp.round_robin
 
 
 # ------------------------------------------------------------------------------------------
@@ -590,25 +590,6 @@ class Checks:
         if not ok:
             self.failures.append(f"{what}: {value:.3g} > {tol:g}")
         return ok
-
-
-def round_robin(variants: dict[str, Callable[[], Any]], repeats: int
-                ) -> tuple[dict[str, float], dict[str, float], dict[str, Any]]:
-    """One warm-up round, then `repeats` rounds of every variant: median wall time, median
-    process CPU time / wall time and the last result of each."""
-    wall: dict[str, list[float]] = {k: [] for k in variants}
-    cpu: dict[str, list[float]] = {k: [] for k in variants}
-    outs: dict[str, Any] = {}
-    for rep in range(repeats + 1):
-        for key, fn in variants.items():
-            c0, t0 = time.process_time(), time.perf_counter()
-            outs[key] = fn()
-            t1, c1 = time.perf_counter(), time.process_time()
-            if rep > 0:
-                wall[key].append(t1 - t0)
-                cpu[key].append((c1 - c0) / (t1 - t0))
-    return ({k: statistics.median(v) for k, v in wall.items()},
-            {k: statistics.median(v) for k, v in cpu.items()}, outs)
 
 
 def timed_cpu(fn: Callable[[], Any], repeats: int) -> tuple[float, float, Any]:

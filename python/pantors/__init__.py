@@ -11,15 +11,15 @@ results, plots and the ``pantors`` command. SI units throughout.
 from __future__ import annotations
 
 import importlib
+import importlib.abc
+import importlib.util
 import sys
 import types
+import warnings
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from .actuator import Actuator
-    from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
     from .errors import BatchInterrupted, InputError, PlausibilityWarning
-    from .faults import FaultProfile
     from .lmi import (
         LmiDesign,
         LmiInfeasibleError,
@@ -27,13 +27,16 @@ if TYPE_CHECKING:
         max_feasible_uncertainty_scale,
         robustness_report,
     )
-    from .model import plant_matrices, plant_statespace
-    from .noise import Noise
-    from .params import PantographParams
-    from .results import Metrics, SimResult
-    from .scenario import Scenario
-    from .simulate import DivergenceWarning, simulate, simulate_batch
-    from .study import BatchMetrics, Traces, batch_metrics, monte_carlo, sweep
+    from .model.actuator import Actuator
+    from .model.controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
+    from .model.faults import FaultProfile
+    from .model.noise import Noise
+    from .model.params import PantographParams
+    from .model.plant import plant_matrices, plant_statespace
+    from .model.results import Metrics, SimResult
+    from .model.scenario import Scenario
+    from .model.simulate import DivergenceWarning, simulate, simulate_batch
+    from .studies.study import BatchMetrics, Traces, batch_metrics, monte_carlo, sweep
 
     __version__: str
 
@@ -72,37 +75,92 @@ __all__ = [
 
 #: Where each public name lives.
 _EXPORTS = {
-    "PI": "controllers",
-    "Actuator": "actuator",
-    "AdaptiveFtc": "controllers",
-    "AdaptiveGains": "controllers",
+    "PI": "model.controllers",
+    "Actuator": "model.actuator",
+    "AdaptiveFtc": "model.controllers",
+    "AdaptiveGains": "model.controllers",
     "BatchInterrupted": "errors",
-    "BatchMetrics": "study",
-    "DivergenceWarning": "simulate",
-    "FaultProfile": "faults",
-    "FixedGain": "controllers",
+    "BatchMetrics": "studies.study",
+    "DivergenceWarning": "model.simulate",
+    "FaultProfile": "model.faults",
+    "FixedGain": "model.controllers",
     "InputError": "errors",
     "LmiDesign": "lmi",
     "LmiInfeasibleError": "lmi",
-    "Metrics": "results",
-    "Noise": "noise",
-    "PantographParams": "params",
-    "Passive": "controllers",
+    "Metrics": "model.results",
+    "Noise": "model.noise",
+    "PantographParams": "model.params",
+    "Passive": "model.controllers",
     "PlausibilityWarning": "errors",
-    "Scenario": "scenario",
-    "SimResult": "results",
-    "Traces": "study",
-    "batch_metrics": "study",
+    "Scenario": "model.scenario",
+    "SimResult": "model.results",
+    "Traces": "studies.study",
+    "batch_metrics": "studies.study",
     "design_lmi": "lmi",
     "max_feasible_uncertainty_scale": "lmi",
-    "monte_carlo": "study",
-    "plant_matrices": "model",
-    "plant_statespace": "model",
+    "monte_carlo": "studies.study",
+    "plant_matrices": "model.plant",
+    "plant_statespace": "model.plant",
     "robustness_report": "lmi",
-    "simulate": "simulate",
-    "simulate_batch": "simulate",
-    "sweep": "study",
+    "simulate": "model.simulate",
+    "simulate_batch": "model.simulate",
+    "sweep": "studies.study",
 }
+
+#: The modules that moved into subpackages (0.3), old name -> new: importing the old name
+#: still works, with a DeprecationWarning, until the next release.
+_MOVED = {
+    "params": "model.params",
+    "faults": "model.faults",
+    "noise": "model.noise",
+    "actuator": "model.actuator",
+    "controllers": "model.controllers",
+    "scenario": "model.scenario",
+    "results": "model.results",
+    "simulate": "model.simulate",
+    "paper": "model.paper",
+    "files": "model.files",
+    "file_reference": "model.file_reference",
+    "study": "studies.study",
+    "montecarlo": "studies.montecarlo",
+    "faultstudy": "studies.faultstudy",
+    "plots": "reports.plots",
+    "reproduce": "reports.reproduce",
+    "en50367": "reports.en50367",
+    "en50318": "fe.en50318",
+    "fe_reproduce": "fe.reproduce",
+}
+
+
+class _MovedModules(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """Imports an old module name (``pantors.study``) as its new module, which it is (the same
+    object: patching one patches the other), with a DeprecationWarning."""
+
+    #: Old name -> the new module's own spec, while the import system handles the old name.
+    _specs: dict[str, Any] = {}
+
+    def find_spec(self, fullname: str, path: Any = None, target: Any = None) -> Any:
+        package, _, leaf = fullname.rpartition(".")
+        if package != __name__ or leaf not in _MOVED:
+            return None
+        return importlib.util.spec_from_loader(fullname, self)
+
+    def create_module(self, spec: Any) -> types.ModuleType:
+        new = f"{__name__}.{_MOVED[spec.name.rpartition('.')[2]]}"
+        warnings.warn(f"{spec.name} moved to {new}; the old name goes in the next release",
+                      DeprecationWarning, stacklevel=2)
+        module = importlib.import_module(new)
+        self._specs[spec.name] = module.__spec__
+        return module
+
+    def exec_module(self, module: types.ModuleType) -> None:
+        # The import system set the old name's spec on the module: give it back its own.
+        alias = module.__spec__
+        if alias is not None:
+            module.__spec__ = self._specs.pop(alias.name)
+
+
+sys.meta_path.append(_MovedModules())
 
 
 def __getattr__(name: str) -> Any:

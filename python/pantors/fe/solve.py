@@ -224,7 +224,7 @@ def simulate(catenary: Data, pantograph: Data, run: Data) -> RunResult:
         raw = _core_function("fe_simulate")(_spec(catenary), _spec(pantograph), _spec(run))
     res = RunResult.from_core(raw)
     if res.diverged_at is not None:
-        from ..simulate import DivergenceWarning
+        from ..model.simulate import DivergenceWarning
 
         warnings.warn(f"the FE run diverged at t = {res.diverged_at:.6g} s (state not finite); "
                       "the record stops there", DivergenceWarning, stacklevel=2)

@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import _checks as check
 from ..errors import InputError
-from ..params import PantographParams
+from ..model.params import PantographParams
 from .pantograph import (
     DEFAULT_DISTURBANCE_SCALE,
     DEFAULT_INPUT_SCALE,

@@ -9,8 +9,8 @@ import numpy as np
 
 from .. import _checks as check
 from ..errors import InputError
-from ..model import plant_matrices
-from ..params import PantographParams
+from ..model.params import PantographParams
+from ..model.plant import plant_matrices
 from .types import N_STATE
 
 #: Typical magnitudes of xbar = [chi, x1', x2', x1, x2]: [N s, m/s, m/s, m, m].

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from . import _core
-from ._schema import ActuatorFields
-from ._spec import ActuatorSpec
+from .. import _core
+from .._schema import ActuatorFields
+from .._spec import ActuatorSpec
 
 
 @dataclass(frozen=True)

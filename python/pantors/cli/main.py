@@ -10,7 +10,7 @@ import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Any, TypeVar
 
-from .errors import InputError
+from ..errors import InputError
 
 if TYPE_CHECKING:
     import argparse
@@ -56,12 +56,17 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 #: The modules each command uses, imported by main() while a Ctrl-C is held.
 _MODULES = {
-    "reproduce": ("pantors.reproduce", "pantors.fe_reproduce", "pantors.plots", "tqdm.auto"),
-    "montecarlo": ("pantors.montecarlo", "pantors.reproduce", "pantors.plots", "tqdm.auto"),
-    "run": ("pantors.scenario", "pantors.simulate", "pantors.en50367", "pantors.plots"),
-    "batch": ("pantors.files", "pantors.study", "pantors.plots", "pandas", "tqdm.auto"),
-    "study": ("pantors.faultstudy", "pantors.plots", "pandas", "tqdm.auto", "cvxpy"),
-    "validate": ("pantors.en50318", "pantors.fe", "pantors.plots"),
+    "reproduce": ("pantors.reports.reproduce", "pantors.fe.reproduce", "pantors.reports.plots",
+                  "tqdm.auto"),
+    "montecarlo": ("pantors.studies.montecarlo", "pantors.reports.reproduce",
+                   "pantors.reports.plots", "tqdm.auto"),
+    "run": ("pantors.model.scenario", "pantors.model.simulate", "pantors.reports.en50367",
+            "pantors.reports.plots"),
+    "batch": ("pantors.model.files", "pantors.studies.study", "pantors.reports.plots", "pandas",
+              "tqdm.auto"),
+    "study": ("pantors.studies.faultstudy", "pantors.reports.plots", "pandas", "tqdm.auto",
+              "cvxpy"),
+    "validate": ("pantors.fe.en50318", "pantors.fe", "pantors.reports.plots"),
 }
 
 
@@ -91,7 +96,7 @@ def _import_core() -> None:
     """numpy, then the core (whose module start-up imports numpy itself)."""
     import numpy  # noqa: F401
 
-    from . import _core  # noqa: F401
+    from .. import _core  # noqa: F401
 
 
 @contextlib.contextmanager
@@ -123,7 +128,7 @@ def _parser() -> argparse.ArgumentParser:
     import argparse
     from pathlib import Path
 
-    from . import __version__
+    from .. import __version__
 
     parser = argparse.ArgumentParser(prog="pantors", description=__doc__)
     parser.add_argument("--version", action="version", version=f"pantors {__version__}")
@@ -198,7 +203,9 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _run_validate(args: argparse.Namespace) -> int:
-    from . import en50318, fe, plots
+    from .. import fe
+    from ..fe import en50318
+    from ..reports import plots
 
     cat, panto = fe.catenary(args.catenary), fe.pantograph(args.pantograph)
     # With --json stdout holds the JSON alone; everything else goes to stderr.
@@ -240,10 +247,10 @@ def _validation_status(val: Any, report_only: bool) -> int:
 
 
 def _run_one(args: argparse.Namespace) -> int:
-    from . import _checks as check
-    from . import plots
-    from .scenario import Scenario
-    from .simulate import simulate
+    from .. import _checks as check
+    from ..model.scenario import Scenario
+    from ..model.simulate import simulate
+    from ..reports import plots
 
     sc = _read("scenario", args.scenario, Scenario.from_toml)
     a, b = args.window if args.window else (max(0.0, sc.t_end - 5.0), sc.t_end)
@@ -269,9 +276,9 @@ def _run_one(args: argparse.Namespace) -> int:
 
 
 def _run_batch(args: argparse.Namespace) -> int:
-    from . import _checks as check
-    from .files import study_from_toml
-    from .study import batch_metrics
+    from .. import _checks as check
+    from ..model.files import study_from_toml
+    from ..studies.study import batch_metrics
 
     # Everything that can be refused is refused before the study runs.
     out = args.out
@@ -346,7 +353,7 @@ def _dask_client(address: str) -> Any:
 
 def _run(args: argparse.Namespace) -> int:
     if args.command == "study":
-        from .faultstudy import run_fault_study
+        from ..studies.faultstudy import run_fault_study
 
         table, summary = run_fault_study(args.out, seeds=args.seeds, workers=args.workers,
                                          progress=not args.no_progress, quick=args.quick)
@@ -360,8 +367,8 @@ def _run(args: argparse.Namespace) -> int:
     if args.command == "batch":
         return _run_batch(args)
     if args.command == "montecarlo":
-        from .montecarlo import run_monte_carlo, write_monte_carlo
-        from .reproduce import paper_runs
+        from ..reports.reproduce import paper_runs
+        from ..studies.montecarlo import run_monte_carlo, write_monte_carlo
 
         scenarios = paper_runs()
         base = next(iter(scenarios.values())).replace(t_end=args.t_end)
@@ -382,7 +389,7 @@ def _run(args: argparse.Namespace) -> int:
         return 0
 
     if args.command == "reproduce" and args.catenary == "fe":
-        from .fe_reproduce import FE_FAULT_TIME, markdown_table, reproduce_fe
+        from ..fe.reproduce import FE_FAULT_TIME, markdown_table, reproduce_fe
 
         print("pantors reproduce --catenary fe: 4 passages of the FE catenary (adaptive FTC, "
               f"passive, fixed LMI gain, PI), the paper's fault from {FE_FAULT_TIME:g} s ...",
@@ -395,7 +402,7 @@ def _run(args: argparse.Namespace) -> int:
         return 0
 
     if args.command == "reproduce":
-        from .reproduce import reproduce
+        from ..reports.reproduce import reproduce
 
         print("pantors reproduce: LMI design and 8 runs of 20 s (adaptive FTC, passive, fixed "
               "LMI gain, PI; the paper's ideal actuator and a realistic one) ...", flush=True)

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from . import _checks as check
-from .results import Metrics
+from .. import _checks as check
+from ..model.results import Metrics
 
 #: Where the criteria come from.
 SOURCE = "EN 50367:2012, clause 7 (AC lines)"

@@ -35,10 +35,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _checks as check
-from . import _core, fe
-from .errors import InputError
-from .fe import DataSet, RunResult
+from .. import _checks as check
+from .. import _core, fe
+from ..errors import InputError
+from . import DataSet, RunResult
 
 #: Where the ranges come from.
 SOURCE = "EN 50318:2002 reference ranges as quoted in public papers; unverified"

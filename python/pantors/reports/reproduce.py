@@ -11,16 +11,16 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import InputError
+from ..model.actuator import Actuator
+from ..model.controllers import PI, AdaptiveFtc, FixedGain, Passive
+from ..model.paper import PAPER_R, paper_design
+from ..model.results import SimResult
+from ..model.scenario import Scenario
+from ..model.simulate import simulate_batch
+from ..studies.study import batch_metrics
 from . import plots
-from .actuator import Actuator
-from .controllers import PI, AdaptiveFtc, FixedGain, Passive
 from .en50367 import SOURCE
-from .errors import InputError
-from .paper import PAPER_R, paper_design
-from .results import SimResult
-from .scenario import Scenario
-from .simulate import simulate_batch
-from .study import batch_metrics
 
 #: Windows of the metrics table [s]: before the fault (after the start-up transient) and after.
 PRE_FAULT = (5.0, 10.0)

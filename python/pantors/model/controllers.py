@@ -9,10 +9,10 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _checks as check
-from . import _core
-from ._spec import AdaptiveFtcSpec, AdaptiveGainsSpec, FixedGainSpec, PassiveSpec, PISpec
-from .errors import InputError
+from .. import _checks as check
+from .. import _core
+from .._spec import AdaptiveFtcSpec, AdaptiveGainsSpec, FixedGainSpec, PassiveSpec, PISpec
+from ..errors import InputError
 
 
 class HasP(Protocol):
@@ -86,8 +86,8 @@ class FixedGain:
         """
         from scipy.linalg import solve_continuous_are
 
-        from .model import plant_matrices
         from .params import PantographParams
+        from .plant import plant_matrices
 
         m = plant_matrices(params if params is not None else PantographParams())
         q = np.diag([1.0, 100.0, 100.0, 1e4, 1e4]) if Q is None else check.finite_array(

@@ -8,12 +8,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _checks as check
-from . import _core
-from ._schema import EffortFields, MetricsFields
-from ._spec import SimResultSpec
-from .errors import InputError, require
-from .model import AUGMENTED_STATE_NAMES
+from .. import _checks as check
+from .. import _core
+from .._schema import EffortFields, MetricsFields
+from .._spec import SimResultSpec
+from ..errors import InputError, require
+from .plant import AUGMENTED_STATE_NAMES
 
 if TYPE_CHECKING:
     from .scenario import Scenario
@@ -164,7 +164,7 @@ class SimResult:
     def assess_en50367(self, t_from: float = 0.0, t_to: float | None = None) -> Any:
         """The window's 20 Hz filtered contact force against EN 50367's criteria for AC lines
         (``pantors.en50367.assess``): pass or fail per line."""
-        from .en50367 import assess
+        from ..reports.en50367 import assess
 
         return assess(self.metrics(t_from, t_to, filtered=True), 3.6 * self.scenario.params.speed)
 

@@ -7,8 +7,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _core
-from .errors import InputError, require
+from .. import _core
+from ..errors import InputError, require
 from .params import PantographParams
 
 STATE_NAMES = ("x1_dot", "x2_dot", "x1", "x2")

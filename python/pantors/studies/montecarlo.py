@@ -12,11 +12,11 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks as check
-from .controllers import Controller
-from .errors import InputError
-from .results import Metrics
-from .scenario import Scenario
+from .. import _checks as check
+from ..errors import InputError
+from ..model.controllers import Controller
+from ..model.results import Metrics
+from ..model.scenario import Scenario
 from .study import batch_metrics, monte_carlo
 
 #: Metrics summarised across runs.
@@ -132,7 +132,7 @@ def run_monte_carlo(base: Scenario, controllers: dict[str, Controller], runs: in
 
 def plot_monte_carlo(mc: MonteCarloResult, path: Path) -> Path:
     """Box plots across runs of the mean and the standard deviation of the contact force."""
-    from . import plots
+    from ..reports import plots
 
     fig, axes = plots.plt.subplots(1, 2, figsize=(11, 4.5))
     names = list(mc.metrics)

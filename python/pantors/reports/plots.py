@@ -20,13 +20,13 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from .model import AUGMENTED_STATE_NAMES
-from .results import SimResult
-from .study import METRIC_NAMES
+from ..model.plant import AUGMENTED_STATE_NAMES
+from ..model.results import SimResult
+from ..studies.study import METRIC_NAMES
 
 if TYPE_CHECKING:
-    from .en50318 import Validation
-    from .fe import Elasticity
+    from ..fe import Elasticity
+    from ..fe.en50318 import Validation
 
 #: Line styles cycled over the runs, so runs that nearly coincide stay distinguishable.
 _STYLES = ("-", "--", "-.", ":")

@@ -9,11 +9,11 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
-from ._spec import ScenarioSpec
+from .. import _core
+from .._spec import ScenarioSpec
+from ..errors import InputError, warn_implausible
 from .actuator import Actuator
 from .controllers import PI, AdaptiveFtc, Controller, FixedGain, Passive
-from .errors import InputError, warn_implausible
 from .faults import FaultProfile
 from .noise import Noise
 from .params import PantographParams

@@ -7,9 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _core
-from ._schema import NoiseFields
-from ._spec import NoiseSpec
+from .. import _core
+from .._schema import NoiseFields
+from .._spec import NoiseSpec
 
 #: Most pairs ``Noise.samples`` returns: 2 GiB of float64 pairs (16 bytes each), the core's.
 MAX_NOISE_SAMPLES: int = _core.MAX_NOISE_SAMPLES

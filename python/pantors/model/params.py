@@ -6,10 +6,10 @@ import dataclasses
 from dataclasses import InitVar, dataclass
 from typing import Any
 
-from . import _core
-from ._schema import PantographParamsFields
-from ._spec import ParamsSpec
-from .errors import InputError, warn_implausible
+from .. import _core
+from .._schema import PantographParamsFields
+from .._spec import ParamsSpec
+from ..errors import InputError, warn_implausible
 
 
 class _DefaultSpeed(float):

@@ -26,13 +26,13 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks as check
-from . import _core
-from ._schema import EffortFields, MetricsFields
-from ._spec import ScenarioSpec
-from .errors import BatchInterrupted, InputError, batch_warnings
-from .scenario import Scenario
-from .simulate import MAX_WORKERS, default_workers
+from .. import _checks as check
+from .. import _core
+from .._schema import EffortFields, MetricsFields
+from .._spec import ScenarioSpec
+from ..errors import BatchInterrupted, InputError, batch_warnings
+from ..model.scenario import Scenario
+from ..model.simulate import MAX_WORKERS, default_workers
 
 #: The metric columns of each window, as the core names them (its Metrics, then its Effort).
 METRIC_NAMES = (*MetricsFields._kinds, *EffortFields._kinds)
@@ -152,7 +152,7 @@ class _TraceWriter:
     """Writes each finished chunk's traces and lets them go: memory stays flat."""
 
     def __init__(self, traces: Traces) -> None:
-        from .errors import require
+        from ..errors import require
 
         self.h5py = require("h5py", "traces", "batch_metrics(record=...)")
         self.traces = traces
@@ -256,14 +256,14 @@ class BatchMetrics:
 
     def to_pandas(self) -> Any:
         """The table as a pandas DataFrame (needs pandas)."""
-        from .errors import require
+        from ..errors import require
 
         pd = require("pandas", "pandas", "BatchMetrics.to_pandas")
         return pd.DataFrame(self.rows)
 
     def to_parquet(self, path: Path | str) -> Path:
         """Writes the table as Parquet (needs pyarrow: pip install 'pantors[parquet]')."""
-        from .errors import require
+        from ..errors import require
 
         require("pyarrow", "parquet", "BatchMetrics.to_parquet")
         self.to_pandas().to_parquet(path, index=False)
@@ -274,7 +274,7 @@ class BatchMetrics:
         """The study's figures (PNG) into directory `out` (``pantors.plots.plot_study``): each
         metric's distribution per controller, each against every numeric sweep axis with its
         5-95 % band over seeds, and a heatmap over two axes."""
-        from . import plots
+        from ..reports import plots
 
         return plots.plot_study(self, out, tuple(metrics))
 

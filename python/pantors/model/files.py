@@ -21,9 +21,9 @@ from typing import Any
 import numpy as np
 import tomli_w
 
+from ..errors import InputError
 from .actuator import Actuator
 from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
-from .errors import InputError
 from .faults import FaultProfile
 from .noise import Noise
 from .params import PantographParams
@@ -99,7 +99,7 @@ def _design(value: object, where: str, params: PantographParams) -> Any:
             raise InputError(f"{where}.Q", q, f"{where}.Q must be one of {', '.join(_Q_NAMES)}"
                              f", a diagonal (5 numbers) or a 5x5 matrix, got {q!r}")
         recipe["Q"] = np.eye(5) if q == "identity" else None
-    from .lmi import design_lmi
+    from ..lmi import design_lmi
 
     try:
         return design_lmi(params, **recipe)
@@ -192,12 +192,12 @@ def study_from_toml(text_or_path: str | Path) -> Study:
     """A Study from a study file: ``[scenario]`` and at least one of ``[sweep]`` and
     ``[monte_carlo]`` (a sweep over Monte Carlo draws when both), ``[windows]`` and an optional
     ``[output]`` (``table``, ``plots``)."""
-    from .study import monte_carlo, sweep
+    from ..studies.study import monte_carlo, sweep
 
     doc = _table(_load(text_or_path), "study", {"scenario", "sweep", "monte_carlo", "windows",
                                                 "output"}, {"scenario", "windows"})
     base = scenario_from_dict(doc["scenario"], "scenario")
-    from ._checks import window_pair
+    from .._checks import window_pair
 
     windows_t = _table(doc["windows"], "windows", doc["windows"])
     windows = {str(k): window_pair(f"windows.{k}", v) for k, v in windows_t.items()}

@@ -9,9 +9,9 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _checks as check
-from . import _core
-from ._spec import FaultSpec
+from .. import _checks as check
+from .. import _core
+from .._spec import FaultSpec
 
 Interp = Literal["linear", "hold"]
 

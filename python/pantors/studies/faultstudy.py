@@ -22,13 +22,13 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks as check
-from .controllers import PI, AdaptiveFtc, Controller, FixedGain, Passive
-from .faults import FaultProfile
-from .lmi import LmiInfeasibleError, design_lmi
-from .paper import BRYSON_DT
-from .params import PantographParams
-from .scenario import Scenario
+from .. import _checks as check
+from ..lmi import LmiInfeasibleError, design_lmi
+from ..model.controllers import PI, AdaptiveFtc, Controller, FixedGain, Passive
+from ..model.faults import FaultProfile
+from ..model.paper import BRYSON_DT
+from ..model.params import PantographParams
+from ..model.scenario import Scenario
 from .study import BatchMetrics, batch_metrics
 
 #: When every fault starts [s], and the metrics windows [s] around it.
@@ -183,7 +183,7 @@ def write_figures(table: BatchMetrics, out: Path) -> list[Path]:
     - ``<metric>_vs_design_scale.png`` (with more than one scale): one panel per fault, one line
       per controller and weight set, median and 5-95 % band over seeds.
     """
-    from . import plots
+    from ..reports import plots
 
     df = table.to_pandas()
     design = _design_names(df)

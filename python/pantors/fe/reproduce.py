@@ -25,10 +25,12 @@ from typing import Any
 
 import numpy as np
 
-from . import en50318, fe, plots
-from .faults import FaultProfile
-from .reproduce import paper_runs
-from .scenario import Scenario
+from .. import fe
+from ..model.faults import FaultProfile
+from ..model.scenario import Scenario
+from ..reports import plots
+from ..reports.reproduce import paper_runs
+from . import en50318
 
 #: When the paper's fault starts on the FE catenary [s] (the paper: 10 s).
 FE_FAULT_TIME = 2.5

@@ -6,9 +6,9 @@ import os
 import warnings
 from collections.abc import Iterable, Sequence
 
-from . import _checks as check
-from . import _core
-from .errors import BatchInterrupted, InputError, batch_warnings
+from .. import _checks as check
+from .. import _core
+from ..errors import BatchInterrupted, InputError, batch_warnings
 from .results import SimResult
 from .scenario import Scenario
 

@@ -22,9 +22,9 @@ import functools
 
 import numpy as np
 
-from . import _core
-from .lmi import LmiDesign, design_lmi
-from .lmi.design import certify_design
+from .. import _core
+from ..lmi import LmiDesign, design_lmi
+from ..lmi.design import certify_design
 from .params import PantographParams
 
 #: RK4 step of the paper scenario [s], the core's. The paper's x(0) = [0, 0, 0, 0, 1] (frame 1 m

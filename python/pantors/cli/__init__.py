@@ -1,0 +1,5 @@
+"""The ``pantors`` command (``main``)."""
+
+from .main import main
+
+__all__ = ["main"]

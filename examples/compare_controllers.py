@@ -4,7 +4,7 @@ small Monte Carlo of noise seeds, in parallel on all cores."""
 import numpy as np
 
 import pantors as pt
-from pantors.paper import paper_design
+from pantors.model.paper import paper_design
 
 design = paper_design()
 controllers = {

@@ -164,7 +164,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="metrics window [s] (default: the last 5 s)")
     bat = sub.add_parser("batch", help="a study from a TOML file (sweep or Monte Carlo), "
                          "metrics only, into a table")
-    bat.add_argument("study", type=Path, help="study file (see pantors.files)")
+    bat.add_argument("study", type=Path, help="study file (see pantors.model.files)")
     bat.add_argument("--out", type=Path, default=Path("study.parquet"),
                      help="the table: .parquet or .csv (default study.parquet)")
     bat.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")

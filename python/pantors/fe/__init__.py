@@ -10,7 +10,7 @@ data files (``pantors.fe.data``); the bundled ones are named::
                                    "speed": 250 / 3.6, "start": 0.0, "distance": 500.0})
 
 ``static``, ``elasticity`` and ``simulate`` call the Rust core (``pantors.fe.solve``), which
-checks every value. ``pantors.en50318`` evaluates a passage as EN 50318 does.
+checks every value. ``pantors.fe.en50318`` evaluates a passage as EN 50318 does.
 """
 
 from .data import (

@@ -11,7 +11,7 @@ pantograph, noise and reference. What has to change on a real catenary, and why:
   pantograph is in the fifth span;
 - the controller runs as firmware at the FE step and its command is held over the step
   (``pantors.fe.simulate_scenario``);
-- the statistics are EN 50318's (20 Hz low-pass, ``pantors.en50318.statistics``) over two
+- the statistics are EN 50318's (20 Hz low-pass, ``pantors.fe.en50318.statistics``) over two
   stretches: before the fault (from the second support to the fault) and after it (from the end
   of the ramp to one and a half spans before the far anchor).
 """
@@ -46,7 +46,7 @@ def fe_fault(t_fault: float = FE_FAULT_TIME) -> FaultProfile:
 
 
 def fe_runs(seed: int = 0, t_fault: float = FE_FAULT_TIME) -> dict[str, Scenario]:
-    """``pantors.reproduce.paper_runs`` with the fault moved to `t_fault` [s]."""
+    """``pantors.reports.reproduce.paper_runs`` with the fault moved to `t_fault` [s]."""
     return {name: sc.replace(fault=fe_fault(t_fault))
             for name, sc in paper_runs(seed).items()}
 

@@ -147,7 +147,7 @@ def reference_markdown() -> str:
         recipe.append(f"| `{name}` | {shown} | {design_text.get(name, '')}{extra} |")
     out += ["### design", "",
             '`design = "paper"` is the default design the core ships (Lemma 2 at uncertainty '
-            "scale 0.3, Q = I, R = 1e-4; `pantors.paper.paper_design()`), with no solve. A "
+            "scale 0.3, Q = I, R = 1e-4; `pantors.model.paper.paper_design()`), with no solve. A "
             "table is a recipe: `design_lmi`'s arguments, solved with cvxpy + Clarabel for the "
             "file's `[params]` when the file is read, for example "
             '`design = { uncertainty_scale = 0.5, Q = "identity", R = 1e-4 }`.', "",

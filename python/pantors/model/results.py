@@ -163,7 +163,7 @@ class SimResult:
 
     def assess_en50367(self, t_from: float = 0.0, t_to: float | None = None) -> Any:
         """The window's 20 Hz filtered contact force against EN 50367's criteria for AC lines
-        (``pantors.en50367.assess``): pass or fail per line."""
+        (``pantors.reports.en50367.assess``): pass or fail per line."""
         from ..reports.en50367 import assess
 
         return assess(self.metrics(t_from, t_to, filtered=True), 3.6 * self.scenario.params.speed)

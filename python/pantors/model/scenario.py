@@ -93,7 +93,7 @@ class Scenario:
         """Section 4: 360 km/h, noise power 100 (Ts = 0.01 s, seed 0), the paper's rho(t) and
         f(t) = 20 sin(3 t), y_r = 100 N, x0 = [0, 0, 0, 0, 1], 20 s, and the adaptive controller
         with Section 4's gains and P from the cached default LMI design of the paper plant
-        (``pantors.paper.paper_design``: uncertainty scale 0.3, Q = I, R = 1e-4, chosen by
+        (``pantors.model.paper.paper_design``: uncertainty scale 0.3, Q = I, R = 1e-4, chosen by
         ``pantors study faults``; the paper gives no weights and its full uncertainty is
         infeasible).
         dt = 5e-5 s, recorded every 20 steps (1 kHz): the paper's x0 makes the adaptive laws
@@ -140,7 +140,7 @@ class Scenario:
         }
 
     def to_toml(self) -> str:
-        """The scenario as TOML text (``pantors.files``); ``Scenario.from_toml`` reads it back
+        """The scenario as TOML text (``pantors.model.files``); ``Scenario.from_toml`` reads it back
         to an equal scenario."""
         from .files import scenario_to_toml
 

@@ -282,7 +282,7 @@ def plot_adaptive(res: SimResult, path: Path | str | None = None,
 # --- studies (BatchMetrics) -------------------------------------------------------------------
 
 #: The unit of every column a study's table may have; every study figure reads its units here.
-#: First each window's metrics (``pantors.study.METRIC_NAMES``; a window's name prefixes the
+#: First each window's metrics (``pantors.studies.study.METRIC_NAMES``; a window's name prefixes the
 #: column, ``after.std``), then the labels a study may sweep. "-": dimensionless.
 UNITS: dict[str, str] = {
     "mean": "N", "std": "N", "min": "N", "max": "N", "stat_max": "N", "stat_min": "N",
@@ -622,7 +622,7 @@ def plot_study(table: Any, out: Path | str, metrics: tuple[str, ...] = ("mean", 
 def plot_en50318_contact_force(validation: Validation, path: Path | str | None = None,
                                title: str | None = None) -> Figure:
     """One panel per speed: the 20 Hz low-passed contact force over the analysed stretch of an
-    EN 50318 validation (``pantors.en50318.validate``) against position, the raw force light
+    EN 50318 validation (``pantors.fe.en50318.validate``) against position, the raw force light
     behind it, the mean and mean +/- 3 std, the supports."""
     runs = validation.speeds
     fig, axes = plt.subplots(len(runs), 1, figsize=(10, 2.6 * len(runs) + 0.8), sharex=True,

@@ -52,6 +52,17 @@ def _no_panic(text: str) -> None:
     assert "PanicException" not in text and "panicked" not in text, text
 
 
+def _interrupt_script(code: str, delay: float) -> str:
+    """Runs `code` (which prints "ready" before its long call and exits 7 once it has handled
+    the interrupt), sends SIGINT `delay` s after "ready"; checks that it exited 7 within
+    STOP_WITHIN of the signal without a panic, and returns its output."""
+    status, out, _, took = _interrupt(_python(code), "ready", delay)
+    _no_panic(out)
+    assert status == 7, out
+    assert took < STOP_WITHIN, f"stopped {took:.2f} s after SIGINT"
+    return out
+
+
 def test_a_long_single_run_stops_on_ctrl_c() -> None:
     code = """
 import pantors as pt
@@ -63,11 +74,8 @@ except KeyboardInterrupt:
     print("caught KeyboardInterrupt", flush=True)
     raise SystemExit(7)
 """
-    status, out, _, took = _interrupt(_python(code), "ready", 1.0)
-    _no_panic(out)
-    assert status == 7, out
+    out = _interrupt_script(code, 1.0)
     assert "caught KeyboardInterrupt" in out
-    assert took < STOP_WITHIN, f"stopped {took:.2f} s after SIGINT"
 
 
 def test_a_batch_stops_in_its_first_chunk_and_keeps_what_finished() -> None:
@@ -84,12 +92,9 @@ except pt.BatchInterrupted as e:
     print("finished", done[0], sum(done), len(done), flush=True)
     raise SystemExit(7)
 """
-    status, out, _, took = _interrupt(_python(code), "ready", 1.5)
-    _no_panic(out)
-    assert status == 7, out
+    out = _interrupt_script(code, 1.5)
     # The short run finished before the signal; the 400 s runs had not; all 13 slots are there.
     assert "finished True 1 13" in out, out
-    assert took < STOP_WITHIN, f"stopped {took:.2f} s after SIGINT"
 
 
 def test_a_command_exits_130_on_ctrl_c() -> None:
@@ -116,11 +121,8 @@ except pt.BatchInterrupted as e:
     print("finished", sum(r is not None for r in e.results), len(e.results), flush=True)
     raise SystemExit(7)
 """
-    status, out, _, took = _interrupt(_python(code), "ready", 1.5)
-    _no_panic(out)
-    assert status == 7, out
+    out = _interrupt_script(code, 1.5)
     assert "finished 1 13" in out, out
-    assert took < STOP_WITHIN, f"stopped {took:.2f} s after SIGINT"
 
 
 def test_an_fe_passage_stops_on_ctrl_c() -> None:
@@ -136,10 +138,7 @@ except KeyboardInterrupt:
     print("caught KeyboardInterrupt", flush=True)
     raise SystemExit(7)
 """
-    status, out, _, took = _interrupt(_python(code), "ready", 1.0)
-    _no_panic(out)
-    assert status == 7, out
-    assert took < STOP_WITHIN, f"stopped {took:.2f} s after SIGINT"
+    _interrupt_script(code, 1.0)
 
 
 def _console_script() -> list[str]:

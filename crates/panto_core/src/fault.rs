@@ -422,6 +422,11 @@ mod tests {
         e.field_path().to_string()
     }
 
+    /// `e` refuses `field` (its path, index filled in) for breaking `rule`.
+    fn refused(e: &CoreError, field: &str, rule: Rule) {
+        assert_eq!((path(e).as_str(), e.rule), (field, rule), "{e}");
+    }
+
     /// (1, 2), (3, 6), (4, -2): up, then down.
     fn profile(interp: Interp) -> Piecewise {
         Piecewise::new(
@@ -499,26 +504,21 @@ mod tests {
     #[test]
     fn new_refuses_empty_times() {
         let e = Piecewise::new(RHO_FIELDS, vec![], vec![], Interp::Linear).unwrap_err();
-        assert_eq!(path(&e), "fault.rho_times");
-        assert!(matches!(e.rule, Rule::NotEmpty));
+        refused(&e, "fault.rho_times", Rule::NotEmpty);
         // Values without times are refused for the missing times.
         let e = Piecewise::new(BIAS_FIELDS, vec![], vec![1.0], Interp::Hold).unwrap_err();
-        assert_eq!(path(&e), "fault.bias_times");
-        assert!(matches!(e.rule, Rule::NotEmpty));
+        refused(&e, "fault.bias_times", Rule::NotEmpty);
     }
 
     #[test]
     fn new_refuses_unequal_lengths() {
         let e = Piecewise::new(RHO_FIELDS, vec![0.0, 1.0], vec![1.0], Interp::Linear).unwrap_err();
-        assert_eq!(path(&e), "fault.rho_values");
+        let rule = Rule::SameLength {
+            other: "rho_times",
+            len: 2,
+        };
+        refused(&e, "fault.rho_values", rule);
         assert_eq!(e.value, 1.0);
-        assert!(matches!(
-            e.rule,
-            Rule::SameLength {
-                other: "rho_times",
-                len: 2
-            }
-        ));
         // The other field is shown where the refused one is.
         assert!(
             e.to_string()
@@ -536,9 +536,8 @@ mod tests {
             Interp::Linear,
         )
         .unwrap_err();
-        assert_eq!(path(&e), "fault.rho_times[2]");
+        refused(&e, "fault.rho_times[2]", Rule::Finite);
         assert!(e.value.is_nan());
-        assert!(matches!(e.rule, Rule::Finite));
         let e = Piecewise::new(
             BIAS_FIELDS,
             vec![0.0, 1.0],
@@ -546,9 +545,8 @@ mod tests {
             Interp::Hold,
         )
         .unwrap_err();
-        assert_eq!(path(&e), "fault.bias_values[0]");
+        refused(&e, "fault.bias_values[0]", Rule::Finite);
         assert_eq!(e.value, f64::INFINITY);
-        assert!(matches!(e.rule, Rule::Finite));
     }
 
     #[test]
@@ -559,12 +557,9 @@ mod tests {
         ] {
             let e = Piecewise::new(RHO_FIELDS, times.clone(), vec![1.0; 3], Interp::Linear)
                 .unwrap_err();
-            assert_eq!(path(&e), std::format!("fault.rho_times[{index}]"));
+            let rule = Rule::NotDecreasing { previous };
+            refused(&e, &std::format!("fault.rho_times[{index}]"), rule);
             assert_eq!(e.value, times[index]);
-            assert!(
-                matches!(e.rule, Rule::NotDecreasing { previous: p } if p == previous),
-                "{times:?}: {e:?}"
-            );
         }
         let e = Piecewise::new(
             RHO_FIELDS,
@@ -573,8 +568,7 @@ mod tests {
             Interp::Linear,
         )
         .unwrap_err();
-        assert_eq!(path(&e), "fault.rho_times[3]");
-        assert!(matches!(e.rule, Rule::AtMostTwice));
+        refused(&e, "fault.rho_times[3]", Rule::AtMostTwice);
     }
 
     #[test]
@@ -608,9 +602,9 @@ mod tests {
             (&[1.0 + 1e-15, 1.0][..], 0),
         ] {
             let e = FaultProfile::new(rho(values), BiasProfile::none()).unwrap_err();
-            assert_eq!(path(&e), std::format!("fault.rho_values[{index}]"));
+            let field = std::format!("fault.rho_values[{index}]");
+            refused(&e, &field, Rule::UnitInterval);
             assert_eq!(e.value, values[index]);
-            assert!(matches!(e.rule, Rule::UnitInterval));
         }
         // The edges of (0, 1].
         assert!(FaultProfile::new(rho(&[1.0, 1e-300]), BiasProfile::none()).is_ok());
@@ -622,12 +616,10 @@ mod tests {
         assert_eq!(fault.validate(), Ok(()));
         fault.rho.values[0] = 0.0;
         let e = fault.validate().unwrap_err();
-        assert_eq!(path(&e), "rho_values[0]");
-        assert!(matches!(e.rule, Rule::UnitInterval));
+        refused(&e, "rho_values[0]", Rule::UnitInterval);
         fault.rho.values[0] = f64::NAN;
         let e = fault.validate().unwrap_err();
-        assert_eq!(path(&e), "rho_values[0]");
-        assert!(matches!(e.rule, Rule::Finite));
+        refused(&e, "rho_values[0]", Rule::Finite);
     }
 
     #[test]
@@ -639,9 +631,8 @@ mod tests {
             phase: 0.0,
         });
         let e = fault.validate().unwrap_err();
-        assert_eq!(path(&e), "bias_sinusoids[1].omega");
+        refused(&e, "bias_sinusoids[1].omega", Rule::Finite);
         assert_eq!(path(&e.within("fault")), "fault.bias_sinusoids[1].omega");
-        assert!(matches!(e.rule, Rule::Finite));
         let mut fault = FaultProfile::none();
         fault.bias.constant = f64::NAN;
         assert_eq!(path(&fault.validate().unwrap_err()), "bias_constant");

@@ -118,7 +118,12 @@ impl ActivePantograph {
         hold: bool,
     ) -> f64 {
         let before = *state;
-        let u = self.command_and_advance(state, t, dt, xbar);
+        let p = &self.params;
+        let raw = p.k1 * (xbar[4] - xbar[3]) + p.b1 * (xbar[2] - xbar[1]);
+        let r = self.reference;
+        let u = crate::with_controller!(&self.controller, c => {
+            controller_step(c, state, t, dt, xbar, r, raw)
+        });
         if hold {
             *state = before;
         }
@@ -142,19 +147,6 @@ impl ActivePantograph {
                 (*force, start.limited)
             }
         }
-    }
-
-    fn command_and_advance(
-        &self,
-        state: &mut nalgebra::SVector<f64, { crate::control::CONTROLLER_STATES }>,
-        t: f64,
-        dt: f64,
-        xbar: &nalgebra::Vector5<f64>,
-    ) -> f64 {
-        let p = &self.params;
-        let raw = p.k1 * (xbar[4] - xbar[3]) + p.b1 * (xbar[2] - xbar[1]);
-        let r = self.reference;
-        crate::with_controller!(&self.controller, c => controller_step(c, state, t, dt, xbar, r, raw))
     }
 
     fn initial_state(&self) -> nalgebra::SVector<f64, { crate::control::CONTROLLER_STATES }> {

@@ -255,3 +255,58 @@ class EffortFields(Record):
     applied_rms: float
     applied_peak: float
     limited_pct: float
+
+
+class WireSpec(TypedDict):
+    """The spec of Wire."""
+
+    mass_per_length: float
+    tension: float
+    bending_stiffness: float
+
+
+@dataclass(frozen=True)
+class WireFields(Record):
+    """A wire as a tensioned beam.
+
+    Attributes:
+        mass_per_length: mass per length [kg/m].
+        tension: tension [N].
+        bending_stiffness: bending stiffness EI [N m^2] (0: a string).
+    """
+
+    _kinds: ClassVar[dict[str, str]] = {
+        "mass_per_length": "f64",
+        "tension": "f64",
+        "bending_stiffness": "f64",
+    }
+
+    mass_per_length: float
+    tension: float
+    bending_stiffness: float
+
+
+class SteadyArmSpec(TypedDict):
+    """The spec of SteadyArm."""
+
+    mass: float
+    stiffness: float
+
+
+@dataclass(frozen=True)
+class SteadyArmFields(Record):
+    """The steady arm at each inner support, on the contact wire.
+
+    Attributes:
+        mass: mass lumped on the contact wire [kg].
+        stiffness: vertical stiffness [N/m]; its preload holds the contact wire at height 0 at
+            rest.
+    """
+
+    _kinds: ClassVar[dict[str, str]] = {
+        "mass": "f64",
+        "stiffness": "f64",
+    }
+
+    mass: float
+    stiffness: float

@@ -7,12 +7,20 @@ numbers; SI units as in the dataclasses."""
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Literal, TypedDict
+from typing import Literal, Required, TypedDict
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ._schema import ActuatorSpec, EffortSpec, MetricsSpec, NoiseSpec, Vector
+from ._schema import (
+    ActuatorSpec,
+    EffortSpec,
+    MetricsSpec,
+    NoiseSpec,
+    SteadyArmSpec,
+    Vector,
+    WireSpec,
+)
 from ._schema import PantographParamsSpec as ParamsSpec
 
 Matrix = NDArray[np.float64] | Sequence[Sequence[float]]
@@ -154,3 +162,42 @@ class RunMetricsSpec(_RunMetricsBase, total=False):
     decimated trace when one was asked for."""
 
     trace: SimResultSpec
+
+
+class FeDropperSpec(TypedDict, total=False):
+    """The droppers: a mass per length [kg/m] and exactly one of axial_stiffness (EA [N]) and
+    stiffness [N/m]."""
+
+    mass_per_length: Required[float]
+    axial_stiffness: float
+    stiffness: float
+
+
+class FeDampingSpec(TypedDict, total=False):
+    """Rayleigh damping: alpha [1/s] and beta [s], or a ratio at f_low and f_high [Hz]."""
+
+    alpha: float
+    beta: float
+    ratio: float
+    f_low: float
+    f_high: float
+
+
+class FeCatenarySpec(TypedDict):
+    """The FE catenary (``panto_core::fe::CatenarySpec``); SI units."""
+
+    span_length: float
+    n_spans: int
+    encumbrance: float
+    presag: float
+    dropper_positions: Vector
+    contact_wire: WireSpec
+    messenger: WireSpec
+    dropper: FeDropperSpec
+    clamp_mass_messenger: float
+    clamp_mass_contact: float
+    messenger_support_stiffness: float
+    steady_arm: SteadyArmSpec
+    damping: FeDampingSpec
+    element_length: float
+    gravity: float

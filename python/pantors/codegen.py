@@ -73,7 +73,8 @@ def _attributes(fields: list[dict[str, Any]]) -> str:
 
 def _record(table: dict[str, Any]) -> str:
     """The TypedDict and the fields dataclass of one record."""
-    name, fields = table["name"], table["fields"]
+    # A core type named for its role in a spec (WireSpec) is the same name here.
+    name, fields = table["name"].removesuffix("Spec"), table["fields"]
     summary = " ".join(_doc_lines(table["doc"]))
     summary_lines = textwrap.wrap(summary, width=91)
     spec = [f"class {name}Spec(TypedDict):", f'    """The spec of {name}."""', ""]

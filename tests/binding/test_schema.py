@@ -4,10 +4,10 @@ current, and each package class has exactly the core's fields, defaults and docu
 import dataclasses
 
 import pytest
+from pantors.results import Metrics
 
 import pantors as pt
 from pantors import _core, codegen
-from pantors.results import Metrics
 
 #: The package's class of each record the core describes.
 CLASSES = {"PantographParams": pt.PantographParams, "Noise": pt.Noise,
@@ -20,7 +20,7 @@ def test_the_generated_module_is_current():
 
 def test_the_tables_cover_the_records():
     assert [t["name"] for t in _core.schemas()] == [
-        "PantographParams", "Noise", "Actuator", "Metrics", "Effort"]
+        "PantographParams", "Noise", "Actuator", "Metrics", "Effort", "WireSpec", "SteadyArm"]
 
 
 @pytest.mark.parametrize("name", sorted(CLASSES))
@@ -44,7 +44,7 @@ def test_each_class_has_the_core_fields_and_defaults(name):
 
 
 def test_metrics_are_the_core_metrics_then_effort_then_the_window():
-    core = [f["name"] for t in _core.schemas()[3:] for f in t["fields"]]
+    core = [f["name"] for t in _core.schemas()[3:5] for f in t["fields"]]
     assert [f.name for f in dataclasses.fields(Metrics)] == [*core, "t_from", "t_to"]
     assert list(pt.study.METRIC_NAMES) == core
 
@@ -52,3 +52,14 @@ def test_metrics_are_the_core_metrics_then_effort_then_the_window():
 def test_a_wrong_length_array_is_refused_by_name():
     with pytest.raises(pt.InputError, match=r"params\.deltas must have 8 entries, got 3"):
         pt.PantographParams(deltas=(1.0, 2.0, 3.0))
+
+
+def test_an_fe_wire_is_read_by_its_table_and_refused_by_its_path():
+    cat = pt.fe.catenary("simple_55m").to_core()
+    del cat["messenger"]["tension"]
+    with pytest.raises(pt.InputError, match=r"catenary\.messenger\.tension is missing"):
+        _core.fe_static(cat)
+    cat = pt.fe.catenary("simple_55m").to_core()
+    cat["steady_arm"]["mass"] = -1.0
+    with pytest.raises(pt.InputError, match=r"catenary\.steady_arm\.mass"):
+        _core.fe_static(cat)

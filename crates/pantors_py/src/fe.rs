@@ -4,7 +4,6 @@
 use numpy::{IntoPyArray, PyArrayMethods};
 use panto_core::fe::{
     ActivePantograph, CatenarySpec, Damping, DropperSpec, DropperStiffness, FeRun, Pantograph,
-    SteadyArm, WireSpec,
 };
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
@@ -15,14 +14,7 @@ use crate::convert::{
     input_error, item, noise_from, params_from, sub,
 };
 use crate::interrupt::run_interruptibly;
-
-fn wire(d: &Bound<'_, PyDict>, ctx: &str) -> PyResult<WireSpec> {
-    Ok(WireSpec {
-        mass_per_length: item(d, ctx, "mass_per_length")?,
-        tension: item(d, ctx, "tension")?,
-        bending_stiffness: item(d, ctx, "bending_stiffness")?,
-    })
-}
+use crate::schema::read;
 
 fn has(d: &Bound<'_, PyDict>, key: &str) -> PyResult<bool> {
     Ok(d.get_item(key)?.is_some())
@@ -64,7 +56,6 @@ pub fn catenary_from(d: &Bound<'_, PyDict>) -> PyResult<CatenarySpec> {
             beta: item(&damping, "catenary.damping", "beta")?,
         }
     };
-    let steady = sub(d, c, "steady_arm")?;
     let spec = CatenarySpec {
         span_length: item(d, c, "span_length")?,
         n_spans: item(d, c, "n_spans")?,
@@ -74,8 +65,8 @@ pub fn catenary_from(d: &Bound<'_, PyDict>) -> PyResult<CatenarySpec> {
             &get(d, c, "dropper_positions")?,
             "catenary.dropper_positions",
         )?,
-        contact_wire: wire(&sub(d, c, "contact_wire")?, "catenary.contact_wire")?,
-        messenger: wire(&sub(d, c, "messenger")?, "catenary.messenger")?,
+        contact_wire: read(&sub(d, c, "contact_wire")?, "catenary.contact_wire")?,
+        messenger: read(&sub(d, c, "messenger")?, "catenary.messenger")?,
         dropper: DropperSpec {
             mass_per_length: item(&dropper, "catenary.dropper", "mass_per_length")?,
             stiffness,
@@ -83,10 +74,7 @@ pub fn catenary_from(d: &Bound<'_, PyDict>) -> PyResult<CatenarySpec> {
         clamp_mass_messenger: item(d, c, "clamp_mass_messenger")?,
         clamp_mass_contact: item(d, c, "clamp_mass_contact")?,
         messenger_support_stiffness: item(d, c, "messenger_support_stiffness")?,
-        steady_arm: SteadyArm {
-            mass: item(&steady, "catenary.steady_arm", "mass")?,
-            stiffness: item(&steady, "catenary.steady_arm", "stiffness")?,
-        },
+        steady_arm: read(&sub(d, c, "steady_arm")?, "catenary.steady_arm")?,
         damping,
         element_length: item(d, c, "element_length")?,
         gravity: item(d, c, "gravity")?,

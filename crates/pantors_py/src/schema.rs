@@ -138,6 +138,7 @@ fn table<'py, S: Schema + Clone>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>
 /// The tables of every record the core describes, in the order `pantors.codegen` writes them.
 #[pyfunction]
 pub fn schemas(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    use panto_core::fe::{SteadyArm, WireSpec};
     use panto_core::metrics::{Effort, Metrics};
     use panto_core::{Actuator, Noise, PantographParams};
     Ok(vec![
@@ -146,5 +147,7 @@ pub fn schemas(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
         table::<Actuator>(py)?,
         table::<Metrics>(py)?,
         table::<Effort>(py)?,
+        table::<WireSpec>(py)?,
+        table::<SteadyArm>(py)?,
     ])
 }

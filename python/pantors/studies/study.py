@@ -271,7 +271,7 @@ class BatchMetrics:
 
     def plot(self, out: Path | str, metrics: Sequence[str] = ("mean", "std",
                                                              "loss_of_contact_pct")) -> list[Path]:
-        """The study's figures (PNG) into directory `out` (``pantors.reports.plots.plot_study``): each
+        """The study's figures (PNG) into directory `out` (``reports.plots.plot_study``): each
         metric's distribution per controller, each against every numeric sweep axis with its
         5-95 % band over seeds, and a heatmap over two axes."""
         from ..reports import plots

@@ -37,15 +37,28 @@ pub use pantograph::{ActivePantograph, Pantograph};
 pub use run::{FeResult, FeRun, MAX_FE_STEPS, simulate_fe};
 pub use statics::{StaticState, elasticity, static_state};
 
-/// A wire as a tensioned beam.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WireSpec {
-    /// Mass per length [kg/m].
-    pub mass_per_length: f64,
-    /// Tension [N].
-    pub tension: f64,
-    /// Bending stiffness EI [N m^2] (0: a string).
-    pub bending_stiffness: f64,
+crate::schema! {
+    /// A wire as a tensioned beam.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct WireSpec {
+        /// mass per length [kg/m].
+        mass_per_length: f64 = 1.35 => required,
+        /// tension [N].
+        tension: f64 = 22000.0 => required,
+        /// bending stiffness EI [N m^2] (0: a string).
+        bending_stiffness: f64 = 0.0 => required,
+    }
+}
+
+impl WireSpec {
+    /// Refuses a non-positive mass or tension and a negative bending stiffness; errors name
+    /// the wire's own fields, the catenary locates them (`catenary.contact_wire.tension`).
+    pub fn validate(&self) -> Result<(), CoreError> {
+        positive("mass_per_length", self.mass_per_length)?;
+        positive("tension", self.tension)?;
+        non_negative("bending_stiffness", self.bending_stiffness)?;
+        Ok(())
+    }
 }
 
 /// How stiff a dropper is along its length.
@@ -66,13 +79,23 @@ pub struct DropperSpec {
     pub stiffness: DropperStiffness,
 }
 
-/// The steady arm at each inner support, on the contact wire.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SteadyArm {
-    /// Mass lumped on the contact wire [kg].
-    pub mass: f64,
-    /// Vertical stiffness [N/m]; its preload holds the contact wire at height 0 at rest.
-    pub stiffness: f64,
+crate::schema! {
+    /// The steady arm at each inner support, on the contact wire.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct SteadyArm {
+        /// mass lumped on the contact wire [kg].
+        mass: f64 = 1.0 => required,
+        /// vertical stiffness [N/m]; its preload holds the contact wire at height 0 at rest.
+        stiffness: f64 = 0.0 => required,
+    }
+}
+
+impl SteadyArm {
+    /// Refuses a negative mass or stiffness (named as the arm's own fields).
+    pub fn validate(&self) -> Result<(), CoreError> {
+        non_negative("mass", self.mass)?;
+        non_negative("stiffness", self.stiffness).map(|_| ())
+    }
 }
 
 /// Rayleigh damping C = alpha M + beta K (K of the taut droppers: a slack one neither stiffens
@@ -97,7 +120,48 @@ pub enum Damping {
     },
 }
 
+impl DropperSpec {
+    /// Refuses a negative mass per length and a non-positive stiffness (the dropper's own
+    /// names: `mass_per_length`, `axial_stiffness` or `stiffness`).
+    pub fn validate(&self) -> Result<(), CoreError> {
+        non_negative("mass_per_length", self.mass_per_length)?;
+        match self.stiffness {
+            DropperStiffness::Axial(ea) => positive("axial_stiffness", ea),
+            DropperStiffness::Fixed(k) => positive("stiffness", k),
+        }
+        .map(|_| ())
+    }
+}
+
 impl Damping {
+    /// Refuses negative coefficients or ratio, non-positive frequencies and f_high <= f_low
+    /// (named as the damping table's own fields: `ratio`, `f_high`).
+    pub fn validate(&self) -> Result<(), CoreError> {
+        match *self {
+            Damping::Rayleigh { alpha, beta } => {
+                non_negative("alpha", alpha)?;
+                non_negative("beta", beta).map(|_| ())
+            }
+            Damping::Ratio {
+                ratio,
+                f_low,
+                f_high,
+            } => {
+                non_negative("ratio", ratio)?;
+                positive("f_low", f_low)?;
+                positive("f_high", f_high)?;
+                if f_high <= f_low {
+                    return Err(CoreError::new(
+                        "f_high",
+                        f_high,
+                        Rule::Increasing { previous: f_low },
+                    ));
+                }
+                Ok(())
+            }
+        }
+    }
+
     /// (alpha [1/s], beta [s]).
     pub fn coefficients(&self) -> (f64, f64) {
         match *self {
@@ -184,21 +248,26 @@ impl CatenarySpec {
         -4.0 * self.presag * xi * (l - xi) / (l * l)
     }
 
-    /// Checks every field; the error names it.
+    /// Checks every field; the error names it, located in `catenary`.
     pub fn validate(&self) -> Result<(), CoreError> {
-        positive("catenary.span_length", self.span_length)?;
+        self.check().map_err(|e| e.within("catenary"))
+    }
+
+    /// [`CatenarySpec::validate`] with the errors naming the catenary's own fields.
+    fn check(&self) -> Result<(), CoreError> {
+        positive("span_length", self.span_length)?;
         if self.n_spans < 1 {
             return Err(CoreError::new(
-                "catenary.n_spans",
+                "n_spans",
                 self.n_spans as f64,
                 Rule::AtLeast { limit: 1.0 },
             ));
         }
-        positive("catenary.encumbrance", self.encumbrance)?;
-        non_negative("catenary.presag", self.presag)?;
+        positive("encumbrance", self.encumbrance)?;
+        non_negative("presag", self.presag)?;
         if self.presag >= self.encumbrance {
             return Err(CoreError::new(
-                "catenary.presag",
+                "presag",
                 self.presag,
                 Rule::Between {
                     low: 0.0,
@@ -210,7 +279,7 @@ impl CatenarySpec {
         for (i, &p) in self.dropper_positions.iter().enumerate() {
             if !(p > 0.0 && p < self.span_length) {
                 return Err(CoreError::at(
-                    "catenary.dropper_positions",
+                    "dropper_positions",
                     i,
                     p,
                     Rule::Between {
@@ -221,7 +290,7 @@ impl CatenarySpec {
             }
             if i > 0 && p <= previous {
                 return Err(CoreError::at(
-                    "catenary.dropper_positions",
+                    "dropper_positions",
                     i,
                     p,
                     Rule::Increasing { previous },
@@ -230,80 +299,36 @@ impl CatenarySpec {
             previous = p;
         }
         for (name, w) in [
-            ("catenary.contact_wire", &self.contact_wire),
-            ("catenary.messenger", &self.messenger),
+            ("contact_wire", &self.contact_wire),
+            ("messenger", &self.messenger),
         ] {
-            wire(name, w)?;
+            w.validate().map_err(|e| e.within(name))?;
         }
+        self.dropper.validate().map_err(|e| e.within("dropper"))?;
+        non_negative("clamp_mass_messenger", self.clamp_mass_messenger)?;
+        non_negative("clamp_mass_contact", self.clamp_mass_contact)?;
         non_negative(
-            "catenary.dropper.mass_per_length",
-            self.dropper.mass_per_length,
-        )?;
-        match self.dropper.stiffness {
-            DropperStiffness::Axial(ea) => positive("catenary.dropper.axial_stiffness", ea)?,
-            DropperStiffness::Fixed(k) => positive("catenary.dropper.stiffness", k)?,
-        };
-        non_negative("catenary.clamp_mass_messenger", self.clamp_mass_messenger)?;
-        non_negative("catenary.clamp_mass_contact", self.clamp_mass_contact)?;
-        non_negative(
-            "catenary.messenger_support_stiffness",
+            "messenger_support_stiffness",
             self.messenger_support_stiffness,
         )?;
-        non_negative("catenary.steady_arm.mass", self.steady_arm.mass)?;
-        non_negative("catenary.steady_arm.stiffness", self.steady_arm.stiffness)?;
-        match self.damping {
-            Damping::Rayleigh { alpha, beta } => {
-                non_negative("catenary.damping.alpha", alpha)?;
-                non_negative("catenary.damping.beta", beta)?;
-            }
-            Damping::Ratio {
-                ratio,
-                f_low,
-                f_high,
-            } => {
-                non_negative("catenary.damping.ratio", ratio)?;
-                positive("catenary.damping.f_low", f_low)?;
-                positive("catenary.damping.f_high", f_high)?;
-                if f_high <= f_low {
-                    return Err(CoreError::new(
-                        "catenary.damping.f_high",
-                        f_high,
-                        Rule::Increasing { previous: f_low },
-                    ));
-                }
-            }
-        }
-        positive("catenary.element_length", self.element_length)?;
+        self.steady_arm
+            .validate()
+            .map_err(|e| e.within("steady_arm"))?;
+        self.damping.validate().map_err(|e| e.within("damping"))?;
+        positive("element_length", self.element_length)?;
         let elements = self.length() / self.element_length;
         if elements > MAX_ELEMENTS {
             return Err(CoreError::new(
-                "catenary.element_length",
+                "element_length",
                 self.element_length,
                 Rule::AtLeast {
                     limit: self.length() / MAX_ELEMENTS,
                 },
             ));
         }
-        non_negative("catenary.gravity", self.gravity)?;
+        non_negative("gravity", self.gravity)?;
         Ok(())
     }
-}
-
-fn wire(name: &'static str, w: &WireSpec) -> Result<(), CoreError> {
-    let field = |leaf: &'static str| -> &'static str {
-        match (name, leaf) {
-            ("catenary.contact_wire", "m") => "catenary.contact_wire.mass_per_length",
-            ("catenary.contact_wire", "t") => "catenary.contact_wire.tension",
-            ("catenary.contact_wire", _) => "catenary.contact_wire.bending_stiffness",
-            (_, "m") => "catenary.messenger.mass_per_length",
-            (_, "t") => "catenary.messenger.tension",
-            _ => "catenary.messenger.bending_stiffness",
-        }
-    };
-    positive(field("m"), w.mass_per_length)?;
-    positive(field("t"), w.tension)?;
-    non_negative(field("ei"), w.bending_stiffness)?;
-    Ok(())
 }
 
 #[cfg(test)]

@@ -110,11 +110,14 @@ fn hang_wire(
         load[PER_NODE * node + kind.offset()] += f;
     }
     let k = asm.finish();
-    let chol = Factor::new(&k).ok_or(CoreError::new(
-        "catenary.element_length",
-        spec.element_length,
-        Rule::PositiveDefinite,
-    ))?;
+    let chol = Factor::new(&k).ok_or(
+        CoreError::new(
+            "element_length",
+            spec.element_length,
+            Rule::PositiveDefinite,
+        )
+        .within("catenary"),
+    )?;
     let mut rhs = DVector::zeros(n);
     for (i, r) in numbering.iter().enumerate() {
         if let Some(r) = *r {
@@ -184,11 +187,12 @@ pub fn static_state(spec: &CatenarySpec) -> Result<StaticState, CoreError> {
         tension = contact.forces[supports.len()..].to_vec();
         if let Some((d, &t)) = tension.iter().enumerate().find(|(_, t)| **t <= 0.0) {
             return Err(CoreError::at(
-                "catenary.dropper_positions",
+                "dropper_positions",
                 d % spec.dropper_positions.len().max(1),
                 t,
                 Rule::TautAtRest,
-            ));
+            )
+            .within("catenary"));
         }
         let messenger_loads: Vec<(usize, f64)> = (0..n_d)
             .map(|d| {
@@ -225,12 +229,10 @@ pub fn static_state(spec: &CatenarySpec) -> Result<StaticState, CoreError> {
                 DropperStiffness::Fixed(k) => (gap - tension[d] / k, k),
             };
             if l0 <= 0.0 {
-                return Err(CoreError::at(
-                    "catenary.encumbrance",
-                    d,
-                    spec.encumbrance,
-                    Rule::TautAtRest,
-                ));
+                return Err(
+                    CoreError::at("encumbrance", d, spec.encumbrance, Rule::TautAtRest)
+                        .within("catenary"),
+                );
             }
             length[d] = l0;
             stiffness.push(k);

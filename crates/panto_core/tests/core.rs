@@ -1,5 +1,7 @@
 //! Core behaviour from Rust: validation, faults, noise, physics, divergence, batch determinism.
 
+mod common;
+
 use nalgebra::Vector5;
 use panto_core::batch::simulate_batch;
 use panto_core::fault::RHO_FIELDS;
@@ -231,15 +233,10 @@ fn streamed_metrics_are_those_of_the_recorded_run() {
         time_constant: Some(0.01),
         anti_windup: true,
     });
+    // The third window lies past the run's end.
     let windows = [
-        Window {
-            t_from: 0.5,
-            t_to: 1.0,
-        },
-        Window {
-            t_from: 1.0,
-            t_to: 2.0,
-        },
+        common::WINDOWS[0],
+        common::WINDOWS[1],
         Window {
             t_from: 5.0,
             t_to: 6.0,

@@ -13,16 +13,7 @@ use panto_core::paper::paper_scenario;
 use panto_core::sim::{ControllerSpec, RunMetrics, Scenario, simulate_metrics_until};
 use panto_core::{Actuator, FixedGain, PI, Passive};
 
-const WINDOWS: [Window; 2] = [
-    Window {
-        t_from: 0.5,
-        t_to: 1.0,
-    },
-    Window {
-        t_from: 1.0,
-        t_to: 2.0,
-    },
-];
+use common::WINDOWS;
 
 fn never() -> AtomicBool {
     AtomicBool::new(false)

@@ -1,10 +1,23 @@
 //! What several integration tests share: the paper run with its fault moved inside a short run,
-//! and the 55 m simple catenary. Each test crate uses part of it.
+//! two metric windows inside it, and the 55 m simple catenary. Each test crate uses part of it.
 #![allow(dead_code)]
 
+use panto_core::metrics::Window;
 use panto_core::paper::paper_scenario;
 use panto_core::sim::Scenario;
 use panto_core::{FaultProfile, Interp, Piecewise};
+
+/// Two metric windows inside a 2 s run [s].
+pub const WINDOWS: [Window; 2] = [
+    Window {
+        t_from: 0.5,
+        t_to: 1.0,
+    },
+    Window {
+        t_from: 1.0,
+        t_to: 2.0,
+    },
+];
 
 /// The paper run shortened to `t_end` [s], with rho ramping from 1 to 0.2 over [t0, t1] [s]
 /// (the paper's fault starts at 10 s, past a short run) and the paper's bias kept.

@@ -10,37 +10,13 @@ import pytest
 
 import pantors
 import reference_numpy as ref
+from scenarios import ZERO_X0, scenario
 
 CONSTANT_CATENARY: dict[str, Any] = {"kc1": 0.0, "bc1": 0.0, "deltas": (0.0,) * 8}
-ZERO_X0 = (0.0, 0.0, 0.0, 0.0, 0.0)
 ORDER_DTS = (4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4)  # [s]; all divide the 0.1 s record period
 # Scenario insists that noise.sample_time is a whole number of steps even with the noise off
 # (Noise.off() keeps sample_time = 0.01 s, 2.5 steps of 4e-3 s): a silent noise every 0.02 s.
 NOISE_OFF_ORDER: dict[str, Any] = {"power": 0.0, "sample_time": 0.02, "seed": 0}
-
-
-def scenario(
-    controller: Any,
-    params: Any = None,
-    fault: Any = None,
-    noise: Any = None,
-    x0: tuple[float, ...] = ZERO_X0,
-    t_end: float = 1.0,
-    dt: float = 1e-3,
-    record_every: int = 100,
-) -> Any:
-    """A pantors.Scenario with y_r = 100 N; paper plant, no fault and no noise by default."""
-    return pantors.Scenario(
-        params=pantors.PantographParams.paper() if params is None else params,
-        fault=pantors.FaultProfile.none() if fault is None else fault,
-        noise=pantors.Noise.off() if noise is None else noise,
-        controller=controller,
-        reference=100.0,
-        x0=x0,
-        t_end=t_end,
-        dt=dt,
-        record_every=record_every,
-    )
 
 
 def observed_orders(finals: list[np.ndarray], scale: np.ndarray) -> list[float]:

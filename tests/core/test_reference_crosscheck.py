@@ -18,6 +18,7 @@ import scipy.linalg as sla
 
 import pantors
 import reference_numpy as ref
+from scenarios import scenario
 
 RTOL = 1e-9
 TINY = np.finfo(float).tiny
@@ -87,18 +88,8 @@ def run_core(
     params: Any, fault: Any, controller: Any, x0: tuple[float, ...], t_end: float = T_END
 ) -> Any:
     """pantors.simulate on one scenario (noise off, y_r = 100 N)."""
-    scenario = pantors.Scenario(
-        params=params,
-        fault=fault,
-        noise=pantors.Noise.off(),
-        controller=controller,
-        reference=100.0,
-        x0=x0,
-        t_end=t_end,
-        dt=DT,
-        record_every=RECORD_EVERY,
-    )
-    return pantors.simulate(scenario)
+    return pantors.simulate(scenario(controller, params, fault, x0=x0, t_end=t_end, dt=DT,
+                                     record_every=RECORD_EVERY))
 
 
 def run_ref(
@@ -231,11 +222,8 @@ def test_adaptive(params: Any, design: Any, x0: tuple[float, ...], dt: float, t_
     (see test_adaptive_paper_x0_diverges_at_dt_1e4); at dt = 5e-5 s the run is bounded."""
     core_ctrl, mine = adaptive_pair(design)
     every = int(round(1e-3 / dt))
-    scenario = pantors.Scenario(
-        params=params, fault=fault_pair()[0], noise=pantors.Noise.off(), controller=core_ctrl,
-        reference=100.0, x0=x0, t_end=t_end, dt=dt, record_every=every,
-    )  # fmt: skip
-    got = pantors.simulate(scenario)
+    got = pantors.simulate(scenario(core_ctrl, params, fault_pair()[0], x0=x0, t_end=t_end,
+                                    dt=dt, record_every=every))
     want = ref.simulate(ref.ref_params(params), fault_pair()[1], mine, reference=100.0, x0=x0,
                         t_end=t_end, dt=dt, record_every=every)  # fmt: skip
     assert want["diverged_at"] is None, "reference run diverged"
@@ -249,12 +237,10 @@ def test_adaptive_paper_x0_diverges_at_dt_1e4(params: Any, design: Any) -> None:
     the samples recorded before it. (One step of slack on diverged_at: the contract does not fix
     whether it is the start or the end time of the offending step.)"""
     core_ctrl, mine = adaptive_pair(design)
-    scenario = pantors.Scenario(
-        params=params, fault=fault_pair()[0], noise=pantors.Noise.off(), controller=core_ctrl,
-        reference=100.0, x0=PAPER_X0, t_end=0.01, dt=1e-4, record_every=1,
-    )  # fmt: skip
+    sc = scenario(core_ctrl, params, fault_pair()[0], x0=PAPER_X0, t_end=0.01, dt=1e-4,
+                  record_every=1)
     with pytest.warns(pantors.DivergenceWarning):
-        got = pantors.simulate(scenario)
+        got = pantors.simulate(sc)
     want = ref.simulate(ref.ref_params(params), fault_pair()[1], mine, reference=100.0,
                         x0=PAPER_X0, t_end=0.01, dt=1e-4, record_every=1)  # fmt: skip
     assert want["diverged_at"] is not None and want["diverged_at"] < 1e-3

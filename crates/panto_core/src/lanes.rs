@@ -283,58 +283,38 @@ pub(crate) trait Packable: Controller {
     fn of(spec: &ControllerSpec) -> Option<&Self>;
 }
 
-/// [`Packable::of`] for each kind: its variant of [`ControllerSpec`].
-macro_rules! of_variant {
-    ($variant:ident) => {
-        fn of(spec: &ControllerSpec) -> Option<&Self> {
-            match spec {
-                ControllerSpec::$variant(c) => Some(c),
-                _ => None,
+/// [`Packable`] for a kind: `$variant` names both its variant of [`ControllerSpec`] and its
+/// lanes type; `$pack` builds that from `$lanes`, the lane's controllers.
+macro_rules! packable {
+    ($variant:ident for $kind:ty, |$lanes:ident| $pack:expr) => {
+        impl Packable for $kind {
+            type Lanes<T: SimdRealField<Element = f64> + Copy> = $variant<T>;
+            fn pack<T: SimdRealField<Element = f64> + Copy>($lanes: &[&Self]) -> $variant<T> {
+                $pack
+            }
+            fn of(spec: &ControllerSpec) -> Option<&Self> {
+                match spec {
+                    ControllerSpec::$variant(c) => Some(c),
+                    _ => None,
+                }
             }
         }
     };
 }
 
-impl Packable for Passive {
-    of_variant!(Passive);
-    type Lanes<T: SimdRealField<Element = f64> + Copy> = Passive<T>;
-    fn pack<T: SimdRealField<Element = f64> + Copy>(lanes: &[&Self]) -> Passive<T> {
-        Passive {
-            uplift: gather(|l| lanes[l].uplift),
-        }
-    }
-}
-
-impl Packable for FixedGain {
-    of_variant!(FixedGain);
-    type Lanes<T: SimdRealField<Element = f64> + Copy> = FixedGain<T>;
-    fn pack<T: SimdRealField<Element = f64> + Copy>(lanes: &[&Self]) -> FixedGain<T> {
-        FixedGain {
-            k: SVector::from_fn(|i, _| gather(|l| lanes[l].k[i])),
-            u0: gather(|l| lanes[l].u0),
-        }
-    }
-}
-
-impl Packable for PI {
-    of_variant!(PI);
-    type Lanes<T: SimdRealField<Element = f64> + Copy> = PI<T>;
-    fn pack<T: SimdRealField<Element = f64> + Copy>(lanes: &[&Self]) -> PI<T> {
-        PI {
-            kp: gather(|l| lanes[l].kp),
-            ki: gather(|l| lanes[l].ki),
-            u0: gather(|l| lanes[l].u0),
-        }
-    }
-}
-
-impl Packable for AdaptiveFtc<f64> {
-    of_variant!(AdaptiveFtc);
-    type Lanes<T: SimdRealField<Element = f64> + Copy> = AdaptiveFtc<T>;
-    fn pack<T: SimdRealField<Element = f64> + Copy>(lanes: &[&Self]) -> AdaptiveFtc<T> {
-        AdaptiveFtc::from_lanes(lanes)
-    }
-}
+packable!(Passive for Passive, |lanes| Passive {
+    uplift: gather(|l| lanes[l].uplift),
+});
+packable!(FixedGain for FixedGain, |lanes| FixedGain {
+    k: SVector::from_fn(|i, _| gather(|l| lanes[l].k[i])),
+    u0: gather(|l| lanes[l].u0),
+});
+packable!(PI for PI, |lanes| PI {
+    kp: gather(|l| lanes[l].kp),
+    ki: gather(|l| lanes[l].ki),
+    u0: gather(|l| lanes[l].u0),
+});
+packable!(AdaptiveFtc for AdaptiveFtc<f64>, |lanes| AdaptiveFtc::from_lanes(lanes));
 
 /// What decides whether two scenarios can share a pack.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -162,19 +162,21 @@ fn at_rest_the_contact_wire_hangs_on_its_presag_and_every_dropper_pulls() {
     assert!(st.dropper_length[..9].iter().all(|l| *l >= mid));
 }
 
-/// A pantograph crawling 5 cm from mid-string at 0.5 m/s: quasi-static, so its contact force
-/// is its static force if it started in equilibrium.
+/// 5 cm from mid-string at 0.5 m/s: quasi-static, so a pantograph's contact force is its
+/// static force if it started in equilibrium.
+const CRAWL: FeRun = FeRun {
+    speed: 0.5,
+    dt: 1e-3,
+    contact_stiffness: 50_000.0,
+    start: 10.0,
+    distance: 0.05,
+    record_every: 1,
+    energy: false,
+};
+
+/// A pantograph crawling along the string as [`CRAWL`] says.
 fn crawl(p: &Pantograph) -> FeResult {
-    let run = FeRun {
-        speed: 0.5,
-        dt: 1e-3,
-        contact_stiffness: 50_000.0,
-        start: 10.0,
-        distance: 0.05,
-        record_every: 1,
-        energy: false,
-    };
-    passage(&string(20.0, 0.1), p, &run)
+    passage(&string(20.0, 0.1), p, &CRAWL)
 }
 
 #[test]
@@ -218,16 +220,7 @@ fn a_suspension_without_stiffness_is_refused() {
         damping: vec![10.0, 60.0],
         static_force: 90.0,
     };
-    let run = FeRun {
-        speed: 10.0,
-        dt: 1e-3,
-        contact_stiffness: 50_000.0,
-        start: 1.0,
-        distance: 1.0,
-        record_every: 1,
-        energy: false,
-    };
-    let e = simulate_fe(&string(20.0, 0.5), &p, &run, &AtomicBool::new(false)).unwrap_err();
+    let e = simulate_fe(&string(20.0, 0.1), &p, &CRAWL, &AtomicBool::new(false)).unwrap_err();
     assert_eq!(
         e.to_string(),
         "pantograph.stiffness[0] must be finite and > 0, got 0.0"

@@ -33,7 +33,8 @@ __all__ = [
     "simulate",
     "simulate_batch", "batch_metrics", "plant_matrices", "metrics", "effort", "low_pass",
     "paper_design", "schemas",
-    "noise_samples", "CONTACT_FORCE_CUTOFF_HZ", "fe_static", "fe_elasticity", "fe_simulate",
+    "noise_samples", "CONTACT_FORCE_CUTOFF_HZ", "check_fe_catenary", "fe_static", "fe_elasticity",
+    "fe_simulate",
     "__version__",
     "RECORDED_VALUES_PER_SAMPLE", "RECORDED_BYTES_PER_SAMPLE", "RATE_TRACKING_TIME",
     "CONTROLLER_STATES", "MAX_STEPS", "DEFAULT_MAX_OUTPUT_BYTES", "MAX_WORKERS",
@@ -67,6 +68,7 @@ def fault_at(
 def fault_onsets(spec: FaultSpec) -> tuple[float | None, float | None, float | None]: ...
 def check_spd(field: str, matrix: Matrix) -> None: ...
 def simulate(spec: ScenarioSpec) -> SimResultSpec: ...
+def check_fe_catenary(catenary: FeCatenarySpec) -> None: ...
 def fe_static(catenary: FeCatenarySpec) -> dict[str, Any]: ...
 def fe_elasticity(
     catenary: FeCatenarySpec, positions: list[float], force: float

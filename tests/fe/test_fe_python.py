@@ -216,9 +216,11 @@ def test_core_refusals_name_the_file_of_the_value(monkeypatch: pytest.MonkeyPatc
         fe.static(cat)
     assert info.value.field == "catenary.presag"
     assert str(info.value) == f"{cat.path}: catenary.presag must be >= 0, got -1.0"
-    with pytest.raises(InputError) as info:  # a value given in code is not the file's fault
-        fe.static(cat.with_values({"presag": -1.0}, "a test"))
-    assert str(info.value) == "catenary.presag must be >= 0, got -1.0"
+    # A value given in code is refused when it is given (the typed catenary is checked at
+    # construction), and it is not the file's fault.
+    with pytest.raises(InputError) as info:
+        cat.with_values({"presag": -1.0}, "a test")
+    assert str(info.value) == "catenary.presag must be finite and >= 0, got -1.0"
 
 
 def test_validate_runs_each_speed_from_the_first_support_to_half_a_span_before_the_end(
@@ -503,3 +505,33 @@ def test_validate_command_on_a_three_span_file(tmp_path: Path,
                  "--dt", "2e-4", "--out", str(tmp_path / "out"), "--report-only"]) == 0
     assert "| uplift at the steady arm [mm] |" in capsys.readouterr().out
     assert (tmp_path / "out" / "elasticity.png").exists()
+
+
+def test_a_catenary_is_typed_checked_at_construction_and_keeps_its_provenance() -> None:
+    cat = fe.catenary("simple_55m")
+    assert isinstance(cat, fe.FeCatenary) and isinstance(cat.contact_wire, fe.Wire)
+    assert cat.contact_wire.tension == 22000.0 and cat.dropper.axial_stiffness == 200000.0
+    assert cat.provenance.name == "simple_55m" and not cat.provenance.verified
+    assert "EN 50318" in cat.provenance.source["contact_wire.tension"]
+    # replace, as the lumped dataclasses: checked again, the change marked as given.
+    short = cat.replace(n_spans=4, why="a short line")
+    assert short.n_spans == 4 and short.provenance.source["n_spans"] == "given: a short line"
+    assert cat.n_spans == 10, "the original is untouched"
+    taut = cat.replace(contact_wire=cat.contact_wire.replace(tension=27000.0), why="tension")
+    assert taut.provenance.source["contact_wire.tension"] == "given: tension"
+    assert taut.provenance.source["contact_wire.mass_per_length"] == \
+        cat.provenance.source["contact_wire.mass_per_length"], "only what changed is given"
+    assert taut == cat.with_values({"contact_wire.tension": 27000.0}, "tension")
+    with pytest.raises(InputError, match=r"catenary\.contact_wire\.tension"):
+        cat.replace(contact_wire=cat.contact_wire.replace(tension=-1.0))
+    with pytest.raises(InputError, match=r"catenary\.damping\.f_high"):
+        cat.replace(damping=fe.Damping(ratio=0.01, f_low=20.0, f_high=1.0))
+    # The typed catenary hands the core the same spec the data file holds.
+    ds = fe.load(cat.path, "catenary")
+    assert cat.to_core() == plain(ds.values)
+
+
+def test_an_unknown_catenary_key_is_refused_by_name() -> None:
+    values = fe.catenary("simple_55m").to_core()
+    with pytest.raises(InputError, match=r"unknown catenary key 'tension'"):
+        fe.FeCatenary.from_values({**values, "tension": 1.0})

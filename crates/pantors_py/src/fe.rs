@@ -147,6 +147,12 @@ fn run_from(d: &Bound<'_, PyDict>) -> PyResult<FeRun> {
 }
 
 /// The catenary at rest: node x, wire heights, dropper lengths and tensions, supports.
+/// Checks an FE catenary's spec (every value, as the FE functions do) without solving it.
+#[pyfunction]
+pub fn check_fe_catenary(catenary: &Bound<'_, PyAny>) -> PyResult<()> {
+    catenary_from(&as_dict(catenary, "catenary")?).map(|_| ())
+}
+
 #[pyfunction]
 pub fn fe_static<'py>(
     py: Python<'py>,

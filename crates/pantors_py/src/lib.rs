@@ -112,7 +112,7 @@ mod _core {
     use crate::stepper::AdaptiveStepper;
 
     #[pymodule_export]
-    use crate::fe::{fe_elasticity, fe_simulate, fe_static};
+    use crate::fe::{check_fe_catenary, fe_elasticity, fe_simulate, fe_static};
 
     #[pymodule_export]
     use crate::schema::schemas;

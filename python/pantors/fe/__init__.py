@@ -2,7 +2,8 @@
 
 The catenary (messenger and contact wire as tensioned beams, droppers, clamps, steady arms,
 supports, Rayleigh damping), the pantograph (two or three masses) and the run settings are TOML
-data files (``pantors.fe.data``); the bundled ones are named::
+data files (``pantors.fe.data``). A catenary is read into a typed ``FeCatenary``
+(``pantors.fe.catenary_model``) that keeps its provenance; the bundled ones are named::
 
     cat = fe.catenary("simple_55m")          # or fe.catenary("my_line.toml")
     panto = fe.pantograph("en50318_2002")
@@ -13,6 +14,7 @@ data files (``pantors.fe.data``); the bundled ones are named::
 checks every value. ``pantors.fe.en50318`` evaluates a passage as EN 50318 does.
 """
 
+from .catenary_model import Damping, Dropper, FeCatenary, Provenance, SteadyArm, Wire
 from .data import (
     DataSet,
     bundled,
@@ -35,6 +37,12 @@ from .solve import (
 
 __all__ = [
     "DataSet",
+    "Damping",
+    "Dropper",
+    "FeCatenary",
+    "Provenance",
+    "SteadyArm",
+    "Wire",
     "Elasticity",
     "RunResult",
     "StaticResult",

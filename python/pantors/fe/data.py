@@ -13,15 +13,19 @@ from __future__ import annotations
 
 import copy
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InputError
+
+if TYPE_CHECKING:
+    from .catenary_model import FeCatenary
 
 #: The kinds of data file, each a folder of ``pantors/data``.
 ROLES = ("catenary", "pantograph", "run_settings")
@@ -83,6 +87,28 @@ class DataSet:
         """Name, verified flag and file, for reports."""
         return {"name": self.name, "verified": self.verified,
                 "file": None if self.path is None else str(self.path)}
+
+
+#: What the core calls a role's dict, where it differs.
+_CORE_NAMES = {"run_settings": "run"}
+
+
+@contextmanager
+def blaming(*data: Any) -> Iterator[None]:
+    """Re-raises the core's InputError with the file of the refused field in front."""
+    try:
+        yield
+    except InputError as err:
+        role, _, rest = err.field.partition(".")
+        key = rest.split("[", 1)[0]  # dropper_positions[3] -> dropper_positions
+        for d in data:
+            # The core calls the run dict "run"; its file is a run_settings one. A value given
+            # in code (with_values) is not the file's fault.
+            if (getattr(d, "path", None) is not None
+                    and role == _CORE_NAMES.get(d.role, d.role)
+                    and not d.source.get(key, "").startswith("given:")):
+                raise InputError(err.field, err.value, f"{d.path}: {err}") from None
+        raise
 
 
 def plain(x: Any) -> Any:
@@ -191,10 +217,18 @@ def resolve(data: DataSet | Mapping[str, Any] | str | Path, role: str) -> DataSe
         return load(p, role)
 
 
-def catenary(name_or_path: DataSet | Mapping[str, Any] | str | Path) -> DataSet:
-    """A catenary: bundled by name (``bundled("catenary")``, e.g. "simple_55m"), a file or a
-    dict of values."""
-    return resolve(name_or_path, "catenary")
+def catenary(name_or_path: FeCatenary | DataSet | Mapping[str, Any] | str | Path) -> FeCatenary:
+    """A catenary (``FeCatenary``): bundled by name (``bundled("catenary")``, e.g.
+    "simple_55m"), a file, a catenary DataSet or a dict of values; its provenance is the data
+    set's. A bad value is refused naming the file and the field."""
+    from .catenary_model import FeCatenary, Provenance
+
+    if isinstance(name_or_path, FeCatenary):
+        return name_or_path
+    ds = resolve(name_or_path, "catenary")
+    provenance = Provenance(ds.name, ds.verified, ds.note, dict(ds.source), ds.path)
+    with blaming(ds):
+        return FeCatenary.from_values(plain(ds.values), provenance)
 
 
 def pantograph(name_or_path: DataSet | Mapping[str, Any] | str | Path) -> DataSet:

@@ -39,6 +39,7 @@ from .. import _checks as check
 from .. import _core, fe
 from ..errors import InputError
 from . import DataSet, RunResult
+from .catenary_model import FeCatenary
 
 #: Where the ranges come from.
 SOURCE = "EN 50318:2002 reference ranges as quoted in public papers; unverified"
@@ -214,7 +215,7 @@ class Validation:
     """
 
     speeds: Mapping[str, SpeedResult]
-    catenary: DataSet
+    catenary: FeCatenary
     pantograph: DataSet
     run_settings: DataSet
     supports: tuple[int, int]
@@ -239,7 +240,7 @@ class Validation:
             "catenary": self.catenary.meta(), "pantograph": self.pantograph.meta(),
             "run_settings": self.run_settings.meta(),
             "supports": list(self.supports), "stretch_m": [float(x) for x in self.stretch],
-            "element_length": self.catenary.values.get("element_length"),
+            "element_length": self.catenary.element_length,
             "dt": self.run_settings.values.get("dt"),
             "samples": {k: s.statistics.samples for k, s in self.speeds.items()},
         }
@@ -287,7 +288,7 @@ def _range_text(r: tuple[float, float]) -> str:
     return f"{lo:g}" if lo == hi else f"{lo:g} to {hi:g}"
 
 
-def validate(catenary: DataSet | Mapping[str, Any] | str | Path,
+def validate(catenary: FeCatenary | DataSet | Mapping[str, Any] | str | Path,
              pantograph: DataSet | Mapping[str, Any] | str | Path,
              speeds_kmh: Sequence[float] = (250.0, 300.0), *,
              run_settings: DataSet | Mapping[str, Any] | str | Path = "en50318",
@@ -315,8 +316,7 @@ def validate(catenary: DataSet | Mapping[str, Any] | str | Path,
     cat, pan = fe.catenary(catenary), fe.pantograph(pantograph)
     rs = fe.run_settings(run_settings)
     if element_length is not None:
-        cat = cat.with_values({"element_length": element_length},
-                              "validate(element_length=...)")
+        cat = cat.replace(element_length=element_length, why="validate(element_length=...)")
     if dt is not None:
         rs = rs.with_values({"dt": dt}, "validate(dt=...)")
     speeds = [check.finite(f"speeds_kmh[{i}]", v) for i, v in enumerate(speeds_kmh)]

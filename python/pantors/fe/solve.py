@@ -9,8 +9,7 @@ starts with that file.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,11 +19,11 @@ from numpy.typing import ArrayLike, NDArray
 from .. import _checks as check
 from .. import _core
 from ..errors import InputError
-from .data import DataSet, plain
+from .catenary_model import FeCatenary
+from .data import DataSet, blaming, plain
 
 Array = NDArray[np.float64]
-Data = DataSet | Mapping[str, Any]
-_CORE_NAMES = {"run_settings": "run"}
+Data = FeCatenary | DataSet | Mapping[str, Any]
 
 
 def _core_function(name: str) -> Callable[..., Any]:
@@ -38,25 +37,9 @@ def _core_function(name: str) -> Callable[..., Any]:
 
 
 def _spec(data: Data) -> dict[str, Any]:
-    return data.to_core() if isinstance(data, DataSet) else plain(data)
-
-
-@contextmanager
-def _blaming(*data: Data) -> Iterator[None]:
-    """Re-raises the core's InputError with the file of the refused field in front."""
-    try:
-        yield
-    except InputError as err:
-        role, _, rest = err.field.partition(".")
-        key = rest.split("[", 1)[0]  # dropper_positions[3] -> dropper_positions
-        for d in data:
-            # The core calls the run dict "run"; its file is a run_settings one. A value given
-            # in code (with_values) is not the file's fault.
-            if (isinstance(d, DataSet) and d.path is not None
-                    and role == _CORE_NAMES.get(d.role, d.role)
-                    and not d.source.get(key, "").startswith("given:")):
-                raise InputError(err.field, err.value, f"{d.path}: {err}") from None
-        raise
+    if isinstance(data, (DataSet, FeCatenary)):
+        return dict(data.to_core())
+    return plain(data)
 
 
 @dataclass(frozen=True, eq=False)
@@ -188,7 +171,7 @@ class Elasticity:
 
 def static(catenary: Data) -> StaticResult:
     """The catenary at rest (``_core.fe_static``)."""
-    with _blaming(catenary):
+    with blaming(catenary):
         raw = _core_function("fe_static")(_spec(catenary))
     return StaticResult(**{k: np.asarray(raw[k], dtype=np.float64) for k in (
         "x", "contact_wire", "messenger", "dropper_x", "dropper_length", "dropper_tension",
@@ -199,7 +182,7 @@ def elasticity(catenary: Data, positions: ArrayLike, force: float) -> Array:
     """Static uplift [m] of the contact wire under an upward point `force` [N] at each of
     `positions` [m from the first support] (``_core.fe_elasticity``)."""
     where = np.asarray(positions, dtype=np.float64).ravel().tolist()
-    with _blaming(catenary):
+    with blaming(catenary):
         out = _core_function("fe_elasticity")(_spec(catenary), where, plain(force))
     return np.asarray(out, dtype=np.float64)
 
@@ -220,7 +203,7 @@ def span_elasticity(catenary: Data, force: float, span: int | None = None,
 def simulate(catenary: Data, pantograph: Data, run: Data) -> RunResult:
     """A pantograph's passage along the catenary (``_core.fe_simulate``); `run` holds speed
     [m/s], dt [s], contact_stiffness [N/m], start [m], distance [m] and record_every."""
-    with _blaming(catenary, pantograph, run):
+    with blaming(catenary, pantograph, run):
         raw = _core_function("fe_simulate")(_spec(catenary), _spec(pantograph), _spec(run))
     res = RunResult.from_core(raw)
     if res.diverged_at is not None:

@@ -65,7 +65,7 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 import pantors
-from pantors.paper import paper_design
+from pantors.model.paper import paper_design
 
 Array = NDArray[np.float64]
 ROOT = Path(__file__).resolve().parent.parent

@@ -8,7 +8,7 @@ import resource
 import time
 
 import pantors as pt
-from pantors import study as st
+from pantors.studies import study as st
 
 inside = 0.0
 core_chunk = st.run_chunk

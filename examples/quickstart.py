@@ -4,7 +4,7 @@ import sys
 from pathlib import Path
 
 import pantors as pt
-from pantors import plots
+from pantors.reports import plots
 
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("quickstart-out")
 out.mkdir(exist_ok=True)

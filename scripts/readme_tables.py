@@ -37,7 +37,7 @@ LIMITED_COLUMNS = (("mean", "mean"), ("std", "std"),
 def payload(seed: int = 0, seeds: int | None = None) -> dict[str, Any]:
     """What `pantors reproduce --seed SEED --seeds SEEDS` writes to metrics.json (no figures),
     through JSON as the file holds it."""
-    from pantors import reproduce
+    from pantors.reports import reproduce
 
     n = reproduce.SPREAD_SEEDS if seeds is None else seeds
     results, limited = reproduce.paper_results(seed)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import pytest
 
 import pantors as pt
-from pantors.paper import paper_design as _paper_design
+from pantors.model.paper import paper_design as _paper_design
 
 
 @pytest.fixture(scope="session")

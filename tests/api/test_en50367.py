@@ -10,7 +10,7 @@ from scipy import signal
 
 import pantors as pt
 from pantors import _core
-from pantors.en50367 import assess, target_mean_force
+from pantors.reports.en50367 import assess, target_mean_force
 
 
 def test_core_filter_is_scipy_butterworth_4_started_at_steady_state() -> None:
@@ -70,7 +70,7 @@ def test_the_paper_run_passes_en50367_with_the_default_design_and_failed_with_br
     """What the paper does not say: at 360 km/h its contact force passes EN 50367 with the
     default design (scale 0.3, Q = I) and failed on its ripple with the earlier one (scale 0.9,
     Bryson's weights), the catenary being the same."""
-    from pantors.paper import BRYSON_DT, bryson_design
+    from pantors.model.paper import BRYSON_DT, bryson_design
 
     sc = pt.Scenario.paper(t_end=20.0)
     a = pt.simulate(sc).assess_en50367(15.0, 20.0)

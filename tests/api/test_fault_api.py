@@ -38,7 +38,7 @@ def test_a_bias_only_fault_has_a_fault_time_and_a_recovery() -> None:
 def test_recovery_with_a_dwell_survives_a_late_excursion() -> None:
     # The default design never leaves the band (recovery 0); the earlier Bryson design at 0.9
     # takes 1.66 s (its published figure, README until 0.1.0), which is what this test needs.
-    from pantors.paper import BRYSON_DT, bryson_design
+    from pantors.model.paper import BRYSON_DT, bryson_design
 
     assert pt.simulate(pt.Scenario.paper(t_end=14.0)).recovery_time(10.0) == 0.0
     res = pt.simulate(pt.Scenario.paper(controller=pt.AdaptiveFtc(bryson_design()),

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from pantors.cli import main
-from pantors.faultstudy import fault_kinds
+from pantors.studies.faultstudy import fault_kinds
 
 
 def test_fault_kinds_start_at_the_fault_time() -> None:

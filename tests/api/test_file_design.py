@@ -10,8 +10,8 @@ import pytest
 
 import pantors as pt
 from pantors.cli import main
-from pantors.file_reference import reference_markdown
-from pantors.paper import paper_design
+from pantors.model.file_reference import reference_markdown
+from pantors.model.paper import paper_design
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "files.md"
 SHORT = "t_end = 0.5\ndt = 5e-5\nrecord_every = 20\n"
@@ -45,7 +45,7 @@ def test_a_design_recipe_is_solved_for_the_files_plant() -> None:
 
 
 def test_a_sweep_axis_can_hold_designed_controllers() -> None:
-    from pantors.files import study_from_toml
+    from pantors.model.files import study_from_toml
 
     study = study_from_toml(
         "[scenario]\nt_end = 0.5\ndt = 5e-5\nrecord_every = 20\n[windows]\nall = [0.1, 0.5]\n"

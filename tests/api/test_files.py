@@ -9,7 +9,7 @@ import pytest
 
 import pantors as pt
 from pantors.cli import main
-from pantors.files import study_from_toml
+from pantors.model.files import study_from_toml
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "files"
 

@@ -21,7 +21,7 @@ from pantors.lmi import (
     uncertainty_structure,
 )
 from pantors.model import plant_matrices
-from pantors.params import PantographParams
+from pantors.model.params import PantographParams
 
 
 def _toy() -> dict[str, np.ndarray]:
@@ -181,7 +181,7 @@ def test_lmi_design_rejects_wrong_p_shape() -> None:
 
 def test_importing_pantors_does_not_import_cvxpy() -> None:
     """cvxpy is loaded by the first LMI solve, not by ``import pantors`` or ``pantors.lmi``."""
-    code = ("import sys, pantors, pantors.lmi, pantors.paper; "
+    code = ("import sys, pantors, pantors.lmi, pantors.model.paper; "
             "assert 'cvxpy' not in sys.modules, 'cvxpy imported'")
     subprocess.run([sys.executable, "-c", code], check=True)
 

@@ -9,7 +9,7 @@ import pytest
 
 import pantors as pt
 from pantors.cli import main
-from pantors.montecarlo import run_monte_carlo
+from pantors.studies.montecarlo import run_monte_carlo
 
 
 def _base() -> pt.Scenario:

@@ -12,7 +12,7 @@ import pytest  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 import pantors as pt  # noqa: E402
-from pantors import plots  # noqa: E402
+from pantors.reports import plots  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -75,8 +75,8 @@ import math  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from pantors import faultstudy  # noqa: E402
-from pantors.study import METRIC_NAMES, BatchMetrics  # noqa: E402
+from pantors.studies import faultstudy  # noqa: E402
+from pantors.studies.study import METRIC_NAMES, BatchMetrics  # noqa: E402
 
 
 def _unflagged_off_scale(fig: Figure) -> list[str]:

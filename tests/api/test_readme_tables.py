@@ -13,7 +13,7 @@ from typing import Any
 
 import pytest
 
-from pantors import reproduce
+from pantors.reports import reproduce
 
 pytestmark = pytest.mark.slow  # tens of seconds: CI runs it with pytest -m slow
 

@@ -23,7 +23,7 @@ def _base() -> pt.Scenario:
     return pt.Scenario.paper(t_end=1.0, fault=pt.FaultProfile.step(0.5, 0.4, bias=5.0))
 
 
-def _study() -> pt.study.Sweep:
+def _study() -> pt.studies.study.Sweep:
     return pt.sweep(_base(), {"params.speed": [50.0, 100.0],
                               "controller": {"PI": pt.PI(), "passive": pt.Passive()},
                               "noise.seed": range(3)})

@@ -92,6 +92,6 @@ def test_the_data_files_cite_no_issue_of_the_project() -> None:
         text = path.read_text().lower()
         assert "issue" not in text and "this project" not in text, path
         assert "verified = false" in text, path
-    from pantors import en50318
+    from pantors.fe import en50318
 
     assert "issue" not in en50318.SOURCE

@@ -4,10 +4,10 @@ current, and each package class has exactly the core's fields, defaults and docu
 import dataclasses
 
 import pytest
-from pantors.results import Metrics
 
 import pantors as pt
 from pantors import _core, codegen
+from pantors.model.results import Metrics
 
 #: The package's class of each record the core describes.
 CLASSES = {"PantographParams": pt.PantographParams, "Noise": pt.Noise,
@@ -46,7 +46,7 @@ def test_each_class_has_the_core_fields_and_defaults(name):
 def test_metrics_are_the_core_metrics_then_effort_then_the_window():
     core = [f["name"] for t in _core.schemas()[3:5] for f in t["fields"]]
     assert [f.name for f in dataclasses.fields(Metrics)] == [*core, "t_from", "t_to"]
-    assert list(pt.study.METRIC_NAMES) == core
+    assert list(pt.studies.study.METRIC_NAMES) == core
 
 
 def test_a_wrong_length_array_is_refused_by_name():

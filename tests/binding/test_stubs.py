@@ -23,8 +23,9 @@ def test_py_typed_is_shipped() -> None:
 
 def test_constants_come_from_the_core() -> None:
     """One rule in one place: the Python constants are the core's, not copies."""
-    simulate = importlib.import_module("pantors.simulate")
-    from pantors import _core, noise, paper, scenario
+    simulate = importlib.import_module("pantors.model.simulate")
+    from pantors import _core
+    from pantors.model import noise, paper, scenario
 
     assert scenario.VALUES_PER_SAMPLE == _core.RECORDED_VALUES_PER_SAMPLE == 21
     assert scenario.MAX_STEPS == _core.MAX_STEPS

@@ -624,7 +624,7 @@ def test_core_agrees_with_python_on_every_python_refusal() -> None:
 
 
 def _bryson_p() -> np.ndarray:
-    from pantors.paper import bryson_design
+    from pantors.model.paper import bryson_design
 
     return bryson_design().P
 

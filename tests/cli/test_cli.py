@@ -134,7 +134,7 @@ def test_an_unreachable_dask_scheduler_is_refused_within_10_s(
 
 def test_run_leaves_the_start_up_out_of_its_figure_and_says_so(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from pantors import plots
+    from pantors.reports import plots
 
     seen: dict[str, object] = {}
     draw = plots.plot_contact_force

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from pantors import batch_metrics, simulate_batch
-from pantors.reproduce import (
+from pantors.reports.reproduce import (
     METRIC_COLUMNS,
     POST_FAULT,
     PRE_FAULT,

@@ -22,7 +22,7 @@ EQUILIBRIUM_X0 = (0.0, 0.0, 0.0, 0.0143, 0.0354)
 
 
 def _adaptive() -> pt.AdaptiveFtc:
-    from pantors.paper import paper_design
+    from pantors.model.paper import paper_design
 
     return pt.AdaptiveFtc(paper_design())
 

@@ -14,7 +14,7 @@ import hashlib
 import pytest
 
 import pantors as pt
-from pantors.reproduce import REALISTIC_ACTUATOR, paper_runs
+from pantors.reports.reproduce import REALISTIC_ACTUATOR, paper_runs
 
 GOLDEN = {
     ("ideal", "adaptive FTC"): "41c4927e996c85b0",

@@ -14,7 +14,7 @@ import pantors as pt
 from pantors import _core
 from pantors.cli import main
 from pantors.lmi.design import design_lmi_fixed_p
-from pantors.paper import (
+from pantors.model.paper import (
     BRYSON_DT,
     PAPER_DT,
     PAPER_Q,

@@ -8,12 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pantors import Passive, en50318, fe, fe_reproduce
-from pantors.actuator import Actuator
+from pantors import Passive, fe
 from pantors.errors import InputError
-from pantors.faults import FaultProfile
-from pantors.noise import Noise
-from pantors.scenario import Scenario
+from pantors.fe import en50318
+from pantors.fe import reproduce as fe_reproduce
+from pantors.model.actuator import Actuator
+from pantors.model.faults import FaultProfile
+from pantors.model.noise import Noise
+from pantors.model.scenario import Scenario
 
 
 def _short() -> fe.DataSet:

@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pantors import en50318, fe
+from pantors import fe
+from pantors.fe import en50318
 
 QUANTITIES = ("mean", "std", "stat_max", "max", "min", "uplift_mm")
 

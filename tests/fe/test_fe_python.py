@@ -15,9 +15,10 @@ from typing import Any
 import numpy as np
 import pytest
 
-from pantors import _core, en50318, fe
+from pantors import _core, fe
 from pantors.cli import main
 from pantors.errors import InputError
+from pantors.fe import en50318
 from pantors.fe.data import leaves, plain
 from pantors.fe.solve import RunResult
 
@@ -432,7 +433,7 @@ def test_validate_command_prints_the_table_and_writes_the_figures(
 
 def test_a_diverged_run_warns_and_is_not_evaluated(fake_core: FakeCore,
                                                    monkeypatch: pytest.MonkeyPatch) -> None:
-    from pantors.simulate import DivergenceWarning
+    from pantors.model.simulate import DivergenceWarning
 
     def diverging(*args: Any) -> dict[str, Any]:
         return {**fake_core.fe_simulate(*args), "diverged_at": 1.5}

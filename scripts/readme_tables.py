@@ -28,7 +28,7 @@ MARK = re.compile(r"(<!-- BEGIN generated: (?P<name>[\w-]+) -->\n)(?P<body>.*?)"
 #: The README's columns: metrics.json key, header.
 IDEAL_COLUMNS = (("mean", "mean"), ("std", "std"), ("min", "min"), ("max", "max"),
                  ("loss_of_contact_pct", "loss of contact [%]"), ("u_rms", "u RMS"),
-                 ("applied_rms", "delivered RMS"))
+                 ("delivered_rms", "delivered RMS"))
 LIMITED_COLUMNS = (("mean", "mean"), ("std", "std"),
                    ("loss_of_contact_pct", "loss of contact [%]"),
                    ("limited_pct", "actuator limited [%]"), ("u_rms", "u RMS"))

@@ -368,7 +368,7 @@ fn check(sc: &Scenario) {
                 &out.contact_force,
                 &out.contact_force_raw,
                 &out.u,
-                &out.u_applied,
+                &out.delivered,
                 &out.rho,
                 &out.bias,
                 &out.omega,

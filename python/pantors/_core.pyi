@@ -81,7 +81,7 @@ def batch_metrics(
     specs: list[ScenarioSpec],
     windows: list[tuple[float, float]],
     workers: int,
-    trace_every: int | None = None,
+    trace_thin: int | None = None,
 ) -> list[RunMetricsSpec | None]: ...
 def plant_matrices(params: ParamsSpec) -> PlantMatricesSpec: ...
 def metrics(
@@ -95,7 +95,7 @@ def metrics(
 def effort(
     time: NDArray[np.float64],
     u: NDArray[np.float64],
-    u_applied: NDArray[np.float64],
+    delivered: NDArray[np.float64],
     actuator_limited: NDArray[np.bool_],
     t_from: float,
     t_to: float,

@@ -224,8 +224,8 @@ class EffortSpec(TypedDict):
 
     u_rms: float
     u_peak: float
-    applied_rms: float
-    applied_peak: float
+    delivered_rms: float
+    delivered_peak: float
     limited_pct: float
 
 
@@ -237,23 +237,23 @@ class EffortFields(Record):
     Attributes:
         u_rms: RMS of the commanded uplift u [N].
         u_peak: largest |u| [N].
-        applied_rms: RMS of the delivered force [N].
-        applied_peak: largest |delivered force| [N].
+        delivered_rms: RMS of the delivered force [N].
+        delivered_peak: largest |delivered force| [N].
         limited_pct: share of samples in which an actuator limit binds [%] (0 without one).
     """
 
     _kinds: ClassVar[dict[str, str]] = {
         "u_rms": "f64",
         "u_peak": "f64",
-        "applied_rms": "f64",
-        "applied_peak": "f64",
+        "delivered_rms": "f64",
+        "delivered_peak": "f64",
         "limited_pct": "f64",
     }
 
     u_rms: float
     u_peak: float
-    applied_rms: float
-    applied_peak: float
+    delivered_rms: float
+    delivered_peak: float
     limited_pct: float
 
 

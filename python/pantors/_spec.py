@@ -114,7 +114,7 @@ class SimResultSpec(TypedDict):
     contact_force: NDArray[np.float64]
     contact_force_raw: NDArray[np.float64]
     u: NDArray[np.float64]
-    u_applied: NDArray[np.float64]
+    delivered: NDArray[np.float64]
     actuator_limited: NDArray[np.bool_]
     rho: NDArray[np.float64]
     bias: NDArray[np.float64]

@@ -73,6 +73,15 @@ def user_stacklevel() -> int:
     return level
 
 
+def deprecated(old: str, new: str) -> None:
+    """Warns, at the user's line, that `old` is deprecated for `new` (an old name is kept for
+    one release)."""
+    import warnings
+
+    warnings.warn(f"{old} is deprecated; use {new} (the old name goes in the next release)",
+                  DeprecationWarning, stacklevel=user_stacklevel())
+
+
 def _internal(module: str) -> bool:
     return module in ("pantors", "dataclasses", "contextlib") or module.startswith("pantors.")
 

@@ -27,7 +27,7 @@ def test_toml_round_trip_gives_the_same_run(sc: pt.Scenario) -> None:
     assert back.to_toml() == sc.to_toml()
     a, b = pt.simulate(sc), pt.simulate(back)
     assert a.states.tobytes() == b.states.tobytes()
-    assert np.array_equal(a.u_applied, b.u_applied)
+    assert np.array_equal(a.delivered, b.delivered)
 
 
 @pytest.mark.parametrize(("text", "field"), [

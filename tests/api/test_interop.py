@@ -41,7 +41,7 @@ def test_plant_statespace_matches_plant_matrices() -> None:
 def test_to_pandas_columns(short_run: pt.SimResult) -> None:
     pytest.importorskip("pandas")
     df = short_run.to_pandas()
-    assert {"chi", "x1", "contact_force", "u_applied", "k1_hat_4"} <= set(df.columns)
+    assert {"chi", "x1", "contact_force", "delivered", "k1_hat_4"} <= set(df.columns)
     assert df.index.name == "time"
 
 

@@ -42,7 +42,7 @@ def test_streamed_metrics_are_those_of_the_recorded_run() -> None:
         m = res.metrics(a, b)
         assert row[f"{name}.samples"] == m.samples
         for key in ("mean", "std", "min", "max", "loss_of_contact_pct", "rms_error", "iae",
-                    "u_rms", "applied_peak", "limited_pct"):
+                    "u_rms", "delivered_peak", "limited_pct"):
             assert row[f"{name}.{key}"] == pytest.approx(getattr(m, key), rel=1e-9, abs=1e-9), key
     assert row["params.speed"] == 50.0 and row["controller"] == "PI" and row["noise.seed"] == 0
 
@@ -188,7 +188,7 @@ def test_traces_are_written_to_hdf5_as_chunks_finish(tmp_path) -> None:  # type:
     h5py = pytest.importorskip("h5py")
     path = tmp_path / "traces.h5"
     study = list(_study())
-    rec = pt.Traces(path, channels=("time", "contact_force", "states"), every=5)
+    rec = pt.Traces(path, channels=("time", "contact_force", "states"), thin=5)
     with_traces = pt.batch_metrics(study, WINDOWS, progress=False, chunk=5, record=rec)
     assert with_traces.rows == pt.batch_metrics(study, WINDOWS, progress=False).rows
     with h5py.File(path, "r") as f:

@@ -360,7 +360,7 @@ def rk4_step(
 
 
 RECORDED = (
-    "time", "states", "contact_force", "contact_force_raw", "u", "u_applied",
+    "time", "states", "contact_force", "contact_force_raw", "u", "delivered",
     "rho", "bias", "k1_hat", "k4_hat", "k5_hat",
 )  # fmt: skip
 
@@ -379,7 +379,7 @@ def simulate(
     """Fixed-step RK4 from t = 0 to n dt, n = round(t_end / dt); records at steps 0, r, 2r, ...
 
     Returns arrays as pantors.SimResult names them: time [s], states (N,5), contact_force [N],
-    contact_force_raw [N], u [N], u_applied = rho u + f [N], rho, bias [N], omega (N,2) [N]
+    contact_force_raw [N], u [N], delivered = rho u + f [N], rho, bias [N], omega (N,2) [N]
     (zeros), k1_hat (N,5), k4_hat, k5_hat (zeros for controllers without them), and
     diverged_at [s]: None, or the end time of the first step whose state is not finite or has
     |x1| or |x2| > divergence_bound [m]; the run and the recording stop before that state.
@@ -404,7 +404,7 @@ def simulate(
             rows["contact_force"].append(contact_force(p, xbar[1:]))
             rows["contact_force_raw"].append(contact_force_raw(p, xbar[1:]))
             rows["u"].append(u)
-            rows["u_applied"].append(rho * u + bias)
+            rows["delivered"].append(rho * u + bias)
             rows["rho"].append(rho)
             rows["bias"].append(bias)
             if isinstance(controller, RefAdaptive):

@@ -23,7 +23,7 @@ def test_no_actuator_and_wide_static_limits_give_the_same_bits() -> None:
     ideal = _run(None, pt.PI())
     wide = _run(pt.Actuator(-1e12, 1e12), pt.PI())
     assert ideal.states.tobytes() == wide.states.tobytes()
-    assert ideal.u_applied.tobytes() == wide.u_applied.tobytes()
+    assert ideal.delivered.tobytes() == wide.delivered.tobytes()
     assert not wide.actuator_limited.any()
 
 
@@ -31,8 +31,8 @@ def test_saturation_clips_the_delivered_force_and_flags_it() -> None:
     # A stiff PI asks for far more than 150 N while the start transient lasts.
     res = _run(pt.Actuator(0.0, 150.0), pt.PI(kp=20.0, ki=200.0, u0=100.0))
     demand = res.rho * res.u + res.bias
-    assert res.u_applied.min() >= 0.0 and res.u_applied.max() <= 150.0
-    np.testing.assert_array_equal(res.u_applied, np.clip(demand, 0.0, 150.0))
+    assert res.delivered.min() >= 0.0 and res.delivered.max() <= 150.0
+    np.testing.assert_array_equal(res.delivered, np.clip(demand, 0.0, 150.0))
     np.testing.assert_array_equal(res.actuator_limited, (demand < 0.0) | (demand > 150.0))
     assert res.actuator_limited.any() and not res.actuator_limited.all()
 
@@ -42,13 +42,13 @@ def test_rate_limit_bounds_the_slope_of_the_delivered_force() -> None:
     # Passive 100 N, then the fault halves rho at 0.1 s: the demand drops by 50 N at once.
     fault = pt.FaultProfile.step(0.1, 0.5)
     res = _run(pt.Actuator(-300.0, 300.0, rate_max=rate), fault=fault)
-    slope = np.diff(res.u_applied) / DT
+    slope = np.diff(res.delivered) / DT
     assert np.max(np.abs(slope)) <= rate * (1 + 1e-9)
     # The 50 N drop takes 25 ms at 2 kN/s: limited for about that long, then it settles.
     after = res.time >= 0.1
     limited_time = res.actuator_limited[after].sum() * DT
     assert limited_time == pytest.approx(0.025, abs=2e-3)
-    assert res.u_applied[-1] == pytest.approx(50.0, abs=1e-6)
+    assert res.delivered[-1] == pytest.approx(50.0, abs=1e-6)
 
 
 def test_first_order_lag_follows_one_minus_exp() -> None:
@@ -57,9 +57,9 @@ def test_first_order_lag_follows_one_minus_exp() -> None:
     res = _run(pt.Actuator(-300.0, 300.0, time_constant=tau), fault=fault)
     after = res.time >= 0.1 + DT  # from the first step that sees the new demand
     t = res.time[after] - res.time[after][0]
-    f0 = res.u_applied[after][0]
+    f0 = res.delivered[after][0]
     expected = 50.0 + (f0 - 50.0) * np.exp(-t / tau)
-    np.testing.assert_allclose(res.u_applied[after], expected, atol=1e-6)
+    np.testing.assert_allclose(res.delivered[after], expected, atol=1e-6)
 
 
 def test_anti_windup_holds_the_integral_while_saturated() -> None:
@@ -82,7 +82,7 @@ def test_anti_windup_holds_the_integral_while_saturated() -> None:
 
 def test_dynamic_actuator_starts_at_the_initial_demand() -> None:
     res = _run(pt.Actuator(-300.0, 300.0, rate_max=2000.0, time_constant=0.01))
-    assert res.u_applied[0] == pytest.approx(100.0)
+    assert res.delivered[0] == pytest.approx(100.0)
     assert not res.actuator_limited.any()
 
 
@@ -91,5 +91,5 @@ def test_effort_metrics_report_command_delivery_and_limits() -> None:
     m = res.metrics()
     assert m.u_rms == pytest.approx(float(np.sqrt(np.mean(res.u**2))))
     assert m.u_peak == pytest.approx(float(np.max(np.abs(res.u))))
-    assert m.applied_peak <= 150.0
+    assert m.delivered_peak <= 150.0
     assert m.limited_pct == pytest.approx(100.0 * res.actuator_limited.mean())

@@ -16,7 +16,7 @@ import pytest
 
 import pantors as pt
 
-ARRAYS = ("time", "states", "contact_force", "contact_force_raw", "u", "u_applied", "rho", "bias",
+ARRAYS = ("time", "states", "contact_force", "contact_force_raw", "u", "delivered", "rho", "bias",
           "omega", "k1_hat", "k4_hat", "k5_hat")
 EQUILIBRIUM_X0 = (0.0, 0.0, 0.0, 0.0143, 0.0354)
 

@@ -30,7 +30,7 @@ GOLDEN = {
 
 def _digest(res: pt.SimResult) -> str:
     h = hashlib.sha256()
-    for arr in (res.time, res.states, res.contact_force, res.u, res.u_applied):
+    for arr in (res.time, res.states, res.contact_force, res.u, res.delivered):
         h.update(arr.tobytes())
     return h.hexdigest()[:16]
 

@@ -13,7 +13,7 @@ import pantors as pt
 AFTER = {"w": (0.7, 1.0)}  # after the fault at 0.6 s
 WINDOW = {"w": (0.3, 0.5)}
 KEYS = ("mean", "std", "min", "max", "stat_min", "stat_max", "loss_of_contact_pct",
-        "rms_error", "iae", "u_rms", "u_peak", "applied_rms", "applied_peak", "limited_pct")
+        "rms_error", "iae", "u_rms", "u_peak", "delivered_rms", "delivered_peak", "limited_pct")
 
 
 def _scenarios(paper_design: pt.LmiDesign) -> list[pt.Scenario]:

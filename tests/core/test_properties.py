@@ -29,7 +29,7 @@ SETTINGS = settings(max_examples=40, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 NAN = float("nan")
 INF = float("inf")
-ARRAYS = ("time", "states", "contact_force", "contact_force_raw", "u", "u_applied", "rho", "bias",
+ARRAYS = ("time", "states", "contact_force", "contact_force_raw", "u", "delivered", "rho", "bias",
           "omega", "k1_hat", "k4_hat", "k5_hat")
 
 
@@ -120,7 +120,7 @@ def test_valid_scenarios_run_cleanly(sc: pt.Scenario, t_frac: float) -> None:
         assert np.all(np.isfinite(arr)), f"{name} has non-finite values"
     assert res.states.shape == (n, 5) and res.omega.shape == (n, 2) and res.k1_hat.shape == (n, 5)
     assert np.all((res.rho > 0.0) & (res.rho <= 1.0))
-    np.testing.assert_allclose(res.u_applied, res.rho * res.u + res.bias, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(res.delivered, res.rho * res.u + res.bias, rtol=1e-12, atol=1e-9)
     diverged = [w for w in caught if issubclass(w.category, pt.DivergenceWarning)]
     if res.diverged:
         assert res.diverged_at is not None and len(diverged) == 1

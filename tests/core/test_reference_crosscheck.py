@@ -28,7 +28,7 @@ RECORD_EVERY = 10
 PAPER_X0 = (0.0, 0.0, 0.0, 0.0, 1.0)  # [chi, x1', x2', x1, x2]: x2 = 1 m
 MILD_X0 = (0.0, 0.0, 0.0, 0.0, 0.01)  # x2 = 1 cm
 CHANNELS = (
-    "time", "states", "contact_force", "contact_force_raw", "u", "u_applied",
+    "time", "states", "contact_force", "contact_force_raw", "u", "delivered",
     "rho", "bias", "omega", "k1_hat", "k4_hat", "k5_hat",
 )  # fmt: skip
 

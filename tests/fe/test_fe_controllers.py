@@ -42,21 +42,21 @@ def test_the_fault_scales_and_biases_the_command() -> None:
     sc = Scenario.paper(controller=Passive(100.0)).replace(
         fault=FaultProfile.step(0.5, 0.4, 10.0), noise=Noise.off())
     res = fe.simulate_scenario(_short(), sc, _run(100.0))
-    assert res.applied is not None
+    assert res.delivered is not None
     before, after = res.time < 0.5 - 1e-9, res.time > 0.5 + 1e-3
-    assert np.allclose(res.applied[before], 100.0)
-    assert np.allclose(res.applied[after], 0.4 * 100.0 + 10.0)
+    assert np.allclose(res.delivered[before], 100.0)
+    assert np.allclose(res.delivered[after], 0.4 * 100.0 + 10.0)
 
 
 def test_a_limited_actuator_bounds_what_it_delivers() -> None:
     act = Actuator.realistic()
     sc = Scenario.paper().replace(actuator=act, fault=FaultProfile.none(), noise=Noise.off())
     res = fe.simulate_scenario(_short(), sc, _run(150.0))
-    assert res.applied is not None and res.command is not None
-    assert res.applied.max() <= act.u_max + 1e-9 and res.applied.min() >= act.u_min - 1e-9
+    assert res.delivered is not None and res.command is not None
+    assert res.delivered.max() <= act.u_max + 1e-9 and res.delivered.min() >= act.u_min - 1e-9
     # The rate limit binds: the delivered force moves at most rate_max a second.
     assert act.rate_max is not None
-    step = np.diff(res.applied) / np.diff(res.time)
+    step = np.diff(res.delivered) / np.diff(res.time)
     assert np.abs(step).max() <= act.rate_max * (1 + 1e-9)
 
 

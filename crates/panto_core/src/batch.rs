@@ -33,21 +33,21 @@ pub fn simulate_batch_until(
     })
 }
 
-/// The metrics of `windows` (and a trace, with `trace_every`) for every scenario
+/// The metrics of `windows` (and a trace, with `trace_thin`) for every scenario
 /// ([`crate::sim::simulate_metrics_until`]), on `workers` threads, through the lane kernel
 /// ([`crate::lanes`], packs of [`LaneWidth::Eight`]); `Ok(None)` for the scenarios `stop`
 /// caught unfinished.
 pub fn batch_metrics_until(
     scenarios: &[Scenario],
     windows: &[Window],
-    trace_every: Option<usize>,
+    trace_thin: Option<usize>,
     workers: usize,
     stop: &AtomicBool,
 ) -> Vec<Result<Option<RunMetrics>, CoreError>> {
     batch_metrics_width_until(
         scenarios,
         windows,
-        trace_every,
+        trace_thin,
         workers,
         LaneWidth::default(),
         stop,
@@ -59,7 +59,7 @@ pub fn batch_metrics_until(
 pub fn batch_metrics_width_until(
     scenarios: &[Scenario],
     windows: &[Window],
-    trace_every: Option<usize>,
+    trace_thin: Option<usize>,
     workers: usize,
     width: LaneWidth,
     stop: &AtomicBool,
@@ -68,7 +68,7 @@ pub fn batch_metrics_width_until(
     // on its pack (crate::lanes), so neither does the batch's on the packing or the workers.
     let checked: Vec<Result<(), CoreError>> = scenarios
         .iter()
-        .map(|sc| check_metrics_run(sc, windows, trace_every))
+        .map(|sc| check_metrics_run(sc, windows, trace_thin))
         .collect();
     let valid = scenarios
         .iter()
@@ -80,7 +80,7 @@ pub fn batch_metrics_width_until(
             .par_iter()
             .map(|p| {
                 let pack: Vec<&Scenario> = p.iter().map(|&i| &scenarios[i]).collect();
-                lanes::run_pack(&pack, width, windows, trace_every, stop)
+                lanes::run_pack(&pack, width, windows, trace_thin, stop)
             })
             .collect()
     });

@@ -370,11 +370,11 @@ pub(crate) fn run_pack(
     pack: &[&Scenario],
     width: LaneWidth,
     windows: &[Window],
-    trace_every: Option<usize>,
+    trace_thin: Option<usize>,
     stop: &AtomicBool,
 ) -> Option<Vec<RunMetrics>> {
     debug_assert!(!pack.is_empty() && pack.len() <= width.lanes());
-    let args = (windows, trace_every, stop);
+    let args = (windows, trace_thin, stop);
     match width {
         LaneWidth::Two => by_controller::<AutoF64x2>(pack, args),
         LaneWidth::Four => by_controller::<AutoF64x4>(pack, args),
@@ -402,7 +402,7 @@ type RunArgs<'a> = (&'a [Window], Option<usize>, &'a AtomicBool);
 fn with_drive<C: Packable, T: SimdRealField<Element = f64> + Copy>(
     group: &[&Scenario],
     ctrls: &[&C],
-    (windows, trace_every, stop): RunArgs<'_>,
+    (windows, trace_thin, stop): RunArgs<'_>,
 ) -> Option<Vec<RunMetrics>> {
     if let Some(a) = &group[0].actuator {
         debug_assert_eq!(group.len(), 1);
@@ -413,7 +413,7 @@ fn with_drive<C: Packable, T: SimdRealField<Element = f64> + Copy>(
             drive: a,
             reference: group[0].reference,
         };
-        let pack = Pack::new(group, ctrls, lp, windows, trace_every);
+        let pack = Pack::new(group, ctrls, lp, windows, trace_thin);
         return pack_loop::<f64, C, Actuator, { JOINED_STATES + 1 }>(pack, stop);
     }
     // One pack of T::LANES lanes (two side by side measured slower on AVX-512: register
@@ -438,7 +438,7 @@ fn with_drive<C: Packable, T: SimdRealField<Element = f64> + Copy>(
         drive: &Ideal,
         reference: gather(|l| scs[l].reference),
     };
-    let pack = Pack::new(&scs, &full, lp, windows, trace_every);
+    let pack = Pack::new(&scs, &full, lp, windows, trace_thin);
     let mut out = pack_loop::<T, C, Ideal, { JOINED_STATES }>(pack, stop)?;
     out.truncate(group.len());
     Some(out)
@@ -473,7 +473,7 @@ where
         ctrls: &[&C],
         lp: ClosedLoop<'a, C::Lanes<T>, D, T>,
         windows: &[Window],
-        trace_every: Option<usize>,
+        trace_thin: Option<usize>,
     ) -> Self {
         let lanes = T::LANES;
         debug_assert_eq!(scs.len(), lanes);
@@ -484,7 +484,7 @@ where
             noise: scs.iter().map(|s| NoiseSource::new(&s.noise)).collect(),
             sinks: scs
                 .iter()
-                .map(|s| MetricsSink::new(s, windows, trace_every))
+                .map(|s| MetricsSink::new(s, windows, trace_thin))
                 .collect(),
             per_sample: scs.iter().map(|s| s.steps_per_noise_sample()).collect(),
             every: scs.iter().map(|s| s.record_every).collect(),

@@ -141,9 +141,9 @@ crate::schema! {
         /// largest |u| [N].
         u_peak: f64 = 0.0 => required,
         /// RMS of the delivered force [N].
-        applied_rms: f64 = 0.0 => required,
+        delivered_rms: f64 = 0.0 => required,
         /// largest |delivered force| [N].
-        applied_peak: f64 = 0.0 => required,
+        delivered_peak: f64 = 0.0 => required,
         /// share of samples in which an actuator limit binds [%] (0 without one).
         limited_pct: f64 = 0.0 => required,
     }
@@ -154,7 +154,7 @@ crate::schema! {
 pub fn effort_metrics(
     time: &[f64],
     u: &[f64],
-    u_applied: &[f64],
+    delivered: &[f64],
     limited: &[bool],
     t_from: f64,
     t_to: f64,
@@ -165,21 +165,21 @@ pub fn effort_metrics(
         time,
         &[
             ("u", u.len()),
-            ("u_applied", u_applied.len()),
+            ("delivered", delivered.len()),
             ("actuator_limited", limited.len()),
         ],
     )?;
     all_finite("time", time)?;
     all_finite("u", u)?;
-    all_finite("u_applied", u_applied)?;
+    all_finite("delivered", delivered)?;
     let (mut n, mut u2, mut a2, mut lim) = (0usize, 0.0, 0.0, 0usize);
     let (mut u_peak, mut a_peak) = (0.0f64, 0.0f64);
     for i in (0..time.len()).filter(|&i| time[i] >= t_from && time[i] <= t_to) {
         n += 1;
         u2 += u[i] * u[i];
-        a2 += u_applied[i] * u_applied[i];
+        a2 += delivered[i] * delivered[i];
         u_peak = u_peak.max(u[i].abs());
-        a_peak = a_peak.max(u_applied[i].abs());
+        a_peak = a_peak.max(delivered[i].abs());
         lim += usize::from(limited[i]);
     }
     if n == 0 {
@@ -189,8 +189,8 @@ pub fn effort_metrics(
     Ok(Effort {
         u_rms: libm::sqrt(u2 / nf),
         u_peak,
-        applied_rms: libm::sqrt(a2 / nf),
-        applied_peak: a_peak,
+        delivered_rms: libm::sqrt(a2 / nf),
+        delivered_peak: a_peak,
         limited_pct: 100.0 * lim as f64 / nf,
     })
 }
@@ -280,7 +280,7 @@ impl RunningMetrics {
     /// Takes one sample at time `t` [s] if it lies in the window: the clipped and raw contact
     /// force [N], the commanded and delivered force [N], and whether the actuator limited it.
     #[inline]
-    pub fn push(&mut self, t: f64, force: f64, raw: f64, u: f64, applied: f64, limited: bool) {
+    pub fn push(&mut self, t: f64, force: f64, raw: f64, u: f64, delivered: f64, limited: bool) {
         if !self.window.contains(t) {
             return;
         }
@@ -296,9 +296,9 @@ impl RunningMetrics {
         self.err2 += e * e;
         self.iae += e.abs() * self.sample_time;
         self.u2 += u * u;
-        self.a2 += applied * applied;
+        self.a2 += delivered * delivered;
         self.u_peak = self.u_peak.max(u.abs());
-        self.a_peak = self.a_peak.max(applied.abs());
+        self.a_peak = self.a_peak.max(delivered.abs());
         self.limited += usize::from(limited);
     }
 
@@ -326,8 +326,8 @@ impl RunningMetrics {
             Effort {
                 u_rms: libm::sqrt(self.u2 / nf),
                 u_peak: self.u_peak,
-                applied_rms: libm::sqrt(self.a2 / nf),
-                applied_peak: self.a_peak,
+                delivered_rms: libm::sqrt(self.a2 / nf),
+                delivered_peak: self.a_peak,
                 limited_pct: 100.0 * self.limited as f64 / nf,
             },
         ))

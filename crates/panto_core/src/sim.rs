@@ -311,7 +311,7 @@ pub struct SimResult {
     /// Commanded uplift u [N].
     pub u: Vec<f64>,
     /// Force the actuator delivers: rho u + f, after its limits if it has any [N].
-    pub u_applied: Vec<f64>,
+    pub delivered: Vec<f64>,
     /// A limit of the actuator (saturation or rate) binds.
     pub actuator_limited: Vec<bool>,
     /// Loss of effectiveness rho.
@@ -334,7 +334,7 @@ impl SimResult {
             contact_force: Vec::with_capacity(n),
             contact_force_raw: Vec::with_capacity(n),
             u: Vec::with_capacity(n),
-            u_applied: Vec::with_capacity(n),
+            delivered: Vec::with_capacity(n),
             actuator_limited: Vec::with_capacity(n),
             rho: Vec::with_capacity(n),
             bias: Vec::with_capacity(n),
@@ -400,7 +400,7 @@ pub struct RunMetrics {
     pub windows: Vec<Result<(Metrics, Effort), CoreError>>,
     /// Time of the first step whose state was not finite or out of bounds [s].
     pub diverged_at: Option<f64>,
-    /// Every `trace_every`-th recorded sample, when a trace was asked for.
+    /// Every `trace_thin`-th recorded sample, when a trace was asked for.
     pub trace: Option<SimResult>,
 }
 
@@ -408,16 +408,16 @@ pub struct RunMetrics {
 /// recording would keep: every `record_every` steps), or None once `stop` is set. Memory does
 /// not grow with the run's length.
 ///
-/// With `trace_every = Some(m)` it also keeps every m-th recorded sample (a trace decimated
+/// With `trace_thin = Some(m)` it also keeps every m-th recorded sample (a trace decimated
 /// m times more than the recording), for the caller to write away.
 pub fn simulate_metrics_until(
     sc: &Scenario,
     windows: &[Window],
-    trace_every: Option<usize>,
+    trace_thin: Option<usize>,
     stop: &AtomicBool,
 ) -> Result<Option<RunMetrics>, CoreError> {
-    check_metrics_run(sc, windows, trace_every)?;
-    let mut sink = MetricsSink::new(sc, windows, trace_every);
+    check_metrics_run(sc, windows, trace_thin)?;
+    let mut sink = MetricsSink::new(sc, windows, trace_thin);
     Ok(match drive_loop(sc, &mut sink, stop) {
         Outcome::Stopped => None,
         ended => Some(sink.finish(ended.diverged_at())),
@@ -428,13 +428,13 @@ pub fn simulate_metrics_until(
 pub(crate) fn check_metrics_run(
     sc: &Scenario,
     windows: &[Window],
-    trace_every: Option<usize>,
+    trace_thin: Option<usize>,
 ) -> Result<(), CoreError> {
     sc.validate()?;
     for w in windows {
         w.validate().map_err(|e| e.within("window"))?;
     }
-    if trace_every == Some(0) {
+    if trace_thin == Some(0) {
         return Err(CoreError::new("every", 0.0, Rule::AtLeast { limit: 1.0 }).within("record"));
     }
     Ok(())
@@ -463,7 +463,7 @@ impl Sink for SimResult {
         self.contact_force.push(s.raw.max(0.0));
         self.contact_force_raw.push(s.raw);
         self.u.push(s.stage.u);
-        self.u_applied.push(s.stage.delivered.force);
+        self.delivered.push(s.stage.delivered.force);
         self.actuator_limited.push(s.stage.delivered.limited);
         self.rho.push(s.stage.rho);
         self.bias.push(s.stage.f);
@@ -482,15 +482,15 @@ pub(crate) struct MetricsSink {
 }
 
 impl MetricsSink {
-    /// For a validated scenario and windows, `trace_every` >= 1 if given.
-    pub(crate) fn new(sc: &Scenario, windows: &[Window], trace_every: Option<usize>) -> Self {
+    /// For a validated scenario and windows, `trace_thin` >= 1 if given.
+    pub(crate) fn new(sc: &Scenario, windows: &[Window], trace_thin: Option<usize>) -> Self {
         let sample_time = sc.record_every as f64 * sc.dt;
         MetricsSink {
             windows: windows
                 .iter()
                 .map(|w| RunningMetrics::new(*w, sc.reference, sample_time))
                 .collect(),
-            trace: trace_every.map(|m| {
+            trace: trace_thin.map(|m| {
                 (
                     m,
                     0usize,

@@ -262,7 +262,7 @@ fn streamed_metrics_are_those_of_the_recorded_run() {
         let want_e = effort_metrics(
             &rec.time,
             &rec.u,
-            &rec.u_applied,
+            &rec.delivered,
             &rec.actuator_limited,
             w.t_from,
             w.t_to,

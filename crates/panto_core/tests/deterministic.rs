@@ -23,7 +23,7 @@ fn all_channels(out: &SimResult) -> impl Iterator<Item = f64> + '_ {
         &out.states,
         &out.contact_force,
         &out.u,
-        &out.u_applied,
+        &out.delivered,
         &out.omega,
         &out.controller_states,
     ]

@@ -50,7 +50,7 @@ fn channels(r: &FeResult) -> Vec<(&'static str, u64)> {
         ("wire_at_contact", bits(&r.wire_at_contact)),
         ("support_uplift", bits(&r.support_uplift)),
         ("command", bits(&r.command)),
-        ("applied", bits(&r.applied)),
+        ("delivered", bits(&r.delivered)),
         (
             "slack_droppers",
             channel_hash(r.slack_droppers.iter().map(|&s| u64::from(s))),
@@ -237,12 +237,12 @@ fn the_golden_passages_exercise_what_they_are_named_for() {
     assert!(slack.refactorisations > 0);
     // The adaptive FTC's demand falls below the actuator's u_min: it saturates there (the
     // lag approaches 0 N).
-    assert!(run(3).applied.iter().any(|&a| a < 1e-9));
+    assert!(run(3).delivered.iter().any(|&a| a < 1e-9));
     for i in [3, 4] {
         let r = run(i);
         assert!(r.command.iter().all(|c| c.is_finite()));
         // The actuator never delivers beyond its limits, and the head leaves the wire.
-        assert!(r.applied.iter().all(|&a| (0.0..=140.0).contains(&a)));
+        assert!(r.delivered.iter().all(|&a| (0.0..=140.0).contains(&a)));
         assert!(r.contact_force.contains(&0.0));
     }
 }

@@ -50,8 +50,8 @@ fn values(m: &Metrics, e: &Effort) -> Vec<(&'static str, f64)> {
         ("iae", m.iae),
         ("u_rms", e.u_rms),
         ("u_peak", e.u_peak),
-        ("applied_rms", e.applied_rms),
-        ("applied_peak", e.applied_peak),
+        ("delivered_rms", e.delivered_rms),
+        ("delivered_peak", e.delivered_peak),
         ("limited_pct", e.limited_pct),
     ]
 }

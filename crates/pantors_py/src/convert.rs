@@ -473,7 +473,7 @@ pub fn result_dict<'py>(py: Python<'py>, out: SimResult) -> PyResult<Bound<'py, 
     d.set_item("contact_force", out.contact_force.into_pyarray(py))?;
     d.set_item("contact_force_raw", out.contact_force_raw.into_pyarray(py))?;
     d.set_item("u", out.u.into_pyarray(py))?;
-    d.set_item("u_applied", out.u_applied.into_pyarray(py))?;
+    d.set_item("delivered", out.delivered.into_pyarray(py))?;
     d.set_item("actuator_limited", out.actuator_limited.into_pyarray(py))?;
     d.set_item("rho", out.rho.into_pyarray(py))?;
     d.set_item("bias", out.bias.into_pyarray(py))?;

@@ -239,7 +239,7 @@ pub fn fe_simulate<'py>(
         out.support_uplift.into_pyarray(py).reshape([n, supports])?,
     )?;
     d.set_item("command", out.command.into_pyarray(py))?;
-    d.set_item("applied", out.applied.into_pyarray(py))?;
+    d.set_item("delivered", out.delivered.into_pyarray(py))?;
     d.set_item("slack_droppers", out.slack_droppers.into_pyarray(py))?;
     d.set_item("energy", out.energy.into_pyarray(py))?;
     d.set_item("work", out.work.into_pyarray(py))?;

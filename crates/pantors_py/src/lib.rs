@@ -282,16 +282,16 @@ mod _core {
     /// trace is kept): per spec a dict {"diverged_at", "windows": [metrics dict, or None for a
     /// window with no samples]}. `windows` is a list of (t_from, t_to) [s]. On Ctrl-C the
     /// KeyboardInterrupt carries `.partial_results` (None where a run did not finish).
-    /// With `trace_every` = m, each dict also holds "trace": every m-th recorded sample, as
+    /// With `trace_thin` = m, each dict also holds "trace": every m-th recorded sample, as
     /// `simulate` returns them.
     #[pyfunction]
-    #[pyo3(signature = (specs, windows, workers, trace_every=None))]
+    #[pyo3(signature = (specs, windows, workers, trace_thin=None))]
     fn batch_metrics<'py>(
         py: Python<'py>,
         specs: &Bound<'py, PyAny>,
         windows: &Bound<'py, PyAny>,
         workers: &Bound<'py, PyAny>,
-        trace_every: Option<&Bound<'py, PyAny>>,
+        trace_thin: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Vec<Bound<'py, PyAny>>> {
         let scenarios = batch_specs(py, specs)?;
         let pairs: Vec<(f64, f64)> = arg(windows, "windows")?;
@@ -300,7 +300,7 @@ mod _core {
             .map(|(t_from, t_to)| panto_core::metrics::Window { t_from, t_to })
             .collect();
         let n = batch_workers(py, workers, scenarios.len())?;
-        let every: Option<usize> = trace_every.map(|m| arg(m, "record.every")).transpose()?;
+        let every: Option<usize> = trace_thin.map(|m| arg(m, "record.every")).transpose()?;
         let (outs, signal) = run_interruptibly(py, |stop| {
             panto_core::batch::batch_metrics_until(&scenarios, &windows, every, n, stop)
         })?;
@@ -371,7 +371,7 @@ mod _core {
         py: Python<'py>,
         time: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
-        u_applied: &Bound<'py, PyAny>,
+        delivered: &Bound<'py, PyAny>,
         actuator_limited: &Bound<'py, PyAny>,
         t_from: &Bound<'py, PyAny>,
         t_to: &Bound<'py, PyAny>,
@@ -379,7 +379,7 @@ mod _core {
         let e = panto_core::metrics::effort_metrics(
             &float_vec(time, "time")?,
             &float_vec(u, "u")?,
-            &float_vec(u_applied, "u_applied")?,
+            &float_vec(delivered, "delivered")?,
             &convert::bool_vec(actuator_limited, "actuator_limited")?,
             arg(t_from, "t_from")?,
             arg(t_to, "t_to")?,

@@ -140,9 +140,10 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
     rep.add_argument("--seeds", type=int, default=50, help="noise seeds of the spread (median, "
                      "5-95 %%) beside the seed's tables (default 50; 0: none)")
-    rep.add_argument("--catenary", choices=("lumped", "fe"), default="lumped",
-                     help="the paper's lumped spring (default), or the finite-element catenary "
-                     "(simple 55 m, 10 spans) with the fault moved into the run")
+    rep.add_argument("--catenary", default="lumped", metavar="lumped|fe|FILE",
+                     help="the catenary: the paper's lumped one (default), or a finite-element "
+                     "one with the fault moved into the run: 'fe' (the bundled simple_55m, 10 "
+                     "spans), a bundled name or a catenary TOML file")
     rep.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     mc = sub.add_parser("montecarlo", help="the paper scenario over many noise seeds (and "
                         "optionally random plants) for the adaptive FTC and the baselines")
@@ -388,13 +389,16 @@ def _run(args: argparse.Namespace) -> int:
             print(f"  wrote {f}")
         return 0
 
-    if args.command == "reproduce" and args.catenary == "fe":
+    if args.command == "reproduce" and args.catenary != "lumped":
         from ..fe.reproduce import FE_FAULT_TIME, markdown_table, reproduce_fe
 
-        print("pantors reproduce --catenary fe: 4 passages of the FE catenary (adaptive FTC, "
+        print(f"pantors reproduce --catenary {args.catenary}: 4 passages of the FE catenary "
+              "(adaptive FTC, "
               f"passive, fixed LMI gain, PI), the paper's fault from {FE_FAULT_TIME:g} s ...",
               flush=True)
-        fe_out = reproduce_fe(args.out, seed=args.seed, progress=not args.no_progress)
+        catenary = "simple_55m" if args.catenary == "fe" else args.catenary
+        fe_out = reproduce_fe(args.out, seed=args.seed, progress=not args.no_progress,
+                              catenary=catenary)
         print(markdown_table(fe_out.rows))
         print(f"wrote {len(fe_out.files)} files to {args.out}/ in {fe_out.seconds:.1f} s:")
         for f in fe_out.files:

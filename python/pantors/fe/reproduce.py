@@ -129,8 +129,8 @@ def _plot_command(results: dict[str, fe.RunResult], x_fault: float, x_start: flo
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(10, 3.8))
-    traces = [(name, res.position, res.applied) for name, res in results.items()
-              if res.applied is not None]
+    traces = [(name, res.position, res.delivered) for name, res in results.items()
+              if res.delivered is not None]
     for name, x, values in traces:
         ax.plot(x, values, lw=0.7, label=name)
     fitted = plots.fit_past_start(ax, traces, x_start)
@@ -149,7 +149,7 @@ def _plot_command(results: dict[str, fe.RunResult], x_fault: float, x_start: flo
 
 
 def reproduce_fe(out: Path, seed: int = 0, progress: bool = True,
-                 catenary: fe.DataSet | str | Path = "simple_55m",
+                 catenary: fe.FeCatenary | fe.DataSet | str | Path = "simple_55m",
                  run_settings: str | Path = "en50318",
                  t_fault: float = FE_FAULT_TIME) -> FeReproduction:
     """Runs the four controllers over the catenary; writes ``metrics_fe.md``,

@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import _checks as check
 from .. import _core
-from ..errors import InputError
+from ..errors import InputError, deprecated
 from .catenary_model import FeCatenary
 from .data import DataSet, blaming, plain
 
@@ -87,7 +87,7 @@ class RunResult:
             record stops there).
         command: an active pantograph's command u held over the step to each record [N],
             (N,) (``simulate_scenario``; None for the others).
-        applied: what its faulty actuator delivered over that step, rho u + f [N], (N,).
+        delivered: what its faulty actuator delivered over that step, rho u + f [N], (N,).
     """
 
     time: Array
@@ -102,7 +102,7 @@ class RunResult:
     steps: int
     diverged_at: float | None = None
     command: Array | None = None
-    applied: Array | None = None
+    delivered: Array | None = None
 
     @classmethod
     def from_core(cls, raw: Mapping[str, Any]) -> RunResult:
@@ -116,8 +116,14 @@ class RunResult:
                    refactorisations=int(raw["refactorisations"]), steps=int(raw["steps"]),
                    diverged_at=None if raw.get("diverged_at") is None
                    else float(raw["diverged_at"]),
-                   **{k: np.asarray(raw[k], dtype=np.float64) for k in ("command", "applied")
+                   **{k: np.asarray(raw[k], dtype=np.float64) for k in ("command", "delivered")
                       if k in raw and np.isfinite(np.asarray(raw[k], dtype=np.float64)).any()})
+
+    @property
+    def applied(self) -> Array | None:
+        """Deprecated: ``delivered``."""
+        deprecated("RunResult.applied", "RunResult.delivered")
+        return self.delivered
 
     def __len__(self) -> int:
         return int(self.time.shape[0])

@@ -12,7 +12,7 @@ from .. import _checks as check
 from .. import _core
 from .._schema import EffortFields, MetricsFields
 from .._spec import SimResultSpec
-from ..errors import InputError, require
+from ..errors import InputError, deprecated, require
 from .plant import AUGMENTED_STATE_NAMES
 
 if TYPE_CHECKING:
@@ -33,6 +33,18 @@ class Metrics(EffortFields, MetricsFields):
     t_from: float
     t_to: float
 
+    @property
+    def applied_rms(self) -> float:
+        """Deprecated: ``delivered_rms``."""
+        deprecated("Metrics.applied_rms", "Metrics.delivered_rms")
+        return self.delivered_rms
+
+    @property
+    def applied_peak(self) -> float:
+        """Deprecated: ``delivered_peak``."""
+        deprecated("Metrics.applied_peak", "Metrics.delivered_peak")
+        return self.delivered_peak
+
     def as_dict(self) -> dict[str, float]:
         """The fields as a plain dict."""
         return dict(self.__dict__)
@@ -44,7 +56,7 @@ class Metrics(EffortFields, MetricsFields):
                 f"mean+3std {self.stat_max:.4g} N, loss of contact "
                 f"{self.loss_of_contact_pct:.3g} %, rms error {self.rms_error:.4g} N, "
                 f"iae {self.iae:.4g} N s; u rms {self.u_rms:.4g} N, peak {self.u_peak:.4g} N; "
-                f"delivered rms {self.applied_rms:.4g} N, peak {self.applied_peak:.4g} N, "
+                f"delivered rms {self.delivered_rms:.4g} N, peak {self.delivered_peak:.4g} N, "
                 f"actuator limited {self.limited_pct:.3g} %)")
 
 
@@ -58,7 +70,7 @@ class SimResult:
         contact_force: max(C x, 0) [N], (N,).
         contact_force_raw: C x [N] (negative = contact would be lost), (N,).
         u: commanded uplift [N], (N,).
-        u_applied: force the actuator delivers [N], (N,): rho u + f, after the scenario's
+        delivered: force the actuator delivers [N], (N,): rho u + f, after the scenario's
             ``Actuator`` limits if it has one.
         actuator_limited: a limit of the actuator (saturation or rate) binds, (N,) bool.
         rho: loss of effectiveness, (N,).
@@ -75,7 +87,7 @@ class SimResult:
     contact_force: Array
     contact_force_raw: Array
     u: Array
-    u_applied: Array
+    delivered: Array
     actuator_limited: NDArray[np.bool_]
     rho: Array
     bias: Array
@@ -87,13 +99,19 @@ class SimResult:
     diverged_at: float | None
     scenario: Scenario
 
+    @property
+    def u_applied(self) -> Array:
+        """Deprecated: ``delivered``."""
+        deprecated("SimResult.u_applied", "SimResult.delivered")
+        return self.delivered
+
     @classmethod
     def from_core(cls, raw: SimResultSpec, scenario: Scenario) -> SimResult:
         """Wraps the dict of arrays the Rust core returns."""
         ctrl = np.asarray(raw["controller_states"])
         return cls(
             time=raw["time"], states=raw["states"], contact_force=raw["contact_force"],
-            contact_force_raw=raw["contact_force_raw"], u=raw["u"], u_applied=raw["u_applied"],
+            contact_force_raw=raw["contact_force_raw"], u=raw["u"], delivered=raw["delivered"],
             actuator_limited=raw["actuator_limited"],
             rho=raw["rho"], bias=raw["bias"], omega=raw["omega"], k1_hat=ctrl[:, :5],
             k4_hat=ctrl[:, 5], k5_hat=ctrl[:, 6], diverged=raw["diverged_at"] is not None,
@@ -157,7 +175,7 @@ class SimResult:
         force_values = self.contact_force_filtered if filtered else self.contact_force
         force = _core.metrics(self.time, force_values, self.contact_force_raw,
                               self.scenario.reference, start, end)
-        effort = _core.effort(self.time, self.u, self.u_applied, self.actuator_limited, start,
+        effort = _core.effort(self.time, self.u, self.delivered, self.actuator_limited, start,
                               end)
         return Metrics(t_from=start, t_to=end, **force, **effort)
 
@@ -219,7 +237,7 @@ class SimResult:
         cols: dict[str, NDArray[Any]] = {
             n: self.states[:, i] for i, n in enumerate(AUGMENTED_STATE_NAMES)}
         cols.update(contact_force=self.contact_force, contact_force_raw=self.contact_force_raw,
-                    u=self.u, u_applied=self.u_applied, actuator_limited=self.actuator_limited,
+                    u=self.u, delivered=self.delivered, actuator_limited=self.actuator_limited,
                     rho=self.rho, bias=self.bias,
                     omega1=self.omega[:, 0], omega2=self.omega[:, 1], k4_hat=self.k4_hat,
                     k5_hat=self.k5_hat)
@@ -228,15 +246,15 @@ class SimResult:
         return pd.DataFrame(cols, index=pd.Index(self.time, name="time"))
 
     def to_control(self) -> Any:
-        """A ``control.TimeResponseData`` with labelled states, inputs [u, u_applied, omega1,
+        """A ``control.TimeResponseData`` with labelled states, inputs [u, delivered, omega1,
         omega2] and outputs [contact_force, contact_force_raw] (needs python-control)."""
         control = require("control", "control", "SimResult.to_control")
 
-        inputs = np.vstack([self.u, self.u_applied, self.omega[:, 0], self.omega[:, 1]])
+        inputs = np.vstack([self.u, self.delivered, self.omega[:, 0], self.omega[:, 1]])
         outputs = np.vstack([self.contact_force, self.contact_force_raw])
         return control.TimeResponseData(
             self.time, outputs, self.states.T, inputs,
             output_labels=["contact_force", "contact_force_raw"],
             state_labels=list(AUGMENTED_STATE_NAMES),
-            input_labels=["u", "u_applied", "omega1", "omega2"],
+            input_labels=["u", "delivered", "omega1", "omega2"],
             title="pantors simulation", sysname="pantograph")

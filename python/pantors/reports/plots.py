@@ -231,17 +231,17 @@ def plot_effort(results: Mapping[str, SimResult], path: Path | str | None = None
     for ax, (name, res) in zip(axes[:, 0], results.items(), strict=True):
         keep = res.time >= t_min
         t = res.time[keep]
-        traces = [("u commanded", t, res.u[keep]), ("delivered", t, res.u_applied[keep])]
+        traces = [("u commanded", t, res.u[keep]), ("delivered", t, res.delivered[keep])]
         ax.plot(t, res.u[keep], lw=0.5, color="tab:orange", label="u commanded")
-        ax.plot(t, res.u_applied[keep], lw=0.6, color="tab:blue", label="delivered")
+        ax.plot(t, res.delivered[keep], lw=0.6, color="tab:blue", label="delivered")
         act = res.scenario.actuator
         if act is not None:
             ax.axhline(act.u_max, color="tab:red", ls="--", lw=1.0,
                        label=f"actuator limits {act.u_min:g} and {act.u_max:g} N")
             ax.axhline(act.u_min, color="tab:red", ls="--", lw=1.0)
             # The axes fit the limits and what is delivered; a command beyond is flagged.
-            lo = min(act.u_min, float(np.nanmin(res.u_applied[keep])))
-            hi = max(act.u_max, float(np.nanmax(res.u_applied[keep])))
+            lo = min(act.u_min, float(np.nanmin(res.delivered[keep])))
+            hi = max(act.u_max, float(np.nanmax(res.delivered[keep])))
             ax.set_ylim(lo - 0.2 * (hi - lo), hi + 0.2 * (hi - lo))
         flag_off_scale(ax, traces, "N")
         ax.set_title(name, fontsize=10)
@@ -287,7 +287,7 @@ def plot_adaptive(res: SimResult, path: Path | str | None = None,
 UNITS: dict[str, str] = {
     "mean": "N", "std": "N", "min": "N", "max": "N", "stat_max": "N", "stat_min": "N",
     "loss_of_contact_pct": "%", "rms_error": "N", "iae": "N s", "samples": "-",
-    "u_rms": "N", "u_peak": "N", "applied_rms": "N", "applied_peak": "N", "limited_pct": "%",
+    "u_rms": "N", "u_peak": "N", "delivered_rms": "N", "delivered_peak": "N", "limited_pct": "%",
     "reference": "N", "t_end": "s", "dt": "s",
     "params.m1": "kg", "params.b1": "N s/m", "params.k1": "N/m", "params.m2": "kg",
     "params.b2": "N s/m", "params.kc0": "N/m", "params.kc1": "N/m", "params.bc0": "N s/m",

@@ -28,7 +28,7 @@ POST_FAULT = (15.0, 20.0)
 #: PI baseline: u = 100 N + 0.5 e + 5 chi (a hand-tuned, well-damped PI on the contact force).
 PI_BASELINE = PI(kp=0.5, ki=5.0, u0=100.0)
 METRIC_COLUMNS = ("mean", "std", "min", "max", "stat_min", "stat_max", "loss_of_contact_pct",
-                  "rms_error", "u_rms", "u_peak", "applied_rms", "applied_peak", "limited_pct")
+                  "rms_error", "u_rms", "u_peak", "delivered_rms", "delivered_peak", "limited_pct")
 #: The variant's actuator: +/-300 N, 2 kN/s, 10 ms lag (Actuator.realistic; README says why).
 REALISTIC_ACTUATOR = Actuator.realistic()
 #: Noise seeds of the seed spread published beside the single-seed tables (``--seeds``).

@@ -21,7 +21,7 @@ from .study import batch_metrics, monte_carlo
 
 #: Metrics summarised across runs.
 SUMMARY_FIELDS = ("mean", "std", "stat_min", "stat_max", "loss_of_contact_pct", "rms_error",
-                  "u_rms", "applied_rms", "limited_pct")
+                  "u_rms", "delivered_rms", "limited_pct")
 
 
 @dataclass(frozen=True)

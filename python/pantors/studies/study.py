@@ -20,7 +20,7 @@ import operator
 import os
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
-from dataclasses import dataclass
+from dataclasses import InitVar, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +30,7 @@ from .. import _checks as check
 from .. import _core
 from .._schema import EffortFields, MetricsFields
 from .._spec import ScenarioSpec
-from ..errors import BatchInterrupted, InputError, batch_warnings
+from ..errors import BatchInterrupted, InputError, batch_warnings, deprecated
 from ..model.scenario import Scenario
 from ..model.simulate import MAX_WORKERS, default_workers
 
@@ -112,14 +112,14 @@ def _row(labels: Labels, raw: dict[str, Any], columns: list[tuple[str, ...]]) ->
 
 
 def run_chunk(specs: list[Any], pairs: list[tuple[float, float]], workers: int,
-              trace_every: int | None = None) -> list[Any]:
+              trace_thin: int | None = None) -> list[Any]:
     """One chunk in the core: what an executor's worker runs (plain data in and out, so it
     pickles to processes and Dask workers)."""
-    return _core.batch_metrics(specs, pairs, workers, trace_every)
+    return _core.batch_metrics(specs, pairs, workers, trace_thin)
 
 
 #: The channels a trace may hold (those of ``SimResult``, as the core returns them).
-TRACE_CHANNELS = ("time", "states", "contact_force", "contact_force_raw", "u", "u_applied",
+TRACE_CHANNELS = ("time", "states", "contact_force", "contact_force_raw", "u", "delivered",
                   "actuator_limited", "rho", "bias", "omega", "controller_states")
 
 
@@ -131,21 +131,33 @@ class Traces:
     Attributes:
         path: the HDF5 file; scenario i goes to group ``runs/<i>`` (zero-padded to 9 digits),
             with one dataset per channel and the labels and ``diverged_at`` as attributes.
-        channels: which of ``TRACE_CHANNELS``.
-        every: keep every this many recorded samples (decimation on top of `record_every`).
+        channels: which of ``TRACE_CHANNELS`` (``u_applied``, the delivered force's old
+            name, is read as ``delivered``, deprecated).
+        thin: keep every this many of the scenario's recorded samples (a run records every
+            ``record_every`` steps; its trace keeps every ``thin``-th of those).
+        every: the old name of `thin` (constructor only; deprecated).
     """
 
     path: Path | str
-    channels: tuple[str, ...] = ("time", "contact_force", "u_applied")
-    every: int = 1
+    channels: tuple[str, ...] = ("time", "contact_force", "delivered")
+    thin: int = 1
+    every: InitVar[int | None] = None
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "channels", tuple(self.channels))
+    def __post_init__(self, every: int | None) -> None:
+        channels = []
         for i, c in enumerate(self.channels):
+            if c == "u_applied":
+                deprecated("the trace channel u_applied", "delivered")
+                c = "delivered"
             if c not in TRACE_CHANNELS:
                 raise InputError(f"record.channels[{i}]", c, f"record.channels[{i}] must be one "
                                  f"of {', '.join(TRACE_CHANNELS)}, got {c!r}")
-        object.__setattr__(self, "every", check.integer("record.every", self.every, 1))
+            channels.append(c)
+        object.__setattr__(self, "channels", tuple(channels))
+        if every is not None:
+            deprecated("Traces(every=...)", "Traces(thin=...)")
+            object.__setattr__(self, "thin", every)
+        object.__setattr__(self, "thin", check.integer("record.thin", self.thin, 1))
 
 
 class _TraceWriter:
@@ -336,7 +348,7 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
     if record is not None and not isinstance(record, Traces):
         raise InputError("record", record, f"record must be a Traces, got {type(record).__name__}")
     writer = None if record is None else _TraceWriter(record)
-    trace_every = None if record is None else record.every
+    trace_thin = None if record is None else record.thin
     ckpt = None if checkpoint is None else _Checkpoint(
         Path(checkpoint), {"windows": [names, pairs], "chunk": size})
     total = len(scenarios) if hasattr(scenarios, "__len__") else None  # type: ignore[arg-type]
@@ -402,7 +414,7 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
                     continue
                 if executor is None:
                     try:
-                        raws = run_chunk(specs, pairs, n_workers, trace_every)
+                        raws = run_chunk(specs, pairs, n_workers, trace_thin)
                     except KeyboardInterrupt as exc:
                         partial = getattr(exc, "partial_results", [])
                         done = [None if raw is None else _row(lab, raw, columns)
@@ -413,7 +425,7 @@ def batch_metrics(scenarios: Iterable[object], window: Windows, *, workers: int 
                     # Keep a bounded number of chunks in flight: memory stays flat.
                     pending.append((index, digest, labels,
                                     executor.submit(run_chunk, specs, pairs, n_workers,
-                                                    trace_every)))
+                                                    trace_thin)))
                     if len(pending) >= 2 * n_workers:
                         i, d, lab, fut = pending.pop(0)
                         finish(i, d, lab, fut.result())

@@ -399,7 +399,7 @@ pub(crate) struct Firmware<'a> {
     /// The command held over the step [N].
     pub(crate) command: f64,
     /// What the actuator delivered over the step [N].
-    pub(crate) applied: f64,
+    pub(crate) delivered: f64,
     /// The actuator's force state [N] (NaN without an actuator).
     actuator_force: f64,
     /// A limit bound at the step's start.
@@ -420,7 +420,7 @@ impl<'a> Firmware<'a> {
             state: spec.initial_state(),
             chi: 0.0,
             command: spec.reference,
-            applied: spec.reference,
+            delivered: spec.reference,
             actuator_force: spec
                 .actuator
                 .map_or(f64::NAN, |ac| ac.saturate(spec.reference).0),
@@ -445,7 +445,7 @@ impl<'a> Firmware<'a> {
         let hold = self.limited && self.anti_windup();
         self.command = self.spec.command(&mut self.state, t, dt, &xbar, hold);
         let (rho, f) = self.spec.fault.at(k as f64 * dt);
-        (self.applied, self.limited) =
+        (self.delivered, self.limited) =
             self.spec
                 .actuate(rho * self.command + f, &mut self.actuator_force, dt);
         self.hold_chi = self.limited && self.anti_windup();
@@ -454,7 +454,7 @@ impl<'a> Firmware<'a> {
         }
         let mut drive = DVector::zeros(m.u.len());
         drive[0] = self.aero.head;
-        drive[1] = self.applied + self.aero.frame;
+        drive[1] = self.delivered + self.aero.frame;
         drive
     }
 

@@ -106,7 +106,7 @@ pub struct FeResult {
     /// others).
     pub command: Vec<f64>,
     /// What its faulty actuator delivered over that step, rho u + f [N] (NaN for the others).
-    pub applied: Vec<f64>,
+    pub delivered: Vec<f64>,
     /// Droppers slack at each record.
     pub slack_droppers: Vec<u32>,
     /// Kinetic plus strain energy of the catenary's motion [J] (exact while every dropper is
@@ -142,7 +142,7 @@ pub(crate) struct FeSample<'a> {
     pub(crate) wire: f64,
     /// An active pantograph's command and delivered force [N] (NaN for the others).
     pub(crate) command: f64,
-    pub(crate) applied: f64,
+    pub(crate) delivered: f64,
     /// Reduced index of the contact wire's height at each support (None: an anchor).
     supports: &'a [Option<usize>],
     /// The catenary's displacements.
@@ -175,7 +175,7 @@ impl FeSink for FeResult {
         self.head.push(s.head);
         self.wire_at_contact.push(s.wire);
         self.command.push(s.command);
-        self.applied.push(s.applied);
+        self.delivered.push(s.delivered);
         self.support_uplift.extend(s.support_uplift());
         self.slack_droppers.push(s.slack);
         if let Some(e) = s.energy {
@@ -571,12 +571,12 @@ impl<'a> FeSim<'a> {
 
     /// The state now, as recorded.
     pub(crate) fn sample(&self) -> FeSample<'_> {
-        let (head, command, applied) = match &self.rider {
+        let (head, command, delivered) = match &self.rider {
             Rider::Force(_) => (f64::NAN, f64::NAN, f64::NAN),
             Rider::Chain(c) => (
                 c.chain.head(),
                 c.firmware.as_ref().map_or(f64::NAN, |f| f.command),
-                c.firmware.as_ref().map_or(f64::NAN, |f| f.applied),
+                c.firmware.as_ref().map_or(f64::NAN, |f| f.delivered),
             ),
         };
         FeSample {
@@ -586,7 +586,7 @@ impl<'a> FeSim<'a> {
             head,
             wire: self.wire,
             command,
-            applied,
+            delivered,
             supports: &self.supports,
             u: &self.catenary.u,
             slack: self.slack.iter().filter(|s| **s).count() as u32,

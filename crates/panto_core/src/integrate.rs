@@ -1,8 +1,83 @@
 //! Classic fixed-step fourth-order Runge-Kutta, generic over the scalar: f64 in the simulator,
 //! f32 on a microcontroller, and nalgebra's `SimdRealField` lane types (several scenarios per
-//! step) alike.
+//! step) alike. The stages are written once ([`rk4_stages`]); how a stage's `y + k h` and the
+//! final sum are computed is the arithmetic's ([`Rk4Arithmetic`]): [`Plain`] (nalgebra's
+//! operations, a multiply and an add) for one value, the lane kernel's fused per-lane loops
+//! for a pack (`crate::fused`'s rule).
 
 use nalgebra::{SVector, SimdRealField};
+
+/// Which stage after the first a right-hand side is asked for: at t + h/2 (k2, k3) or at
+/// t + h (k4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rk4Stage {
+    /// At t + h/2.
+    Half,
+    /// At t + h.
+    Full,
+}
+
+/// How RK4's combinations are computed.
+pub trait Rk4Arithmetic<T: SimdRealField + Copy, const N: usize> {
+    /// y + k h.
+    fn axpy(y: &SVector<T, N>, k: &SVector<T, N>, h: T) -> SVector<T, N>;
+    /// y + (k1 + 2 (k2 + k3) + k4) h / 6, summed as (k1 + (k2 + k3) 2) + k4.
+    fn combine(y: &SVector<T, N>, ks: [&SVector<T, N>; 4], h: T) -> SVector<T, N>;
+}
+
+/// nalgebra's whole-vector operations: a multiply and an add (no fused multiply-add), so one
+/// f64 keeps `simulate`'s bits and an f32 target needs no FMA unit.
+#[derive(Debug, Clone, Copy)]
+pub struct Plain;
+
+impl<T: SimdRealField + Copy, const N: usize> Rk4Arithmetic<T, N> for Plain {
+    #[inline(always)]
+    fn axpy(y: &SVector<T, N>, k: &SVector<T, N>, h: T) -> SVector<T, N> {
+        y + k * h
+    }
+
+    #[inline(always)]
+    fn combine(y: &SVector<T, N>, ks: [&SVector<T, N>; 4], h: T) -> SVector<T, N> {
+        let [k1, k2, k3, k4] = ks;
+        let two = nalgebra::convert::<f64, T>(2.0);
+        let sixth = h / nalgebra::convert::<f64, T>(6.0);
+        y + (k1 + (k2 + k3) * two + k4) * sixth
+    }
+}
+
+/// A right-hand side evaluated at a stage's time (the caller knows t). A closure is one; the
+/// lane kernel passes a struct whose `eval` is inlined into its AVX-512 / AVX2 clones (a
+/// closure's body is not, and would run without those features).
+pub trait Rk4Rhs<T: SimdRealField + Copy, const N: usize> {
+    /// dy/dt at the stage's time.
+    fn eval(&mut self, stage: Rk4Stage, y: &SVector<T, N>) -> SVector<T, N>;
+}
+
+impl<T, const N: usize, F> Rk4Rhs<T, N> for F
+where
+    T: SimdRealField + Copy,
+    F: FnMut(Rk4Stage, &SVector<T, N>) -> SVector<T, N>,
+{
+    #[inline(always)]
+    fn eval(&mut self, stage: Rk4Stage, y: &SVector<T, N>) -> SVector<T, N> {
+        self(stage, y)
+    }
+}
+
+/// One RK4 step of step size h from y, the first stage k1 = f(t, y) given.
+#[inline(always)]
+pub fn rk4_stages<A: Rk4Arithmetic<T, N>, T: SimdRealField + Copy, const N: usize>(
+    h: T,
+    y: &SVector<T, N>,
+    k1: &SVector<T, N>,
+    mut f: impl Rk4Rhs<T, N>,
+) -> SVector<T, N> {
+    let half = nalgebra::convert::<f64, T>(0.5) * h;
+    let k2 = f.eval(Rk4Stage::Half, &A::axpy(y, k1, half));
+    let k3 = f.eval(Rk4Stage::Half, &A::axpy(y, &k2, half));
+    let k4 = f.eval(Rk4Stage::Full, &A::axpy(y, &k3, h));
+    A::combine(y, [k1, &k2, &k3, &k4], h)
+}
 
 /// One RK4 step of dy/dt = f(t, y) from (t, y) over h, with stages at t, t + h/2, t + h/2, t + h.
 #[inline(always)]
@@ -16,8 +91,8 @@ pub fn rk4_step<T: SimdRealField + Copy, const N: usize>(
     rk4_step_from_k1(t, h, y, &k1, f)
 }
 
-/// The same step when the first stage k1 = f(t, y) is already known (the simulation evaluates
-/// it anyway to record u, rho and f at t).
+/// The same step when the first stage k1 = f(t, y) is already known (a loop evaluates it
+/// anyway to record u, rho and f at t), in [`Plain`] arithmetic.
 #[inline(always)]
 pub fn rk4_step_from_k1<T: SimdRealField + Copy, const N: usize>(
     t: T,
@@ -27,10 +102,13 @@ pub fn rk4_step_from_k1<T: SimdRealField + Copy, const N: usize>(
     mut f: impl FnMut(T, &SVector<T, N>) -> SVector<T, N>,
 ) -> SVector<T, N> {
     let half = nalgebra::convert::<f64, T>(0.5) * h;
-    let two = nalgebra::convert::<f64, T>(2.0);
-    let sixth = h / nalgebra::convert::<f64, T>(6.0);
-    let k2 = f(t + half, &(y + k1 * half));
-    let k3 = f(t + half, &(y + k2 * half));
-    let k4 = f(t + h, &(y + k3 * h));
-    y + (k1 + (k2 + k3) * two + k4) * sixth
+    rk4_stages::<Plain, T, N>(
+        h,
+        y,
+        k1,
+        |stage: Rk4Stage, yy: &SVector<T, N>| match stage {
+            Rk4Stage::Half => f(t + half, yy),
+            Rk4Stage::Full => f(t + h, yy),
+        },
+    )
 }

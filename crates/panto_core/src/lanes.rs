@@ -21,7 +21,7 @@
 //!   time (multiversion), so the wheel runs on any x86-64.
 
 use alloc::vec::Vec;
-use core::sync::atomic::{AtomicBool, Ordering};
+use core::sync::atomic::AtomicBool;
 
 use multiversion::multiversion;
 use nalgebra::{SVector, SimdBool, SimdRealField, SimdValue};
@@ -31,12 +31,13 @@ use crate::actuator::{Actuator, Delivered};
 use crate::control::adaptive::AdaptiveFtc;
 use crate::control::{CONTROLLER_STATES, Controller, Decay, FixedGain, PI, Passive, gather};
 use crate::fault::{FaultProfile, PiecewiseCursor};
+use crate::integrate::Rk4Arithmetic;
 use crate::metrics::Window;
 use crate::noise::{AeroForces, NoiseSource};
 use crate::plant::{Plant, PlantCoefficients, plant_part};
 use crate::sim::{
-    ClosedLoop, ControllerSpec, Drive, Ideal, JOINED_STATES, MetricsSink, RunMetrics,
-    STOP_CHECK_STEPS, Sample, Scenario, Sink, Stage, TimeTerms,
+    ClosedLoop, ControllerSpec, Drive, Ideal, JOINED_STATES, MetricsSink, RunMetrics, Sample,
+    Scenario, Sink, Stage, Stepped, TimeTerms, drive,
 };
 
 /// Scenarios per pack by default: 8 f64 lanes fill one AVX-512 register or two AVX2 ones.
@@ -568,23 +569,11 @@ where
         }
     }
 
-    /// y += (k1 + 2 k2 + 2 k3 + k4) dt / 6, then masks the lanes that diverged at step k.
+    /// Takes step k's new state and masks the lanes that diverged at it.
     #[inline(always)]
-    fn finish_step(&mut self, k: usize, dt: f64, ks: [&SVector<T, N>; 4]) {
-        let sixth = dt / 6.0;
-        let [k1, k2, k3, k4] = ks;
+    fn accept_state(&mut self, k: usize, dt: f64, new: SVector<T, N>) -> bool {
+        self.y = new;
         let y = &mut self.y;
-        // Lane by lane, element by element: LLVM then vectorises over the (contiguous) lanes,
-        // where element-major loops got gathers across the elements.
-        for l in 0..T::LANES {
-            for i in 0..N {
-                let v = (k1[i].extract(l)
-                    + (k2[i].extract(l) + k3[i].extract(l)) * 2.0
-                    + k4[i].extract(l))
-                .mul_add(sixth, y[i].extract(l));
-                y[i].replace(l, v);
-            }
-        }
         // Sane lanes: every value finite (v * 0 is NaN otherwise) and |x1|, |x2| in bounds,
         // tested for all lanes at once; only a lane that just failed is looked at.
         let mut probe = T::zero();
@@ -611,6 +600,7 @@ where
                 }
             }
         }
+        self.alive_mask != 0
     }
 
     fn finish(self) -> impl Iterator<Item = RunMetrics> {
@@ -621,7 +611,8 @@ where
     }
 }
 
-/// A pack's loop: RK4 in rk4_step_from_k1's order of operations, over the lanes of one pack.
+/// A pack's loop: the one loop ([`drive`]) over the lanes of one pack, compiled for AVX-512
+/// and for AVX2 (picked at run time).
 #[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
 fn pack_loop<T, C, D, const N: usize>(
     mut pack: Pack<'_, T, C, D, N>,
@@ -632,54 +623,86 @@ where
     C: Packable,
     D: Drive<T>,
 {
-    let n = pack.clock.steps;
-    let dt = pack.clock.dt;
-    let (t_half, t_dt) = (T::splat(0.5 * dt), T::splat(dt));
-    for k in 0..=n {
-        if k % STOP_CHECK_STEPS == 0 && stop.load(Ordering::Relaxed) {
-            return None;
-        }
-        let t = k as f64 * dt;
-        let (t_mid, t_end) = (t + 0.5 * dt, t + dt);
-        let terms = pack.start_step(k, t, dt);
-        let (k1, stage) = pack.lp.derivative(t, &pack.y, &terms[0], pack.w);
-        pack.record(k, t, &stage);
-        if k == n {
-            break;
-        }
-        let lp = &pack.lp;
-        let k2 = lp
-            .derivative(t_mid, &axpy(&pack.y, &k1, t_half), &terms[1], pack.w)
-            .0;
-        let k3 = lp
-            .derivative(t_mid, &axpy(&pack.y, &k2, t_half), &terms[1], pack.w)
-            .0;
-        let k4 = lp
-            .derivative(t_end, &axpy(&pack.y, &k3, t_dt), &terms[2], pack.w)
-            .0;
-        pack.finish_step(k, dt, [&k1, &k2, &k3, &k4]);
-        if pack.alive_mask == 0 {
-            break;
-        }
+    let (n, dt) = (pack.clock.steps, pack.clock.dt);
+    if !drive(&mut pack, n, dt, stop) {
+        return None;
     }
     Some(pack.finish().collect())
 }
 
-/// y + k h, element by element (rk4_step_from_k1's y + k * h).
-#[inline(always)]
-fn axpy<T: SimdRealField<Element = f64> + Copy, const N: usize>(
-    y: &SVector<T, N>,
-    k: &SVector<T, N>,
-    h: T,
-) -> SVector<T, N> {
-    let mut r = *y;
-    for l in 0..T::LANES {
-        let h = h.extract(l);
-        for i in 0..N {
-            r[i].replace(l, k[i].extract(l).mul_add(h, y[i].extract(l)));
-        }
+impl<T, C, D, const N: usize> Stepped<T, N> for Pack<'_, T, C, D, N>
+where
+    T: SimdRealField<Element = f64> + Copy,
+    C: Packable,
+    D: Drive<T>,
+{
+    type Arithmetic = LaneMajor;
+
+    #[inline(always)]
+    fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms<T>; 3] {
+        Pack::start_step(self, k, t, dt)
     }
-    r
+
+    #[inline(always)]
+    fn derivative(
+        &self,
+        t: f64,
+        y: &SVector<T, N>,
+        terms: &TimeTerms<T>,
+    ) -> (SVector<T, N>, Stage<T>) {
+        self.lp.derivative(t, y, terms, self.w)
+    }
+
+    #[inline(always)]
+    fn state(&self) -> &SVector<T, N> {
+        &self.y
+    }
+
+    #[inline(always)]
+    fn record(&mut self, k: usize, t: f64, stage: &Stage<T>) {
+        Pack::record(self, k, t, stage)
+    }
+
+    #[inline(always)]
+    fn accept(&mut self, k: usize, dt: f64, y: SVector<T, N>) -> bool {
+        self.accept_state(k, dt, y)
+    }
+}
+
+/// RK4's combinations lane by lane, element by element, each a fused multiply-add
+/// (`crate::fused`'s rule for lanes): LLVM then vectorises over the (contiguous) lanes, where
+/// element-major loops got gathers across the elements.
+struct LaneMajor;
+
+impl<T: SimdRealField<Element = f64> + Copy, const N: usize> Rk4Arithmetic<T, N> for LaneMajor {
+    #[inline(always)]
+    fn axpy(y: &SVector<T, N>, k: &SVector<T, N>, h: T) -> SVector<T, N> {
+        let mut r = *y;
+        for l in 0..T::LANES {
+            let h = h.extract(l);
+            for i in 0..N {
+                r[i].replace(l, k[i].extract(l).mul_add(h, y[i].extract(l)));
+            }
+        }
+        r
+    }
+
+    #[inline(always)]
+    fn combine(y: &SVector<T, N>, ks: [&SVector<T, N>; 4], h: T) -> SVector<T, N> {
+        let [k1, k2, k3, k4] = ks;
+        let mut r = *y;
+        for l in 0..T::LANES {
+            let sixth = h.extract(l) / 6.0;
+            for i in 0..N {
+                let v = (k1[i].extract(l)
+                    + (k2[i].extract(l) + k3[i].extract(l)) * 2.0
+                    + k4[i].extract(l))
+                .mul_add(sixth, y[i].extract(l));
+                r[i].replace(l, v);
+            }
+        }
+        r
+    }
 }
 
 /// Hands lane l's sample at time t [s] to its sink.

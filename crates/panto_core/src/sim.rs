@@ -8,11 +8,11 @@ use nalgebra::{SVector, SimdRealField};
 
 use crate::actuator::{Actuator, Delivered};
 use crate::control::adaptive::AdaptiveFtc;
-use crate::control::{CONTROLLER_STATES, Controller, FixedGain, Measurement, PI, Passive};
+use crate::control::{CONTROLLER_STATES, Controller, Decay, FixedGain, Measurement, PI, Passive};
 use crate::error::{CoreError, Rule, all_finite, non_negative, positive};
 use crate::fault::FaultProfile;
 use crate::fused::mul_add;
-use crate::integrate::rk4_step_from_k1;
+use crate::integrate::{Plain, Rk4Arithmetic, Rk4Rhs, Rk4Stage, rk4_stages};
 use crate::metrics::{Effort, Metrics, RunningMetrics, Window};
 use crate::noise::{AeroForces, Noise, NoiseSource};
 use crate::params::PantographParams;
@@ -701,95 +701,225 @@ impl<T: SimdRealField + Copy, C: Controller<T>, D: Drive<T>> ClosedLoop<'_, C, D
     }
 }
 
-/// The loop, monomorphised per controller and drive so the step has no dynamic dispatch.
+/// What the one loop ([`drive`]) steps: one run (f64) or a pack of lanes (the lane kernel).
+/// Each says how it draws its noise and evaluates the time-only terms, records, and takes a
+/// step's new state; the stages, the stop flag and the order are the driver's.
+pub(crate) trait Stepped<T: SimdRealField<Element = f64> + Copy, const N: usize> {
+    /// How RK4 combines stages: [`Plain`] for one run (`simulate`'s bits), fused per lane for
+    /// a pack.
+    type Arithmetic: Rk4Arithmetic<T, N>;
+    /// Draws the noise due at step k (time t [s]) and returns the time-only terms at t,
+    /// t + dt/2 and t + dt.
+    fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms<T>; 3];
+    /// The joined derivative at t [s] under the step's noise, and what the stage commanded.
+    fn derivative(
+        &self,
+        t: f64,
+        y: &SVector<T, N>,
+        terms: &TimeTerms<T>,
+    ) -> (SVector<T, N>, Stage<T>);
+    /// The joined state.
+    fn state(&self) -> &SVector<T, N>;
+    /// Hands the samples due at step k (time t [s], first stage `stage`) to the sinks.
+    fn record(&mut self, k: usize, t: f64, stage: &Stage<T>);
+    /// Takes step k's new state; false when nothing is left to integrate (it diverged).
+    fn accept(&mut self, k: usize, dt: f64, y: SVector<T, N>) -> bool;
+}
+
+/// The one loop: n RK4 steps of dt [s] from t = 0, recording the first stage of each step
+/// (and the state after the last), checking the stop flag every [`STOP_CHECK_STEPS`] steps.
+/// False if it stopped on the flag.
+#[inline(always)]
+pub(crate) fn drive<T, const N: usize, L>(l: &mut L, n: usize, dt: f64, stop: &AtomicBool) -> bool
+where
+    T: SimdRealField<Element = f64> + Copy,
+    L: Stepped<T, N>,
+{
+    let h = T::splat(dt);
+    for k in 0..=n {
+        if k % STOP_CHECK_STEPS == 0 && stop.load(Ordering::Relaxed) {
+            return false;
+        }
+        let t = k as f64 * dt;
+        let terms = l.start_step(k, t, dt);
+        // The first RK4 stage is also what the record needs (u, rho, f at t).
+        let (k1, stage) = l.derivative(t, l.state(), &terms[0]);
+        l.record(k, t, &stage);
+        if k == n {
+            break;
+        }
+        let rhs = StageRhs {
+            l: &*l,
+            times: (t + 0.5 * dt, t + dt),
+            terms: &terms,
+        };
+        let y = rk4_stages::<L::Arithmetic, T, N>(h, l.state(), &k1, rhs);
+        if !l.accept(k, dt, y) {
+            break;
+        }
+    }
+    true
+}
+
+/// The later stages of [`drive`]'s step: the loop's derivative at t + dt/2 or t + dt [s].
+struct StageRhs<'a, L, T> {
+    l: &'a L,
+    times: (f64, f64),
+    terms: &'a [TimeTerms<T>; 3],
+}
+
+impl<T, const N: usize, L> Rk4Rhs<T, N> for StageRhs<'_, L, T>
+where
+    T: SimdRealField<Element = f64> + Copy,
+    L: Stepped<T, N>,
+{
+    #[inline(always)]
+    fn eval(&mut self, stage: Rk4Stage, y: &SVector<T, N>) -> SVector<T, N> {
+        match stage {
+            Rk4Stage::Half => self.l.derivative(self.times.0, y, &self.terms[1]).0,
+            Rk4Stage::Full => self.l.derivative(self.times.1, y, &self.terms[2]).0,
+        }
+    }
+}
+
+/// One run through the loop: its closed loop, time-only terms (libm at each stage time),
+/// noise, sink and state.
+struct Single<'a, C, D, S, const N: usize> {
+    lp: ClosedLoop<'a, C, D>,
+    plant: Plant,
+    fault: &'a FaultProfile,
+    decay: Decay,
+    noise: NoiseSource,
+    per_sample: usize,
+    every: usize,
+    bound: f64,
+    sink: &'a mut S,
+    y: SVector<f64, N>,
+    w: AeroForces,
+    /// The terms at the last step's end, which the next step starts at when its time is the
+    /// same to the bit.
+    last: (f64, TimeTerms),
+    diverged_at: Option<f64>,
+}
+
+impl<C: Controller, D: Drive, S: Sink, const N: usize> Single<'_, C, D, S, N> {
+    fn terms(&self, t: f64) -> TimeTerms {
+        if t == self.last.0 {
+            return self.last.1;
+        }
+        let (rho, f) = self.fault.at(t);
+        TimeTerms {
+            catenary: self.plant.catenary(t),
+            rho,
+            f,
+            decay: self.decay.at(t),
+        }
+    }
+}
+
+impl<C: Controller, D: Drive, S: Sink, const N: usize> Stepped<f64, N> for Single<'_, C, D, S, N> {
+    type Arithmetic = Plain;
+
+    #[inline(always)]
+    fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms; 3] {
+        if k % self.per_sample == 0 {
+            self.w = self.noise.next_pair();
+        }
+        let now = self.terms(t);
+        let half = self.terms(t + 0.5 * dt);
+        let end = self.terms(t + dt);
+        self.last = (t + dt, end);
+        [now, half, end]
+    }
+
+    #[inline(always)]
+    fn derivative(
+        &self,
+        t: f64,
+        y: &SVector<f64, N>,
+        terms: &TimeTerms,
+    ) -> (SVector<f64, N>, Stage) {
+        self.lp.derivative(t, y, terms, self.w)
+    }
+
+    fn state(&self) -> &SVector<f64, N> {
+        &self.y
+    }
+
+    #[inline(always)]
+    fn record(&mut self, k: usize, t: f64, stage: &Stage) {
+        if k % self.every == 0 {
+            let x = plant_part(&self.y.fixed_rows::<5>(0).into_owned());
+            self.sink.take(&Sample {
+                t,
+                y: self.y.as_slice(),
+                raw: self.plant.contact_force_raw(&x),
+                stage,
+                aero: self.w,
+            });
+        }
+    }
+
+    #[inline(always)]
+    fn accept(&mut self, k: usize, dt: f64, y: SVector<f64, N>) -> bool {
+        self.y = y;
+        let sane =
+            y.iter().all(|v| v.is_finite()) && y[3].abs() <= self.bound && y[4].abs() <= self.bound;
+        if !sane {
+            self.diverged_at = Some((k + 1) as f64 * dt);
+        }
+        sane
+    }
+}
+
+/// One run, monomorphised per controller and drive so the step has no dynamic dispatch.
 fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
     sc: &Scenario,
     ctrl: &C,
-    drive: &D,
+    drive_: &D,
     sink: &mut S,
     stop: &AtomicBool,
 ) -> Outcome {
     debug_assert_eq!(N, D::STATES);
-    type Joined<const N: usize> = SVector<f64, N>;
     let has_force = N > ACTUATOR_FORCE;
     let plant = Plant::new(&sc.params);
-    let lp = ClosedLoop {
-        plant: *plant.coefficients(),
-        ctrl,
-        drive,
-        reference: sc.reference,
-    };
-    let fault = &sc.fault;
-    let decay = ctrl.decay();
-    let n = sc.n_steps();
-    let dt = sc.dt;
-    let every = sc.record_every;
-    let per_sample = sc.steps_per_noise_sample();
-    let bound = sc.divergence_bound;
-    let mut noise = NoiseSource::new(&sc.noise);
-
-    let mut y = Joined::<N>::zeros();
+    let mut y = SVector::<f64, N>::zeros();
     for i in 0..5 {
         y[i] = sc.x0[i];
     }
     y.fixed_rows_mut::<CONTROLLER_STATES>(5)
         .copy_from(&ctrl.initial_state());
-
-    // What depends on time alone: RK4's two middle stages share a time, so the last evaluation
-    // is kept and reused.
-    let mut last_time = f64::NAN;
-    let mut last_terms = TimeTerms::ZERO;
-    let mut eval = |t: f64, y: &Joined<N>, aero: AeroForces| -> (Joined<N>, Stage) {
-        if t != last_time {
-            let (rho, f) = fault.at(t);
-            last_terms = TimeTerms {
-                catenary: plant.catenary(t),
-                rho,
-                f,
-                decay: decay.at(t),
-            };
-            last_time = t;
-        }
-        lp.derivative(t, y, &last_terms, aero)
+    let mut single = Single {
+        lp: ClosedLoop {
+            plant: *plant.coefficients(),
+            ctrl,
+            drive: drive_,
+            reference: sc.reference,
+        },
+        plant,
+        fault: &sc.fault,
+        decay: ctrl.decay(),
+        noise: NoiseSource::new(&sc.noise),
+        per_sample: sc.steps_per_noise_sample(),
+        every: sc.record_every,
+        bound: sc.divergence_bound,
+        sink,
+        y,
+        w: AeroForces::default(),
+        last: (f64::NAN, TimeTerms::ZERO),
+        diverged_at: None,
     };
-
     // A dynamic actuator starts at what it is asked for at t = 0 (within its limits).
     if let Some(a) = sc.actuator.filter(|a| has_force && a.is_dynamic()) {
-        let demand = eval(0.0, &y, AeroForces::default()).1.demand();
-        y[ACTUATOR_FORCE] = a.saturate(demand).0;
+        let terms = single.terms(0.0);
+        let demand = single.derivative(0.0, &single.y, &terms).1.demand();
+        single.y[ACTUATOR_FORCE] = a.saturate(demand).0;
     }
-
-    let mut w = AeroForces::default();
-    for k in 0..=n {
-        if k % STOP_CHECK_STEPS == 0 && stop.load(Ordering::Relaxed) {
-            return Outcome::Stopped;
-        }
-        let t = k as f64 * dt;
-        if k % per_sample == 0 {
-            w = noise.next_pair();
-        }
-        // The first RK4 stage is also what the record needs (u, rho, f at t).
-        let (k1, stage) = eval(t, &y, w);
-        if k % every == 0 {
-            let x = plant_part(&y.fixed_rows::<5>(0).into_owned());
-            sink.take(&Sample {
-                t,
-                y: y.as_slice(),
-                raw: plant.contact_force_raw(&x),
-                stage: &stage,
-                aero: w,
-            });
-        }
-        if k == n {
-            break;
-        }
-        y = rk4_step_from_k1(t, dt, &y, &k1, |tt, yy| eval(tt, yy, w).0);
-        let sane = y.iter().all(|v| v.is_finite()) && y[3].abs() <= bound && y[4].abs() <= bound;
-        if !sane {
-            return Outcome::Diverged {
-                at: (k + 1) as f64 * dt,
-            };
-        }
+    if !drive(&mut single, sc.n_steps(), sc.dt, stop) {
+        return Outcome::Stopped;
     }
-    Outcome::Finished
+    match single.diverged_at {
+        Some(at) => Outcome::Diverged { at },
+        None => Outcome::Finished,
+    }
 }

@@ -7,6 +7,7 @@ from typing import Any, final
 import numpy as np
 from numpy.typing import NDArray
 
+from pantors._schema import FeRunSpec
 from pantors._spec import (
     ActuatorSpec,
     AdaptiveFtcSpec,
@@ -74,7 +75,7 @@ def fe_elasticity(
     catenary: FeCatenarySpec, positions: list[float], force: float
 ) -> NDArray[np.float64]: ...
 def fe_simulate(
-    catenary: FeCatenarySpec, pantograph: dict[str, Any], run: dict[str, Any]
+    catenary: FeCatenarySpec, pantograph: dict[str, Any], run: FeRunSpec
 ) -> dict[str, Any]: ...
 def simulate_batch(specs: list[ScenarioSpec], workers: int) -> list[SimResultSpec]: ...
 def batch_metrics(

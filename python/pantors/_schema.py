@@ -310,3 +310,49 @@ class SteadyArmFields(Record):
 
     mass: float
     stiffness: float
+
+
+class FeRunSpec(TypedDict):
+    """The spec of FeRun."""
+
+    speed: float
+    dt: float
+    contact_stiffness: float
+    start: float
+    distance: float
+    record_every: int
+    energy: bool
+
+
+@dataclass(frozen=True)
+class FeRunFields(Record):
+    """How a passage goes: speed, step, contact and stretch, SI units.
+
+    Attributes:
+        speed: train speed [m/s].
+        dt: time step [s].
+        contact_stiffness: penalty stiffness of the contact [N/m].
+        start: pantograph position at t = 0 [m].
+        distance: distance run [m].
+        record_every: record every this many steps.
+        energy: record the catenary's energy and the work done on it (one more pass over the
+            matrices a record).
+    """
+
+    _kinds: ClassVar[dict[str, str]] = {
+        "speed": "f64",
+        "dt": "f64",
+        "contact_stiffness": "f64",
+        "start": "f64",
+        "distance": "f64",
+        "record_every": "usize",
+        "energy": "bool",
+    }
+
+    speed: float
+    dt: float
+    contact_stiffness: float
+    start: float
+    distance: float
+    record_every: int
+    energy: bool = False

@@ -8,6 +8,7 @@ import pytest
 import pantors as pt
 from pantors import _core, codegen
 from pantors.model.results import Metrics
+from pantors.studies.study import METRIC_NAMES
 
 #: The package's class of each record the core describes.
 CLASSES = {"PantographParams": pt.PantographParams, "Noise": pt.Noise,
@@ -20,7 +21,8 @@ def test_the_generated_module_is_current():
 
 def test_the_tables_cover_the_records():
     assert [t["name"] for t in _core.schemas()] == [
-        "PantographParams", "Noise", "Actuator", "Metrics", "Effort", "WireSpec", "SteadyArm"]
+        "PantographParams", "Noise", "Actuator", "Metrics", "Effort", "WireSpec", "SteadyArm",
+        "FeRun"]
 
 
 @pytest.mark.parametrize("name", sorted(CLASSES))
@@ -46,7 +48,7 @@ def test_each_class_has_the_core_fields_and_defaults(name):
 def test_metrics_are_the_core_metrics_then_effort_then_the_window():
     core = [f["name"] for t in _core.schemas()[3:5] for f in t["fields"]]
     assert [f.name for f in dataclasses.fields(Metrics)] == [*core, "t_from", "t_to"]
-    assert list(pt.studies.study.METRIC_NAMES) == core
+    assert list(METRIC_NAMES) == core
 
 
 def test_a_wrong_length_array_is_refused_by_name():

@@ -10,11 +10,11 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    actuator_from, as_dict, controller_from, core_err, fault_from, flag, float_vec, get,
-    input_error, item, noise_from, params_from, sub,
+    actuator_from, as_dict, controller_from, core_err, fault_from, float_vec, get, input_error,
+    item, noise_from, params_from, sub,
 };
 use crate::interrupt::run_interruptibly;
-use crate::schema::read;
+use crate::schema::{read, read_lenient};
 
 fn has(d: &Bound<'_, PyDict>, key: &str) -> PyResult<bool> {
     Ok(d.get_item(key)?.is_some())
@@ -134,16 +134,7 @@ pub fn pantograph_from(d: &Bound<'_, PyDict>) -> PyResult<Pantograph> {
 }
 
 fn run_from(d: &Bound<'_, PyDict>) -> PyResult<FeRun> {
-    let c = "run";
-    Ok(FeRun {
-        speed: item(d, c, "speed")?,
-        dt: item(d, c, "dt")?,
-        contact_stiffness: item(d, c, "contact_stiffness")?,
-        start: item(d, c, "start")?,
-        distance: item(d, c, "distance")?,
-        record_every: item(d, c, "record_every")?,
-        energy: d.get_item("energy")?.is_some() && flag(d, c, "energy")?,
-    })
+    read_lenient(d, "run")
 }
 
 /// The catenary at rest: node x, wire heights, dropper lengths and tensions, supports.

@@ -7,35 +7,54 @@ use pyo3::types::{PyDict, PyList};
 
 use crate::convert::{core_err, flag, float_vec, get, item, optional, path, refuse_len};
 
-/// Reads a record's fields from a spec dict; a refusal names `ctx.field`.
+/// Reads a record's fields from a spec dict; a refusal names `ctx.field`. With `optional`
+/// (a data file's table), a field the record does not require keeps its default when the
+/// dict leaves it out.
 pub struct DictReader<'a, 'py> {
     dict: &'a Bound<'py, PyDict>,
     ctx: &'a str,
+    optional: &'static [Field],
+}
+
+impl DictReader<'_, '_> {
+    /// True when `name` is left out and may be.
+    fn keeps_default(&self, name: &str) -> PyResult<bool> {
+        let optional = self.optional.iter().any(|f| f.name == name && !f.required);
+        Ok(optional && self.dict.get_item(name)?.is_none())
+    }
+}
+
+/// Reads one field unless it keeps its default.
+macro_rules! field {
+    ($self:ident, $name:ident, $read:expr) => {{
+        if !$self.keeps_default($name)? {
+            $read;
+        }
+        Ok(())
+    }};
 }
 
 impl Visitor for DictReader<'_, '_> {
     type Error = PyErr;
     fn f64(&mut self, name: &'static str, value: &mut f64) -> PyResult<()> {
-        *value = item(self.dict, self.ctx, name)?;
-        Ok(())
+        field!(self, name, *value = item(self.dict, self.ctx, name)?)
     }
     fn bool(&mut self, name: &'static str, value: &mut bool) -> PyResult<()> {
-        *value = flag(self.dict, self.ctx, name)?;
-        Ok(())
+        field!(self, name, *value = flag(self.dict, self.ctx, name)?)
     }
     fn u64(&mut self, name: &'static str, value: &mut u64) -> PyResult<()> {
-        *value = item(self.dict, self.ctx, name)?;
-        Ok(())
+        field!(self, name, *value = item(self.dict, self.ctx, name)?)
     }
     fn usize(&mut self, name: &'static str, value: &mut usize) -> PyResult<()> {
-        *value = item(self.dict, self.ctx, name)?;
-        Ok(())
+        field!(self, name, *value = item(self.dict, self.ctx, name)?)
     }
     fn option_f64(&mut self, name: &'static str, value: &mut Option<f64>) -> PyResult<()> {
-        *value = optional(self.dict, self.ctx, name)?;
-        Ok(())
+        field!(self, name, *value = optional(self.dict, self.ctx, name)?)
     }
     fn f64s(&mut self, name: &'static str, value: &mut [f64]) -> PyResult<()> {
+        if self.keeps_default(name)? {
+            return Ok(());
+        }
         let field = path(self.ctx, name);
         let v = get(self.dict, self.ctx, name)?;
         let read = float_vec(&v, &field)?;
@@ -74,10 +93,27 @@ impl Visitor for DictWriter<'_, '_> {
     }
 }
 
-/// A record read from the spec dict kept at `ctx` (`params`), not yet validated.
+/// A record read from the spec dict kept at `ctx` (`params`), not yet validated: every field
+/// must be there (the package's dataclasses hand every one over).
 pub fn read<S: Schema>(dict: &Bound<'_, PyDict>, ctx: &str) -> PyResult<S> {
     let mut record = S::default();
-    record.visit(&mut DictReader { dict, ctx })?;
+    record.visit(&mut DictReader {
+        dict,
+        ctx,
+        optional: &[],
+    })?;
+    Ok(record)
+}
+
+/// The same, for a data file's table: a field the record does not require may be left out
+/// and keeps its default.
+pub fn read_lenient<S: Schema>(dict: &Bound<'_, PyDict>, ctx: &str) -> PyResult<S> {
+    let mut record = S::default();
+    record.visit(&mut DictReader {
+        dict,
+        ctx,
+        optional: S::FIELDS,
+    })?;
     Ok(record)
 }
 
@@ -138,7 +174,7 @@ fn table<'py, S: Schema + Clone>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>
 /// The tables of every record the core describes, in the order `pantors.codegen` writes them.
 #[pyfunction]
 pub fn schemas(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
-    use panto_core::fe::{SteadyArm, WireSpec};
+    use panto_core::fe::{FeRun, SteadyArm, WireSpec};
     use panto_core::metrics::{Effort, Metrics};
     use panto_core::{Actuator, Noise, PantographParams};
     Ok(vec![
@@ -149,5 +185,6 @@ pub fn schemas(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
         table::<Effort>(py)?,
         table::<WireSpec>(py)?,
         table::<SteadyArm>(py)?,
+        table::<FeRun>(py)?,
     ])
 }

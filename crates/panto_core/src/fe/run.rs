@@ -30,36 +30,44 @@ const MAX_PASSES: usize = 12;
 /// Most steps a run may take.
 pub const MAX_FE_STEPS: f64 = 5.0e7;
 
-/// How a run goes.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FeRun {
-    /// Train speed [m/s].
-    pub speed: f64,
-    /// Time step [s].
-    pub dt: f64,
-    /// Penalty stiffness of the contact [N/m].
-    pub contact_stiffness: f64,
-    /// Pantograph position at t = 0 [m].
-    pub start: f64,
-    /// Distance run [m].
-    pub distance: f64,
-    /// Record every this many steps.
-    pub record_every: usize,
-    /// Record the catenary's energy and the work done on it (one more pass over the matrices
-    /// a record).
-    pub energy: bool,
+crate::schema! {
+    /// How a passage goes: speed, step, contact and stretch, SI units.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct FeRun {
+        /// train speed [m/s].
+        speed: f64 = 250.0 / 3.6 => required,
+        /// time step [s].
+        dt: f64 = 2e-4 => required,
+        /// penalty stiffness of the contact [N/m].
+        contact_stiffness: f64 = 50_000.0 => required,
+        /// pantograph position at t = 0 [m].
+        start: f64 = 0.0 => required,
+        /// distance run [m].
+        distance: f64 = 100.0 => required,
+        /// record every this many steps.
+        record_every: usize = 1 => required,
+        /// record the catenary's energy and the work done on it (one more pass over the
+        /// matrices a record).
+        energy: bool = false,
+    }
 }
 
 impl FeRun {
+    /// Checks the run against the catenary it runs on; the steps it takes. Errors name the
+    /// run's fields, located in `run`.
     fn validate(&self, spec: &CatenarySpec) -> Result<usize, CoreError> {
-        positive("run.speed", self.speed)?;
-        positive("run.dt", self.dt)?;
-        positive("run.contact_stiffness", self.contact_stiffness)?;
-        non_negative("run.start", self.start)?;
-        positive("run.distance", self.distance)?;
+        self.check(spec).map_err(|e| e.within("run"))
+    }
+
+    fn check(&self, spec: &CatenarySpec) -> Result<usize, CoreError> {
+        positive("speed", self.speed)?;
+        positive("dt", self.dt)?;
+        positive("contact_stiffness", self.contact_stiffness)?;
+        non_negative("start", self.start)?;
+        positive("distance", self.distance)?;
         if self.start + self.distance > spec.length() {
             return Err(CoreError::new(
-                "run.distance",
+                "distance",
                 self.distance,
                 Rule::AtMost {
                     limit: spec.length() - self.start,
@@ -68,7 +76,7 @@ impl FeRun {
         }
         if self.record_every < 1 {
             return Err(CoreError::new(
-                "run.record_every",
+                "record_every",
                 0.0,
                 Rule::AtLeast { limit: 1.0 },
             ));
@@ -76,7 +84,7 @@ impl FeRun {
         let steps = self.distance / (self.speed * self.dt);
         if steps > MAX_FE_STEPS {
             return Err(CoreError::new(
-                "run.dt",
+                "dt",
                 self.dt,
                 Rule::AtLeast {
                     limit: self.distance / (self.speed * MAX_FE_STEPS),

@@ -82,6 +82,23 @@ def deprecated(old: str, new: str) -> None:
                   DeprecationWarning, stacklevel=user_stacklevel())
 
 
+class renamed:  # noqa: N801 (a descriptor, used like a property)
+    """A deprecated attribute that reads its new name (``u_applied = renamed("delivered")``),
+    with a DeprecationWarning naming it."""
+
+    def __init__(self, new: str) -> None:
+        self.new = new
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.old, self.owner = name, owner.__name__
+
+    def __get__(self, obj: Any, objtype: Any = None) -> Any:
+        if obj is None:
+            return self
+        deprecated(f"{self.owner}.{self.old}", f"{self.owner}.{self.new}")
+        return getattr(obj, self.new)
+
+
 def _internal(module: str) -> bool:
     return module in ("pantors", "dataclasses", "contextlib") or module.startswith("pantors.")
 

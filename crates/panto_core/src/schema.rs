@@ -90,39 +90,24 @@ pub trait FieldValue {
     fn accept<V: Visitor>(&mut self, name: &'static str, v: &mut V) -> Result<(), V::Error>;
 }
 
-impl FieldValue for f64 {
-    const KIND: Kind = Kind::F64;
-    fn accept<V: Visitor>(&mut self, name: &'static str, v: &mut V) -> Result<(), V::Error> {
-        v.f64(name, self)
-    }
+/// Each scalar kind goes to the visitor's method of its name.
+macro_rules! scalar_field {
+    ($($ty:ty => $kind:ident, $method:ident;)*) => {$(
+        impl FieldValue for $ty {
+            const KIND: Kind = Kind::$kind;
+            fn accept<V: Visitor>(&mut self, name: &'static str, v: &mut V) -> Result<(), V::Error> {
+                v.$method(name, self)
+            }
+        }
+    )*};
 }
 
-impl FieldValue for bool {
-    const KIND: Kind = Kind::Bool;
-    fn accept<V: Visitor>(&mut self, name: &'static str, v: &mut V) -> Result<(), V::Error> {
-        v.bool(name, self)
-    }
-}
-
-impl FieldValue for u64 {
-    const KIND: Kind = Kind::U64;
-    fn accept<V: Visitor>(&mut self, name: &'static str, v: &mut V) -> Result<(), V::Error> {
-        v.u64(name, self)
-    }
-}
-
-impl FieldValue for usize {
-    const KIND: Kind = Kind::Usize;
-    fn accept<V: Visitor>(&mut self, name: &'static str, v: &mut V) -> Result<(), V::Error> {
-        v.usize(name, self)
-    }
-}
-
-impl FieldValue for Option<f64> {
-    const KIND: Kind = Kind::OptionF64;
-    fn accept<V: Visitor>(&mut self, name: &'static str, v: &mut V) -> Result<(), V::Error> {
-        v.option_f64(name, self)
-    }
+scalar_field! {
+    f64 => F64, f64;
+    bool => Bool, bool;
+    u64 => U64, u64;
+    usize => Usize, usize;
+    Option<f64> => OptionF64, option_f64;
 }
 
 impl<const N: usize> FieldValue for [f64; N] {
@@ -255,6 +240,16 @@ mod tests {
         }
     }
 
+    /// Visitor methods that only note the name (and what they answer).
+    macro_rules! noting {
+        ($($method:ident: $ty:ty => $answer:expr;)*) => {$(
+            fn $method(&mut self, name: &'static str, _: &mut $ty) -> Result<(), ()> {
+                self.0.push(name);
+                $answer
+            }
+        )*};
+    }
+
     impl Visitor for Doubler {
         type Error = ();
         fn f64(&mut self, name: &'static str, value: &mut f64) -> Result<(), ()> {
@@ -262,26 +257,16 @@ mod tests {
             *value *= 2.0;
             Ok(())
         }
-        fn bool(&mut self, name: &'static str, _: &mut bool) -> Result<(), ()> {
-            self.0.push(name);
-            Ok(())
-        }
-        fn u64(&mut self, name: &'static str, _: &mut u64) -> Result<(), ()> {
-            self.0.push(name);
-            Ok(())
-        }
-        fn usize(&mut self, name: &'static str, _: &mut usize) -> Result<(), ()> {
-            self.0.push(name);
-            Err(())
-        }
-        fn option_f64(&mut self, name: &'static str, _: &mut Option<f64>) -> Result<(), ()> {
-            self.0.push(name);
-            Ok(())
-        }
         fn f64s(&mut self, name: &'static str, value: &mut [f64]) -> Result<(), ()> {
             self.0.push(name);
             value.iter_mut().for_each(|x| *x *= 2.0);
             Ok(())
+        }
+        noting! {
+            bool: bool => Ok(());
+            u64: u64 => Ok(());
+            usize: usize => Err(());
+            option_f64: Option<f64> => Ok(());
         }
     }
 

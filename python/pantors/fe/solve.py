@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import _checks as check
 from .. import _core
-from ..errors import InputError, deprecated
+from ..errors import InputError, renamed
 from .catenary_model import FeCatenary
 from .data import DataSet, blaming, plain
 
@@ -119,11 +119,8 @@ class RunResult:
                    **{k: np.asarray(raw[k], dtype=np.float64) for k in ("command", "delivered")
                       if k in raw and np.isfinite(np.asarray(raw[k], dtype=np.float64)).any()})
 
-    @property
-    def applied(self) -> Array | None:
-        """Deprecated: ``delivered``."""
-        deprecated("RunResult.applied", "RunResult.delivered")
-        return self.delivered
+    #: Deprecated name of the delivered force.
+    applied = renamed("delivered")
 
     def __len__(self) -> int:
         return int(self.time.shape[0])

@@ -12,7 +12,7 @@ from .. import _checks as check
 from .. import _core
 from .._schema import EffortFields, MetricsFields
 from .._spec import SimResultSpec
-from ..errors import InputError, deprecated, require
+from ..errors import InputError, renamed, require
 from .plant import AUGMENTED_STATE_NAMES
 
 if TYPE_CHECKING:
@@ -33,17 +33,9 @@ class Metrics(EffortFields, MetricsFields):
     t_from: float
     t_to: float
 
-    @property
-    def applied_rms(self) -> float:
-        """Deprecated: ``delivered_rms``."""
-        deprecated("Metrics.applied_rms", "Metrics.delivered_rms")
-        return self.delivered_rms
-
-    @property
-    def applied_peak(self) -> float:
-        """Deprecated: ``delivered_peak``."""
-        deprecated("Metrics.applied_peak", "Metrics.delivered_peak")
-        return self.delivered_peak
+    #: Deprecated names of the delivered force's RMS and peak.
+    applied_rms = renamed("delivered_rms")
+    applied_peak = renamed("delivered_peak")
 
     def as_dict(self) -> dict[str, float]:
         """The fields as a plain dict."""
@@ -99,11 +91,8 @@ class SimResult:
     diverged_at: float | None
     scenario: Scenario
 
-    @property
-    def u_applied(self) -> Array:
-        """Deprecated: ``delivered``."""
-        deprecated("SimResult.u_applied", "SimResult.delivered")
-        return self.delivered
+    #: Deprecated name of the delivered force.
+    u_applied = renamed("delivered")
 
     @classmethod
     def from_core(cls, raw: SimResultSpec, scenario: Scenario) -> SimResult:

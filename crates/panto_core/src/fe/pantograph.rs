@@ -163,8 +163,11 @@ impl Pantograph {
                 stiffness,
                 damping,
                 static_force,
-            } => validate_chain(masses, stiffness, damping, *static_force),
-            Pantograph::Force(f) => crate::error::finite("pantograph.force", *f).map(|_| ()),
+            } => validate_chain(masses, stiffness, damping, *static_force)
+                .map_err(|e| e.within("pantograph")),
+            Pantograph::Force(f) => crate::error::finite("force", *f)
+                .map(|_| ())
+                .map_err(|e| e.within("pantograph")),
             Pantograph::Active(a) => a.validate(),
         }
     }
@@ -225,18 +228,15 @@ fn validate_chain(
     static_force: f64,
 ) -> Result<(), CoreError> {
     if masses.is_empty() {
-        return Err(CoreError::new("pantograph.masses", 0.0, Rule::NotEmpty));
+        return Err(CoreError::new("masses", 0.0, Rule::NotEmpty));
     }
-    for (field, v) in [
-        ("pantograph.stiffness", stiffness),
-        ("pantograph.damping", damping),
-    ] {
+    for (field, v) in [("stiffness", stiffness), ("damping", damping)] {
         if v.len() != masses.len() {
             return Err(CoreError::new(
                 field,
                 v.len() as f64,
                 Rule::SameLength {
-                    other: "pantograph.masses",
+                    other: "masses",
                     len: masses.len(),
                 },
             ));
@@ -244,13 +244,10 @@ fn validate_chain(
     }
     for (i, &m) in masses.iter().enumerate() {
         if !(m.is_finite() && m > 0.0) {
-            return Err(CoreError::at("pantograph.masses", i, m, Rule::Positive));
+            return Err(CoreError::at("masses", i, m, Rule::Positive));
         }
     }
-    for (field, v) in [
-        ("pantograph.stiffness", stiffness),
-        ("pantograph.damping", damping),
-    ] {
+    for (field, v) in [("stiffness", stiffness), ("damping", damping)] {
         for (i, &k) in v.iter().enumerate() {
             if !(k.is_finite() && k >= 0.0) {
                 return Err(CoreError::at(field, i, k, Rule::NonNegative));
@@ -261,10 +258,10 @@ fn validate_chain(
     // last spring, to the ground, may have none).
     for (i, &k) in stiffness[..stiffness.len() - 1].iter().enumerate() {
         if k <= 0.0 {
-            return Err(CoreError::at("pantograph.stiffness", i, k, Rule::Positive));
+            return Err(CoreError::at("stiffness", i, k, Rule::Positive));
         }
     }
-    crate::error::finite("pantograph.static_force", static_force)?;
+    crate::error::finite("static_force", static_force)?;
     Ok(())
 }
 
@@ -328,7 +325,7 @@ pub(crate) struct MovingChain {
 
 /// A chain whose masses give no inverse (they are checked > 0, so only a NaN or an overflow).
 fn singular() -> CoreError {
-    CoreError::new("pantograph.masses", f64::NAN, Rule::PositiveDefinite)
+    CoreError::new("masses", f64::NAN, Rule::PositiveDefinite).within("pantograph")
 }
 
 impl MovingChain {

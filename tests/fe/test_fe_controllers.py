@@ -18,7 +18,7 @@ from pantors.model.noise import Noise
 from pantors.model.scenario import Scenario
 
 
-def _short() -> fe.DataSet:
+def _short() -> fe.FeCatenary:
     return fe.catenary("simple_55m").with_values({"n_spans": 4}, "a short line for tests")
 
 
@@ -46,6 +46,35 @@ def test_the_fault_scales_and_biases_the_command() -> None:
     before, after = res.time < 0.5 - 1e-9, res.time > 0.5 + 1e-3
     assert np.allclose(res.delivered[before], 100.0)
     assert np.allclose(res.delivered[after], 0.4 * 100.0 + 10.0)
+
+
+def test_the_record_holds_the_firmware_its_fault_noise_and_limits() -> None:
+    act = Actuator.realistic()
+    sc = Scenario.paper().replace(actuator=act, fault=FaultProfile.step(0.5, 0.4, 10.0),
+                                  noise=Noise(power=100.0, seed=3))
+    res = fe.simulate_scenario(_short(), sc, _run(80.0))
+    n = len(res)
+    assert res.states is not None and res.states.shape == (n, 5)
+    assert res.rho is not None and res.bias is not None and res.omega is not None
+    assert res.actuator_limited is not None and res.actuator_limited.dtype == np.bool_
+    assert res.controller_states is not None and res.controller_states.shape[0] == n
+    # rho and f are the fault's at each record's time; x1 is the head's height.
+    np.testing.assert_array_equal(res.rho, sc.fault.rho_at(res.time))
+    np.testing.assert_array_equal(res.bias, sc.fault.bias_at(res.time))
+    np.testing.assert_array_equal(res.states[:, 3], res.head)
+    # The noise is the scenario's stream, each sample held 0.01 s (50 steps of 2e-4 s).
+    pairs = sc.noise.samples(int(np.ceil(res.time[-1] / 0.01)) + 1)
+    held = pairs[np.minimum(((np.arange(n) - 1).clip(0)) // 50, len(pairs) - 1)]
+    np.testing.assert_array_equal(res.omega[1:], held[1:])
+    # The adaptive estimates start where the scenario's controller starts them.
+    np.testing.assert_allclose(res.controller_states[0, :5], sc.controller.k1_hat0)
+    # The realistic actuator's rate limit binds somewhere in the run (after the fault's step).
+    assert res.actuator_limited.any()
+
+
+def test_a_passive_chain_has_no_firmware_channels() -> None:
+    res = fe.simulate(_short(), fe.pantograph("en50318_2002"), _run(20.0))
+    assert res.states is None and res.rho is None and res.controller_states is None
 
 
 def test_a_limited_actuator_bounds_what_it_delivers() -> None:

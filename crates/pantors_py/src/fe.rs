@@ -231,6 +231,20 @@ pub fn fe_simulate<'py>(
     )?;
     d.set_item("command", out.command.into_pyarray(py))?;
     d.set_item("delivered", out.delivered.into_pyarray(py))?;
+    // An active pantograph's firmware, per record (no rows for the others).
+    let rows = if out.rho.is_empty() { 0 } else { n };
+    let states = panto_core::control::CONTROLLER_STATES;
+    d.set_item("states", out.states.into_pyarray(py).reshape([rows, 5])?)?;
+    d.set_item("rho", out.rho.into_pyarray(py))?;
+    d.set_item("bias", out.bias.into_pyarray(py))?;
+    d.set_item("omega", out.omega.into_pyarray(py).reshape([rows, 2])?)?;
+    d.set_item("actuator_limited", out.actuator_limited.into_pyarray(py))?;
+    d.set_item(
+        "controller_states",
+        out.controller_states
+            .into_pyarray(py)
+            .reshape([rows, states])?,
+    )?;
     d.set_item("slack_droppers", out.slack_droppers.into_pyarray(py))?;
     d.set_item("energy", out.energy.into_pyarray(py))?;
     d.set_item("work", out.work.into_pyarray(py))?;

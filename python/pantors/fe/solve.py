@@ -66,6 +66,18 @@ class StaticResult:
     support_x: Array
 
 
+#: The channels of an active pantograph's firmware in a passage's record.
+FIRMWARE_CHANNELS = ("states", "rho", "bias", "omega", "actuator_limited", "controller_states")
+
+
+def _firmware_channels(raw: Mapping[str, Any]) -> dict[str, Any]:
+    """The firmware channels of a raw record, or none (a passive chain, a moving force)."""
+    rho = raw.get("rho")
+    if rho is None or len(rho) == 0:
+        return {}
+    return {k: np.asarray(raw[k]) for k in FIRMWARE_CHANNELS}
+
+
 @dataclass(frozen=True, eq=False)
 class RunResult:
     """A pantograph's passage, N records.
@@ -88,6 +100,16 @@ class RunResult:
         command: an active pantograph's command u held over the step to each record [N],
             (N,) (``simulate_scenario``; None for the others).
         delivered: what its faulty actuator delivered over that step, rho u + f [N], (N,).
+        states: the active pantograph's xbar = [chi (N s), x1' (m/s), x2' (m/s), x1 (m),
+            x2 (m)] at each record, in the catenary's frame, (N, 5): what its firmware held and
+            saw (chi is the firmware's own trapezoid sum of y_r - C x).
+        rho, bias: its fault over the step to each record: rho and f [N], (N,).
+        omega: the aerodynamic forces held over that step [omega_1 (frame), omega_2 (head)]
+            [N], (N, 2).
+        actuator_limited: an actuator limit bound over that step, (N,) bool.
+        controller_states: its controller's own states, (N, CONTROLLER_STATES) (the adaptive
+            FTC's k1_hat, k4_hat, k5_hat; zeros for the others).
+        The firmware channels are None for a passive chain or a moving force.
     """
 
     time: Array
@@ -103,21 +125,29 @@ class RunResult:
     diverged_at: float | None = None
     command: Array | None = None
     delivered: Array | None = None
+    states: Array | None = None
+    rho: Array | None = None
+    bias: Array | None = None
+    omega: Array | None = None
+    actuator_limited: NDArray[np.bool_] | None = None
+    controller_states: Array | None = None
 
     @classmethod
     def from_core(cls, raw: Mapping[str, Any]) -> RunResult:
         """Wraps the dict of arrays ``_core.fe_simulate`` returns."""
-        f = {k: np.asarray(raw[k], dtype=np.float64) for k in (
+        f: dict[str, Any] = {k: np.asarray(raw[k], dtype=np.float64) for k in (
             "time", "position", "contact_force", "head", "wire_at_contact", "support_x")}
         uplift = np.asarray(raw["support_uplift"], dtype=np.float64).reshape(
             f["time"].shape[0], f["support_x"].shape[0])
+        f.update(_firmware_channels(raw))
+        # An active pantograph's command and delivered force (NaN for the others).
+        f.update({k: np.asarray(raw[k], dtype=np.float64) for k in ("command", "delivered")
+                  if k in raw and np.isfinite(np.asarray(raw[k], dtype=np.float64)).any()})
         return cls(**f, support_uplift=uplift,
                    slack_droppers=np.asarray(raw["slack_droppers"], dtype=np.int64),
                    refactorisations=int(raw["refactorisations"]), steps=int(raw["steps"]),
                    diverged_at=None if raw.get("diverged_at") is None
-                   else float(raw["diverged_at"]),
-                   **{k: np.asarray(raw[k], dtype=np.float64) for k in ("command", "delivered")
-                      if k in raw and np.isfinite(np.asarray(raw[k], dtype=np.float64)).any()})
+                   else float(raw["diverged_at"]))
 
     #: Deprecated name of the delivered force.
     applied = renamed("delivered")

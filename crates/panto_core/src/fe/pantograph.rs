@@ -386,6 +386,13 @@ impl MovingChain {
     }
 }
 
+/// An active pantograph's state at a record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct FirmwareRecord {
+    pub(crate) xbar: [f64; 5],
+    pub(crate) controller: [f64; crate::control::CONTROLLER_STATES],
+}
+
 /// An active pantograph's firmware in a run: its controller's state, chi, its command and what
 /// its actuator delivers, and the aerodynamic noise it meets.
 pub(crate) struct Firmware<'a> {
@@ -400,13 +407,16 @@ pub(crate) struct Firmware<'a> {
     /// The actuator's force state [N] (NaN without an actuator).
     actuator_force: f64,
     /// A limit bound at the step's start.
-    limited: bool,
+    pub(crate) limited: bool,
+    /// rho and the bias f [N] the fault gave the step (at its end).
+    pub(crate) rho: f64,
+    pub(crate) bias: f64,
     /// chi is held over this step (anti-windup).
     hold_chi: bool,
     noise: crate::NoiseSource,
     /// Steps a noise sample is held.
     per_sample: usize,
-    aero: crate::AeroForces,
+    pub(crate) aero: crate::AeroForces,
 }
 
 impl<'a> Firmware<'a> {
@@ -422,6 +432,8 @@ impl<'a> Firmware<'a> {
                 .actuator
                 .map_or(f64::NAN, |ac| ac.saturate(spec.reference).0),
             limited: false,
+            rho: spec.fault.at(0.0).0,
+            bias: spec.fault.at(0.0).1,
             hold_chi: false,
             noise: crate::NoiseSource::new(&spec.noise),
             per_sample: (libm::round(spec.noise.sample_time / dt) as usize).max(1),
@@ -442,6 +454,7 @@ impl<'a> Firmware<'a> {
         let hold = self.limited && self.anti_windup();
         self.command = self.spec.command(&mut self.state, t, dt, &xbar, hold);
         let (rho, f) = self.spec.fault.at(k as f64 * dt);
+        (self.rho, self.bias) = (rho, f);
         (self.delivered, self.limited) =
             self.spec
                 .actuate(rho * self.command + f, &mut self.actuator_force, dt);
@@ -453,6 +466,15 @@ impl<'a> Firmware<'a> {
         drive[0] = self.aero.head;
         drive[1] = self.delivered + self.aero.frame;
         drive
+    }
+
+    /// What the firmware holds and sees now, for the record: xbar = [chi (N s), x1' (m/s),
+    /// x2' (m/s), x1 (m), x2 (m)] in the catenary's frame, and the controller's own state.
+    pub(crate) fn record(&self, m: &Motion) -> FirmwareRecord {
+        FirmwareRecord {
+            xbar: xbar_of(self.chi, &m.u, &m.v).into(),
+            controller: self.state.into(),
+        }
     }
 
     /// The head-suspension force C x [N].

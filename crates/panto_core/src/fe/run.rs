@@ -19,7 +19,7 @@ use super::assembly::{DropperEntries, System, Tap, read};
 use super::contact::{Contact, ContactPoint, Solved};
 use super::factor::Factor;
 use super::newmark::{Motion, Newmark};
-use super::pantograph::{Firmware, MovingChain, Pantograph};
+use super::pantograph::{Firmware, FirmwareRecord, MovingChain, Pantograph};
 use super::statics::{StaticState, static_state};
 use crate::error::{CoreError, Rule, non_negative, positive};
 
@@ -115,6 +115,19 @@ pub struct FeResult {
     pub command: Vec<f64>,
     /// What its faulty actuator delivered over that step, rho u + f [N] (NaN for the others).
     pub delivered: Vec<f64>,
+    /// An active pantograph's xbar = [chi, x1', x2', x1, x2] at each record, 5 a record, in
+    /// the catenary's frame [N s, m/s, m/s, m, m] (empty for the others).
+    pub states: Vec<f64>,
+    /// Its fault over the step to each record: rho and the bias f [N] (empty for the others).
+    pub rho: Vec<f64>,
+    pub bias: Vec<f64>,
+    /// The aerodynamic forces held over that step, [omega_1 (frame), omega_2 (head)] [N], 2 a
+    /// record (empty for the others).
+    pub omega: Vec<f64>,
+    /// An actuator limit bound over that step (empty for the others).
+    pub actuator_limited: Vec<bool>,
+    /// Its controller's own states, CONTROLLER_STATES a record (empty for the others).
+    pub controller_states: Vec<f64>,
     /// Droppers slack at each record.
     pub slack_droppers: Vec<u32>,
     /// Kinetic plus strain energy of the catenary's motion [J] (exact while every dropper is
@@ -151,6 +164,8 @@ pub(crate) struct FeSample<'a> {
     /// An active pantograph's command and delivered force [N] (NaN for the others).
     pub(crate) command: f64,
     pub(crate) delivered: f64,
+    /// An active pantograph's firmware (None for the others).
+    pub(crate) firmware: Option<FirmwareSample>,
     /// Reduced index of the contact wire's height at each support (None: an anchor).
     supports: &'a [Option<usize>],
     /// The catenary's displacements.
@@ -159,6 +174,16 @@ pub(crate) struct FeSample<'a> {
     pub(crate) slack: u32,
     /// The catenary's energy and the work done on it [J], when the run asked for them.
     pub(crate) energy: Option<Energy>,
+}
+
+/// What an active pantograph's firmware holds, sees and meets at a record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct FirmwareSample {
+    pub(crate) record: FirmwareRecord,
+    pub(crate) rho: f64,
+    pub(crate) bias: f64,
+    pub(crate) aero: crate::AeroForces,
+    pub(crate) limited: bool,
 }
 
 /// The catenary's energy and the work done on it so far [J].
@@ -184,6 +209,15 @@ impl FeSink for FeResult {
         self.wire_at_contact.push(s.wire);
         self.command.push(s.command);
         self.delivered.push(s.delivered);
+        if let Some(f) = &s.firmware {
+            self.states.extend_from_slice(&f.record.xbar);
+            self.rho.push(f.rho);
+            self.bias.push(f.bias);
+            self.omega.extend_from_slice(&[f.aero.frame, f.aero.head]);
+            self.actuator_limited.push(f.limited);
+            self.controller_states
+                .extend_from_slice(&f.record.controller);
+        }
         self.support_uplift.extend(s.support_uplift());
         self.slack_droppers.push(s.slack);
         if let Some(e) = s.energy {
@@ -587,6 +621,16 @@ impl<'a> FeSim<'a> {
                 c.firmware.as_ref().map_or(f64::NAN, |f| f.delivered),
             ),
         };
+        let firmware = match &self.rider {
+            Rider::Chain(c) => c.firmware.as_ref().map(|f| FirmwareSample {
+                record: f.record(&c.chain.motion),
+                rho: f.rho,
+                bias: f.bias,
+                aero: f.aero,
+                limited: f.limited,
+            }),
+            Rider::Force(_) => None,
+        };
         FeSample {
             t: self.k as f64 * self.run.dt,
             position: x_at(self.run, self.k),
@@ -595,6 +639,7 @@ impl<'a> FeSim<'a> {
             wire: self.wire,
             command,
             delivered,
+            firmware,
             supports: &self.supports,
             u: &self.catenary.u,
             slack: self.slack.iter().filter(|s| **s).count() as u32,

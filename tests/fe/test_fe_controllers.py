@@ -107,3 +107,27 @@ def test_reproduce_on_the_fe_catenary_writes_its_table_and_figure(tmp_path: Path
             < 0.8 * rows[("passive 100 N", "before the fault")]["mean"])
     for r in out.rows:
         assert np.isfinite([r["mean"], r["std"], r["u_rms"]]).all()
+
+
+def test_a_passage_has_the_lumped_runs_metrics() -> None:
+    sc = Scenario.paper().replace(actuator=Actuator.realistic(), noise=Noise.off(),
+                                  fault=FaultProfile.none())
+    res = fe.simulate_scenario(_short(), sc, _run(80.0))
+    m = res.metrics(0.2, 0.9, reference=sc.reference)
+    inside = (res.time >= 0.2) & (res.time <= 0.9)
+    f = res.contact_force[inside]
+    assert m.samples == inside.sum() and (m.t_from, m.t_to) == (0.2, 0.9)
+    assert m.mean == pytest.approx(f.mean(), rel=1e-12)
+    assert m.std == pytest.approx(f.std(), rel=1e-9)
+    assert m.loss_of_contact_pct == pytest.approx(100.0 * np.mean(f <= 0.0))
+    assert res.command is not None and res.delivered is not None
+    assert m.u_rms == pytest.approx(np.sqrt(np.mean(res.command[inside] ** 2)), rel=1e-12)
+    assert m.delivered_peak == pytest.approx(np.abs(res.delivered[inside]).max())
+    assert m.rms_error == pytest.approx(np.sqrt(np.mean((sc.reference - f) ** 2)), rel=1e-9)
+    filtered = res.metrics(0.2, 0.9, reference=sc.reference, filtered=True)
+    assert filtered.std < m.std  # the 20 Hz low-pass takes the fast part off
+    passive = fe.simulate(_short(), fe.pantograph("en50318_2002"), _run(20.0))
+    pm = passive.metrics(reference=120.0)
+    assert np.isnan(pm.u_rms) and pm.samples == len(passive)
+    with pytest.raises(InputError, match="past the end of the passage"):
+        passive.metrics(0.0, 99.0, reference=120.0)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -21,6 +21,9 @@ from .. import _core
 from ..errors import InputError, renamed
 from .catenary_model import FeCatenary
 from .data import DataSet, blaming, plain
+
+if TYPE_CHECKING:
+    from ..model.results import Metrics
 
 Array = NDArray[np.float64]
 Data = FeCatenary | DataSet | Mapping[str, Any]
@@ -162,6 +165,38 @@ class RunResult:
             raise InputError("time", self.time.tolist(), "a run needs at least two records to "
                              "have a sample time")
         return float(self.time[1] - self.time[0])
+
+    def metrics(self, t_from: float = 0.0, t_to: float | None = None, *, reference: float,
+                filtered: bool = False) -> Metrics:
+        """The same ``Metrics`` as a lumped run's, over t_from <= t <= t_to [s] (t_to: the end
+        of the passage), against `reference` [N] (rms error, iae).
+
+        The contact force is the penalty force (0 where contact is lost, so the loss of
+        contact counts those samples); with `filtered`, mean, std, min, max and mean +/- 3 std
+        are those of its 20 Hz low-pass (causal, over the whole passage). The control effort is
+        the active pantograph's command and delivered force; NaN for a passive chain or a
+        moving force, which have none."""
+        from ..model.results import Metrics  # noqa: F811 (at run time, here: fe loads light)
+
+        start, end = check.window(t_from, float(self.time[-1]) if t_to is None else t_to,
+                                  t_end=float(self.time[-1]), run="the passage")
+        if not isinstance(filtered, bool):
+            raise InputError("filtered", filtered, f"filtered must be a bool, got {filtered!r}")
+        force = (_core.low_pass(self.contact_force, self.sample_time) if filtered
+                 else self.contact_force)
+        stats = _core.metrics(self.time, force, self.contact_force,
+                              check.finite("reference", reference), start, end)
+        effort: Mapping[str, float]
+        if self.command is None or self.delivered is None:
+            effort = dict.fromkeys(("u_rms", "u_peak", "delivered_rms", "delivered_peak",
+                                    "limited_pct"), float("nan"))
+        else:
+            limited = (np.zeros(len(self), dtype=np.bool_) if self.actuator_limited is None
+                       else self.actuator_limited)
+            # A TypedDict of floats is a Mapping[str, object] to mypy.
+            effort = cast(Mapping[str, float], _core.effort(
+                self.time, self.command, self.delivered, limited, start, end))
+        return Metrics(t_from=start, t_to=end, **stats, **effort)
 
 
 @dataclass(frozen=True, eq=False)

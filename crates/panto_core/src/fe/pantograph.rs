@@ -157,19 +157,13 @@ impl ActivePantograph {
 
 impl Pantograph {
     pub(crate) fn validate(&self) -> Result<(), CoreError> {
-        match self {
-            Pantograph::Lumped {
-                masses,
-                stiffness,
-                damping,
-                static_force,
-            } => validate_chain(masses, stiffness, damping, *static_force)
-                .map_err(|e| e.within("pantograph")),
-            Pantograph::Force(f) => crate::error::finite("force", *f)
-                .map(|_| ())
-                .map_err(|e| e.within("pantograph")),
-            Pantograph::Active(a) => a.validate(),
-        }
+        let checked = match self {
+            // The active pantograph locates its own errors (`params.m1`, as a scenario does).
+            Pantograph::Active(a) => return a.validate(),
+            Pantograph::Force(f) => crate::error::finite("force", *f).map(|_| ()),
+            Pantograph::Lumped { .. } => self.chain().map_or(Ok(()), |c| validate_chain(&c)),
+        };
+        checked.map_err(|e| e.within("pantograph"))
     }
 
     /// The force it starts pressing the wire with [N]: a chain's static force, a moving
@@ -221,12 +215,16 @@ impl Pantograph {
     }
 }
 
-fn validate_chain(
-    masses: &[f64],
-    stiffness: &[f64],
-    damping: &[f64],
-    static_force: f64,
-) -> Result<(), CoreError> {
+/// A lumped chain's checks, named as the pantograph's own fields (`masses`, `stiffness[0]`).
+fn validate_chain(chain: &ChainSpec) -> Result<(), CoreError> {
+    let ChainSpec {
+        masses,
+        stiffness,
+        damping,
+        pressing: static_force,
+        ..
+    } = chain;
+    let static_force = *static_force;
     if masses.is_empty() {
         return Err(CoreError::new("masses", 0.0, Rule::NotEmpty));
     }

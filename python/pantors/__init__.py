@@ -34,6 +34,7 @@ if TYPE_CHECKING:
     from .model.params import PantographParams
     from .model.plant import plant_matrices, plant_statespace
     from .model.results import Metrics, SimResult
+    from .model.sampling import FirmwareRecord, Sampling, Sensor, Sensors, firmware_stepper
     from .model.scenario import Scenario
     from .model.simulate import DivergenceWarning, simulate, simulate_batch
     from .studies.study import BatchMetrics, Traces, batch_metrics, monte_carlo, sweep
@@ -49,6 +50,7 @@ __all__ = [
     "BatchMetrics",
     "DivergenceWarning",
     "FaultProfile",
+    "FirmwareRecord",
     "FixedGain",
     "InputError",
     "LmiDesign",
@@ -58,11 +60,15 @@ __all__ = [
     "PantographParams",
     "Passive",
     "PlausibilityWarning",
+    "Sampling",
     "Scenario",
+    "Sensor",
+    "Sensors",
     "SimResult",
     "Traces",
     "batch_metrics",
     "design_lmi",
+    "firmware_stepper",
     "max_feasible_uncertainty_scale",
     "monte_carlo",
     "plant_matrices",
@@ -83,6 +89,7 @@ _EXPORTS = {
     "BatchMetrics": "studies.study",
     "DivergenceWarning": "model.simulate",
     "FaultProfile": "model.faults",
+    "FirmwareRecord": "model.sampling",
     "FixedGain": "model.controllers",
     "InputError": "errors",
     "LmiDesign": "lmi",
@@ -92,11 +99,15 @@ _EXPORTS = {
     "PantographParams": "model.params",
     "Passive": "model.controllers",
     "PlausibilityWarning": "errors",
+    "Sampling": "model.sampling",
     "Scenario": "model.scenario",
+    "Sensor": "model.sampling",
+    "Sensors": "model.sampling",
     "SimResult": "model.results",
     "Traces": "studies.study",
     "batch_metrics": "studies.study",
     "design_lmi": "lmi",
+    "firmware_stepper": "model.sampling",
     "max_feasible_uncertainty_scale": "lmi",
     "monte_carlo": "studies.study",
     "plant_matrices": "model.plant",

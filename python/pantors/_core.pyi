@@ -23,21 +23,23 @@ from pantors._spec import (
     ParamsSpec,
     PlantMatricesSpec,
     RunMetricsSpec,
+    SamplingSpec,
     ScenarioSpec,
     SimResultSpec,
     Vector,
 )
 
 __all__ = [
-    "AdaptiveStepper", "check_actuator", "check_params", "check_fault", "check_noise",
-    "check_controller", "check_gains", "check_scenario", "check_spd", "fault_at", "fault_onsets",
+    "AdaptiveStepper", "FirmwareStepper", "check_actuator", "check_sampling", "check_params",
+    "check_fault", "check_noise", "check_controller", "check_gains", "check_scenario", "check_spd", "fault_at", "fault_onsets",
     "simulate",
     "simulate_batch", "batch_metrics", "plant_matrices", "metrics", "effort", "low_pass",
     "paper_design", "schemas",
     "noise_samples", "CONTACT_FORCE_CUTOFF_HZ", "check_fe_catenary", "fe_static", "fe_elasticity",
     "fe_simulate",
     "__version__",
-    "RECORDED_VALUES_PER_SAMPLE", "RECORDED_BYTES_PER_SAMPLE", "RATE_TRACKING_TIME",
+    "RECORDED_VALUES_PER_SAMPLE", "RECORDED_BYTES_PER_SAMPLE", "FIRMWARE_BYTES_PER_SAMPLE",
+    "MEASURED_SIGNALS", "RATE_TRACKING_TIME",
     "CONTROLLER_STATES", "MAX_STEPS", "DEFAULT_MAX_OUTPUT_BYTES", "MAX_WORKERS",
     "MAX_NOISE_SAMPLES", "PAPER_DT", "PAPER_RECORD_EVERY", "LANES",
 ]
@@ -45,6 +47,8 @@ __all__ = [
 __version__: str
 RECORDED_VALUES_PER_SAMPLE: int
 RECORDED_BYTES_PER_SAMPLE: int
+FIRMWARE_BYTES_PER_SAMPLE: int
+MEASURED_SIGNALS: list[str]
 RATE_TRACKING_TIME: float
 CONTROLLER_STATES: int
 MAX_STEPS: float
@@ -57,6 +61,7 @@ PAPER_RECORD_EVERY: int
 LANES: int
 
 def check_actuator(spec: ActuatorSpec) -> None: ...
+def check_sampling(spec: SamplingSpec | None) -> None: ...
 def check_params(spec: ParamsSpec) -> list[tuple[str, float, str]]: ...
 def check_fault(spec: FaultSpec) -> None: ...
 def check_noise(spec: NoiseSpec) -> None: ...
@@ -117,3 +122,21 @@ class AdaptiveStepper:
     def k4_hat(self) -> float: ...
     @property
     def k5_hat(self) -> float: ...
+
+@final
+class FirmwareStepper:
+    def __new__(
+        cls,
+        controller: ControllerSpec,
+        params: ParamsSpec,
+        reference: float,
+        period: float,
+        precision: str,
+    ) -> FirmwareStepper: ...
+    def step(self, readings: Vector, hold: bool = False) -> float: ...
+    @property
+    def chi(self) -> float: ...
+    @property
+    def controller_state(self) -> NDArray[np.float64]: ...
+    @property
+    def samples(self) -> int: ...

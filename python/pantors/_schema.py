@@ -162,6 +162,42 @@ class ActuatorFields(Record):
     anti_windup: bool = True
 
 
+class SensorSpec(TypedDict):
+    """The spec of Sensor."""
+
+    bandwidth: float | None
+    noise: float
+    quantisation: float | None
+    bias: float
+
+
+@dataclass(frozen=True)
+class SensorFields(Record):
+    """One measured signal's sensor: what it does to the true signal before the firmware reads it,
+    in this order: a first-order low-pass, a bias, white noise, quantisation. The default is a
+    perfect sensor.
+
+    Attributes:
+        bandwidth: cut-off of the first-order low-pass [Hz], or None for no filter.
+        noise: standard deviation of the white noise added at each sample [the signal's unit: m,
+            m/s or N]; 0 for none.
+        quantisation: quantisation step of the ADC [the signal's unit], or None for none.
+        bias: constant offset added to the signal [the signal's unit].
+    """
+
+    _kinds: ClassVar[dict[str, str]] = {
+        "bandwidth": "option_f64",
+        "noise": "f64",
+        "quantisation": "option_f64",
+        "bias": "f64",
+    }
+
+    bandwidth: float | None = None
+    noise: float = 0.0
+    quantisation: float | None = None
+    bias: float = 0.0
+
+
 class MetricsSpec(TypedDict):
     """The spec of Metrics."""
 

@@ -7,7 +7,7 @@ numbers; SI units as in the dataclasses."""
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Literal, Required, TypedDict
+from typing import Literal, NotRequired, Required, TypedDict
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,6 +17,7 @@ from ._schema import (
     EffortSpec,
     MetricsSpec,
     NoiseSpec,
+    SensorSpec,
     SteadyArmSpec,
     Vector,
     WireSpec,
@@ -104,6 +105,37 @@ class ScenarioSpec(TypedDict):
     record_every: int
     divergence_bound: float
     max_output_bytes: int
+    sampling: SamplingSpec | None
+
+
+class SensorsSpec(TypedDict):
+    """Sensors: one sensor per measured signal."""
+
+    head_position: SensorSpec
+    head_velocity: SensorSpec
+    frame_position: SensorSpec
+    frame_velocity: SensorSpec
+    contact_force: SensorSpec
+
+
+class SamplingSpec(TypedDict):
+    """Sampling: the controller as sampled firmware."""
+
+    period: float
+    delay: float
+    precision: Literal["f64", "f32"]
+    seed: int
+    sensors: SensorsSpec
+
+
+class FirmwareRecordSpec(TypedDict):
+    """A sampled controller's m samples."""
+
+    time: NDArray[np.float64]
+    readings: NDArray[np.float64]
+    hold: NDArray[np.bool_]
+    chi: NDArray[np.float64]
+    command: NDArray[np.float64]
 
 
 class SimResultSpec(TypedDict):
@@ -120,6 +152,7 @@ class SimResultSpec(TypedDict):
     bias: NDArray[np.float64]
     omega: NDArray[np.float64]
     controller_states: NDArray[np.float64]
+    firmware: NotRequired[FirmwareRecordSpec]
     diverged_at: float | None
 
 

@@ -12,7 +12,7 @@ from pantors.studies.study import METRIC_NAMES
 
 #: The package's class of each record the core describes.
 CLASSES = {"PantographParams": pt.PantographParams, "Noise": pt.Noise,
-           "Actuator": pt.Actuator}
+           "Actuator": pt.Actuator, "Sensor": pt.Sensor}
 
 
 def test_the_generated_module_is_current():
@@ -21,8 +21,8 @@ def test_the_generated_module_is_current():
 
 def test_the_tables_cover_the_records():
     assert [t["name"] for t in _core.schemas()] == [
-        "PantographParams", "Noise", "Actuator", "Metrics", "Effort", "WireSpec", "SteadyArm",
-        "FeRun"]
+        "PantographParams", "Noise", "Actuator", "Sensor", "Metrics", "Effort", "WireSpec",
+        "SteadyArm", "FeRun"]
 
 
 @pytest.mark.parametrize("name", sorted(CLASSES))
@@ -46,7 +46,8 @@ def test_each_class_has_the_core_fields_and_defaults(name):
 
 
 def test_metrics_are_the_core_metrics_then_effort_then_the_window():
-    core = [f["name"] for t in _core.schemas()[3:5] for f in t["fields"]]
+    tables = {t["name"]: t for t in _core.schemas()}
+    core = [f["name"] for name in ("Metrics", "Effort") for f in tables[name]["fields"]]
     assert [f.name for f in dataclasses.fields(Metrics)] == [*core, "t_from", "t_to"]
     assert list(METRIC_NAMES) == core
 

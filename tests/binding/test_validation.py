@@ -382,7 +382,13 @@ def _spec(controller: str = "passive") -> dict[str, Any]:
         "pi": pt.PI(),
         "adaptive": pt.AdaptiveFtc(np.eye(5) * 1e-3),
     }[controller]
-    sc = _small(controller=ctrl, noise=pt.Noise(power=100.0, sample_time=0.01),
+    # The PI's scenario runs it as sampled firmware, so the sampling's fields are walked too.
+    sensor = pt.Sensor(bandwidth=500.0, noise=0.1, quantisation=0.01, bias=0.5)
+    sampling = (pt.Sampling(1e-3, delay=1e-3, precision="f32", seed=3,
+                            sensors=pt.Sensors(**dict.fromkeys(pt.model.sampling.MEASURED_SIGNALS,
+                                                               sensor)))
+                if controller == "pi" else None)
+    sc = _small(controller=ctrl, noise=pt.Noise(power=100.0, sample_time=0.01), sampling=sampling,
                 actuator=pt.Actuator(-300.0, 300.0, rate_max=2000.0, time_constant=0.01),
                 fault=pt.FaultProfile.paper().replace(bias_times=(0.0, 0.02),
                                                       bias_values=(0.0, 5.0)))
@@ -560,9 +566,10 @@ def test_core_wrong_type_refused(kind: str, path: str) -> None:
     key = path.split(".")[-1]
     spec = _spec(kind)
     for bad in WRONG_TYPES:
-        if key in ("kind", "rho_interp", "bias_interp") and isinstance(bad, str):
+        if key in ("kind", "rho_interp", "bias_interp", "precision") and isinstance(bad, str):
             bad = 5  # a string is the right type there; a wrong string is a wrong value
-        if key in ("actuator", "rate_max", "time_constant") and bad is None:
+        if key in ("actuator", "rate_max", "time_constant", "sampling", "bandwidth",
+                   "quantisation") and bad is None:
             continue  # optional: None is a valid value (no actuator, no limit)
         for run in (_core.check_scenario, _core.simulate):
             refused_within(lambda b=bad, r=run: r(_set(spec, path, b)), path)

@@ -44,6 +44,8 @@ pub mod paper;
 pub mod params;
 pub mod plant;
 pub mod plausible;
+#[cfg(feature = "alloc")]
+pub mod sampled;
 pub mod schema;
 #[cfg(feature = "alloc")]
 pub mod sim;
@@ -57,5 +59,7 @@ pub use fault::{BiasProfile, FaultProfile, Interp, Piecewise, Sinusoid};
 pub use noise::{AeroForces, Noise, NoiseSource};
 pub use params::PantographParams;
 pub use plant::{Catenary, Plant, PlantInputs, PlantMatrices};
+#[cfg(feature = "alloc")]
+pub use sampled::{Precision, Sampling, Sensor, Sensors};
 #[cfg(feature = "alloc")]
 pub use sim::{ControllerSpec, Scenario, SimResult, simulate};

@@ -66,7 +66,7 @@ impl Noise {
 }
 
 /// SplitMix64 finaliser: decorrelates the seeds of the two streams.
-fn mix(mut z: u64) -> u64 {
+pub(crate) fn mix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
@@ -110,7 +110,7 @@ impl NoiseSource {
 /// is on, libm's without).
 #[cfg(not(feature = "deterministic"))]
 #[inline]
-fn standard_normal(rng: &mut Pcg64Mcg) -> f64 {
+pub(crate) fn standard_normal(rng: &mut Pcg64Mcg) -> f64 {
     use rand_distr::{Distribution, StandardNormal};
     StandardNormal.sample(rng)
 }
@@ -121,7 +121,7 @@ fn standard_normal(rng: &mut Pcg64Mcg) -> f64 {
 /// platform's maths. This stream differs from the default build's.
 #[cfg(feature = "deterministic")]
 #[inline]
-fn standard_normal(rng: &mut Pcg64Mcg) -> f64 {
+pub(crate) fn standard_normal(rng: &mut Pcg64Mcg) -> f64 {
     use rand_distr::{Distribution, StandardUniform};
     loop {
         let (a, b): (f64, f64) = (StandardUniform.sample(rng), StandardUniform.sample(rng));

@@ -18,6 +18,9 @@ use crate::noise::{AeroForces, Noise, NoiseSource};
 use crate::params::PantographParams;
 use crate::plant::{Catenary, Plant, PlantCoefficients, PlantInputs, plant_part};
 use crate::plausible::{Implausible, Slip, outside};
+use crate::sampled::{
+    FIRMWARE_BYTES_PER_SAMPLE, FirmwareSampleRef, FirmwareTrace, Sampling, drive_sampled,
+};
 
 /// Size of the joined state: xbar (5) and the controller's own state; with an [`Actuator`],
 /// one more for the force it delivers (so the ideal actuator's loop carries no extra state).
@@ -142,6 +145,9 @@ pub struct Scenario {
     pub divergence_bound: f64,
     /// Largest recording allowed [bytes].
     pub max_output_bytes: u64,
+    /// The controller as sampled firmware (period, delay, precision, sensors); None runs it
+    /// continuously inside the plant's RK4 step, as the paper does.
+    pub sampling: Option<Sampling>,
 }
 
 impl Scenario {
@@ -166,6 +172,7 @@ impl Scenario {
             record_every: PAPER_RECORD_EVERY,
             divergence_bound: 10.0,
             max_output_bytes: DEFAULT_MAX_OUTPUT_BYTES,
+            sampling: None,
         }
     }
 
@@ -179,9 +186,16 @@ impl Scenario {
         self.n_steps() / self.record_every + 1
     }
 
-    /// Bytes the recording will take.
+    /// Number of firmware samples a sampled run records (steps 0, p, 2p, ... <= n).
+    pub fn n_firmware_samples(&self) -> usize {
+        self.sampling
+            .map_or(0, |s| self.n_steps() / s.period_steps(self.dt).max(1) + 1)
+    }
+
+    /// Bytes the recording will take: the plant's samples and the firmware's.
     pub fn output_bytes(&self) -> u64 {
         self.n_records() as u64 * RECORDED_BYTES_PER_SAMPLE
+            + self.n_firmware_samples() as u64 * FIRMWARE_BYTES_PER_SAMPLE
     }
 
     pub(crate) fn steps_per_noise_sample(&self) -> usize {
@@ -249,6 +263,9 @@ impl Scenario {
         }
         if let Some(a) = &self.actuator {
             a.check(self.dt).map_err(|e| e.within("actuator"))?;
+        }
+        if let Some(s) = &self.sampling {
+            s.validate(self.dt).map_err(|e| e.within("sampling"))?;
         }
         if self.max_output_bytes == 0 {
             return Err(CoreError::new(
@@ -322,6 +339,9 @@ pub struct SimResult {
     pub omega: Vec<f64>,
     /// The controller's own state, CONTROLLER_STATES per sample.
     pub controller_states: Vec<f64>,
+    /// A sampled controller's every sample: what it read and commanded (empty when the
+    /// controller runs continuously).
+    pub firmware: FirmwareTrace,
     /// Time of the first step whose state was not finite or out of bounds [s].
     pub diverged_at: Option<f64>,
 }
@@ -340,6 +360,7 @@ impl SimResult {
             bias: Vec::with_capacity(n),
             omega: Vec::with_capacity(2 * n),
             controller_states: Vec::with_capacity(CONTROLLER_STATES * n),
+            firmware: FirmwareTrace::default(),
             diverged_at: None,
         }
     }
@@ -382,6 +403,7 @@ pub fn simulate(sc: &Scenario) -> Result<SimResult, CoreError> {
 pub fn simulate_until(sc: &Scenario, stop: &AtomicBool) -> Result<Option<SimResult>, CoreError> {
     sc.validate()?;
     let mut out = SimResult::with_capacity(sc.n_records());
+    out.firmware = FirmwareTrace::with_capacity(sc.n_firmware_samples());
     Ok(match drive_loop(sc, &mut out, stop) {
         Outcome::Stopped => None,
         ended => {
@@ -443,6 +465,8 @@ pub(crate) fn check_metrics_run(
 /// What the loop does with each sample it would record.
 pub(crate) trait Sink {
     fn take(&mut self, s: &Sample<'_>);
+    /// A sampled controller's sample (kept by a full recording only).
+    fn take_firmware(&mut self, _s: &FirmwareSampleRef) {}
 }
 
 /// One recorded instant.
@@ -471,6 +495,10 @@ impl Sink for SimResult {
         self.omega.push(s.aero.head);
         self.controller_states
             .extend_from_slice(&s.y[5..JOINED_STATES]);
+    }
+
+    fn take_firmware(&mut self, s: &FirmwareSampleRef) {
+        self.firmware.push(s);
     }
 }
 
@@ -538,6 +566,9 @@ impl Sink for MetricsSink {
 
 /// The loop for the scenario's controller and drive.
 fn drive_loop<S: Sink>(sc: &Scenario, sink: &mut S, stop: &AtomicBool) -> Outcome {
+    if let Some(s) = &sc.sampling {
+        return drive_sampled(sc, s, sink, stop);
+    }
     with_controller!(&sc.controller, c => with_drive(sc, c, sink, stop))
 }
 
@@ -782,28 +813,29 @@ where
     }
 }
 
-/// One run through the loop: its closed loop, time-only terms (libm at each stage time),
-/// noise, sink and state.
-struct Single<'a, C, D, S, const N: usize> {
-    lp: ClosedLoop<'a, C, D>,
-    plant: Plant,
+/// The time-only terms of one run, by libm at each stage time: plant, fault and the
+/// controller's decay. Shared by the continuous and the sampled loop.
+pub(crate) struct Clock<'a> {
+    pub(crate) plant: Plant,
     fault: &'a FaultProfile,
     decay: Decay,
-    noise: NoiseSource,
-    per_sample: usize,
-    every: usize,
-    bound: f64,
-    sink: &'a mut S,
-    y: SVector<f64, N>,
-    w: AeroForces,
     /// The terms at the last step's end, which the next step starts at when its time is the
     /// same to the bit.
     last: (f64, TimeTerms),
-    diverged_at: Option<f64>,
 }
 
-impl<C: Controller, D: Drive, S: Sink, const N: usize> Single<'_, C, D, S, N> {
-    fn terms(&self, t: f64) -> TimeTerms {
+impl<'a> Clock<'a> {
+    pub(crate) fn new(plant: Plant, fault: &'a FaultProfile, decay: Decay) -> Self {
+        Clock {
+            plant,
+            fault,
+            decay,
+            last: (f64::NAN, TimeTerms::ZERO),
+        }
+    }
+
+    /// The terms at t [s].
+    pub(crate) fn terms(&self, t: f64) -> TimeTerms {
         if t == self.last.0 {
             return self.last.1;
         }
@@ -815,6 +847,62 @@ impl<C: Controller, D: Drive, S: Sink, const N: usize> Single<'_, C, D, S, N> {
             decay: self.decay.at(t),
         }
     }
+
+    /// The terms at t, t + dt/2 and t + dt [s], for the step from t.
+    #[inline(always)]
+    pub(crate) fn step_terms(&mut self, t: f64, dt: f64) -> [TimeTerms; 3] {
+        let now = self.terms(t);
+        let half = self.terms(t + 0.5 * dt);
+        let end = self.terms(t + dt);
+        self.last = (t + dt, end);
+        [now, half, end]
+    }
+}
+
+/// The aerodynamic noise of one run: a new held pair every `per_sample` steps.
+pub(crate) struct Aero {
+    noise: NoiseSource,
+    per_sample: usize,
+    /// The pair held now [N].
+    pub(crate) w: AeroForces,
+}
+
+impl Aero {
+    pub(crate) fn new(sc: &Scenario) -> Self {
+        Aero {
+            noise: NoiseSource::new(&sc.noise),
+            per_sample: sc.steps_per_noise_sample(),
+            w: AeroForces::default(),
+        }
+    }
+
+    /// Draws the pair due at step k, if one is.
+    #[inline(always)]
+    pub(crate) fn at_step(&mut self, k: usize) {
+        if k % self.per_sample == 0 {
+            self.w = self.noise.next_pair();
+        }
+    }
+}
+
+/// A state is sane while every entry is finite and |x1|, |x2| (entries 3 and 4) stay within
+/// `bound` [m]: the one divergence rule of the scalar loops.
+#[inline(always)]
+pub(crate) fn sane<const N: usize>(y: &SVector<f64, N>, bound: f64) -> bool {
+    y.iter().all(|v| v.is_finite()) && y[3].abs() <= bound && y[4].abs() <= bound
+}
+
+/// One run through the loop: its closed loop, time-only terms (libm at each stage time),
+/// noise, sink and state.
+struct Single<'a, C, D, S, const N: usize> {
+    lp: ClosedLoop<'a, C, D>,
+    clock: Clock<'a>,
+    aero: Aero,
+    every: usize,
+    bound: f64,
+    sink: &'a mut S,
+    y: SVector<f64, N>,
+    diverged_at: Option<f64>,
 }
 
 impl<C: Controller, D: Drive, S: Sink, const N: usize> Stepped<f64, N> for Single<'_, C, D, S, N> {
@@ -822,14 +910,8 @@ impl<C: Controller, D: Drive, S: Sink, const N: usize> Stepped<f64, N> for Singl
 
     #[inline(always)]
     fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms; 3] {
-        if k % self.per_sample == 0 {
-            self.w = self.noise.next_pair();
-        }
-        let now = self.terms(t);
-        let half = self.terms(t + 0.5 * dt);
-        let end = self.terms(t + dt);
-        self.last = (t + dt, end);
-        [now, half, end]
+        self.aero.at_step(k);
+        self.clock.step_terms(t, dt)
     }
 
     #[inline(always)]
@@ -839,7 +921,7 @@ impl<C: Controller, D: Drive, S: Sink, const N: usize> Stepped<f64, N> for Singl
         y: &SVector<f64, N>,
         terms: &TimeTerms,
     ) -> (SVector<f64, N>, Stage) {
-        self.lp.derivative(t, y, terms, self.w)
+        self.lp.derivative(t, y, terms, self.aero.w)
     }
 
     fn state(&self) -> &SVector<f64, N> {
@@ -853,9 +935,9 @@ impl<C: Controller, D: Drive, S: Sink, const N: usize> Stepped<f64, N> for Singl
             self.sink.take(&Sample {
                 t,
                 y: self.y.as_slice(),
-                raw: self.plant.contact_force_raw(&x),
+                raw: self.clock.plant.contact_force_raw(&x),
                 stage,
-                aero: self.w,
+                aero: self.aero.w,
             });
         }
     }
@@ -863,12 +945,11 @@ impl<C: Controller, D: Drive, S: Sink, const N: usize> Stepped<f64, N> for Singl
     #[inline(always)]
     fn accept(&mut self, k: usize, dt: f64, y: SVector<f64, N>) -> bool {
         self.y = y;
-        let sane =
-            y.iter().all(|v| v.is_finite()) && y[3].abs() <= self.bound && y[4].abs() <= self.bound;
-        if !sane {
+        let ok = sane(&y, self.bound);
+        if !ok {
             self.diverged_at = Some((k + 1) as f64 * dt);
         }
-        sane
+        ok
     }
 }
 
@@ -896,22 +977,17 @@ fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
             drive: drive_,
             reference: sc.reference,
         },
-        plant,
-        fault: &sc.fault,
-        decay: ctrl.decay(),
-        noise: NoiseSource::new(&sc.noise),
-        per_sample: sc.steps_per_noise_sample(),
+        clock: Clock::new(plant, &sc.fault, ctrl.decay()),
+        aero: Aero::new(sc),
         every: sc.record_every,
         bound: sc.divergence_bound,
         sink,
         y,
-        w: AeroForces::default(),
-        last: (f64::NAN, TimeTerms::ZERO),
         diverged_at: None,
     };
     // A dynamic actuator starts at what it is asked for at t = 0 (within its limits).
     if let Some(a) = sc.actuator.filter(|a| has_force && a.is_dynamic()) {
-        let terms = single.terms(0.0);
+        let terms = single.clock.terms(0.0);
         let demand = single.derivative(0.0, &single.y, &terms).1.demand();
         single.y[ACTUATOR_FORCE] = a.saturate(demand).0;
     }

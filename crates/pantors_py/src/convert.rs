@@ -12,8 +12,8 @@ use panto_core::augmented::b_bar1;
 use panto_core::fault::{BIAS_FIELDS, RHO_FIELDS};
 use panto_core::{
     Actuator, AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, CoreError,
-    FaultProfile, FixedGain, Interp, Noise, PI, PantographParams, Passive, Piecewise, Scenario,
-    SimResult, Sinusoid,
+    FaultProfile, FixedGain, Interp, Noise, PI, PantographParams, Passive, Piecewise, Precision,
+    Sampling, Scenario, Sensors, SimResult, Sinusoid,
 };
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -431,6 +431,49 @@ pub fn actuator_from(v: &Bound<'_, PyAny>) -> PyResult<Option<Actuator>> {
     read(&as_dict(v, ACTUATOR)?, ACTUATOR).map(Some)
 }
 
+/// Where a scenario keeps its sampled controller.
+pub const SAMPLING: &str = "sampling";
+
+/// A precision's name, as `Sampling.precision` spells it.
+pub fn precision_from(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Precision> {
+    let name: String = arg(v, field)?;
+    match name.as_str() {
+        "f64" => Ok(Precision::F64),
+        "f32" => Ok(Precision::F32),
+        _ => Err(refuse(
+            v,
+            field,
+            format!("{field} must be 'f64' or 'f32', got {}", shown(v)),
+        )),
+    }
+}
+
+/// A scenario's sampling: None (the continuous loop), or the sampled controller's period,
+/// delay, precision, seed and sensors (`SamplingSpec`). Checked with the scenario (against dt).
+pub fn sampling_from(v: &Bound<'_, PyAny>) -> PyResult<Option<Sampling>> {
+    if v.is_none() {
+        return Ok(None);
+    }
+    let d = as_dict(v, SAMPLING)?;
+    let c = SAMPLING;
+    let sensors = sub(&d, c, "sensors")?;
+    let ctx = path(c, "sensors");
+    let sensor = |name: &str| read(&sub(&sensors, &ctx, name)?, &path(&ctx, name));
+    Ok(Some(Sampling {
+        period: item(&d, c, "period")?,
+        delay: item(&d, c, "delay")?,
+        precision: precision_from(&get(&d, c, "precision")?, &path(c, "precision"))?,
+        seed: item(&d, c, "seed")?,
+        sensors: Sensors {
+            head_position: sensor("head_position")?,
+            head_velocity: sensor("head_velocity")?,
+            frame_position: sensor("frame_position")?,
+            frame_velocity: sensor("frame_velocity")?,
+            contact_force: sensor("contact_force")?,
+        },
+    }))
+}
+
 pub fn scenario_from(d: &Bound<'_, PyDict>) -> PyResult<Scenario> {
     let c = ""; // the scenario's own fields are named bare: `dt`, `params.m1`
     let params = params_from(&sub(d, c, "params")?)?;
@@ -459,6 +502,7 @@ pub fn scenario_from(d: &Bound<'_, PyDict>) -> PyResult<Scenario> {
         record_every: record_every as usize,
         divergence_bound: item(d, c, "divergence_bound")?,
         max_output_bytes: item(d, c, "max_output_bytes")?,
+        sampling: sampling_from(&get(d, c, "sampling")?)?,
     };
     sc.validate().map_err(|e| core_err(d.py(), e))?;
     Ok(sc)
@@ -484,6 +528,17 @@ pub fn result_dict<'py>(py: Python<'py>, out: SimResult) -> PyResult<Bound<'py, 
             .into_pyarray(py)
             .reshape([n, panto_core::control::CONTROLLER_STATES])?,
     )?;
+    if !out.firmware.is_empty() {
+        let fw = out.firmware;
+        let m = fw.len();
+        let f = PyDict::new(py);
+        f.set_item("time", fw.time.into_pyarray(py))?;
+        f.set_item("readings", fw.readings.into_pyarray(py).reshape([m, 5])?)?;
+        f.set_item("hold", fw.hold.into_pyarray(py))?;
+        f.set_item("chi", fw.chi.into_pyarray(py))?;
+        f.set_item("command", fw.command.into_pyarray(py))?;
+        d.set_item("firmware", f)?;
+    }
     d.set_item("diverged_at", out.diverged_at)?;
     Ok(d)
 }

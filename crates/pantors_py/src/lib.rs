@@ -109,7 +109,7 @@ mod _core {
     use super::*;
 
     #[pymodule_export]
-    use crate::stepper::AdaptiveStepper;
+    use crate::stepper::{AdaptiveStepper, FirmwareStepper};
 
     #[pymodule_export]
     use crate::fe::{check_fe_catenary, fe_elasticity, fe_simulate, fe_static};
@@ -132,6 +132,14 @@ mod _core {
         m.add(
             "RECORDED_BYTES_PER_SAMPLE",
             panto_core::sim::RECORDED_BYTES_PER_SAMPLE,
+        )?;
+        m.add(
+            "FIRMWARE_BYTES_PER_SAMPLE",
+            panto_core::sampled::FIRMWARE_BYTES_PER_SAMPLE,
+        )?;
+        m.add(
+            "MEASURED_SIGNALS",
+            panto_core::control::firmware::SIGNALS.to_vec(),
         )?;
         m.add(
             "RATE_TRACKING_TIME",
@@ -157,6 +165,18 @@ mod _core {
 
     /// Checks an actuator spec (`Actuator.to_core()`); its lag is checked against the step
     /// again with the scenario.
+    /// Checks a sampling spec's fields that need no step (the scenario checks the period
+    /// and delay against dt); the error names the field (`sampling.sensors.contact_force.noise`).
+    #[pyfunction]
+    fn check_sampling(spec: &Bound<'_, PyAny>) -> PyResult<()> {
+        match convert::sampling_from(spec)? {
+            Some(s) => s
+                .check()
+                .map_err(|e| convert::core_err(spec.py(), e.within(convert::SAMPLING))),
+            None => Ok(()),
+        }
+    }
+
     #[pyfunction]
     fn check_actuator(spec: &Bound<'_, PyAny>) -> PyResult<()> {
         if spec.is_none() {

@@ -176,11 +176,12 @@ fn table<'py, S: Schema + Clone>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>
 pub fn schemas(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
     use panto_core::fe::{FeRun, SteadyArm, WireSpec};
     use panto_core::metrics::{Effort, Metrics};
-    use panto_core::{Actuator, Noise, PantographParams};
+    use panto_core::{Actuator, Noise, PantographParams, Sensor};
     Ok(vec![
         table::<PantographParams>(py)?,
         table::<Noise>(py)?,
         table::<Actuator>(py)?,
+        table::<Sensor>(py)?,
         table::<Metrics>(py)?,
         table::<Effort>(py)?,
         table::<WireSpec>(py)?,

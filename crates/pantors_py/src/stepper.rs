@@ -2,11 +2,15 @@
 
 use nalgebra::Vector5;
 use numpy::{IntoPyArray, PyArray1};
-use panto_core::{AdaptiveFtc, AdaptiveState};
+use panto_core::control::firmware::{
+    Firmware, FirmwareFloat, FirmwareState, InPrecision, Readings, check_settings,
+};
+use panto_core::{AdaptiveFtc, AdaptiveState, Controller, Precision};
 use pyo3::prelude::*;
 
 use crate::convert::{
-    adaptive_from, arg, as_dict, finite_arg, float_vec, input_error, params_from,
+    adaptive_from, arg, as_dict, controller_from, core_err, finite_arg, float_vec, input_error,
+    params_from, precision_from, refuse_len,
 };
 
 /// The adaptive FTC stepped at a fixed rate from a measured xbar, the way firmware runs it
@@ -113,5 +117,125 @@ impl AdaptiveStepper {
     #[getter]
     fn k5_hat(&self) -> f64 {
         self.state.k5_hat
+    }
+}
+
+/// One firmware (any controller, either precision) behind one interface.
+trait Stepping: Send + Sync {
+    fn step(&mut self, readings: [f64; 5], hold: bool) -> f64;
+    fn chi(&self) -> f64;
+    fn controller_state(&self) -> Vec<f64>;
+    fn samples(&self) -> u64;
+}
+
+struct Running<F: FirmwareFloat, C> {
+    firmware: Firmware<F, C>,
+    state: FirmwareState<F>,
+}
+
+impl<F: FirmwareFloat, C: Controller<F> + Send + Sync> Stepping for Running<F, C> {
+    fn step(&mut self, readings: [f64; 5], hold: bool) -> f64 {
+        let r = Readings::from_array(readings.map(F::round_from));
+        self.firmware.step(&mut self.state, &r, hold).widen()
+    }
+    fn chi(&self) -> f64 {
+        self.state.chi.widen()
+    }
+    fn controller_state(&self) -> Vec<f64> {
+        self.state.controller.iter().map(|v| v.widen()).collect()
+    }
+    fn samples(&self) -> u64 {
+        self.state.samples
+    }
+}
+
+fn running<F: FirmwareFloat, C: Controller<F> + Send + Sync + 'static>(
+    controller: C,
+    reference: f64,
+    period: f64,
+) -> Box<dyn Stepping> {
+    let firmware = Firmware {
+        controller,
+        reference: F::round_from(reference),
+        period: F::round_from(period),
+    };
+    Box::new(Running {
+        state: firmware.start(),
+        firmware,
+    })
+}
+
+/// The firmware step of any controller (panto_core's `control::firmware::Firmware`), the
+/// code a sampled run calls at each sample: each call reads the five signals, returns the
+/// command to hold and advances chi and the controller's state over one period.
+#[pyclass(module = "pantors._core")]
+pub struct FirmwareStepper {
+    inner: Box<dyn Stepping>,
+}
+
+#[pymethods]
+impl FirmwareStepper {
+    /// From a controller spec, a params spec, the reference y_r [N], the control period [s]
+    /// and the precision ('f64' or 'f32').
+    #[new]
+    fn new(
+        controller: &Bound<'_, PyAny>,
+        params: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        period: &Bound<'_, PyAny>,
+        precision: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let py = controller.py();
+        let p = params_from(&as_dict(params, "params")?)?;
+        let spec = controller_from(&as_dict(controller, "controller")?, &p)?;
+        let reference = finite_arg(reference, "reference")?;
+        let period = finite_arg(period, "period")?;
+        check_settings(reference, period).map_err(|e| core_err(py, e))?;
+        let precision = precision_from(precision, "precision")?;
+        let inner = panto_core::with_controller!(&spec, c => match precision {
+            Precision::F64 => running::<f64, _>(c.in_precision::<f64>(), reference, period),
+            Precision::F32 => running::<f32, _>(c.in_precision::<f32>(), reference, period),
+        });
+        Ok(FirmwareStepper { inner })
+    }
+
+    /// The command u [N] for one sample's readings [head position (m), head velocity (m/s),
+    /// frame position (m), frame velocity (m/s), contact force (N)]; `hold` keeps chi and the
+    /// controller's state (a limit binds, anti-windup on).
+    #[pyo3(signature = (readings, hold = false))]
+    fn step(&mut self, readings: &Bound<'_, PyAny>, hold: bool) -> PyResult<f64> {
+        let v = float_vec(readings, "readings")?;
+        let n = v.len();
+        let r: [f64; 5] = v
+            .try_into()
+            .map_err(|_| refuse_len(readings, "readings", 5, n))?;
+        if let Some(i) = r.iter().position(|x| !x.is_finite()) {
+            let field = format!("readings[{i}]");
+            return Err(input_error(
+                readings.py(),
+                &field,
+                r[i].into_pyobject(readings.py())?.into_any().unbind(),
+                format!("{field} must be finite, got {:?}", r[i]),
+            ));
+        }
+        Ok(self.inner.step(r, hold))
+    }
+
+    /// The firmware's chi, the sum of the sampled error [N s].
+    #[getter]
+    fn chi(&self) -> f64 {
+        self.inner.chi()
+    }
+
+    /// The controller's own state (7 entries; the adaptive estimates K1hat, k4hat, k5hat).
+    #[getter]
+    fn controller_state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.controller_state().into_pyarray(py)
+    }
+
+    /// Samples taken so far.
+    #[getter]
+    fn samples(&self) -> u64 {
+        self.inner.samples()
     }
 }

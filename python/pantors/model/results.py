@@ -14,11 +14,21 @@ from .._schema import EffortFields, MetricsFields
 from .._spec import SimResultSpec
 from ..errors import InputError, renamed, require
 from .plant import AUGMENTED_STATE_NAMES
+from .sampling import FirmwareRecord
 
 if TYPE_CHECKING:
     from .scenario import Scenario
 
 Array = NDArray[np.float64]
+
+
+def _firmware(raw: SimResultSpec) -> FirmwareRecord | None:
+    """A sampled run's firmware record, if it has one."""
+    fw = raw.get("firmware")
+    if fw is None:
+        return None
+    return FirmwareRecord(time=fw["time"], readings=fw["readings"], hold=fw["hold"],
+                          chi=fw["chi"], command=fw["command"])
 
 
 @dataclass(frozen=True)
@@ -61,7 +71,8 @@ class SimResult:
         states: xbar = [chi (N s), x1' (m/s), x2' (m/s), x1 (m), x2 (m)], (N, 5).
         contact_force: max(C x, 0) [N], (N,).
         contact_force_raw: C x [N] (negative = contact would be lost), (N,).
-        u: commanded uplift [N], (N,).
+        u: commanded uplift [N], (N,); with a sampled controller, the command the actuator
+            holds at each sample (after the delay).
         delivered: force the actuator delivers [N], (N,): rho u + f, after the scenario's
             ``Actuator`` limits if it has one.
         actuator_limited: a limit of the actuator (saturation or rate) binds, (N,) bool.
@@ -69,6 +80,10 @@ class SimResult:
         bias: bias fault f [N], (N,).
         omega: held aerodynamic forces [omega_1 (frame), omega_2 (head)] [N], (N, 2).
         k1_hat, k4_hat, k5_hat: the adaptive estimates (zeros for other controllers).
+        firmware: a sampled controller's every sample (``FirmwareRecord``: what it read and
+            commanded), or None when the controller ran continuously. With sampling,
+            ``states`` holds the plant's chi (the exact integral of y_r - C x) and
+            ``k1_hat`` ... the firmware's estimates.
         diverged: the run stopped early because the state left its bounds or became non-finite.
         diverged_at: time of that step [s], or None.
         scenario: the scenario that was run.
@@ -90,6 +105,7 @@ class SimResult:
     diverged: bool
     diverged_at: float | None
     scenario: Scenario
+    firmware: FirmwareRecord | None = None
 
     #: Deprecated name of the delivered force.
     u_applied = renamed("delivered")
@@ -104,7 +120,8 @@ class SimResult:
             actuator_limited=raw["actuator_limited"],
             rho=raw["rho"], bias=raw["bias"], omega=raw["omega"], k1_hat=ctrl[:, :5],
             k4_hat=ctrl[:, 5], k5_hat=ctrl[:, 6], diverged=raw["diverged_at"] is not None,
-            diverged_at=raw["diverged_at"], scenario=scenario)
+            diverged_at=raw["diverged_at"], scenario=scenario,
+            firmware=_firmware(raw))
 
     def __len__(self) -> int:
         return int(self.time.shape[0])

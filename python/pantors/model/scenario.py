@@ -17,6 +17,7 @@ from .controllers import PI, AdaptiveFtc, Controller, FixedGain, Passive
 from .faults import FaultProfile
 from .noise import Noise
 from .params import PantographParams
+from .sampling import FIRMWARE_BYTES_PER_SAMPLE, Sampling
 
 #: Recorded float64 values per sample: time, xbar (5), F_c, C x, u, the delivered force, rho, f,
 #: omega (2), controller states (7). The core's constant.
@@ -53,6 +54,9 @@ class Scenario:
         divergence_bound: the run stops as diverged when |x1| or |x2| exceeds this [m] or any
             state is not finite.
         max_output_bytes: refuse runs whose recording would exceed this [bytes].
+        sampling: the controller as sampled firmware (``Sampling``: period, delay, precision,
+            sensors), or None to run it continuously inside the plant's RK4 step, as the paper
+            does.
     """
 
     params: PantographParams = field(default_factory=PantographParams)
@@ -67,6 +71,7 @@ class Scenario:
     record_every: int = 10
     divergence_bound: float = 10.0
     max_output_bytes: int = DEFAULT_MAX_OUTPUT_BYTES
+    sampling: Sampling | None = None
 
     def __post_init__(self) -> None:
         for name, kind in (("params", PantographParams), ("fault", FaultProfile),
@@ -78,6 +83,9 @@ class Scenario:
         if self.actuator is not None and not isinstance(self.actuator, Actuator):
             raise InputError("actuator", self.actuator, "actuator must be an Actuator or None, "
                              f"got {type(self.actuator).__name__}")
+        if self.sampling is not None and not isinstance(self.sampling, Sampling):
+            raise InputError("sampling", self.sampling, "sampling must be a Sampling or None, "
+                             f"got {type(self.sampling).__name__}")
         if not isinstance(self.controller, (Passive, FixedGain, PI, AdaptiveFtc)):
             raise InputError("controller", self.controller, "controller must be Passive, "
                              f"FixedGain, PI or AdaptiveFtc, got {type(self.controller).__name__}")
@@ -119,9 +127,18 @@ class Scenario:
         return self.n_steps // self.record_every + 1
 
     @property
+    def n_firmware_samples(self) -> int:
+        """Number of samples a sampled controller takes (steps 0, p, 2p, ... <= n_steps);
+        0 without sampling."""
+        if self.sampling is None:
+            return 0
+        return self.n_steps // int(round(self.sampling.period / self.dt)) + 1
+
+    @property
     def output_bytes(self) -> int:
-        """Size of the recording [bytes]."""
-        return self.n_records * BYTES_PER_SAMPLE
+        """Size of the recording [bytes]: the plant's samples and the firmware's."""
+        return (self.n_records * BYTES_PER_SAMPLE
+                + self.n_firmware_samples * FIRMWARE_BYTES_PER_SAMPLE)
 
     def replace(self, **changes: Any) -> Scenario:
         """A copy with some fields changed (validated again)."""
@@ -137,6 +154,7 @@ class Scenario:
             "dt": self.dt, "record_every": self.record_every,
             "divergence_bound": self.divergence_bound,
             "max_output_bytes": self.max_output_bytes,
+            "sampling": None if self.sampling is None else self.sampling.to_core(),
         }
 
     def to_toml(self) -> str:

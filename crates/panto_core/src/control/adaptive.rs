@@ -288,6 +288,26 @@ impl<T: SimdRealField<Element = f64> + Copy> AdaptiveFtc<T> {
 }
 
 impl<T: SimdRealField + Copy> AdaptiveFtc<T> {
+    /// From parts already checked elsewhere (another precision's controller, rounded): the
+    /// gains, P Bbar1 and the initial estimates.
+    pub(crate) fn from_parts(
+        gains: AdaptiveGains<T>,
+        p_b1: SVector<T, 5>,
+        initial: AdaptiveState<T>,
+    ) -> Self {
+        AdaptiveFtc {
+            gamma_diagonal: is_diagonal(&gains.gamma),
+            gains,
+            p_b1,
+            initial,
+        }
+    }
+
+    /// P Bbar1, so that s = (P Bbar1) . xbar.
+    pub fn p_b1(&self) -> &SVector<T, 5> {
+        &self.p_b1
+    }
+
     /// s = Bbar1^T P xbar, the scalar every term of the controller is built on.
     #[inline(always)]
     pub fn sliding_variable(&self, xbar: &SVector<T, 5>) -> T {

@@ -5,6 +5,7 @@
 //! the rate of that state.
 
 pub mod adaptive;
+pub mod firmware;
 
 use nalgebra::{SVector, SimdRealField, SimdValue, Vector5};
 

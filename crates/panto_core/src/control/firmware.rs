@@ -1,0 +1,333 @@
+//! The controller as firmware runs it: once per control period, on the sensors' readings,
+//! in f64 or f32. This is the code that ships; the sampled simulation loop
+//! ([`crate::sim::Sampling`]) calls this same step, so what a sampled run shows is what the
+//! firmware does.
+//!
+//! Each period [`Firmware::step`]:
+//! 1. builds xbar = [chi, x1', x2', x1, x2] from its own chi and the readings (positions and
+//!    speeds of head and frame, and the head-suspension force a load cell reads as the
+//!    contact force);
+//! 2. evaluates the controller for the command u;
+//! 3. advances the controller's own state (the adaptive estimates) over the period by one RK4
+//!    step with xbar held, and chi by the rectangle rule: chi += T (y_r - F_read).
+//!
+//! chi is the firmware's own sum of the sampled error, not the plant's exact integral.
+//! `no_std`, allocation-free, generic over [`FirmwareFloat`] (f64, f32).
+
+use nalgebra::{RealField, SVector};
+
+use super::adaptive::{AdaptiveFtc, AdaptiveGains, AdaptiveState};
+use super::{CONTROLLER_STATES, Controller, FixedGain, Measurement, PI, Passive};
+use crate::error::{CoreError, non_negative, positive};
+use crate::integrate::rk4_step_from_k1;
+
+/// A float the firmware can run in: f64 or f32. Its exp is libm's in every build, so a run's
+/// bits do not depend on the platform's maths.
+pub trait FirmwareFloat: RealField + Copy {
+    /// The value rounded to this precision.
+    fn round_from(v: f64) -> Self;
+    /// The value as f64 (exact).
+    fn widen(self) -> f64;
+    /// e^self, by libm.
+    fn exp_libm(self) -> Self;
+}
+
+impl FirmwareFloat for f64 {
+    #[inline(always)]
+    fn round_from(v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn widen(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn exp_libm(self) -> Self {
+        libm::exp(self)
+    }
+}
+
+impl FirmwareFloat for f32 {
+    #[inline(always)]
+    fn round_from(v: f64) -> Self {
+        v as f32
+    }
+    #[inline(always)]
+    fn widen(self) -> f64 {
+        self as f64
+    }
+    #[inline(always)]
+    fn exp_libm(self) -> Self {
+        libm::expf(self)
+    }
+}
+
+/// What the firmware reads at one sample, in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Readings<T> {
+    /// Head position x1 [m].
+    pub head_position: T,
+    /// Head velocity x1' [m/s].
+    pub head_velocity: T,
+    /// Frame position x2 [m].
+    pub frame_position: T,
+    /// Frame velocity x2' [m/s].
+    pub frame_velocity: T,
+    /// Contact force as the head-suspension load cell reads it, C x [N].
+    pub contact_force: T,
+}
+
+/// The measured signals in [`Readings`]' order: their names, as `Sensors` and Python spell them.
+pub const SIGNALS: [&str; 5] = [
+    "head_position",
+    "head_velocity",
+    "frame_position",
+    "frame_velocity",
+    "contact_force",
+];
+
+impl<T: Copy> Readings<T> {
+    /// In [`SIGNALS`]' order.
+    pub fn to_array(&self) -> [T; 5] {
+        [
+            self.head_position,
+            self.head_velocity,
+            self.frame_position,
+            self.frame_velocity,
+            self.contact_force,
+        ]
+    }
+
+    /// From [`SIGNALS`]' order.
+    pub fn from_array(v: [T; 5]) -> Self {
+        Readings {
+            head_position: v[0],
+            head_velocity: v[1],
+            frame_position: v[2],
+            frame_velocity: v[3],
+            contact_force: v[4],
+        }
+    }
+}
+
+/// The firmware's configuration (flash): its controller, reference and control period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Firmware<T, C> {
+    /// The controller, in the firmware's precision.
+    pub controller: C,
+    /// Reference contact force y_r [N].
+    pub reference: T,
+    /// Control period [s].
+    pub period: T,
+}
+
+/// The firmware's state (RAM): chi, the controller's own state and the samples taken.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FirmwareState<T: RealField + Copy> {
+    /// The sum of the sampled error, T sum (y_r - F_read) [N s].
+    pub chi: T,
+    /// The controller's own state (the adaptive estimates; zeros for the others).
+    pub controller: SVector<T, CONTROLLER_STATES>,
+    /// Samples taken so far; the next one is at `samples * period` [s].
+    pub samples: u64,
+}
+
+impl<T: FirmwareFloat, C: Controller<T>> Firmware<T, C> {
+    /// The state at power-on: chi = 0, the controller's initial state.
+    pub fn start(&self) -> FirmwareState<T> {
+        FirmwareState {
+            chi: T::zero(),
+            controller: self.controller.initial_state(),
+            samples: 0,
+        }
+    }
+
+    /// One control period on `readings`: the command u [N], to hold until the next call. With
+    /// `hold` (the drive reports a limit binding, and anti-windup is on) chi and the
+    /// controller's state stay as they are.
+    pub fn step(&self, st: &mut FirmwareState<T>, readings: &Readings<T>, hold: bool) -> T {
+        let t = T::round_from(st.samples as f64) * self.period;
+        let r = readings;
+        let xbar = SVector::<T, 5>::from([
+            st.chi,
+            r.head_velocity,
+            r.frame_velocity,
+            r.head_position,
+            r.frame_position,
+        ]);
+        let decay = self.controller.decay();
+        let at = |tt: T, z: &SVector<T, CONTROLLER_STATES>| {
+            let m = Measurement {
+                t: tt.widen(),
+                xbar,
+                reference: self.reference,
+                contact_force_raw: r.contact_force,
+                decay: if decay.scale == T::zero() {
+                    T::zero()
+                } else {
+                    decay.scale * (-decay.rate * tt).exp_libm()
+                },
+            };
+            self.controller.evaluate(&m, z)
+        };
+        let (u, k1) = at(t, &st.controller);
+        if !hold {
+            st.controller =
+                rk4_step_from_k1(t, self.period, &st.controller, &k1, |tt, z| at(tt, z).1);
+            st.chi += self.period * (self.reference - r.contact_force);
+        }
+        st.samples += 1;
+        u
+    }
+}
+
+/// Refuses a negative reference y_r [N] and a non-positive or non-finite period [s]: the
+/// checks of a firmware's settings (a sampled scenario checks its period against dt, too).
+pub fn check_settings(reference: f64, period: f64) -> Result<(), CoreError> {
+    non_negative("reference", reference)?;
+    positive("period", period).map(|_| ())
+}
+
+/// A controller the firmware can run in another precision: the same law, its constants
+/// rounded to `F`.
+pub trait InPrecision {
+    /// The controller in precision `F`.
+    type At<F: FirmwareFloat>: Controller<F>;
+    /// Its constants rounded to `F`.
+    fn in_precision<F: FirmwareFloat>(&self) -> Self::At<F>;
+}
+
+impl InPrecision for Passive {
+    type At<F: FirmwareFloat> = Passive<F>;
+    fn in_precision<F: FirmwareFloat>(&self) -> Passive<F> {
+        Passive {
+            uplift: F::round_from(self.uplift),
+        }
+    }
+}
+
+impl InPrecision for FixedGain {
+    type At<F: FirmwareFloat> = FixedGain<F>;
+    fn in_precision<F: FirmwareFloat>(&self) -> FixedGain<F> {
+        FixedGain {
+            k: self.k.map(F::round_from),
+            u0: F::round_from(self.u0),
+        }
+    }
+}
+
+impl InPrecision for PI {
+    type At<F: FirmwareFloat> = PI<F>;
+    fn in_precision<F: FirmwareFloat>(&self) -> PI<F> {
+        PI {
+            kp: F::round_from(self.kp),
+            ki: F::round_from(self.ki),
+            u0: F::round_from(self.u0),
+        }
+    }
+}
+
+impl InPrecision for AdaptiveFtc<f64> {
+    type At<F: FirmwareFloat> = AdaptiveFtc<F>;
+    fn in_precision<F: FirmwareFloat>(&self) -> AdaptiveFtc<F> {
+        let g = self.gains();
+        let s = self.initial();
+        AdaptiveFtc::from_parts(
+            AdaptiveGains {
+                gamma: g.gamma.map(F::round_from),
+                gamma1: F::round_from(g.gamma1),
+                gamma2: F::round_from(g.gamma2),
+                eta: F::round_from(g.eta),
+                rho0: F::round_from(g.rho0),
+                epsilon: F::round_from(g.epsilon),
+                beta: F::round_from(g.beta),
+            },
+            self.p_b1().map(F::round_from),
+            AdaptiveState {
+                k1_hat: s.k1_hat.map(F::round_from),
+                k4_hat: F::round_from(s.k4_hat),
+                k5_hat: F::round_from(s.k5_hat),
+            },
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paper::paper_adaptive;
+
+    fn readings(k: usize) -> Readings<f64> {
+        let s = libm::sin(k as f64 * 0.01);
+        Readings {
+            head_position: 0.0143 + 1e-3 * s,
+            head_velocity: 0.01 * s,
+            frame_position: 0.0454 - 1e-3 * s,
+            frame_velocity: -0.02 * s,
+            contact_force: 100.0 + 20.0 * s,
+        }
+    }
+
+    #[test]
+    fn chi_is_the_rectangle_sum_of_the_sampled_error() {
+        let fw = Firmware {
+            controller: PI {
+                kp: 0.5,
+                ki: 2.0,
+                u0: 10.0,
+            },
+            reference: 100.0,
+            period: 1e-3,
+        };
+        let mut st = fw.start();
+        let mut chi = 0.0;
+        for k in 0..50 {
+            let r = readings(k);
+            let u = fw.step(&mut st, &r, false);
+            assert_eq!(u, 10.0 + 0.5 * (100.0 - r.contact_force) + 2.0 * chi);
+            chi += 1e-3 * (100.0 - r.contact_force);
+            assert_eq!(st.chi, chi);
+        }
+        assert_eq!(st.samples, 50);
+    }
+
+    #[test]
+    fn hold_keeps_chi_and_the_estimates() {
+        let fw = Firmware {
+            controller: paper_adaptive(),
+            reference: 100.0,
+            period: 1e-3,
+        };
+        let mut st = fw.start();
+        fw.step(&mut st, &readings(1), false);
+        let before = st;
+        fw.step(&mut st, &readings(2), true);
+        assert_eq!((st.chi, st.controller), (before.chi, before.controller));
+        assert_eq!(st.samples, before.samples + 1);
+    }
+
+    #[test]
+    fn f32_firmware_follows_the_f64_one() {
+        let ftc = paper_adaptive();
+        let fw64 = Firmware {
+            controller: ftc,
+            reference: 100.0,
+            period: 1e-3,
+        };
+        let fw32 = Firmware {
+            controller: ftc.in_precision::<f32>(),
+            reference: 100.0f32,
+            period: 1e-3f32,
+        };
+        let (mut a, mut b) = (fw64.start(), fw32.start());
+        for k in 0..200 {
+            let r = readings(k);
+            let r32 = Readings::from_array(r.to_array().map(|v| v as f32));
+            let (u64_, u32_) = (fw64.step(&mut a, &r, false), fw32.step(&mut b, &r32, false));
+            assert!(
+                (u64_ - u32_ as f64).abs() <= 1e-3 * (1.0 + u64_.abs()),
+                "{k}: {u64_} {u32_}"
+            );
+        }
+    }
+}

@@ -1,0 +1,543 @@
+//! The firmware in the loop: the plant integrated at dt while the controller runs its
+//! firmware step ([`crate::control::firmware`]) once per control period, on what its sensors
+//! read, in f64 or f32; its command is held (zero-order hold) and reaches the actuator after a
+//! delay.
+//!
+//! The sensors are hardware, simulated in f64 at the plant's step: a first-order low-pass
+//! (an anti-aliasing filter of a given bandwidth), then a bias, white noise (seeded, its own
+//! stream per signal) and an ADC's quantisation, read at each sample.
+
+use alloc::collections::VecDeque;
+use alloc::vec::Vec;
+use core::sync::atomic::AtomicBool;
+
+use nalgebra::SVector;
+use rand::SeedableRng;
+use rand_pcg::Pcg64Mcg;
+
+use crate::control::Controller;
+use crate::control::firmware::{
+    Firmware, FirmwareFloat, FirmwareState, InPrecision, Readings, SIGNALS,
+};
+use crate::error::{CoreError, Rule, finite, non_negative, positive};
+use crate::integrate::Plain;
+use crate::noise::{mix, standard_normal};
+use crate::plant::{PlantCoefficients, PlantInputs, plant_part};
+use crate::sim::{
+    Aero, Clock, Drive, Ideal, JOINED_STATES, Outcome, Sample, Scenario, Sink, Stage, TimeTerms,
+    sane,
+};
+use crate::{Actuator, Plant};
+
+crate::schema! {
+    /// One measured signal's sensor: what it does to the true signal before the firmware reads
+    /// it, in this order: a first-order low-pass, a bias, white noise, quantisation. The
+    /// default is a perfect sensor.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Sensor {
+        /// cut-off of the first-order low-pass [Hz], or None for no filter.
+        bandwidth: Option<f64> = None,
+        /// standard deviation of the white noise added at each sample [the signal's unit: m,
+        /// m/s or N]; 0 for none.
+        noise: f64 = 0.0,
+        /// quantisation step of the ADC [the signal's unit], or None for none.
+        quantisation: Option<f64> = None,
+        /// constant offset added to the signal [the signal's unit].
+        bias: f64 = 0.0,
+    }
+}
+
+impl Sensor {
+    /// Refuses a non-positive bandwidth or step, a negative noise and non-finite values.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        if let Some(b) = self.bandwidth {
+            positive("bandwidth", b)?;
+        }
+        non_negative("noise", self.noise)?;
+        if let Some(q) = self.quantisation {
+            positive("quantisation", q)?;
+        }
+        finite("bias", self.bias).map(|_| ())
+    }
+}
+
+/// The firmware's sensors, one per signal of [`Readings`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sensors {
+    /// Head position x1 [m].
+    pub head_position: Sensor,
+    /// Head velocity x1' [m/s].
+    pub head_velocity: Sensor,
+    /// Frame position x2 [m].
+    pub frame_position: Sensor,
+    /// Frame velocity x2' [m/s].
+    pub frame_velocity: Sensor,
+    /// The head-suspension force C x a load cell reads as the contact force [N].
+    pub contact_force: Sensor,
+}
+
+impl Sensors {
+    /// In [`SIGNALS`]' order.
+    pub fn to_array(&self) -> [Sensor; 5] {
+        [
+            self.head_position,
+            self.head_velocity,
+            self.frame_position,
+            self.frame_velocity,
+            self.contact_force,
+        ]
+    }
+
+    /// Each sensor checked, its errors located by its signal's name.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        for (name, s) in SIGNALS.iter().zip(self.to_array()) {
+            s.validate().map_err(|e| e.within(name))?;
+        }
+        Ok(())
+    }
+}
+
+/// The precision the firmware computes in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// Double precision.
+    #[default]
+    F64,
+    /// Single precision (a microcontroller's FPU).
+    F32,
+}
+
+/// A sampled controller: its period, delay, precision and sensors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sampling {
+    /// Control period [s]; a whole number of the plant's steps dt.
+    pub period: f64,
+    /// Computation and transport delay from a sample to its command reaching the actuator
+    /// [s]; a whole number of steps, >= 0. Before the first command arrives the drive holds 0 N.
+    pub delay: f64,
+    /// The firmware's precision.
+    pub precision: Precision,
+    /// The sensors.
+    pub sensors: Sensors,
+    /// Seed of the sensors' noise streams (one per signal, apart from the aerodynamic noise's).
+    pub seed: u64,
+}
+
+impl Sampling {
+    /// A sampled controller with perfect sensors and no delay, in f64.
+    pub fn every(period: f64) -> Self {
+        Sampling {
+            period,
+            delay: 0.0,
+            precision: Precision::F64,
+            sensors: Sensors::default(),
+            seed: 0,
+        }
+    }
+
+    /// Checks every field against the plant's step dt [s]; errors name the field
+    /// (`period`, `sensors.contact_force.bandwidth`), the scenario locates them in `sampling`.
+    pub fn validate(&self, dt: f64) -> Result<(), CoreError> {
+        self.check()?;
+        whole_steps("period", self.period, dt, 1.0)?;
+        whole_steps("delay", self.delay, dt, 0.0)
+    }
+
+    /// The checks that need no step: a positive period, a delay >= 0, the sensors.
+    pub fn check(&self) -> Result<(), CoreError> {
+        positive("period", self.period)?;
+        non_negative("delay", self.delay)?;
+        self.sensors.validate().map_err(|e| e.within("sensors"))
+    }
+
+    /// Plant steps per control period.
+    pub fn period_steps(&self, dt: f64) -> usize {
+        libm::round(self.period / dt) as usize
+    }
+
+    /// Plant steps from a sample to its command acting.
+    pub fn delay_steps(&self, dt: f64) -> usize {
+        libm::round(self.delay / dt) as usize
+    }
+}
+
+/// Refuses a time that is not a whole number (>= `least`) of steps dt.
+fn whole_steps(field: &'static str, value: f64, dt: f64, least: f64) -> Result<(), CoreError> {
+    let steps = value / dt;
+    let n = libm::round(steps);
+    if !(steps.is_finite() && n >= least && (steps - n).abs() <= 1e-6 * n.max(1.0)) {
+        return Err(CoreError::new(field, value, Rule::WholeSteps { dt }));
+    }
+    Ok(())
+}
+
+/// What the firmware read, held and commanded at each of its samples (all of them), for
+/// replaying against the firmware step.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FirmwareTrace {
+    /// Sample times [s].
+    pub time: Vec<f64>,
+    /// What it read, 5 per sample in [`SIGNALS`]' order, exact in the firmware's precision.
+    pub readings: Vec<f64>,
+    /// Whether it held chi and its state (a limit bound, anti-windup on).
+    pub hold: Vec<bool>,
+    /// Its chi when it read the sample [N s].
+    pub chi: Vec<f64>,
+    /// The command it computed [N].
+    pub command: Vec<f64>,
+}
+
+/// Bytes one firmware sample takes in the recording (time, 5 readings, chi, command, hold).
+pub const FIRMWARE_BYTES_PER_SAMPLE: u64 = 8 * 8 + 1;
+
+/// The simulated sensors of one run: the filters' states and the noise streams.
+struct SensorChain {
+    sensors: [Sensor; 5],
+    /// Per signal, 1 - exp(-2 pi f_c dt), the low-pass's gain per plant step (0: none).
+    gain: [f64; 5],
+    filtered: [f64; 5],
+    streams: [Pcg64Mcg; 5],
+}
+
+impl SensorChain {
+    fn new(s: &Sampling, dt: f64, truth: [f64; 5]) -> Self {
+        let sensors = s.sensors.to_array();
+        SensorChain {
+            gain: sensors.map(|x| {
+                x.bandwidth.map_or(0.0, |fc| {
+                    1.0 - libm::exp(-2.0 * core::f64::consts::PI * fc * dt)
+                })
+            }),
+            sensors,
+            // The filters start settled on the true signal.
+            filtered: truth,
+            streams: core::array::from_fn(|i| {
+                Pcg64Mcg::seed_from_u64(mix(s.seed ^ mix(0x5E45_0000 + i as u64)))
+            }),
+        }
+    }
+
+    /// Moves the filters one plant step towards the true signals.
+    #[inline(always)]
+    fn advance(&mut self, truth: [f64; 5]) {
+        for ((f, g), x) in self.filtered.iter_mut().zip(self.gain).zip(truth) {
+            if g != 0.0 {
+                *f += g * (x - *f);
+            }
+        }
+    }
+
+    /// What the firmware reads now, rounded to its precision.
+    fn read<F: FirmwareFloat>(&mut self, truth: [f64; 5]) -> Readings<F> {
+        Readings::from_array(core::array::from_fn(|i| {
+            let s = &self.sensors[i];
+            let mut v = if self.gain[i] != 0.0 {
+                self.filtered[i]
+            } else {
+                truth[i]
+            };
+            v += s.bias;
+            if s.noise > 0.0 {
+                v += s.noise * standard_normal(&mut self.streams[i]);
+            }
+            if let Some(q) = s.quantisation {
+                v = q * libm::round(v / q);
+            }
+            F::round_from(v)
+        }))
+    }
+}
+
+/// The true signals of [`SIGNALS`] from the plant's xbar.
+#[inline(always)]
+fn truth(plant: &PlantCoefficients<f64>, y: &[f64]) -> [f64; 5] {
+    let x = plant_part(&SVector::<f64, 5>::from([y[0], y[1], y[2], y[3], y[4]]));
+    [y[3], y[1], y[4], y[2], plant.contact_force_raw(&x)]
+}
+
+/// One sampled run: the plant (xbar, and the actuator's force when it has a state) at dt,
+/// the firmware at its samples.
+struct SampledRun<'a, F: FirmwareFloat, C, D, S, const N: usize> {
+    plant: PlantCoefficients<f64>,
+    drive: &'a D,
+    reference: f64,
+    clock: Clock<'a>,
+    aero: Aero,
+    every: usize,
+    bound: f64,
+    sink: &'a mut S,
+    y: SVector<f64, N>,
+    diverged_at: Option<f64>,
+    firmware: Firmware<F, C>,
+    state: FirmwareState<F>,
+    sensors: SensorChain,
+    period: usize,
+    delay: usize,
+    next_sample: usize,
+    /// Commands on their way: (the step they act from, u [N]).
+    pending: VecDeque<(usize, f64)>,
+    /// The command the actuator holds now [N].
+    held: f64,
+}
+
+/// Where the actuator's force sits in a sampled run's state (after xbar).
+const FORCE: usize = 5;
+
+impl<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>
+    SampledRun<'_, F, C, D, S, N>
+{
+    /// The plant's derivative at t under the held command: what the stage delivered, too.
+    #[inline(always)]
+    fn rate(&self, y: &SVector<f64, N>, terms: &TimeTerms) -> (SVector<f64, N>, Stage) {
+        let xbar = SVector::<f64, 5>::from([y[0], y[1], y[2], y[3], y[4]]);
+        let demand = crate::fused::mul_add(terms.rho, self.held, terms.f);
+        let state = if N > FORCE { y[FORCE] } else { 0.0 };
+        let delivered = self.drive.deliver(demand, state);
+        let dxbar = self.plant.augmented_derivative_on(
+            &terms.catenary,
+            &xbar,
+            self.reference,
+            &PlantInputs {
+                actuator: delivered.force,
+                aero: self.aero.w,
+            },
+        );
+        let mut d = SVector::<f64, N>::zeros();
+        d.fixed_rows_mut::<5>(0).copy_from(&dxbar);
+        if N > FORCE {
+            d[FORCE] = delivered.rate;
+        }
+        (
+            d,
+            Stage {
+                u: self.held,
+                rho: terms.rho,
+                f: terms.f,
+                delivered,
+            },
+        )
+    }
+
+    /// The firmware's sample at step k (time t [s]): read, step, queue the command.
+    fn sample(&mut self, k: usize, t: f64, terms: &TimeTerms) {
+        let truth = truth(&self.plant, self.y.as_slice());
+        let readings = self.sensors.read::<F>(truth);
+        let hold = self.drive.anti_windup() && self.rate(&self.y, terms).1.delivered.limited;
+        let chi = self.state.chi;
+        let u = self.firmware.step(&mut self.state, &readings, hold).widen();
+        self.sink.take_firmware(&FirmwareSampleRef {
+            t,
+            readings: readings.to_array().map(FirmwareFloat::widen),
+            hold,
+            chi: chi.widen(),
+            command: u,
+        });
+        self.pending.push_back((k + self.delay, u));
+    }
+
+    /// Takes the sample due at step k, and applies the commands that arrive by then.
+    #[inline(always)]
+    fn firmware_at(&mut self, k: usize, t: f64, terms: &TimeTerms) {
+        if k == self.next_sample {
+            self.sample(k, t, terms);
+            self.next_sample += self.period;
+        }
+        while let Some(&(due, u)) = self.pending.front() {
+            if due > k {
+                break;
+            }
+            self.held = u;
+            self.pending.pop_front();
+        }
+    }
+}
+
+/// One firmware sample handed to the sink.
+pub(crate) struct FirmwareSampleRef {
+    pub(crate) t: f64,
+    pub(crate) readings: [f64; 5],
+    pub(crate) hold: bool,
+    pub(crate) chi: f64,
+    pub(crate) command: f64,
+}
+
+impl FirmwareTrace {
+    pub(crate) fn with_capacity(n: usize) -> Self {
+        FirmwareTrace {
+            time: Vec::with_capacity(n),
+            readings: Vec::with_capacity(5 * n),
+            hold: Vec::with_capacity(n),
+            chi: Vec::with_capacity(n),
+            command: Vec::with_capacity(n),
+        }
+    }
+
+    pub(crate) fn push(&mut self, s: &FirmwareSampleRef) {
+        self.time.push(s.t);
+        self.readings.extend_from_slice(&s.readings);
+        self.hold.push(s.hold);
+        self.chi.push(s.chi);
+        self.command.push(s.command);
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    /// True when the run had no sampled controller.
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+}
+
+impl<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>
+    crate::sim::Stepped<f64, N> for SampledRun<'_, F, C, D, S, N>
+{
+    type Arithmetic = Plain;
+
+    #[inline(always)]
+    fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms; 3] {
+        self.aero.at_step(k);
+        let terms = self.clock.step_terms(t, dt);
+        self.firmware_at(k, t, &terms[0]);
+        terms
+    }
+
+    #[inline(always)]
+    fn derivative(
+        &self,
+        _t: f64,
+        y: &SVector<f64, N>,
+        terms: &TimeTerms,
+    ) -> (SVector<f64, N>, Stage) {
+        self.rate(y, terms)
+    }
+
+    fn state(&self) -> &SVector<f64, N> {
+        &self.y
+    }
+
+    #[inline(always)]
+    fn record(&mut self, k: usize, t: f64, stage: &Stage) {
+        if k % self.every == 0 {
+            // The record's layout: xbar, the controller's state, the actuator's force.
+            let mut joined = [0.0; JOINED_STATES + 1];
+            joined[..5].copy_from_slice(&self.y.as_slice()[..5]);
+            for (j, z) in joined[5..JOINED_STATES]
+                .iter_mut()
+                .zip(self.state.controller.iter())
+            {
+                *j = z.widen();
+            }
+            if N > FORCE {
+                joined[JOINED_STATES] = self.y[FORCE];
+            }
+            let x = plant_part(&self.y.fixed_rows::<5>(0).into_owned());
+            self.sink.take(&Sample {
+                t,
+                y: &joined,
+                raw: self.plant.contact_force_raw(&x),
+                stage,
+                aero: self.aero.w,
+            });
+        }
+    }
+
+    #[inline(always)]
+    fn accept(&mut self, k: usize, dt: f64, y: SVector<f64, N>) -> bool {
+        self.y = y;
+        let ok = sane(&y, self.bound);
+        if ok {
+            self.sensors.advance(truth(&self.plant, y.as_slice()));
+        } else {
+            self.diverged_at = Some((k + 1) as f64 * dt);
+        }
+        ok
+    }
+}
+
+/// Runs a validated scenario with a sampled controller.
+pub(crate) fn drive_sampled<S: Sink>(
+    sc: &Scenario,
+    sampling: &Sampling,
+    sink: &mut S,
+    stop: &AtomicBool,
+) -> Outcome {
+    crate::with_controller!(&sc.controller, c => match sampling.precision {
+        Precision::F64 => with_drive(sc, sampling, c.in_precision::<f64>(), sink, stop),
+        Precision::F32 => with_drive(sc, sampling, c.in_precision::<f32>(), sink, stop),
+    })
+}
+
+fn with_drive<F: FirmwareFloat, C: Controller<F>, S: Sink>(
+    sc: &Scenario,
+    sampling: &Sampling,
+    ctrl: C,
+    sink: &mut S,
+    stop: &AtomicBool,
+) -> Outcome {
+    match &sc.actuator {
+        None => run::<F, C, Ideal, S, 5>(sc, sampling, ctrl, &Ideal, sink, stop),
+        Some(a) if a.is_dynamic() => run::<F, C, Actuator, S, 6>(sc, sampling, ctrl, a, sink, stop),
+        Some(a) => run::<F, C, Actuator, S, 5>(sc, sampling, ctrl, a, sink, stop),
+    }
+}
+
+fn run<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>(
+    sc: &Scenario,
+    sampling: &Sampling,
+    ctrl: C,
+    drive_: &D,
+    sink: &mut S,
+    stop: &AtomicBool,
+) -> Outcome {
+    let plant = Plant::new(&sc.params);
+    let coefficients = *plant.coefficients();
+    let mut y = SVector::<f64, N>::zeros();
+    for i in 0..5 {
+        y[i] = sc.x0[i];
+    }
+    let firmware = Firmware {
+        controller: ctrl,
+        reference: F::round_from(sc.reference),
+        period: F::round_from(sampling.period),
+    };
+    let mut r = SampledRun {
+        plant: coefficients,
+        drive: drive_,
+        reference: sc.reference,
+        clock: Clock::new(plant, &sc.fault, crate::control::Decay::NONE),
+        aero: Aero::new(sc),
+        every: sc.record_every,
+        bound: sc.divergence_bound,
+        sink,
+        state: firmware.start(),
+        firmware,
+        sensors: SensorChain::new(sampling, sc.dt, truth(&coefficients, &sc.x0)),
+        period: sampling.period_steps(sc.dt),
+        delay: sampling.delay_steps(sc.dt),
+        next_sample: 0,
+        pending: VecDeque::with_capacity(
+            sampling.delay_steps(sc.dt) / sampling.period_steps(sc.dt) + 2,
+        ),
+        held: 0.0,
+        y,
+        diverged_at: None,
+    };
+    // A dynamic actuator starts at the first command, if it acts at t = 0 (within its limits).
+    let terms = r.clock.terms(0.0);
+    r.firmware_at(0, 0.0, &terms);
+    if let Some(a) = sc.actuator.filter(|a| N > FORCE && a.is_dynamic()) {
+        r.y[FORCE] = a
+            .saturate(crate::fused::mul_add(terms.rho, r.held, terms.f))
+            .0;
+    }
+    if !crate::sim::drive(&mut r, sc.n_steps(), sc.dt, stop) {
+        return Outcome::Stopped;
+    }
+    match r.diverged_at {
+        Some(at) => Outcome::Diverged { at },
+        None => Outcome::Finished,
+    }
+}

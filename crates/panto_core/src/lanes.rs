@@ -325,6 +325,9 @@ pub(crate) struct PackKey {
     /// A limited actuator's scenarios run alone (its force limits branch per lane); the index
     /// keeps each in a pack of its own.
     actuator: Option<usize>,
+    /// A sampled controller's scenarios run alone too, in the scalar sampled loop (its
+    /// samples and commands are per scenario).
+    sampled: Option<usize>,
     dt_bits: u64,
     steps: usize,
 }
@@ -335,6 +338,7 @@ impl PackKey {
         PackKey {
             controller: core::mem::discriminant(&sc.controller),
             actuator: sc.actuator.map(|_| index),
+            sampled: sc.sampling.map(|_| index),
             dt_bits: sc.dt.to_bits(),
             steps: sc.n_steps(),
         }
@@ -375,6 +379,12 @@ pub(crate) fn run_pack(
     stop: &AtomicBool,
 ) -> Option<Vec<RunMetrics>> {
     debug_assert!(!pack.is_empty() && pack.len() <= width.lanes());
+    if let [sc] = pack
+        && sc.sampling.is_some()
+    {
+        // Not yet in lanes: the plant in lanes with per-lane firmware is the next step.
+        return crate::sim::metrics_run(sc, windows, trace_thin, stop).map(|m| alloc::vec![m]);
+    }
     let args = (windows, trace_thin, stop);
     match width {
         LaneWidth::Two => by_controller::<AutoF64x2>(pack, args),

@@ -439,11 +439,21 @@ pub fn simulate_metrics_until(
     stop: &AtomicBool,
 ) -> Result<Option<RunMetrics>, CoreError> {
     check_metrics_run(sc, windows, trace_thin)?;
+    Ok(metrics_run(sc, windows, trace_thin, stop))
+}
+
+/// [`simulate_metrics_until`] of a scenario already checked by [`check_metrics_run`].
+pub(crate) fn metrics_run(
+    sc: &Scenario,
+    windows: &[Window],
+    trace_thin: Option<usize>,
+    stop: &AtomicBool,
+) -> Option<RunMetrics> {
     let mut sink = MetricsSink::new(sc, windows, trace_thin);
-    Ok(match drive_loop(sc, &mut sink, stop) {
+    match drive_loop(sc, &mut sink, stop) {
         Outcome::Stopped => None,
         ended => Some(sink.finish(ended.diverged_at())),
-    })
+    }
 }
 
 /// The checks of a metrics-only run: the scenario, the windows and the trace's decimation.

@@ -16,13 +16,14 @@ from ..lmi import design_lmi
 from .actuator import Actuator
 from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
 from .faults import FaultProfile
-from .files import DESIGN_RECIPE_KEYS
+from .files import ADC_BITS_KEY, DESIGN_RECIPE_KEYS
 from .noise import Noise
 from .params import PantographParams
+from .sampling import ADC_SPANS, MEASURED_SIGNALS, Sampling, Sensor, Sensors
 from .scenario import Scenario
 
 #: Tables of a scenario file that hold a dataclass of their own (so not plain top-level keys).
-_TABLES = ("params", "fault", "noise", "controller", "actuator")
+_TABLES = ("params", "fault", "noise", "controller", "actuator", "sampling")
 
 
 def _described(obj: Any) -> dict[str, str]:
@@ -104,10 +105,19 @@ def reference_markdown() -> str:
         "`power = 100.0`, `sample_time = 0.01`.",
         "- An omitted `[fault]` means a healthy actuator (rho = 1, no bias); an omitted "
         "`[controller]` the passive pantograph (100 N); an omitted `[actuator]` the paper's "
-        "ideal actuator (no limits).", "",
+        "ideal actuator (no limits); an omitted `[sampling]` the paper's continuous "
+        "controller (no sampling, delay or sensors).",
+        "- Under `[sampling]`, an omitted sensor table (`[sampling.sensors.contact_force]`, "
+        "...) is a perfect sensor, even when `adc_bits` is given (a listed table replaces "
+        "that signal's ADC sensor whole).", "",
         "## Scenario file", "",
     ]
-    out += _table("Top level", "Run settings.", _rows(Scenario, skip=_TABLES))
+    top_rows = list(_rows(Scenario, skip=_TABLES))
+    # The one optional table of the run settings, named here too (tests/api/test_file_design.py
+    # looks for a row per Scenario field that is not a table of its own above).
+    top_rows.append("| `sampling` | (none) | the `[sampling]` table below: "
+                    f"{_described(Scenario).get('sampling', '')} |")
+    out += _table("Top level", "Run settings.", top_rows)
     rows = list(_rows(PantographParams))
     rows.append(f"| `speed_kmh` | (none) | {params_text.get('speed_kmh', '')} |")
     out += _table("[params]", "The plant: Table 1 of the paper.", rows)
@@ -117,6 +127,25 @@ def reference_markdown() -> str:
     out += _table("[noise]", "Aerodynamic noise. The defaults below apply to keys left out of "
                   "a `[noise]` table; a file without the table has no noise.", noise_rows)
     out += _table("[actuator]", "Optional: the actuator's limits.", _rows(Actuator))
+    sampling_rows = list(_rows(Sampling, skip=("sensors",)))
+    sampling_rows.append("| `[sampling.sensors]` | perfect sensors | what the firmware reads, "
+                         "below |")
+    out += _table("[sampling]", "Optional: the controller as sampled firmware (`Sampling`). "
+                  "Without it the controller runs continuously inside the plant's RK4 step, "
+                  "as the paper's does.", sampling_rows)
+    sensors_text = _described(Sensors)
+    spans = ", ".join(f"{name} {ADC_SPANS[name]!r}" for name in MEASURED_SIGNALS)
+    sensors_rows = [f"| `[sampling.sensors.{name}]` | perfect | {sensors_text.get(name, '')} "
+                    "Keys below. |" for name in MEASURED_SIGNALS]
+    sensors_rows.append(f"| `{ADC_BITS_KEY}` | (none) | every signal through an ADC of this "
+                        "many bits (1..32) over its span (`Sensors.adc`; quantisation step = "
+                        f"span / 2**bits; spans {spans} [SI]); the sensor tables given replace "
+                        "those signals' sensors whole |")
+    out += _table("[sampling.sensors]", "One optional sub-table per measured signal; a "
+                  "missing one is a perfect sensor.", sensors_rows)
+    out += _table("[sampling.sensors.<signal>]", "One signal's sensor (`Sensor`), applied in "
+                  "this order: low-pass, bias, noise, quantisation. `Scenario.to_toml()` "
+                  "writes only the sensors that are not perfect.", _rows(Sensor))
     out += ["### [controller]", "", "`kind` is one of `passive`, `fixed_gain`, `pi`, "
             "`adaptive`; the other keys depend on it.", ""]
     out += _table("kind = \"passive\"", "The passive pantograph.", _rows(Passive))
@@ -159,7 +188,9 @@ def reference_markdown() -> str:
         "| `[scenario]` | the base scenario: a scenario file's keys and tables "
         "(`[scenario.params]`, ...) |",
         "| `[sweep]` | dotted field path = list of values, e.g. `\"params.speed\" = [70.0, "
-        "85.0]`; for `controller`, `fault` and `actuator` a table of label = table |",
+        "85.0]`, or `\"sampling.period\" = [1e-3, 5e-4]` (the base scenario needs "
+        "`[scenario.sampling]`); for `controller`, `fault`, `actuator` and `sampling` a table "
+        "of label = table |",
         "| `[monte_carlo]` | `runs` (required), `seed` (0), `distribution` (\"uniform\"), "
         "`[monte_carlo.spreads]` (field path = relative spread) |",
         "| `[windows]` | name = [t_from, t_to] [s], within 0..t_end |",

@@ -3,7 +3,9 @@ tomli-w).
 
 A scenario file is the scenario's spec (``Scenario.to_core()``) as TOML: the run settings at
 the top, then ``[params]``, ``[fault]``, ``[noise]``, ``[controller]`` (with
-``[controller.gains]`` for the adaptive FTC) and an optional ``[actuator]``. A study file holds
+``[controller.gains]`` for the adaptive FTC), an optional ``[actuator]`` and an optional
+``[sampling]`` (the sampled controller: ``period``, ``delay``, ``precision``, ``seed`` and
+``[sampling.sensors]``, one sub-table per measured signal, or ``adc_bits``). A study file holds
 the base scenario under ``[scenario]``, then ``[sweep]`` (dotted field path = list of values),
 ``[monte_carlo]`` (``runs``, ``seed``, ``distribution``, ``[monte_carlo.spreads]``),
 ``[windows]`` (name = [t_from, t_to]) and ``[output]``. Unknown keys are refused, naming the key;
@@ -27,6 +29,7 @@ from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
 from .faults import FaultProfile
 from .noise import Noise
 from .params import PantographParams
+from .sampling import MEASURED_SIGNALS, Sampling, Sensor, Sensors
 from .scenario import Scenario
 
 
@@ -42,8 +45,17 @@ def _plain(x: Any) -> Any:
 
 
 def scenario_to_toml(sc: Scenario) -> str:
-    """The scenario as TOML text."""
-    return tomli_w.dumps(_plain(sc.to_core()))
+    """The scenario as TOML text. A sampling's perfect sensors are left out (a missing sensor
+    table is a perfect sensor), and so is ``[sampling.sensors]`` when all are perfect."""
+    spec: dict[str, Any] = dict(sc.to_core())
+    if sc.sampling is not None:
+        perfect = Sensor()
+        sensors = {name: getattr(sc.sampling.sensors, name).to_core()
+                   for name in MEASURED_SIGNALS
+                   if getattr(sc.sampling.sensors, name) != perfect}
+        sampling = {k: v for k, v in spec["sampling"].items() if k != "sensors"}
+        spec["sampling"] = {**sampling, "sensors": sensors} if sensors else sampling
+    return tomli_w.dumps(_plain(spec))
 
 
 def _table(d: object, where: str, allowed: Collection[str], required: Collection[str] = ()
@@ -141,10 +153,41 @@ def _controller(d: object, params: PantographParams | None = None,
     return cls(**table)
 
 
+#: The key of ``[sampling.sensors]`` that puts every signal through an ADC (``Sensors.adc``).
+ADC_BITS_KEY = "adc_bits"
+
+
+def _sampling(d: object, where: str = "sampling") -> Sampling:
+    """A Sampling from its table: ``period``, ``delay``, ``precision``, ``seed`` and an optional
+    ``sensors`` table, one sub-table per measured signal (a missing one is a perfect sensor),
+    or ``adc_bits`` for ``Sensors.adc(adc_bits)`` with the listed sub-tables replacing those
+    signals' sensors whole."""
+    table = _table(d, where, _names(Sampling), {"period"})
+    if "sensors" in table:
+        at = f"{where}.sensors"
+        sensors_t = _table(table.pop("sensors"), at, {*MEASURED_SIGNALS, ADC_BITS_KEY})
+        listed = {name: Sensor(**_table(v, f"{at}.{name}", _names(Sensor)))
+                  for name, v in sensors_t.items() if name != ADC_BITS_KEY}
+        if ADC_BITS_KEY in sensors_t:
+            bits = sensors_t[ADC_BITS_KEY]
+            if isinstance(bits, bool):
+                raise InputError(f"{at}.{ADC_BITS_KEY}", bits, f"{at}.{ADC_BITS_KEY} must be "
+                                 f"an int in 1..32, got {bits!r}")
+            try:
+                table["sensors"] = Sensors.adc(bits, **listed)
+            except InputError as err:
+                raise InputError(f"{at}.{ADC_BITS_KEY}", err.value,
+                                 f"{at}.{ADC_BITS_KEY} must be an int in 1..32, got "
+                                 f"{bits!r}") from None
+        else:
+            table["sensors"] = Sensors(**listed)
+    return Sampling(**table)
+
+
 def scenario_from_dict(d: Mapping[str, Any], where: str = "") -> Scenario:
     """A Scenario from a parsed scenario table; unknown keys refused."""
     top = _table(d, where, _names(Scenario) | {"params", "fault", "noise", "controller",
-                                                "actuator"})
+                                                "actuator", "sampling"})
     kw: dict[str, Any] = {}
     extra = {"params": {"speed_kmh"}}  # constructor-only fields
     for key, cls in (("params", PantographParams), ("noise", Noise), ("actuator", Actuator)):
@@ -158,6 +201,8 @@ def scenario_from_dict(d: Mapping[str, Any], where: str = "") -> Scenario:
     if "controller" in top:
         kw["controller"] = _controller(top.pop("controller"), kw.get("params"),
                                        f"{where}.controller" if where else "controller")
+    if "sampling" in top:
+        kw["sampling"] = _sampling(top.pop("sampling"))
     for key in ("x0",):
         if key in top:
             top[key] = tuple(top[key])
@@ -214,10 +259,27 @@ def study_from_toml(text_or_path: str | Path) -> Study:
         if scenarios is not None:
             raise InputError("sweep", axes, "a study file takes [sweep] or [monte_carlo], not "
                              "both (sweep a monte_carlo field by seed instead)")
+        for name in axes:
+            _check_optional_part(name, axes[name], base)
         scenarios = sweep(base, {k: _axis(k, v, base.params) for k, v in axes.items()})
     if scenarios is None:
         raise InputError("sweep", None, "a study file needs [sweep] or [monte_carlo]")
     return Study(base, scenarios, windows, output)
+
+
+#: Scenario fields that are None unless the file gives their table.
+_OPTIONAL_PARTS = ("actuator", "sampling")
+
+
+def _check_optional_part(name: str, values: object, base: Scenario) -> None:
+    """A dotted axis into an optional part (``"sampling.period"``) needs the base scenario to
+    have that part: there is nothing to change a field of otherwise."""
+    head, dot, rest = name.partition(".")
+    if dot and head in _OPTIONAL_PARTS and getattr(base, head) is None:
+        raise InputError(f"sweep.{name}", values, f"sweep.{name}: the base scenario has no "
+                         f"[scenario.{head}] table, so it has no {head} whose {rest} could be "
+                         f"swept; give it one, or sweep whole {head} tables "
+                         f"({head} = {{label = {{...}}}})")
 
 
 def _axis(name: str, values: object, params: PantographParams) -> Any:
@@ -231,7 +293,7 @@ def _axis(name: str, values: object, params: PantographParams) -> Any:
 
 def _value(name: str, v: object, params: PantographParams, where: str) -> Any:
     """Axis values: numbers as they are; tables are controllers (a design is solved for the
-    base scenario's plant), faults or actuators."""
+    base scenario's plant), faults, actuators or samplings."""
     if not isinstance(v, Mapping):
         return v
     if name == "controller":
@@ -240,5 +302,7 @@ def _value(name: str, v: object, params: PantographParams, where: str) -> Any:
         return FaultProfile(**_table(v, "fault", _names(FaultProfile)))
     if name == "actuator":
         return Actuator(**_table(v, "actuator", _names(Actuator)))
+    if name == "sampling":
+        return _sampling(v)
     raise InputError(f"sweep.{name}", v, f"sweep.{name}: a table is a value only for "
-                     "controller, fault or actuator")
+                     "controller, fault, actuator or sampling")

@@ -1,9 +1,11 @@
 //! Throughput of the RK4 loop, in scenario-steps per second: a single trajectory per
 //! controller (recorded, and metrics only), and metrics-only batches through the lane kernel
-//! (crate::lanes) against the scalar loop, on 1 and 2 threads.
+//! (crate::lanes) against the scalar loop, on 1 and 2 threads; and the adaptive controller as
+//! sampled firmware (crate::sampled) against its continuous loop.
 //!
 //! The workload is the issue's: the paper plant and fault, noise off, dt = 1e-4 s, started near
 //! the operating point (the paper's x0 needs dt <= 8e-5 s), 2 s per scenario, speeds spread.
+//! The sampled group turns the paper's noise back on.
 
 use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
@@ -15,7 +17,10 @@ use panto_core::lanes::LaneWidth;
 use panto_core::metrics::Window;
 use panto_core::paper::paper_adaptive;
 use panto_core::sim::simulate_metrics_until;
-use panto_core::{ControllerSpec, FixedGain, Noise, PI, Passive, Scenario, simulate};
+use panto_core::{
+    ControllerSpec, FixedGain, Noise, PI, Passive, Precision, Sampling, Scenario, Sensor, Sensors,
+    simulate,
+};
 
 const WINDOW: [Window; 1] = [Window {
     t_from: 0.5,
@@ -132,5 +137,67 @@ fn batch(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, step, lane_width, batch);
+/// A sensor with everything on: a 500 Hz low-pass, white noise, an ADC step and a bias, each
+/// in the signal's unit.
+fn busy(noise: f64, quantisation: f64, bias: f64) -> Sensor {
+    Sensor {
+        bandwidth: Some(500.0),
+        noise,
+        quantisation: Some(quantisation),
+        bias,
+    }
+}
+
+/// The adaptive controller continuous and as firmware sampled at 1 kHz: f64 and f32 with
+/// perfect sensors, and f64 with busy sensors on every signal and a 1 ms delay. Noise on, as
+/// the paper; 2 s at dt = 1e-4 s, recorded every 10 steps.
+fn sampled(c: &mut Criterion) {
+    let mut g = c.benchmark_group("sampled_vs_continuous_adaptive");
+    let adaptive = ControllerSpec::AdaptiveFtc(paper_adaptive());
+    let continuous = Scenario {
+        noise: Scenario::paper(adaptive.clone()).noise,
+        ..scenario(adaptive, 2.0)
+    };
+    let perfect = Sampling::every(1e-3);
+    let sensors = Sensors {
+        head_position: busy(1e-5, 1e-6, 2e-5),
+        head_velocity: busy(1e-3, 1e-4, 1e-3),
+        frame_position: busy(1e-5, 1e-6, 2e-5),
+        frame_velocity: busy(1e-3, 1e-4, 1e-3),
+        contact_force: busy(1.0, 0.1, 0.5),
+    };
+    let variants = [
+        ("continuous", None),
+        ("sampled_1khz_f64", Some(perfect)),
+        (
+            "sampled_1khz_f32",
+            Some(Sampling {
+                precision: Precision::F32,
+                ..perfect
+            }),
+        ),
+        (
+            "sampled_1khz_f64_busy_sensors_1ms_delay",
+            Some(Sampling {
+                delay: 1e-3,
+                sensors,
+                seed: 1,
+                ..perfect
+            }),
+        ),
+    ];
+    g.throughput(Throughput::Elements(continuous.n_steps() as u64));
+    for (name, sampling) in variants {
+        let sc = Scenario {
+            sampling,
+            ..continuous.clone()
+        };
+        let run = simulate(&sc).expect("runs");
+        assert_eq!(run.diverged_at, None, "{name} diverges");
+        g.bench_function(name, |b| b.iter(|| simulate(black_box(&sc)).expect("runs")));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, step, lane_width, batch, sampled);
 criterion_main!(benches);

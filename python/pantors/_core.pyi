@@ -31,8 +31,8 @@ from pantors._spec import (
 
 __all__ = [
     "AdaptiveStepper", "FirmwareStepper", "check_actuator", "check_sampling", "check_params",
-    "check_fault", "check_noise", "check_controller", "check_gains", "check_scenario", "check_spd", "fault_at", "fault_onsets",
-    "simulate",
+    "check_fault", "check_noise", "check_controller", "check_gains", "check_scenario", "check_spd",
+    "fault_at", "fault_onsets", "simulate",
     "simulate_batch", "batch_metrics", "plant_matrices", "metrics", "effort", "low_pass",
     "paper_design", "schemas",
     "noise_samples", "CONTACT_FORCE_CUTOFF_HZ", "check_fe_catenary", "fe_static", "fe_elasticity",

@@ -64,8 +64,8 @@ _MODULES = {
             "pantors.reports.plots"),
     "batch": ("pantors.model.files", "pantors.studies.study", "pantors.reports.plots", "pandas",
               "tqdm.auto"),
-    "study": ("pantors.studies.faultstudy", "pantors.reports.plots", "pandas", "tqdm.auto",
-              "cvxpy"),
+    "study": ("pantors.studies.faultstudy", "pantors.studies.sampling", "pantors.reports.plots",
+              "pandas", "tqdm.auto", "cvxpy"),
     "validate": ("pantors.fe.en50318", "pantors.fe", "pantors.reports.plots"),
 }
 
@@ -174,12 +174,15 @@ def _parser() -> argparse.ArgumentParser:
     bat.add_argument("--dask", metavar="ADDRESS", default=None,
                      help="run the chunks on the Dask cluster at ADDRESS (pantors[dask])")
     stu = sub.add_parser("study", help="the flagship studies; 'faults': where does adaptation "
-                         "pay off?")
-    stu.add_argument("name", choices=["faults"])
-    stu.add_argument("--out", type=Path, default=Path("study-faults"))
+                         "pay off? 'sampling': what sample rate, delay, precision and ADC does "
+                         "each controller need as firmware?")
+    stu.add_argument("name", choices=["faults", "sampling"])
+    stu.add_argument("--out", type=Path, default=None, help="directory (default study-NAME)")
     stu.add_argument("--seeds", type=int, default=3, help="noise seeds per case (default 3)")
     stu.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
-    stu.add_argument("--quick", action="store_true", help="one design, two faults (a smoke run)")
+    stu.add_argument("--quick", action="store_true",
+                     help="a smoke run: faults, one design and two faults; sampling, three "
+                     "rates, two delays, one seed")
     stu.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     bat.add_argument("--plots", type=Path, default=None, metavar="DIR",
                      help="also write the study's figures (PNG) into DIR")
@@ -354,12 +357,15 @@ def _dask_client(address: str) -> Any:
 
 def _run(args: argparse.Namespace) -> int:
     if args.command == "study":
-        from ..studies.faultstudy import run_fault_study
-
-        table, summary = run_fault_study(args.out, seeds=args.seeds, workers=args.workers,
-                                         progress=not args.no_progress, quick=args.quick)
+        if args.name == "sampling":
+            from ..studies.sampling import run_sampling_study as run_study
+        else:
+            from ..studies.faultstudy import run_fault_study as run_study
+        out = args.out if args.out is not None else Path(f"study-{args.name}")
+        table, summary = run_study(out, seeds=args.seeds, workers=args.workers,
+                                   progress=not args.no_progress, quick=args.quick)
         print(summary.read_text())
-        print(f"wrote {len(table)} runs to {args.out / 'study.csv'}, {summary} and the figures")
+        print(f"wrote {len(table)} runs to {out / 'study.csv'}, {summary} and the figures")
         return 0
     if args.command == "run":
         return _run_one(args)

@@ -98,7 +98,7 @@ impl Sensors {
 }
 
 /// The precision the firmware computes in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Precision {
     /// Double precision.
     #[default]
@@ -250,9 +250,109 @@ impl SensorChain {
 
 /// The true signals of [`SIGNALS`] from the plant's xbar.
 #[inline(always)]
-fn truth(plant: &PlantCoefficients<f64>, y: &[f64]) -> [f64; 5] {
+pub(crate) fn truth(plant: &PlantCoefficients<f64>, y: &[f64]) -> [f64; 5] {
     let x = plant_part(&SVector::<f64, 5>::from([y[0], y[1], y[2], y[3], y[4]]));
     [y[3], y[1], y[4], y[2], plant.contact_force_raw(&x)]
+}
+
+/// One scenario's firmware in the loop: the firmware and its state, the sensors, the clock of
+/// its samples and the commands on their way. The scalar sampled run has one; a sampled pack
+/// of lanes one per lane.
+pub(crate) struct FirmwareLoop<F: FirmwareFloat, C> {
+    firmware: Firmware<F, C>,
+    /// The firmware's state (RAM).
+    pub(crate) state: FirmwareState<F>,
+    sensors: SensorChain,
+    period: usize,
+    delay: usize,
+    next_sample: usize,
+    /// Commands on their way: (the step they act from, u [N]).
+    pending: VecDeque<(usize, f64)>,
+    /// The command the actuator holds now [N] (0 until the first arrives).
+    pub(crate) held: f64,
+}
+
+impl<F: FirmwareFloat, C: Controller<F>> FirmwareLoop<F, C> {
+    /// For a validated scenario with `sampling` and its controller in precision F, the plant
+    /// starting at `truth` (the true signals at t = 0).
+    pub(crate) fn new(sc: &Scenario, sampling: &Sampling, ctrl: C, truth: [f64; 5]) -> Self {
+        let firmware = Firmware {
+            controller: ctrl,
+            reference: F::round_from(sc.reference),
+            period: F::round_from(sampling.period),
+        };
+        let (period, delay) = (sampling.period_steps(sc.dt), sampling.delay_steps(sc.dt));
+        FirmwareLoop {
+            state: firmware.start(),
+            firmware,
+            sensors: SensorChain::new(sampling, sc.dt, truth),
+            period,
+            delay,
+            next_sample: 0,
+            pending: VecDeque::with_capacity(delay / period + 2),
+            held: 0.0,
+        }
+    }
+
+    /// At the start of step k (time t [s]), with the true signals `truth`: takes the sample
+    /// due then (with `hold`, asked only then), and applies the commands that arrive by then.
+    /// The sample taken, if one was.
+    #[inline(always)]
+    pub(crate) fn at_step(
+        &mut self,
+        k: usize,
+        t: f64,
+        truth: impl FnOnce() -> [f64; 5],
+        hold: impl FnOnce(f64) -> bool,
+    ) -> Option<FirmwareSampleRef> {
+        let taken = (k == self.next_sample).then(|| {
+            self.next_sample += self.period;
+            let readings = self.sensors.read::<F>(truth());
+            let hold = hold(self.held);
+            let chi = self.state.chi;
+            let u = self.firmware.step(&mut self.state, &readings, hold).widen();
+            self.pending.push_back((k + self.delay, u));
+            FirmwareSampleRef {
+                t,
+                readings: readings.to_array().map(FirmwareFloat::widen),
+                hold,
+                chi: chi.widen(),
+                command: u,
+            }
+        });
+        while let Some(&(due, u)) = self.pending.front() {
+            if due > k {
+                break;
+            }
+            self.held = u;
+            self.pending.pop_front();
+        }
+        taken
+    }
+
+    /// Moves the sensors' filters one plant step on, to the new true signals.
+    #[inline(always)]
+    pub(crate) fn advance(&mut self, truth: [f64; 5]) {
+        self.sensors.advance(truth);
+    }
+
+    /// The next step at which it samples or a command arrives: nothing changes before it.
+    #[inline(always)]
+    pub(crate) fn next_event(&self) -> usize {
+        self.pending
+            .front()
+            .map_or(self.next_sample, |&(due, _)| due.min(self.next_sample))
+    }
+
+    /// Whether any of its sensors filters (else [`FirmwareLoop::advance`] does nothing).
+    pub(crate) fn filters(&self) -> bool {
+        self.sensors.gain.iter().any(|g| *g != 0.0)
+    }
+
+    /// The controller's state as f64, for the record.
+    pub(crate) fn controller_state(&self) -> [f64; crate::control::CONTROLLER_STATES] {
+        core::array::from_fn(|i| self.state.controller[i].widen())
+    }
 }
 
 /// One sampled run: the plant (xbar, and the actuator's force when it has a state) at dt,
@@ -268,16 +368,7 @@ struct SampledRun<'a, F: FirmwareFloat, C, D, S, const N: usize> {
     sink: &'a mut S,
     y: SVector<f64, N>,
     diverged_at: Option<f64>,
-    firmware: Firmware<F, C>,
-    state: FirmwareState<F>,
-    sensors: SensorChain,
-    period: usize,
-    delay: usize,
-    next_sample: usize,
-    /// Commands on their way: (the step they act from, u [N]).
-    pending: VecDeque<(usize, f64)>,
-    /// The command the actuator holds now [N].
-    held: f64,
+    fw: FirmwareLoop<F, C>,
 }
 
 /// Where the actuator's force sits in a sampled run's state (after xbar).
@@ -289,67 +380,80 @@ impl<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>
     /// The plant's derivative at t under the held command: what the stage delivered, too.
     #[inline(always)]
     fn rate(&self, y: &SVector<f64, N>, terms: &TimeTerms) -> (SVector<f64, N>, Stage) {
-        let xbar = SVector::<f64, 5>::from([y[0], y[1], y[2], y[3], y[4]]);
-        let demand = crate::fused::mul_add(terms.rho, self.held, terms.f);
-        let state = if N > FORCE { y[FORCE] } else { 0.0 };
-        let delivered = self.drive.deliver(demand, state);
-        let dxbar = self.plant.augmented_derivative_on(
-            &terms.catenary,
-            &xbar,
+        held_rate(
+            &self.plant,
+            self.drive,
             self.reference,
-            &PlantInputs {
-                actuator: delivered.force,
-                aero: self.aero.w,
-            },
-        );
-        let mut d = SVector::<f64, N>::zeros();
-        d.fixed_rows_mut::<5>(0).copy_from(&dxbar);
-        if N > FORCE {
-            d[FORCE] = delivered.rate;
-        }
-        (
-            d,
-            Stage {
-                u: self.held,
-                rho: terms.rho,
-                f: terms.f,
-                delivered,
-            },
+            self.fw.held,
+            self.aero.w,
+            y,
+            terms,
         )
     }
 
-    /// The firmware's sample at step k (time t [s]): read, step, queue the command.
-    fn sample(&mut self, k: usize, t: f64, terms: &TimeTerms) {
-        let truth = truth(&self.plant, self.y.as_slice());
-        let readings = self.sensors.read::<F>(truth);
-        let hold = self.drive.anti_windup() && self.rate(&self.y, terms).1.delivered.limited;
-        let chi = self.state.chi;
-        let u = self.firmware.step(&mut self.state, &readings, hold).widen();
-        self.sink.take_firmware(&FirmwareSampleRef {
-            t,
-            readings: readings.to_array().map(FirmwareFloat::widen),
-            hold,
-            chi: chi.widen(),
-            command: u,
-        });
-        self.pending.push_back((k + self.delay, u));
-    }
-
-    /// Takes the sample due at step k, and applies the commands that arrive by then.
+    /// The firmware's part of step k (time t [s]): the sample due, the commands arriving.
     #[inline(always)]
     fn firmware_at(&mut self, k: usize, t: f64, terms: &TimeTerms) {
-        if k == self.next_sample {
-            self.sample(k, t, terms);
-            self.next_sample += self.period;
-        }
-        while let Some(&(due, u)) = self.pending.front() {
-            if due > k {
-                break;
-            }
-            self.held = u;
-            self.pending.pop_front();
+        let (plant, drive, reference, w, y) = (
+            &self.plant,
+            self.drive,
+            self.reference,
+            self.aero.w,
+            &self.y,
+        );
+        // A limit binding under the command held now stops the firmware's integration.
+        let hold = |held: f64| {
+            drive.anti_windup()
+                && held_rate(plant, drive, reference, held, w, y, terms)
+                    .1
+                    .delivered
+                    .limited
+        };
+        if let Some(s) = self.fw.at_step(k, t, || truth(plant, y.as_slice()), hold) {
+            self.sink.take_firmware(&s);
         }
     }
+}
+
+/// The plant's derivative under the held command `held` [N] through `drive`: the rate of xbar
+/// (and of the actuator's force when it has a state), and what the stage delivered.
+#[inline(always)]
+fn held_rate<D: Drive, const N: usize>(
+    plant: &PlantCoefficients<f64>,
+    drive: &D,
+    reference: f64,
+    held: f64,
+    aero: crate::noise::AeroForces,
+    y: &SVector<f64, N>,
+    terms: &TimeTerms,
+) -> (SVector<f64, N>, Stage) {
+    let xbar = SVector::<f64, 5>::from([y[0], y[1], y[2], y[3], y[4]]);
+    let demand = crate::fused::mul_add(terms.rho, held, terms.f);
+    let state = if N > FORCE { y[FORCE] } else { 0.0 };
+    let delivered = drive.deliver(demand, state);
+    let dxbar = plant.augmented_derivative_on(
+        &terms.catenary,
+        &xbar,
+        reference,
+        &PlantInputs {
+            actuator: delivered.force,
+            aero,
+        },
+    );
+    let mut d = SVector::<f64, N>::zeros();
+    d.fixed_rows_mut::<5>(0).copy_from(&dxbar);
+    if N > FORCE {
+        d[FORCE] = delivered.rate;
+    }
+    (
+        d,
+        Stage {
+            u: held,
+            rho: terms.rho,
+            f: terms.f,
+            delivered,
+        },
+    )
 }
 
 /// One firmware sample handed to the sink.
@@ -424,12 +528,7 @@ impl<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>
             // The record's layout: xbar, the controller's state, the actuator's force.
             let mut joined = [0.0; JOINED_STATES + 1];
             joined[..5].copy_from_slice(&self.y.as_slice()[..5]);
-            for (j, z) in joined[5..JOINED_STATES]
-                .iter_mut()
-                .zip(self.state.controller.iter())
-            {
-                *j = z.widen();
-            }
+            joined[5..JOINED_STATES].copy_from_slice(&self.fw.controller_state());
             if N > FORCE {
                 joined[JOINED_STATES] = self.y[FORCE];
             }
@@ -449,7 +548,7 @@ impl<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>
         self.y = y;
         let ok = sane(&y, self.bound);
         if ok {
-            self.sensors.advance(truth(&self.plant, y.as_slice()));
+            self.fw.advance(truth(&self.plant, y.as_slice()));
         } else {
             self.diverged_at = Some((k + 1) as f64 * dt);
         }
@@ -498,11 +597,6 @@ fn run<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>(
     for i in 0..5 {
         y[i] = sc.x0[i];
     }
-    let firmware = Firmware {
-        controller: ctrl,
-        reference: F::round_from(sc.reference),
-        period: F::round_from(sampling.period),
-    };
     let mut r = SampledRun {
         plant: coefficients,
         drive: drive_,
@@ -512,16 +606,7 @@ fn run<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>(
         every: sc.record_every,
         bound: sc.divergence_bound,
         sink,
-        state: firmware.start(),
-        firmware,
-        sensors: SensorChain::new(sampling, sc.dt, truth(&coefficients, &sc.x0)),
-        period: sampling.period_steps(sc.dt),
-        delay: sampling.delay_steps(sc.dt),
-        next_sample: 0,
-        pending: VecDeque::with_capacity(
-            sampling.delay_steps(sc.dt) / sampling.period_steps(sc.dt) + 2,
-        ),
-        held: 0.0,
+        fw: FirmwareLoop::new(sc, sampling, ctrl, truth(&coefficients, &sc.x0)),
         y,
         diverged_at: None,
     };
@@ -530,7 +615,7 @@ fn run<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>(
     r.firmware_at(0, 0.0, &terms);
     if let Some(a) = sc.actuator.filter(|a| N > FORCE && a.is_dynamic()) {
         r.y[FORCE] = a
-            .saturate(crate::fused::mul_add(terms.rho, r.held, terms.f))
+            .saturate(crate::fused::mul_add(terms.rho, r.fw.held, terms.f))
             .0;
     }
     if !crate::sim::drive(&mut r, sc.n_steps(), sc.dt, stop) {

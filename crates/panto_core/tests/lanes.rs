@@ -193,3 +193,83 @@ fn refused_scenarios_keep_their_error_and_do_not_stop_the_others() {
         lanes(core::slice::from_ref(&good), &WINDOWS[..1], 1)[0]
     );
 }
+
+/// Sampled firmware in lanes: every controller at three settings (f64 at 1 kHz; f32 at 2 kHz
+/// with a 1 ms delay; 500 Hz with filtered, biased, noisy sensors), from near the operating
+/// point (the paper's 1 m start diverges sampled).
+fn sampled_set() -> Vec<Scenario> {
+    use panto_core::{Precision, Sampling, Sensor, Sensors};
+    let mut base = short_paper(2.0);
+    base.x0 = [0.0, 0.0, 0.0, 0.0143, 0.0354];
+    let noisy = Sensor {
+        bandwidth: Some(400.0),
+        noise: 0.3,
+        quantisation: None,
+        bias: 0.5,
+    };
+    let settings = [
+        Sampling::every(1e-3),
+        Sampling {
+            delay: 1e-3,
+            precision: Precision::F32,
+            ..Sampling::every(5e-4)
+        },
+        Sampling {
+            sensors: Sensors {
+                contact_force: noisy,
+                frame_velocity: Sensor {
+                    noise: 1e-3,
+                    ..noisy
+                },
+                ..Sensors::default()
+            },
+            seed: 5,
+            ..Sampling::every(2e-3)
+        },
+    ];
+    every_controller(&base)
+        .into_iter()
+        .flat_map(|sc| {
+            settings.map(|s| Scenario {
+                sampling: Some(s),
+                ..sc.clone()
+            })
+        })
+        .collect()
+}
+
+#[test]
+fn sampled_lanes_agree_with_the_scalar_sampled_loop() {
+    let scs = sampled_set();
+    let got = lanes(&scs, &WINDOWS, 2);
+    for (i, (g, sc)) in got.iter().zip(&scs).enumerate() {
+        assert!(g.diverged_at.is_none(), "sampled scenario {i} diverged");
+        assert_close(
+            g,
+            &scalar(sc, &WINDOWS),
+            1e-9,
+            &format!("sampled scenario {i}"),
+        );
+    }
+}
+
+#[test]
+fn a_sampled_result_does_not_depend_on_its_pack_or_the_lane_width() {
+    let scs = sampled_set();
+    let together = lanes(&scs, &WINDOWS, 2);
+    for (i, sc) in scs.iter().enumerate() {
+        let alone = lanes(core::slice::from_ref(sc), &WINDOWS, 1);
+        assert_eq!(
+            alone[0], together[i],
+            "sampled scenario {i} alone and in a pack"
+        );
+    }
+    for width in [LaneWidth::Two, LaneWidth::Four] {
+        let narrow: Vec<RunMetrics> =
+            batch_metrics_width_until(&scs, &WINDOWS, None, 1, width, &never())
+                .into_iter()
+                .map(|r| r.unwrap().unwrap())
+                .collect();
+        assert_eq!(narrow, together, "{width:?} against Eight");
+    }
+}

@@ -20,6 +20,8 @@
 //! - The kernel is compiled for AVX-512 and AVX2+FMA besides the baseline and picks one at run
 //!   time (multiversion), so the wheel runs on any x86-64.
 
+mod sampled;
+
 use alloc::vec::Vec;
 use core::sync::atomic::AtomicBool;
 
@@ -325,9 +327,9 @@ pub(crate) struct PackKey {
     /// A limited actuator's scenarios run alone (its force limits branch per lane); the index
     /// keeps each in a pack of its own.
     actuator: Option<usize>,
-    /// A sampled controller's scenarios run alone too, in the scalar sampled loop (its
-    /// samples and commands are per scenario).
-    sampled: Option<usize>,
+    /// Sampled scenarios share packs with those of their firmware's precision
+    /// ([`sampled`]); with a limited actuator they run alone in the scalar sampled loop.
+    sampled: Option<crate::sampled::Precision>,
     dt_bits: u64,
     steps: usize,
 }
@@ -338,7 +340,7 @@ impl PackKey {
         PackKey {
             controller: core::mem::discriminant(&sc.controller),
             actuator: sc.actuator.map(|_| index),
-            sampled: sc.sampling.map(|_| index),
+            sampled: sc.sampling.map(|s| s.precision),
             dt_bits: sc.dt.to_bits(),
             steps: sc.n_steps(),
         }
@@ -381,8 +383,9 @@ pub(crate) fn run_pack(
     debug_assert!(!pack.is_empty() && pack.len() <= width.lanes());
     if let [sc] = pack
         && sc.sampling.is_some()
+        && sc.actuator.is_some()
     {
-        // Not yet in lanes: the plant in lanes with per-lane firmware is the next step.
+        // The drive's limits decide the firmware's hold per lane: the scalar sampled loop.
         return crate::sim::metrics_run(sc, windows, trace_thin, stop).map(|m| alloc::vec![m]);
     }
     let args = (windows, trace_thin, stop);
@@ -397,6 +400,9 @@ fn by_controller<T: SimdRealField<Element = f64> + Copy>(
     pack: &[&Scenario],
     args: RunArgs<'_>,
 ) -> Option<Vec<RunMetrics>> {
+    if pack[0].sampling.is_some() {
+        return sampled::run::<T>(pack, args);
+    }
     crate::with_controller!(&pack[0].controller, first => {
         let ctrls: Vec<_> = pack.iter().map(|s| same_kind(first, &s.controller)).collect();
         with_drive::<_, T>(pack, &ctrls, args)
@@ -424,8 +430,8 @@ fn with_drive<C: Packable, T: SimdRealField<Element = f64> + Copy>(
             drive: a,
             reference: group[0].reference,
         };
-        let pack = Pack::new(group, ctrls, lp, windows, trace_thin);
-        return pack_loop::<f64, C, Actuator, { JOINED_STATES + 1 }>(pack, stop);
+        let pack = Pack::new(group, &starts(ctrls), lp, windows, trace_thin, NoHook);
+        return pack_loop::<f64, _, Actuator, NoHook, { JOINED_STATES + 1 }>(pack, stop);
     }
     // One pack of T::LANES lanes (two side by side measured slower on AVX-512: register
     // pressure, 2 x 12 states of 8 lanes). Unused lanes repeat the first scenario; their
@@ -449,15 +455,46 @@ fn with_drive<C: Packable, T: SimdRealField<Element = f64> + Copy>(
         drive: &Ideal,
         reference: gather(|l| scs[l].reference),
     };
-    let pack = Pack::new(&scs, &full, lp, windows, trace_thin);
-    let mut out = pack_loop::<T, C, Ideal, { JOINED_STATES }>(pack, stop)?;
+    let pack = Pack::new(&scs, &starts(&full), lp, windows, trace_thin, NoHook);
+    let mut out = pack_loop::<T, _, Ideal, NoHook, { JOINED_STATES }>(pack, stop)?;
     out.truncate(group.len());
     Some(out)
 }
 
-/// One pack of lanes in a group: its closed loop, clock, noise, sinks and state.
-struct Pack<'a, T: SimdRealField<Element = f64> + Copy, C: Packable, D, const N: usize> {
-    lp: ClosedLoop<'a, C::Lanes<T>, D, T>,
+/// Each lane's controller state at t = 0 and time-only term.
+fn starts<C: Controller>(ctrls: &[&C]) -> Vec<(SVector<f64, CONTROLLER_STATES>, Decay)> {
+    ctrls
+        .iter()
+        .map(|c| (c.initial_state(), c.decay()))
+        .collect()
+}
+
+/// What a pack does besides integrating its closed loop: nothing ([`NoHook`]), or run each
+/// lane's sampled firmware ([`sampled`]).
+pub(crate) trait LaneHook<T: SimdRealField<Element = f64> + Copy, const N: usize> {
+    /// At the start of step k (time t [s]) with the step's first time-only terms: may set the
+    /// loop's held commands and the controller slots of the state y (which the loop does not
+    /// move: their rates are zero).
+    fn start_step(&mut self, k: usize, t: f64, y: &mut SVector<T, N>, plant: &PlantCoefficients<T>);
+    /// After a step, on the new state of the lanes in `alive` (a bit mask).
+    fn accepted(&mut self, y: &SVector<T, N>, alive: u64, plant: &PlantCoefficients<T>);
+}
+
+/// The continuous pack's hook: nothing.
+pub(crate) struct NoHook;
+
+impl<T: SimdRealField<Element = f64> + Copy, const N: usize> LaneHook<T, N> for NoHook {
+    #[inline(always)]
+    fn start_step(&mut self, _: usize, _: f64, _: &mut SVector<T, N>, _: &PlantCoefficients<T>) {}
+    #[inline(always)]
+    fn accepted(&mut self, _: &SVector<T, N>, _: u64, _: &PlantCoefficients<T>) {}
+}
+
+/// One pack of lanes in a group: its closed loop (controller L), clock, noise, sinks, state
+/// and hook.
+struct Pack<'a, T: SimdRealField<Element = f64> + Copy, L, D, H, const N: usize> {
+    lp: ClosedLoop<'a, L, D, T>,
+    hook: H,
     clock: PackClock<'a, T>,
     noise: Vec<NoiseSource>,
     sinks: Vec<MetricsSink>,
@@ -473,25 +510,28 @@ struct Pack<'a, T: SimdRealField<Element = f64> + Copy, C: Packable, D, const N:
     diverged_at: Vec<Option<f64>>,
 }
 
-impl<'a, T, C, D, const N: usize> Pack<'a, T, C, D, N>
+impl<'a, T, L, D, H, const N: usize> Pack<'a, T, L, D, H, N>
 where
     T: SimdRealField<Element = f64> + Copy,
-    C: Packable,
+    L: Controller<T>,
     D: Drive<T>,
+    H: LaneHook<T, N>,
 {
+    /// For lanes `scs` with their controllers' initial states and time-only terms `starts`.
     fn new(
         scs: &[&'a Scenario],
-        ctrls: &[&C],
-        lp: ClosedLoop<'a, C::Lanes<T>, D, T>,
+        starts: &[(SVector<f64, CONTROLLER_STATES>, Decay)],
+        lp: ClosedLoop<'a, L, D, T>,
         windows: &[Window],
         trace_thin: Option<usize>,
+        hook: H,
     ) -> Self {
         let lanes = T::LANES;
         debug_assert_eq!(scs.len(), lanes);
-        let initial: Vec<SVector<f64, CONTROLLER_STATES>> =
-            ctrls.iter().map(|c| c.initial_state()).collect();
+        let initial: Vec<SVector<f64, CONTROLLER_STATES>> = starts.iter().map(|s| s.0).collect();
         let mut pack = Pack {
-            clock: PackClock::new(scs, ctrls.iter().map(|c| c.decay()).collect(), scs[0].dt),
+            hook,
+            clock: PackClock::new(scs, starts.iter().map(|s| s.1).collect(), scs[0].dt),
             noise: scs.iter().map(|s| NoiseSource::new(&s.noise)).collect(),
             sinks: scs
                 .iter()
@@ -551,6 +591,7 @@ where
                 self.w.head.replace(l, pair.head);
             }
         }
+        self.hook.start_step(k, t, &mut self.y, &self.lp.plant);
         let terms0 = self.clock.terms(t);
         self.clock.advance_half();
         let terms1 = self.clock.terms(t + 0.5 * dt);
@@ -610,6 +651,7 @@ where
                 }
             }
         }
+        self.hook.accepted(&self.y, self.alive_mask, &self.lp.plant);
         self.alive_mask != 0
     }
 
@@ -624,14 +666,15 @@ where
 /// A pack's loop: the one loop ([`drive`]) over the lanes of one pack, compiled for AVX-512
 /// and for AVX2 (picked at run time).
 #[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
-fn pack_loop<T, C, D, const N: usize>(
-    mut pack: Pack<'_, T, C, D, N>,
+fn pack_loop<T, L, D, H, const N: usize>(
+    mut pack: Pack<'_, T, L, D, H, N>,
     stop: &AtomicBool,
 ) -> Option<Vec<RunMetrics>>
 where
     T: SimdRealField<Element = f64> + Copy,
-    C: Packable,
+    L: Controller<T>,
     D: Drive<T>,
+    H: LaneHook<T, N>,
 {
     let (n, dt) = (pack.clock.steps, pack.clock.dt);
     if !drive(&mut pack, n, dt, stop) {
@@ -640,11 +683,12 @@ where
     Some(pack.finish().collect())
 }
 
-impl<T, C, D, const N: usize> Stepped<T, N> for Pack<'_, T, C, D, N>
+impl<T, L, D, H, const N: usize> Stepped<T, N> for Pack<'_, T, L, D, H, N>
 where
     T: SimdRealField<Element = f64> + Copy,
-    C: Packable,
+    L: Controller<T>,
     D: Drive<T>,
+    H: LaneHook<T, N>,
 {
     type Arithmetic = LaneMajor;
 

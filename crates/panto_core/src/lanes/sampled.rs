@@ -1,0 +1,173 @@
+//! Sampled scenarios in lanes: each lane's plant integrates under the command its actuator
+//! holds, in the pack's SIMD lanes, while each lane's firmware ([`FirmwareLoop`], the scalar
+//! sampled run's own) takes its samples on that lane's state. A lane's samples, commands and
+//! sensors are its own, so its bits do not depend on its pack-mates; they agree with the
+//! scalar sampled run to the lane kernel's rounding (the recurrences of the time-only terms).
+//!
+//! The held commands reach the loop through [`HeldCommands`], the loop's controller: its
+//! output is the held command and its own state has zero rates, so the controller slots of the
+//! state stay as the firmware last wrote them (its state, for the record).
+
+use alloc::vec::Vec;
+use core::cell::Cell;
+
+use nalgebra::{SVector, SimdRealField, SimdValue};
+
+use super::{LaneHook, Pack, RunArgs, pack_loop, same_kind};
+use crate::control::firmware::{FirmwareFloat, InPrecision};
+use crate::control::{CONTROLLER_STATES, Controller, Decay, Measurement, gather};
+use crate::plant::{Plant, PlantCoefficients};
+use crate::sampled::{FirmwareLoop, Precision, truth};
+use crate::sim::RunMetrics;
+use crate::sim::{ClosedLoop, Ideal, JOINED_STATES, Scenario};
+
+/// The loop's controller in a sampled pack: the command each lane's actuator holds [N].
+pub(crate) struct HeldCommands<T> {
+    u: Cell<T>,
+}
+
+impl<T: SimdRealField + Copy> Controller<T> for HeldCommands<T> {
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        _m: &Measurement<T>,
+        _z: &SVector<T, CONTROLLER_STATES>,
+    ) -> (T, SVector<T, CONTROLLER_STATES>) {
+        (self.u.get(), SVector::from([T::zero(); CONTROLLER_STATES]))
+    }
+}
+
+/// Each lane's firmware, and the commands it holds.
+struct SampledLanes<'a, T, F: FirmwareFloat, C> {
+    held: &'a HeldCommands<T>,
+    lanes: Vec<FirmwareLoop<F, C>>,
+    plants: Vec<PlantCoefficients<f64>>,
+    /// Some lane's sensors filter, so the filters move after each step.
+    filtering: bool,
+    /// The first step at which some lane samples or receives a command.
+    next_event: usize,
+}
+
+/// Lane l's xbar out of the pack's state.
+#[inline(always)]
+fn lane_xbar<T: SimdValue<Element = f64>, const N: usize>(y: &SVector<T, N>, l: usize) -> [f64; 5] {
+    core::array::from_fn(|i| y[i].extract(l))
+}
+
+impl<T, F, C, const N: usize> LaneHook<T, N> for SampledLanes<'_, T, F, C>
+where
+    T: SimdRealField<Element = f64> + Copy,
+    F: FirmwareFloat,
+    C: Controller<F>,
+{
+    #[inline(always)]
+    fn start_step(&mut self, k: usize, t: f64, y: &mut SVector<T, N>, _: &PlantCoefficients<T>) {
+        if k < self.next_event {
+            return;
+        }
+        let mut held = self.held.u.get();
+        for (l, fw) in self.lanes.iter_mut().enumerate() {
+            let plant = &self.plants[l];
+            let sample = fw.at_step(k, t, || truth(plant, &lane_xbar(y, l)), |_| false);
+            if sample.is_some() {
+                for (i, z) in fw.controller_state().into_iter().enumerate() {
+                    y[5 + i].replace(l, z);
+                }
+            }
+            held.replace(l, fw.held);
+        }
+        self.held.u.set(held);
+        self.next_event = self
+            .lanes
+            .iter()
+            .map(FirmwareLoop::next_event)
+            .min()
+            .unwrap_or(0);
+    }
+
+    #[inline(always)]
+    fn accepted(&mut self, y: &SVector<T, N>, alive: u64, _: &PlantCoefficients<T>) {
+        if !self.filtering {
+            return;
+        }
+        for (l, fw) in self.lanes.iter_mut().enumerate() {
+            if (alive >> l) & 1 == 1 {
+                fw.advance(truth(&self.plants[l], &lane_xbar(y, l)));
+            }
+        }
+    }
+}
+
+/// Runs a pack of sampled scenarios with the ideal actuator (every lane of `group` sampled, in
+/// one precision: [`super::PackKey`]).
+pub(super) fn run<T: SimdRealField<Element = f64> + Copy>(
+    group: &[&Scenario],
+    args: RunArgs<'_>,
+) -> Option<Vec<RunMetrics>> {
+    match group[0].sampling.map(|s| s.precision) {
+        Some(Precision::F32) => by_controller::<T, f32>(group, args),
+        _ => by_controller::<T, f64>(group, args),
+    }
+}
+
+fn by_controller<T: SimdRealField<Element = f64> + Copy, F: FirmwareFloat>(
+    group: &[&Scenario],
+    args: RunArgs<'_>,
+) -> Option<Vec<RunMetrics>> {
+    crate::with_controller!(&group[0].controller, first => {
+        let ctrls: Vec<_> = group.iter().map(|s| same_kind(first, &s.controller)).collect();
+        in_lanes::<T, F, _>(group, |l| ctrls[l].in_precision::<F>(), args)
+    })
+}
+
+/// The pack: unused lanes repeat the first scenario (their results are dropped).
+fn in_lanes<T, F, C>(
+    group: &[&Scenario],
+    controller: impl Fn(usize) -> C,
+    (windows, trace_thin, stop): RunArgs<'_>,
+) -> Option<Vec<RunMetrics>>
+where
+    T: SimdRealField<Element = f64> + Copy,
+    F: FirmwareFloat,
+    C: Controller<F>,
+{
+    let lanes = T::LANES;
+    let of = |l: usize| if l < group.len() { l } else { 0 };
+    let scs: Vec<&Scenario> = (0..lanes).map(|l| group[of(l)]).collect();
+    let plants: Vec<Plant> = scs.iter().map(|s| Plant::new(&s.params)).collect();
+    let coefficients: Vec<PlantCoefficients<f64>> =
+        plants.iter().map(|p| *p.coefficients()).collect();
+    let firmware: Vec<FirmwareLoop<F, C>> = (0..lanes)
+        .map(|l| {
+            let sc = scs[l];
+            let sampling = sc.sampling.as_ref().expect("a sampled pack (PackKey)");
+            FirmwareLoop::new(
+                sc,
+                sampling,
+                controller(of(l)),
+                truth(&coefficients[l], &sc.x0),
+            )
+        })
+        .collect();
+    let held = HeldCommands {
+        u: Cell::new(T::zero()),
+    };
+    let hook = SampledLanes {
+        held: &held,
+        filtering: firmware.iter().any(FirmwareLoop::filters),
+        next_event: 0,
+        lanes: firmware,
+        plants: coefficients,
+    };
+    let lp = ClosedLoop {
+        plant: super::gather_plant(&plants),
+        ctrl: &held,
+        drive: &Ideal,
+        reference: gather(|l| scs[l].reference),
+    };
+    let starts = alloc::vec![(SVector::zeros(), Decay::NONE); lanes];
+    let pack = Pack::new(&scs, &starts, lp, windows, trace_thin, hook);
+    let mut out = pack_loop::<T, _, Ideal, _, { JOINED_STATES }>(pack, stop)?;
+    out.truncate(group.len());
+    Some(out)
+}

@@ -131,3 +131,27 @@ def test_a_passage_has_the_lumped_runs_metrics() -> None:
     assert np.isnan(pm.u_rms) and pm.samples == len(passive)
     with pytest.raises(InputError, match="past the end of the passage"):
         passive.metrics(0.0, 99.0, reference=120.0)
+
+
+def test_a_sampled_firmware_runs_on_the_fe_catenary() -> None:
+    """At the FE step with no delay the sampled firmware is the stepped one but for chi (the
+    rectangle sum of its readings) and the held xbar: the forces agree closely. At 1 kHz with
+    a 1 ms delay and an ADC it holds each command for 5 FE steps of 2e-4 s."""
+    from pantors.model.sampling import Sampling, Sensors
+
+    sc = Scenario.paper().replace(fault=FaultProfile.none(), noise=Noise.off())
+    run = _run(60.0)
+    stepped = fe.simulate_scenario(_short(), sc, run)
+    dt = run["dt"]
+    every = fe.simulate_scenario(_short(), sc.replace(sampling=Sampling(dt)), run)
+    assert np.sqrt(np.mean((every.contact_force - stepped.contact_force) ** 2)) < 0.5
+    slow = fe.simulate_scenario(_short(), sc.replace(sampling=Sampling(
+        1e-3, delay=1e-3, sensors=Sensors.adc(12))), run)
+    assert slow.command is not None and slow.diverged_at is None
+    k = np.flatnonzero(slow.time > 2e-3)[:40]
+    # The command changes only at the firmware's samples, every 5 steps.
+    changes = np.flatnonzero(np.diff(slow.command[k]) != 0.0)
+    assert len(changes) > 0 and np.all(np.diff(changes) % 5 == 0)
+    assert slow.controller_states is not None and np.any(slow.controller_states != 0.0)
+    with pytest.raises(InputError, match="sampling.period"):
+        fe.simulate_scenario(_short(), sc.replace(sampling=Sampling(3e-4)), run)

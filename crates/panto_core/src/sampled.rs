@@ -276,16 +276,28 @@ impl<F: FirmwareFloat, C: Controller<F>> FirmwareLoop<F, C> {
     /// For a validated scenario with `sampling` and its controller in precision F, the plant
     /// starting at `truth` (the true signals at t = 0).
     pub(crate) fn new(sc: &Scenario, sampling: &Sampling, ctrl: C, truth: [f64; 5]) -> Self {
+        Self::at(sc.reference, sc.dt, sampling, ctrl, truth)
+    }
+
+    /// For the reference y_r [N] and a plant stepped by dt [s] (the sampling checked against
+    /// it).
+    pub(crate) fn at(
+        reference: f64,
+        dt: f64,
+        sampling: &Sampling,
+        ctrl: C,
+        truth: [f64; 5],
+    ) -> Self {
         let firmware = Firmware {
             controller: ctrl,
-            reference: F::round_from(sc.reference),
+            reference: F::round_from(reference),
             period: F::round_from(sampling.period),
         };
-        let (period, delay) = (sampling.period_steps(sc.dt), sampling.delay_steps(sc.dt));
+        let (period, delay) = (sampling.period_steps(dt), sampling.delay_steps(dt));
         FirmwareLoop {
             state: firmware.start(),
             firmware,
-            sensors: SensorChain::new(sampling, sc.dt, truth),
+            sensors: SensorChain::new(sampling, dt, truth),
             period,
             delay,
             next_sample: 0,
@@ -353,6 +365,58 @@ impl<F: FirmwareFloat, C: Controller<F>> FirmwareLoop<F, C> {
     pub(crate) fn controller_state(&self) -> [f64; crate::control::CONTROLLER_STATES] {
         core::array::from_fn(|i| self.state.controller[i].widen())
     }
+}
+
+/// A [`FirmwareLoop`] of any controller and precision behind one interface, for a loop that
+/// dispatches per step anyway (the FE passage).
+pub(crate) trait AnyFirmwareLoop: Send {
+    /// [`FirmwareLoop::at_step`] with the true signals given and the hold decided.
+    fn at_step(&mut self, k: usize, t: f64, truth: [f64; 5], hold: bool);
+    /// The command held now [N].
+    fn held(&self) -> f64;
+    /// Holds `u` [N] until the first command arrives (instead of 0 N).
+    fn start_holding(&mut self, u: f64);
+    /// [`FirmwareLoop::advance`].
+    fn advance(&mut self, truth: [f64; 5]);
+    /// [`FirmwareLoop::controller_state`].
+    fn controller_state(&self) -> [f64; crate::control::CONTROLLER_STATES];
+}
+
+impl<F: FirmwareFloat, C: Controller<F> + Send> AnyFirmwareLoop for FirmwareLoop<F, C> {
+    fn at_step(&mut self, k: usize, t: f64, truth: [f64; 5], hold: bool) {
+        FirmwareLoop::at_step(self, k, t, || truth, |_| hold);
+    }
+    fn held(&self) -> f64 {
+        self.held
+    }
+    fn start_holding(&mut self, u: f64) {
+        self.held = u;
+    }
+    fn advance(&mut self, truth: [f64; 5]) {
+        FirmwareLoop::advance(self, truth);
+    }
+    fn controller_state(&self) -> [f64; crate::control::CONTROLLER_STATES] {
+        FirmwareLoop::controller_state(self)
+    }
+}
+
+/// The firmware loop of `controller` in the sampling's precision, for y_r `reference` [N]
+/// and a plant stepped by dt [s], starting at the true signals `truth`.
+pub(crate) fn any_firmware_loop(
+    controller: &crate::sim::ControllerSpec,
+    sampling: &Sampling,
+    reference: f64,
+    dt: f64,
+    truth: [f64; 5],
+) -> alloc::boxed::Box<dyn AnyFirmwareLoop> {
+    crate::with_controller!(controller, c => match sampling.precision {
+        Precision::F64 => alloc::boxed::Box::new(FirmwareLoop::at(
+            reference, dt, sampling, c.in_precision::<f64>(), truth,
+        )),
+        Precision::F32 => alloc::boxed::Box::new(FirmwareLoop::at(
+            reference, dt, sampling, c.in_precision::<f32>(), truth,
+        )),
+    })
 }
 
 /// One sampled run: the plant (xbar, and the actuator's force when it has a state) at dt,

@@ -152,6 +152,7 @@ fn active(controller: ControllerSpec) -> Pantograph {
             time_constant: Some(0.002),
             anti_windup: true,
         }),
+        sampling: None,
     }))
 }
 

@@ -11,7 +11,7 @@ use pyo3::types::PyDict;
 
 use crate::convert::{
     actuator_from, as_dict, controller_from, core_err, fault_from, float_vec, get, input_error,
-    item, noise_from, params_from, sub,
+    item, noise_from, params_from, sampling_from, sub,
 };
 use crate::interrupt::run_interruptibly;
 use crate::schema::{read, read_lenient};
@@ -122,6 +122,7 @@ pub fn pantograph_from(d: &Bound<'_, PyDict>) -> PyResult<Pantograph> {
                 noise: noise_from(&sub(d, c, "noise")?)?,
                 reference: item(d, c, "reference")?,
                 actuator: actuator_from(&get(d, c, "actuator")?)?,
+                sampling: sampling_from(&get(d, c, "sampling")?)?,
             })))
         }
         other => Err(input_error(

@@ -290,7 +290,7 @@ def scenario_pantograph(scenario: Any) -> dict[str, Any]:
     reference force and has its own step and length."""
     spec = scenario.to_core()
     return {"kind": "paper", **{k: spec[k] for k in (
-        "params", "controller", "fault", "noise", "reference", "actuator")}}
+        "params", "controller", "fault", "noise", "reference", "actuator", "sampling")}}
 
 
 def simulate_scenario(catenary: Data, scenario: Any, run: Data) -> RunResult:

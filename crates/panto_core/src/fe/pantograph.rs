@@ -57,6 +57,11 @@ pub struct ActivePantograph {
     /// over each step by RK4 with the demand held; with its anti-windup, chi and the
     /// controller's states are held over a step that starts limited.
     pub actuator: Option<crate::Actuator>,
+    /// The controller as sampled firmware (its period and delay whole numbers of the FE step),
+    /// or None to step it at every FE step. Sampled, it reads its sensors once a period and its
+    /// command is held and delayed as in the lumped loop; it holds the reference until its
+    /// first command arrives (the passage starts in the static state the firmware was keeping).
+    pub sampling: Option<crate::Sampling>,
 }
 
 /// The controller's view of the pantograph's heights z and speeds zd.
@@ -102,6 +107,9 @@ impl ActivePantograph {
         self.noise.validate().map_err(|e| e.within("noise"))?;
         if let Some(a) = &self.actuator {
             a.validate(0.0)?;
+        }
+        if let Some(s) = &self.sampling {
+            s.check().map_err(|e| e.within("sampling"))?;
         }
         non_negative("reference", self.reference)?;
         Ok(())
@@ -415,6 +423,8 @@ pub(crate) struct Firmware<'a> {
     /// Steps a noise sample is held.
     per_sample: usize,
     pub(crate) aero: crate::AeroForces,
+    /// The sampled firmware, once the first step has started it (None when not sampled).
+    sampled: Option<alloc::boxed::Box<dyn crate::sampled::AnyFirmwareLoop>>,
 }
 
 impl<'a> Firmware<'a> {
@@ -436,7 +446,34 @@ impl<'a> Firmware<'a> {
             noise: crate::NoiseSource::new(&spec.noise),
             per_sample: (libm::round(spec.noise.sample_time / dt) as usize).max(1),
             aero: crate::AeroForces::default(),
+            sampled: None,
         }
+    }
+
+    /// What the sensors would read without their faults: head and frame positions [m] and
+    /// speeds [m/s] in the catenary's frame, the head-suspension force [N].
+    fn truth(&self, m: &Motion) -> [f64; 5] {
+        [m.u[0], m.v[0], m.u[1], m.v[1], self.suspension(m)]
+    }
+
+    /// The command for the step from t = (k - 1) dt [s]: the controller stepped now, or the
+    /// sampled firmware's held command (its sample taken when one is due).
+    fn command_at(&mut self, k: usize, dt: f64, m: &Motion, hold: bool) -> f64 {
+        let t = (k - 1) as f64 * dt;
+        let spec = self.spec;
+        let Some(s) = &spec.sampling else {
+            let xbar = xbar_of(self.chi, &m.u, &m.v);
+            return spec.command(&mut self.state, t, dt, &xbar, hold);
+        };
+        let truth = self.truth(m);
+        let fw = self.sampled.get_or_insert_with(|| {
+            let mut fw =
+                crate::sampled::any_firmware_loop(&spec.controller, s, spec.reference, dt, truth);
+            fw.start_holding(spec.reference);
+            fw
+        });
+        fw.at_step(k - 1, t, truth, hold);
+        fw.held()
     }
 
     fn anti_windup(&self) -> bool {
@@ -447,10 +484,8 @@ impl<'a> Firmware<'a> {
     /// the step's start: the command is held over the step, the fault acts on it at the
     /// step's end, where Newmark balances the forces.
     pub(crate) fn drive(&mut self, k: usize, dt: f64, m: &Motion) -> DVector<f64> {
-        let t = (k - 1) as f64 * dt;
-        let xbar = xbar_of(self.chi, &m.u, &m.v);
         let hold = self.limited && self.anti_windup();
-        self.command = self.spec.command(&mut self.state, t, dt, &xbar, hold);
+        self.command = self.command_at(k, dt, m, hold);
         let (rho, f) = self.spec.fault.at(k as f64 * dt);
         (self.rho, self.bias) = (rho, f);
         (self.delivered, self.limited) =
@@ -471,7 +506,10 @@ impl<'a> Firmware<'a> {
     pub(crate) fn record(&self, m: &Motion) -> FirmwareRecord {
         FirmwareRecord {
             xbar: xbar_of(self.chi, &m.u, &m.v).into(),
-            controller: self.state.into(),
+            controller: self
+                .sampled
+                .as_ref()
+                .map_or(self.state.into(), |f| f.controller_state()),
         }
     }
 
@@ -484,6 +522,10 @@ impl<'a> Firmware<'a> {
     /// chi' = y_r - C x, by the trapezoid over the step from the suspension force `before`
     /// (unless anti-windup holds it).
     pub(crate) fn integrate_chi(&mut self, before: f64, m: &Motion, dt: f64) {
+        let truth = self.truth(m);
+        if let Some(fw) = &mut self.sampled {
+            fw.advance(truth);
+        }
         if !self.hold_chi {
             let after = self.suspension(m);
             self.chi += dt * (self.spec.reference - 0.5 * (before + after));

@@ -363,6 +363,9 @@ impl<'a> FeSim<'a> {
         if let Some(ac) = active.and_then(|a| a.actuator.as_ref()) {
             ac.validate(run.dt)?;
         }
+        if let Some(s) = active.and_then(|a| a.sampling.as_ref()) {
+            s.validate(run.dt).map_err(|e| e.within("sampling"))?;
+        }
         let st = static_state(spec)?;
         let sys = System::new(spec, &st.mesh, &st.dropper_length, &st.dropper_stiffness);
         let nm = Newmark::new(run.dt);

@@ -109,18 +109,24 @@ def blocks(data: dict[str, Any]) -> dict[str, str]:
     return out
 
 
+#: Generated blocks that another tool writes, left as they are here: the sampling study's
+#: answer (``pantors study sampling --seeds 5``; tests/api/test_samplingstudy.py checks it).
+OTHER_BLOCKS = frozenset({"sampling"})
+
+
 def rewrite(text: str, new: dict[str, str]) -> str:
-    """`text` with every generated block replaced; a block in `new` with no marker, or a
-    marker with no block, is an error."""
-    found = {m["name"] for m in MARK.finditer(text)}
+    """`text` with every generated block of this script replaced; a block in `new` with no
+    marker, or a marker (outside ``OTHER_BLOCKS``) with no block, is an error."""
+    found = {m["name"] for m in MARK.finditer(text)} - OTHER_BLOCKS
     if found != set(new):
         raise SystemExit(f"README markers {sorted(found)} != generated blocks {sorted(new)}")
-    return MARK.sub(lambda m: m[1] + new[m["name"]] + m[4], text)
+    return MARK.sub(lambda m: m[0] if m["name"] in OTHER_BLOCKS
+                    else m[1] + new[m["name"]] + m[4], text)
 
 
 def current(text: str) -> dict[str, str]:
-    """The README's generated blocks as they stand."""
-    return {m["name"]: m["body"] for m in MARK.finditer(text)}
+    """The README's generated blocks of this script as they stand."""
+    return {m["name"]: m["body"] for m in MARK.finditer(text) if m["name"] not in OTHER_BLOCKS}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -49,3 +49,21 @@ def test_quick_study_runs_and_answers(tmp_path: Path) -> None:
     rows = (tmp_path / "study.csv").read_text().splitlines()
     assert len(rows) == 1 + len(CONTROLLERS) * 17
     assert (tmp_path / "en50367.png").stat().st_size > 10_000
+
+
+@pytest.mark.slow
+@pytest.mark.filterwarnings("ignore::pantors.PlausibilityWarning")
+@pytest.mark.filterwarnings("ignore::pantors.DivergenceWarning")
+def test_the_readme_reads_the_studys_answer(tmp_path: Path) -> None:
+    """README's generated sampling block is what `pantors study sampling --seeds 5` answers
+    (35 s on 2 cores)."""
+    import re
+
+    from pantors.studies.sampling import answer_markdown, run_sampling_study
+
+    table, _ = run_sampling_study(tmp_path, seeds=5, progress=False)
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    block = re.search(r"<!-- BEGIN generated: sampling -->\n(.*?)<!-- END generated: sampling -->",
+                      readme, re.S)
+    assert block is not None
+    assert block[1] == answer_markdown(table, 5), "rerun pantors study sampling --seeds 5"

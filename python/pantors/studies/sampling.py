@@ -113,15 +113,16 @@ def operating_point(sc: Scenario) -> tuple[float, ...]:
 
 def scenarios(seeds: int, setting_list: list[Setting]
               ) -> Iterator[tuple[dict[str, Any], Scenario]]:
-    """(labels, scenario) for every controller, setting and seed, from the operating point."""
+    """(labels, scenario) for every controller, setting and seed, from the operating point.
+    Labels: rate_hz NaN for the continuous controller, adc_bits 0 for exact readings."""
     for seed in range(seeds):
         runs = {k: v.replace(x0=operating_point(v)) for k, v in paper_runs(seed).items()}
         for name in CONTROLLERS:
             for s in setting_list:
                 labels = {"controller": name, "setting": s.label,
-                          "rate_hz": "continuous" if s.rate_hz is None else s.rate_hz,
+                          "rate_hz": math.nan if s.rate_hz is None else s.rate_hz,
                           "delay_ms": 1e3 * s.delay_s, "precision": s.precision,
-                          "adc_bits": "exact" if s.adc_bits is None else s.adc_bits,
+                          "adc_bits": 0 if s.adc_bits is None else s.adc_bits,
                           "seed": seed}
                 yield labels, runs[name].replace(sampling=s.sampling())
 
@@ -189,10 +190,11 @@ def _passes(table: Any) -> Any:
 
 
 def _lowest_passing_rate(table: Any, controller: str, delay_ms: float, precision: str,
-                         adc: Any) -> float | None:
+                         adc: int) -> float | None:
     """The lowest sample rate [Hz] from which every faster rate passes too, at that delay,
-    precision and ADC; None if even the fastest fails."""
-    t = table[(table["controller"] == controller) & (table["rate_hz"] != "continuous")
+    precision and ADC resolution [bits] (0: exact readings); None if even the fastest
+    fails."""
+    t = table[(table["controller"] == controller) & table["rate_hz"].notna()
               & (table["delay_ms"] == delay_ms) & (table["precision"] == precision)
               & (table["adc_bits"] == adc)]
     ok = (t["before.en50367"] & t["after.en50367"]).groupby(t["rate_hz"]).all()
@@ -204,6 +206,53 @@ def _lowest_passing_rate(table: Any, controller: str, delay_ms: float, precision
     return lowest
 
 
+def _rate_cell(rate: float | None) -> str:
+    return "none" if rate is None else f">= {rate:g} Hz"
+
+
+def answer_markdown(table: Any, seeds: int) -> str:
+    """The study's answer in two tables (the README's): per controller, whether it meets
+    EN 50367 continuously, the slowest sample rate that still does at each delay (f64 with
+    exact readings; f32 with the 12-bit ADC) and the rates at which runs diverged; then the
+    adaptive FTC's filtered std after the fault per rate (no delay, f64, exact readings),
+    median and 5-95 % over the seeds."""
+    p = _passes(table)
+    sampled = table[table["rate_hz"].notna()]
+    delays = sorted(sampled["delay_ms"].unique())
+    head = " | ".join(f"{d:g} ms" for d in delays)
+    lines = [f"Slowest sample rate meeting EN 50367 in every one of {seeds} seeds, by delay "
+             "(f64 with exact readings / f32 with a 12-bit ADC):", "",
+             f"| controller | continuous | {head} | diverged at |",
+             "|---|---|" + "---|" * len(delays) + "---|"]
+    for c in CONTROLLERS:
+        cont = p[(p["controller"] == c) & (p["setting"] == "continuous")]
+        cells = []
+        for d in delays:
+            a = _rate_cell(_lowest_passing_rate(table, c, d, "f64", 0))
+            b = _rate_cell(_lowest_passing_rate(table, c, d, "f32", 12))
+            cells.append(a if a == b else f"{a} / {b}")
+        div = sampled[(sampled["controller"] == c) & sampled["diverged_at"].notna()]
+        rates = sorted({float(r) for r in div["rate_hz"]}, reverse=True)
+        diverged = ", ".join(f"{r:g} Hz" for r in rates) or "no rate"
+        lines.append(f"| {c} | {'meets' if bool(cont['passes'].all()) else 'fails'} | "
+                     + " | ".join(cells) + f" | {diverged} |")
+    rows = p[p["controller"] == CONTROLLERS[0]]
+    picks = [("continuous", "continuous")] + [
+        (f"{r:g} Hz", Setting(r).label) for r in RATES_HZ if r is not None
+        and Setting(r).label in set(rows["setting"])]
+    lines += ["", f"{CONTROLLERS[0]}, filtered std after the fault [N], median (5-95 %) over "
+              f"the seeds, no delay, f64, exact readings:", "",
+              "| " + " | ".join(name for name, _ in picks) + " |",
+              "|" + "---|" * len(picks)]
+    cells = []
+    for _, label in picks:
+        r = rows[rows["setting"] == label].iloc[0]
+        cells.append("diverged" if math.isnan(r["std_median"]) else
+                     f"{r['std_median']:.2f} ({r['std_p5']:.2f}-{r['std_p95']:.2f})")
+    lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def summary_markdown(table: Any, seeds: int) -> str:
     """The answer: per controller, the slowest rate that still meets EN 50367 at each delay
     (f64, exact readings, and f32 with the 12-bit ADC), where runs diverge, and the full
@@ -211,17 +260,18 @@ def summary_markdown(table: Any, seeds: int) -> str:
     p = _passes(table)
     lines = [f"# pantors study sampling: {seeds} seed(s) per setting", "",
              "EN 50367 (20 Hz filtered, both windows, no loss of contact) on the paper's "
-             "scenario at 360 km/h; a setting passes when every seed passes.", "",
+             "scenario at 360 km/h, from the closed loop's operating point; a setting passes "
+             "when every seed passes.", "", "## The answer", "", answer_markdown(table, seeds),
              "## The slowest sample rate that meets EN 50367", "",
              "| controller | continuous | delay [ms] | f64, exact readings | f32, 12-bit ADC |",
              "|---|---|---|---|---|"]
-    delays = sorted(table["delay_ms"][table["rate_hz"] != "continuous"].unique())
+    delays = sorted(table["delay_ms"][table["rate_hz"].notna()].unique())
     for c in CONTROLLERS:
         cont = p[(p["controller"] == c) & (p["setting"] == "continuous")]
         cont_ok = "meets" if bool(cont["passes"].all()) else "fails"
         for d in delays:
             cells = []
-            for precision, adc in (("f64", "exact"), ("f32", 12)):
+            for precision, adc in (("f64", 0), ("f32", 12)):
                 r = _lowest_passing_rate(table, c, d, precision, adc)
                 cells.append("none of the rates" if r is None else f">= {r:g} Hz")
             lines.append(f"| {c} | {cont_ok} | {d:g} | {cells[0]} | {cells[1]} |")
@@ -279,10 +329,10 @@ def plot_en50367(table: Any, path: Path) -> Path:
     from ..reports import plots
 
     plt = plots.plt
-    sampled = table[table["rate_hz"] != "continuous"]
+    sampled = table[table["rate_hz"].notna()]
     rates = sorted(sampled["rate_hz"].unique(), reverse=True)
     delays = sorted(sampled["delay_ms"].unique())
-    variants = (("f64", "exact"), ("f32", 12))
+    variants = (("f64", 0), ("f32", 12))
     fig, axes = plt.subplots(len(variants), len(CONTROLLERS),
                              figsize=(4.2 * len(CONTROLLERS), 3.2 * len(variants)),
                              squeeze=False, layout="constrained")
@@ -311,7 +361,7 @@ def plot_en50367(table: Any, path: Path) -> Path:
             ax.set_yticks(range(len(delays)), [f"{d:g}" for d in delays])
             ax.set_xlabel("sample rate [Hz]")
             ax.set_ylabel("delay [ms]")
-            adc_name = "exact readings" if adc == "exact" else f"{adc}-bit ADC"
+            adc_name = "exact readings" if adc == 0 else f"{adc}-bit ADC"
             ax.set_title(f"{c}\n{precision}, {adc_name}", fontsize=9)
     if image is not None:
         fig.colorbar(image, ax=axes, label="share of seeds meeting EN 50367 (both windows)")

@@ -191,7 +191,7 @@ pub struct FirmwareTrace {
 pub const FIRMWARE_BYTES_PER_SAMPLE: u64 = 8 * 8 + 1;
 
 /// The simulated sensors of one run: the filters' states and the noise streams.
-struct SensorChain {
+pub(crate) struct SensorChain {
     sensors: [Sensor; 5],
     /// Per signal, 1 - exp(-2 pi f_c dt), the low-pass's gain per plant step (0: none).
     gain: [f64; 5],
@@ -200,7 +200,7 @@ struct SensorChain {
 }
 
 impl SensorChain {
-    fn new(s: &Sampling, dt: f64, truth: [f64; 5]) -> Self {
+    pub(crate) fn new(s: &Sampling, dt: f64, truth: [f64; 5]) -> Self {
         let sensors = s.sensors.to_array();
         SensorChain {
             gain: sensors.map(|x| {
@@ -217,9 +217,14 @@ impl SensorChain {
         }
     }
 
+    /// Whether any sensor filters (else [`SensorChain::advance`] does nothing).
+    pub(crate) fn filters(&self) -> bool {
+        self.gain.iter().any(|g| *g != 0.0)
+    }
+
     /// Moves the filters one plant step towards the true signals.
     #[inline(always)]
-    fn advance(&mut self, truth: [f64; 5]) {
+    pub(crate) fn advance(&mut self, truth: [f64; 5]) {
         for ((f, g), x) in self.filtered.iter_mut().zip(self.gain).zip(truth) {
             if g != 0.0 {
                 *f += g * (x - *f);
@@ -228,7 +233,7 @@ impl SensorChain {
     }
 
     /// What the firmware reads now, rounded to its precision.
-    fn read<F: FirmwareFloat>(&mut self, truth: [f64; 5]) -> Readings<F> {
+    pub(crate) fn read<F: FirmwareFloat>(&mut self, truth: [f64; 5]) -> Readings<F> {
         Readings::from_array(core::array::from_fn(|i| {
             let s = &self.sensors[i];
             let mut v = if self.gain[i] != 0.0 {
@@ -358,7 +363,7 @@ impl<F: FirmwareFloat, C: Controller<F>> FirmwareLoop<F, C> {
 
     /// Whether any of its sensors filters (else [`FirmwareLoop::advance`] does nothing).
     pub(crate) fn filters(&self) -> bool {
-        self.sensors.gain.iter().any(|g| *g != 0.0)
+        self.sensors.filters()
     }
 
     /// The controller's state as f64, for the record.

@@ -14,12 +14,14 @@
 //! chi is the firmware's own sum of the sampled error, not the plant's exact integral.
 //! `no_std`, allocation-free, generic over [`FirmwareFloat`] (f64, f32).
 
-use nalgebra::{RealField, SVector};
+#[cfg(feature = "std")]
+use nalgebra::SimdValue;
+use nalgebra::{RealField, SVector, SimdRealField};
 
 use super::adaptive::{AdaptiveFtc, AdaptiveGains, AdaptiveState};
 use super::{CONTROLLER_STATES, Controller, FixedGain, Measurement, PI, Passive};
 use crate::error::{CoreError, non_negative, positive};
-use crate::integrate::rk4_step_from_k1;
+use crate::integrate::{Plain, Rk4Rhs, Rk4Stage, rk4_stages};
 
 /// A float the firmware can run in: f64 or f32. Its exp is libm's in every build, so a run's
 /// bits do not depend on the platform's maths.
@@ -31,6 +33,74 @@ pub trait FirmwareFloat: RealField + Copy {
     /// e^self, by libm.
     fn exp_libm(self) -> Self;
 }
+
+/// What the firmware step needs of its numbers: f64 and f32 (one value, [`FirmwareFloat`]),
+/// or lanes of f64 (the lane kernel's sampled packs, one scenario's firmware per lane).
+pub trait FirmwareMath: SimdRealField + Copy {
+    /// `v` in every lane, rounded to this precision.
+    fn splat_f64(v: f64) -> Self;
+    /// e^self lane by lane, by libm.
+    fn exp_lanes(self) -> Self;
+    /// Every lane is zero.
+    fn all_zero(self) -> bool;
+    /// The first lane as f64 (the value itself for one value).
+    fn first(self) -> f64;
+}
+
+impl<T: FirmwareFloat> FirmwareMath for T {
+    #[inline(always)]
+    fn splat_f64(v: f64) -> Self {
+        T::round_from(v)
+    }
+    #[inline(always)]
+    fn exp_lanes(self) -> Self {
+        self.exp_libm()
+    }
+    #[inline(always)]
+    fn all_zero(self) -> bool {
+        self == T::zero()
+    }
+    #[inline(always)]
+    fn first(self) -> f64 {
+        self.widen()
+    }
+}
+
+/// Lanes of f64 run the firmware of one scenario per lane.
+#[cfg(feature = "std")]
+macro_rules! lanes_of_f64 {
+    ($($t:ty),*) => {$(
+        impl FirmwareMath for $t {
+            #[inline(always)]
+            fn splat_f64(v: f64) -> Self {
+                <$t>::splat(v)
+            }
+            #[inline(always)]
+            fn exp_lanes(self) -> Self {
+                let mut r = self;
+                for l in 0..<$t as SimdValue>::LANES {
+                    r.replace(l, libm::exp(self.extract(l)));
+                }
+                r
+            }
+            #[inline(always)]
+            fn all_zero(self) -> bool {
+                (0..<$t as SimdValue>::LANES).all(|l| self.extract(l) == 0.0)
+            }
+            #[inline(always)]
+            fn first(self) -> f64 {
+                self.extract(0)
+            }
+        }
+    )*};
+}
+
+#[cfg(feature = "std")]
+lanes_of_f64!(
+    simba::simd::AutoF64x2,
+    simba::simd::AutoF64x4,
+    simba::simd::AutoF64x8
+);
 
 impl FirmwareFloat for f64 {
     #[inline(always)]
@@ -123,7 +193,7 @@ pub struct Firmware<T, C> {
 
 /// The firmware's state (RAM): chi, the controller's own state and the samples taken.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FirmwareState<T: RealField + Copy> {
+pub struct FirmwareState<T: SimdRealField + Copy> {
     /// The sum of the sampled error, T sum (y_r - F_read) [N s].
     pub chi: T,
     /// The controller's own state (the adaptive estimates; zeros for the others).
@@ -132,7 +202,7 @@ pub struct FirmwareState<T: RealField + Copy> {
     pub samples: u64,
 }
 
-impl<T: FirmwareFloat, C: Controller<T>> Firmware<T, C> {
+impl<T: FirmwareMath, C: Controller<T>> Firmware<T, C> {
     /// The state at power-on: chi = 0, the controller's initial state.
     pub fn start(&self) -> FirmwareState<T> {
         FirmwareState {
@@ -145,8 +215,9 @@ impl<T: FirmwareFloat, C: Controller<T>> Firmware<T, C> {
     /// One control period on `readings`: the command u [N], to hold until the next call. With
     /// `hold` (the drive reports a limit binding, and anti-windup is on) chi and the
     /// controller's state stay as they are.
+    #[inline(always)]
     pub fn step(&self, st: &mut FirmwareState<T>, readings: &Readings<T>, hold: bool) -> T {
-        let t = T::round_from(st.samples as f64) * self.period;
+        let t = T::splat_f64(st.samples as f64) * self.period;
         let r = readings;
         let xbar = SVector::<T, 5>::from([
             st.chi,
@@ -155,25 +226,27 @@ impl<T: FirmwareFloat, C: Controller<T>> Firmware<T, C> {
             r.head_position,
             r.frame_position,
         ]);
-        let decay = self.controller.decay();
-        let at = |tt: T, z: &SVector<T, CONTROLLER_STATES>| {
-            let m = Measurement {
-                t: tt.widen(),
-                xbar,
-                reference: self.reference,
-                contact_force_raw: r.contact_force,
-                decay: if decay.scale == T::zero() {
-                    T::zero()
-                } else {
-                    decay.scale * (-decay.rate * tt).exp_libm()
-                },
-            };
-            self.controller.evaluate(&m, z)
+        // The controller's time-only term at the period's start, middle and end, once each.
+        let d = self.controller.decay();
+        let decay = |tt: T| {
+            if d.scale.all_zero() {
+                T::zero()
+            } else {
+                d.scale * (-d.rate * tt).exp_lanes()
+            }
         };
-        let (u, k1) = at(t, &st.controller);
+        let (half, full) = (t + T::splat_f64(0.5) * self.period, t + self.period);
+        let rhs = StageRates {
+            firmware: self,
+            xbar,
+            contact_force: r.contact_force,
+            half: (half, decay(half)),
+            full: (full, decay(full)),
+        };
+        let (u, k1) = rhs.at(t, decay(t), &st.controller);
         if !hold {
             st.controller =
-                rk4_step_from_k1(t, self.period, &st.controller, &k1, |tt, z| at(tt, z).1);
+                rk4_stages::<Plain, T, CONTROLLER_STATES>(self.period, &st.controller, &k1, rhs);
             st.chi += self.period * (self.reference - r.contact_force);
         }
         st.samples += 1;
@@ -186,6 +259,54 @@ impl<T: FirmwareFloat, C: Controller<T>> Firmware<T, C> {
 pub fn check_settings(reference: f64, period: f64) -> Result<(), CoreError> {
     non_negative("reference", reference)?;
     positive("period", period).map(|_| ())
+}
+
+/// The controller's command and state rates within one period, the readings held: a struct,
+/// not a closure, so that the lane kernel's AVX-512 / AVX2 clones inline it
+/// ([`crate::integrate::Rk4Rhs`]).
+struct StageRates<'a, T: SimdRealField + Copy, C> {
+    firmware: &'a Firmware<T, C>,
+    xbar: SVector<T, 5>,
+    contact_force: T,
+    /// The period's middle and end [s], and the controller's time-only term there.
+    half: (T, T),
+    full: (T, T),
+}
+
+impl<T: FirmwareMath, C: Controller<T>> StageRates<'_, T, C> {
+    /// The command and the state's rate at time tt [s], where the time-only term is `decay`,
+    /// from state z.
+    #[inline(always)]
+    fn at(
+        &self,
+        tt: T,
+        decay: T,
+        z: &SVector<T, CONTROLLER_STATES>,
+    ) -> (T, SVector<T, CONTROLLER_STATES>) {
+        let m = Measurement {
+            t: tt.first(),
+            xbar: self.xbar,
+            reference: self.firmware.reference,
+            contact_force_raw: self.contact_force,
+            decay,
+        };
+        self.firmware.controller.evaluate(&m, z)
+    }
+}
+
+impl<T: FirmwareMath, C: Controller<T>> Rk4Rhs<T, CONTROLLER_STATES> for StageRates<'_, T, C> {
+    #[inline(always)]
+    fn eval(
+        &mut self,
+        stage: Rk4Stage,
+        z: &SVector<T, CONTROLLER_STATES>,
+    ) -> SVector<T, CONTROLLER_STATES> {
+        let (tt, decay) = match stage {
+            Rk4Stage::Half => self.half,
+            Rk4Stage::Full => self.full,
+        };
+        self.at(tt, decay, z).1
+    }
 }
 
 /// A controller the firmware can run in another precision: the same law, its constants

@@ -329,7 +329,9 @@ pub(crate) struct PackKey {
     actuator: Option<usize>,
     /// Sampled scenarios share packs with those of their firmware's precision
     /// ([`sampled`]); with a limited actuator they run alone in the scalar sampled loop.
-    sampled: Option<crate::sampled::Precision>,
+    /// ... and the same period and delay in plant steps, so that their firmware steps
+    /// together in the lanes.
+    sampled: Option<(crate::sampled::Precision, usize, usize)>,
     dt_bits: u64,
     steps: usize,
 }
@@ -340,7 +342,9 @@ impl PackKey {
         PackKey {
             controller: core::mem::discriminant(&sc.controller),
             actuator: sc.actuator.map(|_| index),
-            sampled: sc.sampling.map(|s| s.precision),
+            sampled: sc
+                .sampling
+                .map(|s| (s.precision, s.period_steps(sc.dt), s.delay_steps(sc.dt))),
             dt_bits: sc.dt.to_bits(),
             steps: sc.n_steps(),
         }
@@ -396,7 +400,7 @@ pub(crate) fn run_pack(
     }
 }
 
-fn by_controller<T: SimdRealField<Element = f64> + Copy>(
+fn by_controller<T: crate::control::firmware::FirmwareMath<Element = f64>>(
     pack: &[&Scenario],
     args: RunArgs<'_>,
 ) -> Option<Vec<RunMetrics>> {

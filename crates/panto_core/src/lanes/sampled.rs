@@ -1,23 +1,32 @@
 //! Sampled scenarios in lanes: each lane's plant integrates under the command its actuator
-//! holds, in the pack's SIMD lanes, while each lane's firmware ([`FirmwareLoop`], the scalar
-//! sampled run's own) takes its samples on that lane's state. A lane's samples, commands and
-//! sensors are its own, so its bits do not depend on its pack-mates; they agree with the
-//! scalar sampled run to the lane kernel's rounding (the recurrences of the time-only terms).
+//! holds, in the pack's SIMD lanes, and the firmware steps at the pack's samples (a pack
+//! shares its period and delay: [`super::PackKey`]).
+//!
+//! - In f64 the firmware step itself runs in the lanes ([`LaneFirmware`]: the same
+//!   `Firmware::step`, over lanes of f64, its multiply-adds fused as the lane kernel's are),
+//!   the sensors lane by lane.
+//! - In f32 each lane runs the scalar sampled run's own [`FirmwareLoop`] ([`SampledLanes`]).
+//!
+//! A lane's samples, commands and sensors are its own, so its bits do not depend on its
+//! pack-mates; they agree with the scalar sampled run to the lane kernel's rounding.
 //!
 //! The held commands reach the loop through [`HeldCommands`], the loop's controller: its
 //! output is the held command and its own state has zero rates, so the controller slots of the
 //! state stay as the firmware last wrote them (its state, for the record).
 
+use alloc::collections::VecDeque;
 use alloc::vec::Vec;
 use core::cell::Cell;
 
 use nalgebra::{SVector, SimdRealField, SimdValue};
 
-use super::{LaneHook, Pack, RunArgs, pack_loop, same_kind};
-use crate::control::firmware::{FirmwareFloat, InPrecision};
+use super::{LaneHook, Pack, Packable, RunArgs, pack_loop, same_kind};
+use crate::control::firmware::{
+    Firmware, FirmwareFloat, FirmwareMath, FirmwareState, InPrecision, Readings,
+};
 use crate::control::{CONTROLLER_STATES, Controller, Decay, Measurement, gather};
 use crate::plant::{Plant, PlantCoefficients};
-use crate::sampled::{FirmwareLoop, Precision, truth};
+use crate::sampled::{FirmwareLoop, Precision, SensorChain, truth};
 use crate::sim::RunMetrics;
 use crate::sim::{ClosedLoop, Ideal, JOINED_STATES, Scenario};
 
@@ -100,14 +109,136 @@ where
 
 /// Runs a pack of sampled scenarios with the ideal actuator (every lane of `group` sampled, in
 /// one precision: [`super::PackKey`]).
-pub(super) fn run<T: SimdRealField<Element = f64> + Copy>(
+pub(super) fn run<T: FirmwareMath<Element = f64>>(
     group: &[&Scenario],
     args: RunArgs<'_>,
 ) -> Option<Vec<RunMetrics>> {
     match group[0].sampling.map(|s| s.precision) {
         Some(Precision::F32) => by_controller::<T, f32>(group, args),
-        _ => by_controller::<T, f64>(group, args),
+        _ => crate::with_controller!(&group[0].controller, first => {
+            let ctrls: Vec<_> = group.iter().map(|s| same_kind(first, &s.controller)).collect();
+            firmware_in_lanes::<T, _>(group, &ctrls, args)
+        }),
     }
+}
+
+/// The pack's firmware in its lanes: one `Firmware::step` for every lane at each sample.
+struct LaneFirmware<'a, T: SimdRealField + Copy, C> {
+    held: &'a HeldCommands<T>,
+    firmware: Firmware<T, C>,
+    state: FirmwareState<T>,
+    sensors: Vec<SensorChain>,
+    plants: Vec<PlantCoefficients<f64>>,
+    filtering: bool,
+    period: usize,
+    delay: usize,
+    next_sample: usize,
+    /// Commands on their way: (the step they act from, u [N] per lane).
+    pending: VecDeque<(usize, T)>,
+    next_event: usize,
+}
+
+impl<T, C, const N: usize> LaneHook<T, N> for LaneFirmware<'_, T, C>
+where
+    T: FirmwareMath<Element = f64>,
+    C: Controller<T>,
+{
+    #[inline(always)]
+    fn start_step(&mut self, k: usize, _t: f64, y: &mut SVector<T, N>, _: &PlantCoefficients<T>) {
+        if k < self.next_event {
+            return;
+        }
+        if k == self.next_sample {
+            self.next_sample += self.period;
+            let read: Vec<[f64; 5]> = (0..T::LANES)
+                .map(|l| {
+                    let truth = truth(&self.plants[l], &lane_xbar(y, l));
+                    self.sensors[l].read::<f64>(truth).to_array()
+                })
+                .collect();
+            let readings = Readings::from_array(core::array::from_fn(|i| gather(|l| read[l][i])));
+            let u = self.firmware.step(&mut self.state, &readings, false);
+            self.pending.push_back((k + self.delay, u));
+            for i in 0..CONTROLLER_STATES {
+                y[5 + i] = self.state.controller[i];
+            }
+        }
+        while let Some(&(due, u)) = self.pending.front() {
+            if due > k {
+                break;
+            }
+            self.held.u.set(u);
+            self.pending.pop_front();
+        }
+        self.next_event = self
+            .pending
+            .front()
+            .map_or(self.next_sample, |&(due, _)| due.min(self.next_sample));
+    }
+
+    #[inline(always)]
+    fn accepted(&mut self, y: &SVector<T, N>, alive: u64, _: &PlantCoefficients<T>) {
+        if !self.filtering {
+            return;
+        }
+        for (l, s) in self.sensors.iter_mut().enumerate() {
+            if (alive >> l) & 1 == 1 {
+                s.advance(truth(&self.plants[l], &lane_xbar(y, l)));
+            }
+        }
+    }
+}
+
+/// A pack of f64 firmware: unused lanes repeat the first scenario (their results dropped).
+fn firmware_in_lanes<T: FirmwareMath<Element = f64>, C: Packable>(
+    group: &[&Scenario],
+    ctrls: &[&C],
+    (windows, trace_thin, stop): RunArgs<'_>,
+) -> Option<Vec<RunMetrics>> {
+    let lanes = T::LANES;
+    let of = |l: usize| if l < group.len() { l } else { 0 };
+    let scs: Vec<&Scenario> = (0..lanes).map(|l| group[of(l)]).collect();
+    let full: Vec<&C> = (0..lanes).map(|l| ctrls[of(l)]).collect();
+    let plants: Vec<Plant> = scs.iter().map(|s| Plant::new(&s.params)).collect();
+    let coefficients: Vec<PlantCoefficients<f64>> =
+        plants.iter().map(|p| *p.coefficients()).collect();
+    let sampling = |l: usize| scs[l].sampling.expect("a sampled pack (PackKey)");
+    let dt = scs[0].dt;
+    let firmware = Firmware {
+        controller: C::pack::<T>(&full),
+        reference: gather(|l| scs[l].reference),
+        period: gather(|l| sampling(l).period),
+    };
+    let sensors: Vec<SensorChain> = (0..lanes)
+        .map(|l| SensorChain::new(&sampling(l), dt, truth(&coefficients[l], &scs[l].x0)))
+        .collect();
+    let held = HeldCommands {
+        u: Cell::new(T::zero()),
+    };
+    let hook = LaneFirmware {
+        held: &held,
+        state: firmware.start(),
+        firmware,
+        filtering: sensors.iter().any(SensorChain::filters),
+        sensors,
+        plants: coefficients,
+        period: sampling(0).period_steps(dt),
+        delay: sampling(0).delay_steps(dt),
+        next_sample: 0,
+        pending: VecDeque::with_capacity(4),
+        next_event: 0,
+    };
+    let lp = ClosedLoop {
+        plant: super::gather_plant(&plants),
+        ctrl: &held,
+        drive: &Ideal,
+        reference: gather(|l| scs[l].reference),
+    };
+    let starts = alloc::vec![(SVector::zeros(), Decay::NONE); lanes];
+    let pack = Pack::new(&scs, &starts, lp, windows, trace_thin, hook);
+    let mut out = pack_loop::<T, _, Ideal, _, { JOINED_STATES }>(pack, stop)?;
+    out.truncate(group.len());
+    Some(out)
 }
 
 fn by_controller<T: SimdRealField<Element = f64> + Copy, F: FirmwareFloat>(

@@ -150,7 +150,8 @@ fn busy(noise: f64, quantisation: f64, bias: f64) -> Sensor {
 
 /// The adaptive controller continuous and as firmware sampled at 1 kHz: f64 and f32 with
 /// perfect sensors, and f64 with busy sensors on every signal and a 1 ms delay. Noise on, as
-/// the paper; 2 s at dt = 1e-4 s, recorded every 10 steps.
+/// the paper; 2 s at dt = 1e-4 s, recorded every 10 steps; by `simulate`, and as a pack of 8
+/// through the lane kernel (metrics only).
 fn sampled(c: &mut Criterion) {
     let mut g = c.benchmark_group("sampled_vs_continuous_adaptive");
     let adaptive = ControllerSpec::AdaptiveFtc(paper_adaptive());
@@ -186,7 +187,7 @@ fn sampled(c: &mut Criterion) {
             }),
         ),
     ];
-    g.throughput(Throughput::Elements(continuous.n_steps() as u64));
+    let stop = AtomicBool::new(false);
     for (name, sampling) in variants {
         let sc = Scenario {
             sampling,
@@ -194,7 +195,21 @@ fn sampled(c: &mut Criterion) {
         };
         let run = simulate(&sc).expect("runs");
         assert_eq!(run.diverged_at, None, "{name} diverges");
+        g.throughput(Throughput::Elements(sc.n_steps() as u64));
         g.bench_function(name, |b| b.iter(|| simulate(black_box(&sc)).expect("runs")));
+        // One pack of 8 (speeds 300-380 km/h, seeds 0-7) through the lane kernel, one thread.
+        let pack: Vec<Scenario> = (0..panto_core::lanes::LANES)
+            .map(|i| {
+                let mut s = sc.clone();
+                s.params.speed = 83.3 + 22.2 * i as f64 / 8.0;
+                s.noise.seed = i as u64;
+                s
+            })
+            .collect();
+        g.throughput(Throughput::Elements((pack.len() * sc.n_steps()) as u64));
+        g.bench_function(format!("{name}/lanes_one_thread"), |b| {
+            b.iter(|| batch_metrics_until(black_box(&pack), &WINDOW, None, 1, &stop))
+        });
     }
     g.finish();
 }

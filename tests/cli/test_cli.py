@@ -160,3 +160,74 @@ def test_validate_exits_1_when_figures_are_out_of_range(
     assert "out of range" in err.err and "--report-only" in err.err
     assert "issue" not in (err.out + err.err).lower()
     assert main([*argv, "--report-only"]) == 0
+
+
+def test_reproduce_refuses_a_sampling_it_cannot_run_naming_the_option(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "o"
+    argv = ["reproduce", "--out", str(out), "--seeds", "0", "--no-progress"]
+    # The firmware's settings mean nothing for a continuous controller.
+    for option, value in (("--delay", "1"), ("--precision", "f32"), ("--adc-bits", "12")):
+        _refused(capsys, [*argv, option, value], option, "--sample-rate")
+    # The core's rule (a whole number of steps dt = 5e-5 s), said by the option.
+    _refused(capsys, [*argv, "--sample-rate", "3000"], "--sample-rate 3000", "5e-5")
+    _refused(capsys, [*argv, "--sample-rate", "40000"], "--sample-rate 40000")
+    _refused(capsys, [*argv, "--sample-rate", "0"], "--sample-rate", "> 0")
+    _refused(capsys, [*argv, "--sample-rate", "1000", "--delay", "0.01"], "--delay 0.01")
+    _refused(capsys, [*argv, "--sample-rate", "1000", "--adc-bits", "40"], "--adc-bits 40")
+    # On the FE catenary: its own step (2e-4 s), and no x0 to start from.
+    _refused(capsys, [*argv, "--catenary", "fe", "--sample-rate", "10000"],
+             "--sample-rate 10000", "FE")
+    _refused(capsys, [*argv, "--catenary", "fe", "--start", "operating-point"], "--start",
+             "--catenary fe")
+    assert not out.exists()
+
+
+def test_reproduce_runs_the_controllers_as_sampled_firmware_from_the_operating_point(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import json
+
+    from pantors.studies.sampling import operating_point
+
+    out = tmp_path / "o"
+    assert main(["reproduce", "--sample-rate", "1000", "--start", "operating-point",
+                 "--seeds", "0", "--out", str(out), "--no-progress"]) == 0
+    payload = json.loads((out / "metrics.json").read_text())
+    v = payload["variant"]
+    assert (v["sample_rate_hz"], v["period_s"], v["delay_s"], v["precision"], v["adc_bits"],
+            v["start"]) == (1000.0, 1e-3, 0.0, "f64", None, "operating-point")
+    assert v["sampled_controllers"] == ["adaptive FTC", "fixed LMI gain K1", "PI"]
+    from pantors.reports.reproduce import paper_runs
+
+    assert v["x0"] == pytest.approx(list(operating_point(paper_runs()["adaptive FTC"])))
+    for rows in (payload["rows"], payload["realistic_actuator"]["rows"]):
+        ftc = [r for r in rows if r["controller"] == "adaptive FTC"]
+        assert len(ftc) == 2 and all(r["diverged_at"] is None and r["std"] is not None
+                                     for r in ftc)
+    md = (out / "metrics.md").read_text()
+    assert "Variant: sampled 1000 Hz, delay 0 ms, f64, exact readings, from the operating " \
+        "point" in md
+    assert "x0 = [0, 0, 0, 0, 1]" not in md
+
+
+def test_the_sampled_adaptive_ftc_diverges_from_the_papers_start() -> None:
+    import pantors as pt
+    from pantors.model.sampling import Sampling
+    from pantors.reports.reproduce import RunVariant, metrics_payload, paper_results
+
+    variant = RunVariant(Sampling(1e-3))
+    with pytest.warns(pt.DivergenceWarning):
+        results, limited = paper_results(variant=variant)
+    assert results["adaptive FTC"].scenario.sampling == Sampling(1e-3)
+    assert results["passive 100 N"].scenario.sampling is None
+    payload = metrics_payload(results, limited, seeds=0, variant=variant)
+    assert payload["variant"]["start"] == "paper"
+    assert payload["variant"]["x0"] == [0.0, 0.0, 0.0, 0.0, 1.0]
+    ftc = [r for r in payload["rows"] if r["controller"] == "adaptive FTC"]
+    # Within milliseconds (docs: pantors.studies.sampling).
+    assert all(r["diverged_at"] is not None and r["diverged_at"] < 0.01 and r["std"] is None
+               for r in ftc)
+    others = [r for r in payload["rows"] if r["controller"] != "adaptive FTC"]
+    assert all(r["diverged_at"] is None for r in others)
+    # No variant, or one that changes nothing: the paper's runs, no "variant" in the payload.
+    assert "variant" not in metrics_payload(results, limited, seeds=0, variant=RunVariant())

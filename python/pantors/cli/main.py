@@ -144,6 +144,22 @@ def _parser() -> argparse.ArgumentParser:
                      help="the catenary: the paper's lumped one (default), or a finite-element "
                      "one with the fault moved into the run: 'fe' (the bundled simple_55m, 10 "
                      "spans), a bundled name or a catenary TOML file")
+    rep.add_argument("--sample-rate", type=float, default=None, metavar="HZ",
+                     help="run the controllers as sampled firmware at HZ (its period a whole "
+                     "number of the paper's step dt = 5e-5 s: 20 kHz divided by a whole "
+                     "number, e.g. 1000); default: continuously, as the paper")
+    rep.add_argument("--delay", type=float, default=None, metavar="MS",
+                     help="with --sample-rate: from a sample to its command acting [ms], a "
+                     "whole number of steps (default 0)")
+    rep.add_argument("--precision", choices=["f64", "f32"], default=None,
+                     help="with --sample-rate: what the firmware computes in (default f64)")
+    rep.add_argument("--adc-bits", type=int, default=None, metavar="N",
+                     help="with --sample-rate: every signal read through an N-bit ADC over "
+                     "its span (Sensors.adc); default: exact readings")
+    rep.add_argument("--start", choices=["paper", "operating-point"], default=None,
+                     help="where the runs start: the paper's x0 = [0, 0, 0, 0, 1] (default; "
+                     "no sampled adaptive FTC survives it) or the closed loop's static "
+                     "operating point (lumped catenary only)")
     rep.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     mc = sub.add_parser("montecarlo", help="the paper scenario over many noise seeds (and "
                         "optionally random plants) for the adaptive FTC and the baselines")
@@ -355,6 +371,84 @@ def _dask_client(address: str) -> Any:
                          ) from None
 
 
+#: The fields the library refuses a reproduce variant by, and the option each comes from.
+_VARIANT_OPTIONS = {"sampling.period": "--sample-rate", "sampling.delay": "--delay",
+                    "bits": "--adc-bits", "start": "--start"}
+
+
+@contextlib.contextmanager
+def _as_reproduce_options(args: argparse.Namespace, dt: float, step: str) -> Iterator[None]:
+    """The library's refusals of reproduce's variant (``_VARIANT_OPTIONS``) said by the option
+    the user wrote; `dt` [s] is the step the sampling must fit, `step` says which it is."""
+    try:
+        yield
+    except InputError as err:
+        option = _VARIANT_OPTIONS.get(err.field)
+        if option is None:
+            raise
+        reason = str(err)
+        if option == "--sample-rate":
+            rate = args.sample_rate
+            given = f"{rate:g}"
+            reason = _of_step(reason.replace(err.field, f"its period 1/{rate:g} s", 1), step)
+            if "whole number" in reason:
+                examples = ", ".join(f"{1.0 / (n * dt):g}" for n in (2, 4, 10, 20))
+                reason += (f"; a rate must be {1.0 / dt:g} Hz divided by a whole number, e.g. "
+                           f"{examples} or {1.0 / (40 * dt):g}")
+        elif option == "--delay":
+            given = f"{args.delay:g}"
+            reason = _of_step(reason.replace(err.field, f"the delay {args.delay:g} ms", 1),
+                              step)
+            if "whole number" in reason:
+                reason += f"; a delay must be a whole number of {1e3 * dt:g} ms"
+        elif option == "--adc-bits":
+            given = str(args.adc_bits)
+            reason = reason.replace(err.field, "the ADC's bits", 1)
+        else:
+            given = str(args.start)
+        raise InputError(option, err.value, f"{option} {given}: {reason}") from None
+
+
+def _of_step(reason: str, step: str) -> str:
+    """The core's "... steps dt = ..." said as `step`'s ("... the paper's steps dt = ...")."""
+    return (reason.replace("steps dt", f"{step}s dt", 1) if "steps dt" in reason
+            else f"{reason} ({step})")
+
+
+def _reproduce_variant(args: argparse.Namespace) -> Any:
+    """The ``RunVariant`` of reproduce's --sample-rate, --delay, --precision, --adc-bits and
+    --start (None: the paper's runs), each refused naming its option."""
+    import math
+
+    from ..model.paper import PAPER_DT
+    from ..model.sampling import Sampling, Sensors
+    from ..reports.reproduce import RunVariant
+
+    if args.catenary != "lumped" and args.start is not None:
+        raise InputError("--start", args.start, f"--start does not apply to --catenary "
+                         f"{args.catenary}: the FE passage starts pressing with the reference "
+                         "force, it has no x0")
+    sampling = None
+    if args.sample_rate is None:
+        for option, value in (("--delay", args.delay), ("--precision", args.precision),
+                              ("--adc-bits", args.adc_bits)):
+            if value is not None:
+                raise InputError(option, value, f"{option} needs --sample-rate: without it "
+                                 "the controllers run continuously, as the paper's")
+    else:
+        rate = args.sample_rate
+        if not (math.isfinite(rate) and rate > 0.0):
+            raise InputError("--sample-rate", rate, "--sample-rate must be a finite number "
+                             f"> 0 [Hz], got {rate:g}")
+        with _as_reproduce_options(args, PAPER_DT, "the paper's step"):
+            sensors = Sensors() if args.adc_bits is None else Sensors.adc(args.adc_bits)
+            sampling = Sampling(1.0 / rate, delay=1e-3 * (args.delay or 0.0),
+                                precision=args.precision or "f64", sensors=sensors)
+    with _as_reproduce_options(args, PAPER_DT, "the paper's step"):
+        variant = RunVariant(sampling, start=args.start or "paper")
+    return None if variant.is_paper else variant
+
+
 def _run(args: argparse.Namespace) -> int:
     if args.command == "study":
         if args.name == "sampling":
@@ -395,16 +489,28 @@ def _run(args: argparse.Namespace) -> int:
             print(f"  wrote {f}")
         return 0
 
+    variant = _reproduce_variant(args) if args.command == "reproduce" else None
     if args.command == "reproduce" and args.catenary != "lumped":
+        from .. import fe
         from ..fe.reproduce import FE_FAULT_TIME, markdown_table, reproduce_fe
+        from ..model.controllers import Passive
+        from ..model.scenario import Scenario
 
+        fe_dt = fe.run_settings("en50318").to_core()["dt"]  # reproduce_fe's run settings
+        fe_step = _as_reproduce_options(args, fe_dt, "the FE run's step")
+        if variant is not None:  # the FE run's rule, before any work: a scenario at its dt
+            with fe_step:
+                Scenario.paper(controller=Passive(100.0)).replace(dt=fe_dt,
+                                                                  sampling=variant.sampling)
         print(f"pantors reproduce --catenary {args.catenary}: 4 passages of the FE catenary "
               "(adaptive FTC, "
-              f"passive, fixed LMI gain, PI), the paper's fault from {FE_FAULT_TIME:g} s ...",
+              f"passive, fixed LMI gain, PI), the paper's fault from {FE_FAULT_TIME:g} s"
+              + ("" if variant is None else f", {variant.sampling_label}") + " ...",
               flush=True)
         catenary = "simple_55m" if args.catenary == "fe" else args.catenary
-        fe_out = reproduce_fe(args.out, seed=args.seed, progress=not args.no_progress,
-                              catenary=catenary)
+        with _as_reproduce_options(args, fe_dt, "the FE run's step"):
+            fe_out = reproduce_fe(args.out, seed=args.seed, progress=not args.no_progress,
+                                  catenary=catenary, variant=variant)
         print(markdown_table(fe_out.rows))
         print(f"wrote {len(fe_out.files)} files to {args.out}/ in {fe_out.seconds:.1f} s:")
         for f in fe_out.files:
@@ -415,9 +521,10 @@ def _run(args: argparse.Namespace) -> int:
         from ..reports.reproduce import reproduce
 
         print("pantors reproduce: LMI design and 8 runs of 20 s (adaptive FTC, passive, fixed "
-              "LMI gain, PI; the paper's ideal actuator and a realistic one) ...", flush=True)
+              "LMI gain, PI; the paper's ideal actuator and a realistic one"
+              + ("" if variant is None else f"; {variant.label}") + ") ...", flush=True)
         rep_out = reproduce(args.out, seed=args.seed, progress=not args.no_progress,
-                            seeds=args.seeds)
+                            seeds=args.seeds, variant=variant)
         print((args.out / "metrics.md").read_text())
         print(f"\nwrote {len(rep_out.files)} files to {args.out}/ in {rep_out.seconds:.1f} s:")
         for f in rep_out.files:

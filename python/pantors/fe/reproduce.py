@@ -10,7 +10,9 @@ pantograph, noise and reference. What has to change on a real catenary, and why:
   20 sin(3 t) N from the start) is moved from 10 s to ``FE_FAULT_TIME`` = 2.5 s, when the
   pantograph is in the fifth span;
 - the controller runs as firmware at the FE step and its command is held over the step
-  (``pantors.fe.simulate_scenario``);
+  (``pantors.fe.simulate_scenario``), or as the sampled firmware of a ``RunVariant``'s
+  ``sampling`` (its period and delay whole numbers of the FE step); a variant's start does
+  not apply, the passage starts pressing with the reference force;
 - the statistics are EN 50318's (20 Hz low-pass, ``pantors.fe.en50318.statistics``) over two
   stretches: before the fault (from the second support to the fault) and after it (from the end
   of the ramp to one and a half spans before the far anchor).
@@ -26,10 +28,11 @@ from typing import Any
 import numpy as np
 
 from .. import fe
+from ..errors import InputError
 from ..model.faults import FaultProfile
 from ..model.scenario import Scenario
 from ..reports import plots
-from ..reports.reproduce import paper_runs
+from ..reports.reproduce import RunVariant, paper_runs
 from . import en50318
 
 #: When the paper's fault starts on the FE catenary [s] (the paper: 10 s).
@@ -45,10 +48,28 @@ def fe_fault(t_fault: float = FE_FAULT_TIME) -> FaultProfile:
     return paper.replace(rho_times=(0.0, t_fault, t_fault + FAULT_RAMP))
 
 
-def fe_runs(seed: int = 0, t_fault: float = FE_FAULT_TIME) -> dict[str, Scenario]:
-    """``pantors.reports.reproduce.paper_runs`` with the fault moved to `t_fault` [s]."""
+def fe_runs(seed: int = 0, t_fault: float = FE_FAULT_TIME, *,
+            variant: RunVariant | None = None) -> dict[str, Scenario]:
+    """``pantors.reports.reproduce.paper_runs`` with the fault moved to `t_fault` [s]; with a
+    `variant`, its controllers sampled (``_fe_variant``: a start is refused)."""
+    variant = _fe_variant(variant)
     return {name: sc.replace(fault=fe_fault(t_fault))
-            for name, sc in paper_runs(seed).items()}
+            for name, sc in paper_runs(seed, variant=variant).items()}
+
+
+def _fe_variant(variant: RunVariant | None) -> RunVariant | None:
+    """`variant` for the FE passage: its sampling; a start other than the paper's refused (the
+    FE run has no x0: it starts pressing with the reference force)."""
+    if variant is None:
+        return None
+    if not isinstance(variant, RunVariant):
+        raise InputError("variant", variant, "variant must be a RunVariant or None, got "
+                         f"{type(variant).__name__}")
+    if variant.start != "paper":
+        raise InputError("start", variant.start, f"start {variant.start!r} does not apply "
+                         "on the FE catenary: the passage starts pressing with the reference "
+                         "force, it has no x0")
+    return None if variant.is_paper else variant
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,7 +120,8 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
     return head + body
 
 
-def _plot(results: dict[str, fe.RunResult], x_fault: float, path: Path) -> None:
+def _plot(results: dict[str, fe.RunResult], x_fault: float, path: Path, tail: str = ""
+          ) -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(len(results), 1, figsize=(10, 2.4 * len(results)), sharex=True,
@@ -116,14 +138,14 @@ def _plot(results: dict[str, fe.RunResult], x_fault: float, path: Path) -> None:
     axes[0, 0].legend(loc="upper right", fontsize=8)
     axes[-1, 0].set_xlabel("position from the first support [m] (grey: supports)")
     fig.suptitle("The paper's controllers on the FE catenary (simple 55 m), paper's fault at "
-                 f"{FE_FAULT_TIME:g} s")
+                 f"{FE_FAULT_TIME:g} s" + tail)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
 def _plot_command(results: dict[str, fe.RunResult], x_fault: float, x_start: float,
-                  path: Path) -> None:
+                  path: Path, tail: str = "") -> None:
     """The delivered force along the passage; the y axis fits it from `x_start` [m] on when the
     start-up from x0 before would flatten the rest, and the figure says what it leaves off."""
     import matplotlib.pyplot as plt
@@ -140,7 +162,7 @@ def _plot_command(results: dict[str, fe.RunResult], x_fault: float, x_start: flo
     ax.axvline(x_fault, color="tab:red", ls="--", lw=1.0, label="fault starts")
     ax.set_xlabel("position from the first support [m]")
     ax.set_ylabel("delivered force rho u + f [N]")
-    ax.set_title("What each controller's faulty actuator delivers on the FE catenary")
+    ax.set_title("What each controller's faulty actuator delivers on the FE catenary" + tail)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, ncol=3)
     fig.tight_layout()
@@ -151,30 +173,41 @@ def _plot_command(results: dict[str, fe.RunResult], x_fault: float, x_start: flo
 def reproduce_fe(out: Path, seed: int = 0, progress: bool = True,
                  catenary: fe.FeCatenary | fe.DataSet | str | Path = "simple_55m",
                  run_settings: str | Path = "en50318",
-                 t_fault: float = FE_FAULT_TIME) -> FeReproduction:
+                 t_fault: float = FE_FAULT_TIME, *,
+                 variant: RunVariant | None = None) -> FeReproduction:
     """Runs the four controllers over the catenary; writes ``metrics_fe.md``,
-    ``contact_force_fe.png`` and ``command_fe.png`` to `out`."""
+    ``contact_force_fe.png`` and ``command_fe.png`` to `out`. A `variant` (``RunVariant``)
+    runs the controllers as its sampled firmware (a start is refused: ``_fe_variant``); its
+    period and delay must be whole numbers of the run's step (``sampling.period``,
+    ``sampling.delay`` refused before any file is written)."""
     from tqdm import tqdm
 
     start = time.perf_counter()
-    out.mkdir(parents=True, exist_ok=True)
+    variant = _fe_variant(variant)
     cat = fe.catenary(catenary)
     support_x = fe.static(cat).support_x
     span = float(support_x[1] - support_x[0])
-    runs = fe_runs(seed, t_fault)
+    runs = fe_runs(seed, t_fault, variant=variant)
     speed = next(iter(runs.values())).params.speed
     run = {**fe.run_settings(run_settings).to_core(), "speed": speed, "start": 0.0,
            "distance": float(support_x[-1]) - 0.5 * span}
     results = {name: fe.simulate_scenario(cat, sc, run)
                for name, sc in tqdm(runs.items(), desc="FE runs", disable=not progress)}
     rows = _rows(results, _stretches(support_x, speed, t_fault))
+    out.mkdir(parents=True, exist_ok=True)
     table = out / "metrics_fe.md"
+    sampled = "" if variant is None else (
+        f" The controllers ({', '.join(k for k, v in runs.items() if v.sampling is not None)}) "
+        f"run as firmware, {variant.sampling_label} "
+        f"(FE step {run['dt']:g} s); the passive pantograph has no firmware.")
     table.write_text(
         f"The paper's controllers on the FE catenary {cat.name} at {speed * 3.6:.0f} km/h, the "
         f"paper's fault from {t_fault:g} s (x = {speed * t_fault:.0f} m); EN 50318 statistics "
-        "(20 Hz low-pass; loss of contact on the raw force).\n\n" + markdown_table(rows))
+        "(20 Hz low-pass; loss of contact on the raw force)." + sampled + "\n\n"
+        + markdown_table(rows))
     figure = out / "contact_force_fe.png"
-    _plot(results, speed * t_fault, figure)
+    title = "" if variant is None else "\n" + variant.sampling_label
+    _plot(results, speed * t_fault, figure, title)
     effort = out / "command_fe.png"
-    _plot_command(results, speed * t_fault, speed * plots.START_UP, effort)
+    _plot_command(results, speed * t_fault, speed * plots.START_UP, effort, title)
     return FeReproduction(results, rows, [table, figure, effort], time.perf_counter() - start)

@@ -35,6 +35,15 @@ pub(crate) struct HeldCommands<T> {
     u: Cell<T>,
 }
 
+impl<T: SimdRealField + Copy> HeldCommands<T> {
+    /// 0 N in every lane until the first command arrives.
+    fn new() -> Self {
+        HeldCommands {
+            u: Cell::new(T::zero()),
+        }
+    }
+}
+
 impl<T: SimdRealField + Copy> Controller<T> for HeldCommands<T> {
     #[inline(always)]
     fn evaluate(
@@ -193,7 +202,7 @@ where
 fn firmware_in_lanes<T: FirmwareMath<Element = f64>, C: Packable>(
     group: &[&Scenario],
     ctrls: &[&C],
-    (windows, trace_thin, stop): RunArgs<'_>,
+    args: RunArgs<'_>,
 ) -> Option<Vec<RunMetrics>> {
     let lanes = T::LANES;
     let of = |l: usize| if l < group.len() { l } else { 0 };
@@ -212,9 +221,7 @@ fn firmware_in_lanes<T: FirmwareMath<Element = f64>, C: Packable>(
     let sensors: Vec<SensorChain> = (0..lanes)
         .map(|l| SensorChain::new(&sampling(l), dt, truth(&coefficients[l], &scs[l].x0)))
         .collect();
-    let held = HeldCommands {
-        u: Cell::new(T::zero()),
-    };
+    let held = HeldCommands::<T>::new();
     let hook = LaneFirmware {
         held: &held,
         state: firmware.start(),
@@ -228,16 +235,33 @@ fn firmware_in_lanes<T: FirmwareMath<Element = f64>, C: Packable>(
         pending: VecDeque::with_capacity(4),
         next_event: 0,
     };
+    held_pack(&scs, &plants, group.len(), args, &held, hook)
+}
+
+/// Runs the pack of lanes `scs` (plants `plants`) under the commands `held` that its hook
+/// sets, and returns the first `live` lanes' metrics.
+fn held_pack<T, H>(
+    scs: &[&Scenario],
+    plants: &[Plant],
+    live: usize,
+    (windows, trace_thin, stop): RunArgs<'_>,
+    held: &HeldCommands<T>,
+    hook: H,
+) -> Option<Vec<RunMetrics>>
+where
+    T: SimdRealField<Element = f64> + Copy,
+    H: LaneHook<T, { JOINED_STATES }>,
+{
     let lp = ClosedLoop {
-        plant: super::gather_plant(&plants),
-        ctrl: &held,
+        plant: super::gather_plant(plants),
+        ctrl: held,
         drive: &Ideal,
         reference: gather(|l| scs[l].reference),
     };
-    let starts = alloc::vec![(SVector::zeros(), Decay::NONE); lanes];
-    let pack = Pack::new(&scs, &starts, lp, windows, trace_thin, hook);
+    let starts = alloc::vec![(SVector::zeros(), Decay::NONE); T::LANES];
+    let pack = Pack::new(scs, &starts, lp, windows, trace_thin, hook);
     let mut out = pack_loop::<T, _, Ideal, _, { JOINED_STATES }>(pack, stop)?;
-    out.truncate(group.len());
+    out.truncate(live);
     Some(out)
 }
 
@@ -255,7 +279,7 @@ fn by_controller<T: SimdRealField<Element = f64> + Copy, F: FirmwareFloat>(
 fn in_lanes<T, F, C>(
     group: &[&Scenario],
     controller: impl Fn(usize) -> C,
-    (windows, trace_thin, stop): RunArgs<'_>,
+    args: RunArgs<'_>,
 ) -> Option<Vec<RunMetrics>>
 where
     T: SimdRealField<Element = f64> + Copy,
@@ -280,9 +304,7 @@ where
             )
         })
         .collect();
-    let held = HeldCommands {
-        u: Cell::new(T::zero()),
-    };
+    let held = HeldCommands::<T>::new();
     let hook = SampledLanes {
         held: &held,
         filtering: firmware.iter().any(FirmwareLoop::filters),
@@ -290,15 +312,5 @@ where
         lanes: firmware,
         plants: coefficients,
     };
-    let lp = ClosedLoop {
-        plant: super::gather_plant(&plants),
-        ctrl: &held,
-        drive: &Ideal,
-        reference: gather(|l| scs[l].reference),
-    };
-    let starts = alloc::vec![(SVector::zeros(), Decay::NONE); lanes];
-    let pack = Pack::new(&scs, &starts, lp, windows, trace_thin, hook);
-    let mut out = pack_loop::<T, _, Ideal, _, { JOINED_STATES }>(pack, stop)?;
-    out.truncate(group.len());
-    Some(out)
+    held_pack(&scs, &plants, group.len(), args, &held, hook)
 }

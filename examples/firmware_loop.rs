@@ -1,11 +1,14 @@
-//! Drive the adaptive FTC the way firmware would: a fixed-rate loop that reads the measured
-//! augmented state, calls `step` once per period and holds the command until the next call.
-//! The controller runs in f32 (as on a small microcontroller); the plant here is the simulator.
+//! Drive the adaptive FTC the way firmware would: a fixed-rate loop that reads its sensors
+//! (head and frame position and velocity, the contact force), calls the firmware step once per
+//! period and holds the command until the next call. The controller runs in f32 (as on a
+//! small microcontroller); the plant here is the simulator, read exactly. This is the step a
+//! sampled simulation (`Scenario::sampling`) runs in its loop.
 //!
 //! Run: cargo run --release -p panto_core --example firmware_loop
 
 use nalgebra::{Vector4, Vector5};
 use panto_core::augmented::b_bar1;
+use panto_core::control::firmware::{Firmware, Readings};
 use panto_core::integrate::rk4_step;
 use panto_core::paper::paper_p;
 use panto_core::{
@@ -26,7 +29,12 @@ fn main() {
         AdaptiveState::paper(),
     )
     .expect("valid design");
-    let mut estimates = *ctrl.initial();
+    let firmware = Firmware {
+        controller: ctrl,
+        reference: REFERENCE as f32,
+        period: PERIOD,
+    };
+    let mut state = firmware.start();
 
     let plant = Plant::new(&params);
     let fault = FaultProfile::paper();
@@ -37,8 +45,16 @@ fn main() {
     let mut n_after = 0usize;
     for k in 0..steps {
         let t = k as f64 * dt;
-        // 1. Sample the sensors (here: the simulated plant) and run the controller once.
-        let u = ctrl.step(&mut estimates, t as f32, &xbar.map(|v| v as f32), PERIOD) as f64;
+        // 1. Read the sensors (here: the simulated plant) and run the firmware once.
+        let x = Vector4::new(xbar[1], xbar[2], xbar[3], xbar[4]);
+        let readings = Readings {
+            head_position: xbar[3] as f32,
+            head_velocity: xbar[1] as f32,
+            frame_position: xbar[4] as f32,
+            frame_velocity: xbar[2] as f32,
+            contact_force: plant.contact_force_raw(&x) as f32,
+        };
+        let u = firmware.step(&mut state, &readings, false) as f64;
         // 2. The actuator holds u for one period while the plant moves on.
         xbar = rk4_step(t, dt, &xbar, |tt, y| {
             let (rho, f) = fault.at(tt);
@@ -56,7 +72,7 @@ fn main() {
         if k % 200_000 == 0 {
             println!(
                 "t = {t:5.2} s  u = {u:8.2} N  F_c = {fc:7.2} N  k4hat = {:.3}  k5hat = {:.3}",
-                estimates.k4_hat, estimates.k5_hat
+                state.controller[5], state.controller[6]
             );
         }
     }

@@ -24,3 +24,14 @@ pub fn configure(p: &Matrix5<f32>, m2: f32) -> Result<AdaptiveFtc<f32>, CoreErro
     let b_bar1 = Vector5::new(0.0, 0.0, 1.0 / m2, 0.0, 0.0);
     AdaptiveFtc::new(p, &b_bar1, AdaptiveGains::paper(), AdaptiveState::paper())
 }
+
+/// The firmware step that a sampled simulation runs (`panto_core::control::firmware`): the
+/// command u [N] for one sample's readings (SI units), chi and the estimates advanced over
+/// the period.
+pub fn firmware_step(
+    firmware: &panto_core::control::firmware::Firmware<f32, AdaptiveFtc<f32>>,
+    state: &mut panto_core::control::firmware::FirmwareState<f32>,
+    readings: &panto_core::control::firmware::Readings<f32>,
+) -> f32 {
+    firmware.step(state, readings, false)
+}

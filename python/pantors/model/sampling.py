@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import _core
 from .._schema import SensorFields
-from .._spec import SamplingSpec, SensorSpec
+from .._spec import SamplingSpec, SensorSpec, SensorsSpec
 from ..errors import InputError
 
 #: The measured signals, in the order the firmware reads them (the core's names): head
@@ -95,9 +95,10 @@ class Sensors:
 
         return dataclasses.replace(self, **changes)
 
-    def to_core(self) -> dict[str, SensorSpec]:
+    def to_core(self) -> SensorsSpec:
         """The specs handed to the Rust core, by signal."""
-        return {name: getattr(self, name).to_core() for name in MEASURED_SIGNALS}
+        return {name: getattr(self, name).to_core()  # type: ignore[return-value]
+                for name in MEASURED_SIGNALS}
 
 
 def _sensors() -> Sensors:

@@ -24,7 +24,7 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -43,7 +43,7 @@ CONTROLLERS = ("adaptive FTC", "fixed LMI gain K1", "PI")
 RATES_HZ: tuple[float | None, ...] = (None, 5000.0, 2000.0, 1000.0, 500.0, 200.0)
 #: Delays from a sample to its command acting [s].
 DELAYS_S = (0.0, 5e-4, 1e-3, 2e-3)
-PRECISIONS = ("f64", "f32")
+PRECISIONS: tuple[Literal["f64", "f32"], ...] = ("f64", "f32")
 #: ADC resolutions [bits]; None for exact readings.
 ADC_BITS: tuple[int | None, ...] = (None, 12)
 #: The windows [s] (``reproduce``'s).
@@ -64,7 +64,7 @@ class Setting:
 
     rate_hz: float | None
     delay_s: float = 0.0
-    precision: str = "f64"
+    precision: Literal["f64", "f32"] = "f64"
     adc_bits: int | None = None
 
     @property
@@ -81,7 +81,7 @@ class Setting:
             return None
         sensors = Sensors() if self.adc_bits is None else Sensors.adc(self.adc_bits)
         return Sampling(1.0 / self.rate_hz, delay=self.delay_s, precision=self.precision,
-                        sensors=sensors)  # type: ignore[arg-type]
+                        sensors=sensors)
 
 
 def settings(quick: bool = False) -> list[Setting]:

@@ -18,7 +18,14 @@ use nalgebra_sparse::factorization::CscCholesky;
 pub(crate) struct Factor {
     chol: CscCholesky<f64>,
     inv_diag: Vec<f64>,
+    /// L below its diagonal as a dense band, column by column (`band[j B + k - 1]` =
+    /// L[j + k, j], zero where L has no entry), when its half-bandwidth B is at most
+    /// [`MAX_BAND`]: the catenary numbered node by node has B = 5.
+    band: Option<(usize, Vec<f64>)>,
 }
+
+/// The widest band [`Factor::solve`] runs as a band.
+const MAX_BAND: usize = 8;
 
 impl Factor {
     /// The factor of `m`, or None if `m` is not positive definite.
@@ -33,11 +40,83 @@ impl Factor {
                 1.0 / values[offsets[j]]
             })
             .collect();
-        Some(Factor { chol, inv_diag })
+        let width = (0..l.ncols())
+            .map(|j| {
+                rows[offsets[j]..offsets[j + 1]]
+                    .last()
+                    .map_or(0, |&r| r - j)
+            })
+            .max()
+            .unwrap_or(0);
+        let band = (1..=MAX_BAND).contains(&width).then(|| {
+            let mut b = alloc::vec![0.0; l.ncols() * width];
+            for j in 0..l.ncols() {
+                for k in offsets[j] + 1..offsets[j + 1] {
+                    b[j * width + rows[k] - j - 1] = values[k];
+                }
+            }
+            (width, b)
+        });
+        Some(Factor {
+            chol,
+            inv_diag,
+            band,
+        })
     }
 
-    /// x with L L^T x = rhs, multiplying by the diagonal's reciprocals.
+    /// x with L L^T x = rhs, multiplying by the diagonal's reciprocals. A banded L runs the
+    /// same operations in the same order over its dense band (the band's zeros subtract
+    /// nothing), with no index lookups: the same bits, faster.
     pub(crate) fn solve(&self, rhs: &DVector<f64>) -> DVector<f64> {
+        match &self.band {
+            Some((5, b)) => self.solve_band::<5>(rhs, b),
+            Some((4, b)) => self.solve_band::<4>(rhs, b),
+            Some((6, b)) => self.solve_band::<6>(rhs, b),
+            Some((7, b)) => self.solve_band::<7>(rhs, b),
+            Some((8, b)) => self.solve_band::<8>(rhs, b),
+            Some((3, b)) => self.solve_band::<3>(rhs, b),
+            Some((2, b)) => self.solve_band::<2>(rhs, b),
+            Some((1, b)) => self.solve_band::<1>(rhs, b),
+            _ => self.solve_sparse(rhs),
+        }
+    }
+
+    /// [`Factor::solve`] over a band of half-width B.
+    fn solve_band<const B: usize>(&self, rhs: &DVector<f64>, band: &[f64]) -> DVector<f64> {
+        let mut x = rhs.clone();
+        let n = x.len();
+        let xs = x.as_mut_slice();
+        let inv = &self.inv_diag;
+        // L y = rhs, column by column (as the sparse loop, rows in increasing order).
+        for j in 0..n {
+            let xj = xs[j] * inv[j];
+            xs[j] = xj;
+            let col = &band[j * B..j * B + B];
+            if j + B < n {
+                for k in 0..B {
+                    xs[j + 1 + k] -= col[k] * xj;
+                }
+            } else {
+                for k in 0..n - 1 - j {
+                    xs[j + 1 + k] -= col[k] * xj;
+                }
+            }
+        }
+        // L^T x = y, row by row from the bottom, the farthest row first.
+        for i in (0..n).rev() {
+            let mut s = xs[i];
+            let col = &band[i * B..i * B + B];
+            let last = B.min(n - 1 - i);
+            for k in (0..last).rev() {
+                s -= col[k] * xs[i + 1 + k];
+            }
+            xs[i] = s * inv[i];
+        }
+        x
+    }
+
+    /// [`Factor::solve`] on nalgebra-sparse's CSC factor.
+    fn solve_sparse(&self, rhs: &DVector<f64>) -> DVector<f64> {
         let mut x = rhs.clone();
         let l = self.chol.l();
         let (offsets, rows, values) = (l.col_offsets(), l.row_indices(), l.values());

@@ -69,11 +69,11 @@ import math
 import os
 import time
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
+from compare_peers import cpu_model  # the benches' one reader of the CPU's name
 from numpy.typing import NDArray
 from scipy.linalg import cho_solve_banded, cholesky_banded
 from scipy.sparse.linalg import splu
@@ -701,16 +701,6 @@ def check(n_spans: int = 4, distance: float | None = None, speed_kmh: float = 30
         top = max(v for k, v in out.items() if k != "peer vs peer")
         print(f"largest relative difference, peer ({solver}) against pantors: {top:.2e}")
     return out
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return "unknown"
 
 
 def timing(speed_kmh: float = 300.0, solver: str = "banded") -> None:

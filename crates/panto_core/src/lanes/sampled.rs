@@ -66,6 +66,22 @@ struct SampledLanes<'a, T, F: FirmwareFloat, C> {
     next_event: usize,
 }
 
+/// Moves each live lane's sensors (`advance` on its item) to the lane's new true signals.
+#[inline(always)]
+fn advance_alive<T: SimdValue<Element = f64>, X, const N: usize>(
+    items: &mut [X],
+    plants: &[PlantCoefficients<f64>],
+    y: &SVector<T, N>,
+    alive: u64,
+    advance: impl Fn(&mut X, [f64; 5]),
+) {
+    for (l, item) in items.iter_mut().enumerate() {
+        if (alive >> l) & 1 == 1 {
+            advance(item, truth(&plants[l], &lane_xbar(y, l)));
+        }
+    }
+}
+
 /// Lane l's xbar out of the pack's state.
 #[inline(always)]
 fn lane_xbar<T: SimdValue<Element = f64>, const N: usize>(y: &SVector<T, N>, l: usize) -> [f64; 5] {
@@ -105,13 +121,14 @@ where
 
     #[inline(always)]
     fn accepted(&mut self, y: &SVector<T, N>, alive: u64, _: &PlantCoefficients<T>) {
-        if !self.filtering {
-            return;
-        }
-        for (l, fw) in self.lanes.iter_mut().enumerate() {
-            if (alive >> l) & 1 == 1 {
-                fw.advance(truth(&self.plants[l], &lane_xbar(y, l)));
-            }
+        if self.filtering {
+            advance_alive(
+                &mut self.lanes,
+                &self.plants,
+                y,
+                alive,
+                FirmwareLoop::advance,
+            );
         }
     }
 }
@@ -187,13 +204,14 @@ where
 
     #[inline(always)]
     fn accepted(&mut self, y: &SVector<T, N>, alive: u64, _: &PlantCoefficients<T>) {
-        if !self.filtering {
-            return;
-        }
-        for (l, s) in self.sensors.iter_mut().enumerate() {
-            if (alive >> l) & 1 == 1 {
-                s.advance(truth(&self.plants[l], &lane_xbar(y, l)));
-            }
+        if self.filtering {
+            advance_alive(
+                &mut self.sensors,
+                &self.plants,
+                y,
+                alive,
+                SensorChain::advance,
+            );
         }
     }
 }

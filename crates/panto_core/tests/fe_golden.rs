@@ -187,14 +187,15 @@ fn cases() -> Vec<(&'static str, Pantograph, FeRun)> {
     ]
 }
 
-/// Hashes recorded from the code before the FE module was split into rooms (issue 18).
+/// Hashes recorded from the band solver (issue 20). It moved every bit (a new order of
+/// rounding); what it moved is pinned by [`BEFORE_BAND`]: no figure by more than 1e-9.
 const GOLDEN: [(&str, u64); 6] = [
-    ("moving force", 0x4962_5c5d_3115_13f3),
-    ("two-mass", 0x598a_8a13_6146_28b0),
-    ("three-mass", 0x3a3d_eafd_9c25_9ad1),
-    ("adaptive FTC", 0x813a_6090_0faf_e46a),
-    ("PI", 0x3a0d_764c_faae_db90),
-    ("slack droppers", 0xb52d_f193_2f0f_abbe),
+    ("moving force", 0xb8eb_1888_b2ac_1530),
+    ("two-mass", 0x0c59_b7bc_e08c_c84c),
+    ("three-mass", 0xa09f_935a_1316_c614),
+    ("adaptive FTC", 0x3bbc_1ecb_9a40_6589),
+    ("PI", 0x9104_f390_b294_b292),
+    ("slack droppers", 0x4082_9053_e155_f049),
 ];
 
 #[test]
@@ -284,4 +285,91 @@ fn the_static_state_and_the_elasticity_are_the_same_bit_for_bit() {
         fnv1a(&mut h, &c.to_le_bytes());
     }
     assert_eq!(h, GOLDEN_STATICS, "{h:#018x}");
+}
+
+/// Mean, standard deviation, maximum and minimum of a passage's contact force [N], and its
+/// wire height at contact's mean [m].
+fn figures(r: &FeResult) -> [f64; 5] {
+    let f = &r.contact_force;
+    let n = f.len() as f64;
+    let mean = f.iter().sum::<f64>() / n;
+    let std = (f.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n).sqrt();
+    let max = f.iter().cloned().fold(f64::MIN, f64::max);
+    let min = f.iter().cloned().fold(f64::MAX, f64::min);
+    let wire = r.wire_at_contact.iter().sum::<f64>() / n;
+    [mean, std, max, min, wire]
+}
+
+/// [`figures`] of each golden passage from the code before the band solver (issue 20: the
+/// sparse Cholesky factor of nalgebra-sparse, and M p + K r on the CSC pattern).
+const BEFORE_BAND: [(&str, [f64; 5]); 6] = [
+    (
+        "moving force",
+        [150.0, 0.0, 150.0, 150.0, 0.018982379290950233],
+    ),
+    (
+        "two-mass",
+        [
+            88.30631764714995,
+            20.139070295955936,
+            143.15586450285977,
+            59.13034972668818,
+            0.0039227840086134,
+        ],
+    ),
+    (
+        "three-mass",
+        [
+            54.885887027962944,
+            17.197078767329426,
+            91.7300496019919,
+            25.59664303567466,
+            -0.006248855952453974,
+        ],
+    ),
+    (
+        "adaptive FTC",
+        [
+            72.0142104962778,
+            63.75935676338503,
+            185.34308350116638,
+            0.0,
+            0.002058756340093747,
+        ],
+    ),
+    (
+        "PI",
+        [
+            90.75072056485286,
+            56.798077570906855,
+            198.3876816519091,
+            0.0,
+            0.004512906906115873,
+        ],
+    ),
+    (
+        "slack droppers",
+        [
+            332.26753675359157,
+            41.285099148102546,
+            410.2984898875665,
+            242.8903694075807,
+            0.10631484358375988,
+        ],
+    ),
+];
+
+#[test]
+fn the_band_solver_moves_no_figure_of_the_golden_passages_by_more_than_1e_9() {
+    for ((name, panto, run), (before_name, before)) in cases().into_iter().zip(BEFORE_BAND) {
+        assert_eq!(name, before_name);
+        let r = simulate_fe(&catenary(), &panto, &run, &AtomicBool::new(false))
+            .unwrap()
+            .unwrap();
+        let now = figures(&r);
+        for (k, (a, b)) in now.iter().zip(before).enumerate() {
+            let d = (a - b).abs() / b.abs().max(1e-12);
+            assert!(d < 1e-9, "{name}: figure {k} moved by {d:.1e} ({b} -> {a})");
+        }
+    }
 }

@@ -1,5 +1,5 @@
-//! The assembled catenary: stiffness (every dropper taut) and mass on one sparse pattern, the
-//! droppers' places in it, and the products a run takes over that pattern.
+//! The assembled catenary: stiffness (every dropper taut) and mass on one sparse pattern (the
+//! statics'), the same two as bands (a run's), and the droppers' places in them.
 
 use alloc::vec::Vec;
 
@@ -7,10 +7,12 @@ use nalgebra::DVector;
 use nalgebra_sparse::CscMatrix;
 
 use super::CatenarySpec;
+use super::band::{HALF_BAND, SymBand};
 use super::mesh::{
     Assembler, CONTACT_W, MESSENGER_W, Mesh, PER_NODE, WireKind, element_mass, element_stiffness,
-    entry_index, shape,
+    shape,
 };
+use crate::error::{CoreError, Rule};
 
 /// One degree of freedom that reads the contact wire's height at a point: its reduced index
 /// and the shape function's value there.
@@ -29,8 +31,6 @@ pub(crate) fn read(taps: &[Tap], v: &DVector<f64>) -> f64 {
 pub(crate) struct DropperEntries {
     /// Its stiffness when taut [N/m].
     pub(crate) stiffness: f64,
-    /// Value indices of its (c,c), (m,m), (c,m), (m,c) entries (None: an anchored height).
-    pub(crate) entries: [Option<usize>; 4],
     /// Reduced index of its contact-wire height.
     pub(crate) contact: Option<usize>,
     /// Reduced index of its messenger height.
@@ -51,6 +51,34 @@ pub(crate) struct System {
     pub(crate) stiffness: CscMatrix<f64>,
     pub(crate) mass: CscMatrix<f64>,
     pub(crate) droppers: Vec<DropperEntries>,
+}
+
+/// A run's stiffness and mass, as bands.
+pub(crate) struct Bands {
+    pub(crate) stiffness: SymBand,
+    pub(crate) mass: SymBand,
+}
+
+impl Bands {
+    /// The bands of `sys`'s matrices. Numbered node by node they are banded (the mesh's
+    /// doing); a wider one is refused by its half-bandwidth rather than run slowly.
+    pub(crate) fn of(sys: &System) -> Result<Self, CoreError> {
+        let band = |m: &CscMatrix<f64>| {
+            SymBand::from_csc(m).map_err(|width| {
+                CoreError::new(
+                    "half_bandwidth",
+                    width as f64,
+                    Rule::AtMost {
+                        limit: HALF_BAND as f64,
+                    },
+                )
+            })
+        };
+        Ok(Bands {
+            stiffness: band(&sys.stiffness)?,
+            mass: band(&sys.mass)?,
+        })
+    }
 }
 
 /// Reduced indices: every degree of freedom but the anchors' heights.
@@ -122,19 +150,10 @@ impl System {
             .dropper_nodes
             .iter()
             .enumerate()
-            .map(|(d, &node)| {
-                let c = numbering[PER_NODE * node + CONTACT_W];
-                let ms = numbering[PER_NODE * node + MESSENGER_W];
-                // Assembled above, so in the pattern unless a height is anchored.
-                let idx = |a: Option<usize>, b: Option<usize>| {
-                    a.zip(b).and_then(|(a, b)| entry_index(&stiffness, a, b))
-                };
-                DropperEntries {
-                    stiffness: dropper_stiffness[d],
-                    entries: [idx(c, c), idx(ms, ms), idx(c, ms), idx(ms, c)],
-                    contact: c,
-                    messenger: ms,
-                }
+            .map(|(d, &node)| DropperEntries {
+                stiffness: dropper_stiffness[d],
+                contact: numbering[PER_NODE * node + CONTACT_W],
+                messenger: numbering[PER_NODE * node + MESSENGER_W],
             })
             .collect();
         System {
@@ -180,32 +199,6 @@ impl System {
             .iter()
             .map(|&s| self.numbering[PER_NODE * s + CONTACT_W])
             .collect()
-    }
-
-    /// The values of ck K + cm M on the shared pattern.
-    pub(crate) fn combined_values(&self, ck: f64, cm: f64) -> Vec<f64> {
-        self.stiffness
-            .values()
-            .iter()
-            .zip(self.mass.values())
-            .map(|(k, m)| ck * k + cm * m)
-            .collect()
-    }
-
-    /// M p + K r in one pass over the shared pattern; both are symmetric, so a column is also
-    /// a row, and each entry is a gathered dot product (no scattered writes).
-    pub(crate) fn mass_p_plus_stiffness_r(&self, p: &[f64], r: &[f64]) -> DVector<f64> {
-        let (offsets, rows) = (self.stiffness.col_offsets(), self.stiffness.row_indices());
-        let (kv, mv) = (self.stiffness.values(), self.mass.values());
-        DVector::from_fn(self.order(), |c, _| {
-            let span = offsets[c]..offsets[c + 1];
-            rows[span.clone()]
-                .iter()
-                .zip(&mv[span.clone()])
-                .zip(&kv[span])
-                .map(|((&i, m), k)| m * p[i] + k * r[i])
-                .sum()
-        })
     }
 
     /// (u K u + v M v) / 2 in one pass over the shared pattern [J].

@@ -3,21 +3,60 @@
 //! The head presses the wire through a spring k_s at the point the element's shape functions
 //! interpolate. The point moves every step, so instead of refactoring, the contact's rank-one
 //! term k_s n n^T (n = [-N on the wire; +1 on the head]) is solved by the Sherman-Morrison
-//! formula: one more solve per element, cached while the element and the factor stay.
+//! formula with the columns of A^-1 at the taps' rows, each cached while the factor stays: one
+//! more solve per node passed (an element's far node is the next element's near one).
 
 use alloc::vec::Vec;
 
 use nalgebra::{DMatrix, DVector};
 
 use super::assembly::{Tap, read};
-use super::factor::Factor;
+use super::band::{BandCholesky, scaled_add};
 
-/// Columns of A^-1 at one element's degrees of freedom, and which element and factor they
-/// belong to.
+/// Columns of A^-1 at the rows the contact taps, and the factor they belong to.
 struct ColumnCache {
-    element: usize,
     generation: usize,
-    columns: Vec<DVector<f64>>,
+    /// (row, A^-1 e_row), in the taps' order after [`ColumnCache::at`].
+    columns: Vec<(usize, DVector<f64>)>,
+}
+
+impl ColumnCache {
+    /// The columns at `taps`' rows, in their order: kept where cached for this factor, solved
+    /// where not.
+    fn at(
+        &mut self,
+        factor: &BandCholesky,
+        generation: usize,
+        taps: &[Tap],
+    ) -> &[(usize, DVector<f64>)] {
+        if self.generation != generation {
+            self.columns.clear();
+            self.generation = generation;
+        }
+        let fresh = taps.len() != self.columns.len()
+            || taps
+                .iter()
+                .zip(&self.columns)
+                .any(|(t, (row, _))| t.row != *row);
+        if fresh {
+            let mut old = core::mem::take(&mut self.columns);
+            for t in taps {
+                let column = match old.iter().position(|(row, _)| *row == t.row) {
+                    Some(k) => old.swap_remove(k).1,
+                    None => {
+                        let n = factor.order();
+                        let mut e = DVector::zeros(n);
+                        e[t.row] = 1.0;
+                        let mut col = DVector::zeros(n);
+                        factor.solve(e.as_slice(), col.as_mut_slice());
+                        col
+                    }
+                };
+                self.columns.push((t.row, column));
+            }
+        }
+        &self.columns
+    }
 }
 
 /// The contact's state: whether the head touches the wire, and the cached columns.
@@ -36,7 +75,6 @@ pub(crate) struct Solved {
 /// Where the head meets the wire this step: the taps of the element holding it, and the
 /// wire's static height there [m].
 pub(crate) struct ContactPoint<'a> {
-    pub(crate) element: usize,
     pub(crate) taps: &'a [Tap],
     pub(crate) rest_height: f64,
 }
@@ -47,7 +85,6 @@ impl Contact {
         Contact {
             touching: true,
             cache: ColumnCache {
-                element: usize::MAX,
                 generation: 0,
                 columns: Vec::new(),
             },
@@ -58,7 +95,7 @@ impl Contact {
     /// matrix has the inverse `inv`), with the penalty spring k_s [N/m] when touching.
     pub(crate) fn solve(
         &mut self,
-        factor: &Factor,
+        factor: &BandCholesky,
         generation: usize,
         at: &ContactPoint<'_>,
         y: DVector<f64>,
@@ -75,31 +112,30 @@ impl Contact {
         }
         let taps = at.taps;
         let w_s = at.rest_height;
-        let cache = &mut self.cache;
-        if (cache.element, cache.generation) != (at.element, generation) {
-            cache.columns = taps
-                .iter()
-                .map(|t| {
-                    let mut e = DVector::zeros(y.len());
-                    e[t.row] = 1.0;
-                    factor.solve(&e)
-                })
-                .collect();
-            (cache.element, cache.generation) = (at.element, generation);
-        }
-        // A^-1 (-N) from the cached columns.
-        let mut zc = DVector::zeros(y.len());
-        for (t, col) in taps.iter().zip(&cache.columns) {
-            zc.axpy(-t.shape, col, 1.0);
-        }
+        let columns = self.cache.at(factor, generation, taps);
+        // z = A^-1 (-N) (catenary) and Ap^-1 e_head (chain); n.z from the columns' entries at
+        // the taps, so z itself is never formed.
         let zp = inv.column(0).clone_owned();
+        let nz = taps
+            .iter()
+            .map(|t| {
+                let z_t: f64 = taps
+                    .iter()
+                    .zip(columns)
+                    .map(|(s, (_, col))| -s.shape * col[t.row])
+                    .sum();
+                -t.shape * z_t
+            })
+            .sum::<f64>()
+            + zp[0];
         let n_dot = |c: &DVector<f64>, p: &DVector<f64>| -read(taps, c) + p[0];
         // q = y' - z k (n.y') / (1 + k n.z) with y' = y + z k w_s; the gap g = n.q - w_s.
-        let nz = n_dot(&zc, &zp);
         let s = n_dot(&y, &yp) + k_s * w_s * nz;
         let shift = k_s * w_s - k_s * s / (1.0 + k_s * nz);
         let mut qc = y;
-        qc.axpy(shift, &zc, 1.0);
+        for (t, (_, col)) in taps.iter().zip(columns) {
+            scaled_add(qc.as_mut_slice(), -shift * t.shape, col.as_slice());
+        }
         let qp = &yp + &zp * shift;
         let gap = n_dot(&qc, &qp) - w_s;
         Solved {

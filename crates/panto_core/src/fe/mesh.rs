@@ -221,13 +221,6 @@ impl<'a> Assembler<'a> {
     }
 }
 
-/// Index of entry (row, col) in a CSC matrix's values, if it is in the pattern.
-pub fn entry_index(m: &CscMatrix<f64>, row: usize, col: usize) -> Option<usize> {
-    let offsets = m.col_offsets();
-    let rows = &m.row_indices()[offsets[col]..offsets[col + 1]];
-    rows.binary_search(&row).ok().map(|k| offsets[col] + k)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -23,6 +23,7 @@
 //! - [`run`]: the passage loop ([`simulate_fe`]) on a stepper, recording through a sink.
 
 mod assembly;
+mod band;
 mod contact;
 mod factor;
 pub mod mesh;

@@ -12,10 +12,10 @@ use alloc::vec::Vec;
 use core::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::DVector;
-use nalgebra_sparse::CscMatrix;
 
 use super::CatenarySpec;
-use super::assembly::{DropperEntries, System, Tap, read};
+use super::assembly::{Bands, DropperEntries, System, Tap, read};
+use super::band::{BandCholesky, SymBand, band_product, scaled_add};
 use super::contact::{Contact, ContactPoint, Solved};
 use super::factor::Factor;
 use super::newmark::{Motion, Newmark};
@@ -241,15 +241,17 @@ struct ChainRider<'a> {
     firmware: Option<Firmware<'a>>,
 }
 
-/// A = K + a1 C + a0 M with C = alpha M + beta K on the shared pattern, less the slack
-/// droppers' stiffness and damping, and its factor.
+/// A = K + a1 C + a0 M with C = alpha M + beta K on the band, less the slack droppers'
+/// stiffness and damping, and its factor.
 struct Effective {
-    /// The values with every dropper taut.
-    taut: Vec<f64>,
-    matrix: CscMatrix<f64>,
-    factor: Factor,
-    /// The stiffness's share, 1 + a1 beta.
+    /// With every dropper taut.
+    taut: SymBand,
+    /// With the slack droppers out (scratch for the factorisation).
+    matrix: SymBand,
+    factor: BandCholesky,
+    /// The stiffness's and the mass's shares, 1 + a1 beta and a0 + a1 alpha.
     ck: f64,
+    cm: f64,
     /// Factorisations after the first: cached solves know their factor by it.
     generation: usize,
 }
@@ -260,33 +262,36 @@ fn not_positive_definite() -> CoreError {
 }
 
 impl Effective {
-    fn new(sys: &System, nm: &Newmark, alpha: f64, beta: f64) -> Result<Self, CoreError> {
+    fn new(bands: &Bands, nm: &Newmark, alpha: f64, beta: f64) -> Result<Self, CoreError> {
         let (ck, cm) = (1.0 + nm.a1 * beta, nm.a0 + nm.a1 * alpha);
-        let taut = sys.combined_values(ck, cm);
-        let mut matrix = sys.stiffness.clone();
-        matrix.values_mut().copy_from_slice(&taut);
-        let factor = Factor::new(&matrix).ok_or_else(not_positive_definite)?;
+        let taut = SymBand::combined(ck, &bands.stiffness, cm, &bands.mass);
+        let factor = BandCholesky::new(&taut).ok_or_else(not_positive_definite)?;
         Ok(Effective {
+            matrix: taut.clone(),
             taut,
-            matrix,
             factor,
             ck,
+            cm,
             generation: 0,
         })
     }
 
     /// Refactors without the slack droppers' stiffness and beta K damping.
     fn refresh(&mut self, droppers: &[DropperEntries], slack: &[bool]) -> Result<(), CoreError> {
-        let vals = self.matrix.values_mut();
-        vals.copy_from_slice(&self.taut);
+        self.matrix.copy_from(&self.taut);
         for (e, _) in droppers.iter().zip(slack).filter(|(_, s)| **s) {
-            for (i, sign) in e.entries.iter().zip([1.0, 1.0, -1.0, -1.0]) {
-                if let Some(i) = *i {
-                    vals[i] -= self.ck * sign * e.stiffness;
-                }
+            let k = self.ck * e.stiffness;
+            if let Some(c) = e.contact {
+                self.matrix.add(c, c, -k);
+            }
+            if let Some(m) = e.messenger {
+                self.matrix.add(m, m, -k);
+            }
+            if let (Some(c), Some(m)) = (e.contact, e.messenger) {
+                self.matrix.add(c, m, k);
             }
         }
-        self.factor = Factor::new(&self.matrix).ok_or_else(not_positive_definite)?;
+        self.factor = BandCholesky::new(&self.matrix).ok_or_else(not_positive_definite)?;
         self.generation += 1;
         Ok(())
     }
@@ -322,6 +327,7 @@ pub(crate) struct FeSim<'a> {
     run: &'a FeRun,
     st: StaticState,
     sys: System,
+    bands: Bands,
     nm: Newmark,
     /// Rayleigh's alpha [1/s] and beta [s].
     alpha: f64,
@@ -342,9 +348,15 @@ pub(crate) struct FeSim<'a> {
     /// Steps taken, and the steps of the run.
     k: usize,
     steps: usize,
-    /// The history terms' parts on M and on K (scratch, kept to spare an allocation a step).
-    p: Vec<f64>,
-    r: Vec<f64>,
+    /// The history terms in increment form (`Newmark::history_increment`): the new
+    /// displacements are `base` + A^-1 (K q + loads); `history` = K q; and the right-hand side
+    /// (scratch, kept to spare allocations a step).
+    base: Vec<f64>,
+    q: Vec<f64>,
+    history: Vec<f64>,
+    rhs: Vec<f64>,
+    /// The storage of the displacements before the last step, for the next solve.
+    spare: Option<DVector<f64>>,
 }
 
 impl<'a> FeSim<'a> {
@@ -370,14 +382,15 @@ impl<'a> FeSim<'a> {
         let sys = System::new(spec, &st.mesh, &st.dropper_length, &st.dropper_stiffness);
         let nm = Newmark::new(run.dt);
         let (alpha, beta) = spec.damping.coefficients();
-        let effective = Effective::new(&sys, &nm, alpha, beta)?;
+        let bands = Bands::of(&sys)?;
+        let effective = Effective::new(&bands, &nm, alpha, beta)?;
         let x0 = x_at(run, 0);
         let force = pantograph.static_force();
         let (rhs, taps) = sys.point_load(&st.mesh, x0, force);
         let element = sys.taps(&st.mesh, x0, 0).1;
         let u = Factor::new(&sys.stiffness)
             .ok_or_else(not_positive_definite)?
-            .solve_dividing(&rhs);
+            .solve(&rhs);
         let wire = st.contact_height(x0, 0).0 + read(&taps, &u);
         let rider = match pantograph.chain() {
             None => Rider::Force(force),
@@ -400,6 +413,7 @@ impl<'a> FeSim<'a> {
             supports: sys.support_rows(&st.mesh),
             st,
             sys,
+            bands,
             nm,
             alpha,
             beta,
@@ -418,8 +432,11 @@ impl<'a> FeSim<'a> {
             wire,
             k: 0,
             steps,
-            p: alloc::vec![0.0; n],
-            r: alloc::vec![0.0; n],
+            base: alloc::vec![0.0; n],
+            q: alloc::vec![0.0; n],
+            history: alloc::vec![0.0; n],
+            rhs: alloc::vec![0.0; n],
+            spare: None,
         })
     }
 
@@ -429,15 +446,16 @@ impl<'a> FeSim<'a> {
         let x = x_at(self.run, self.k);
         (self.taps, self.element) = self.sys.taps(&self.st.mesh, x, self.element);
         let rest_height = self.st.contact_height(x, self.element).0;
-        let history = self.history();
+        self.history();
         let chain_rhs = self.chain_rhs();
-        let solved = self.solve(&history, rest_height, chain_rhs)?;
+        let solved = self.solve(rest_height, chain_rhs)?;
         let on_wire = match self.rider {
             Rider::Chain(_) if !self.contact.touching => 0.0,
             _ => solved.force,
         };
         self.add_work(&solved.catenary, on_wire);
-        let finite = self.nm.advance(&mut self.catenary, solved.catenary);
+        let (finite, before) = self.nm.advance(&mut self.catenary, solved.catenary);
+        self.spare = Some(before);
         self.advance_chain(solved.chain);
         self.force = on_wire;
         self.wire = rest_height + read(&self.taps, &self.catenary.u);
@@ -448,14 +466,14 @@ impl<'a> FeSim<'a> {
         })
     }
 
-    /// The history part of the right-hand side: M p + K r (C = alpha M + beta K).
-    fn history(&mut self) -> DVector<f64> {
-        for i in 0..self.sys.order() {
-            let (hm, hc) = self.nm.history(&self.catenary, i);
-            self.p[i] = hm + self.alpha * hc;
-            self.r[i] = self.beta * hc;
-        }
-        self.sys.mass_p_plus_stiffness_r(&self.p, &self.r)
+    /// The history terms, `base` and `q`, and the history part of the right-hand side, K q
+    /// (C = alpha M + beta K), into `history`.
+    fn history(&mut self) {
+        let shares = (self.effective.ck, self.effective.cm);
+        let (base, q) = (&mut self.base, &mut self.q);
+        self.nm
+            .history_increment(&self.catenary, (self.alpha, self.beta), shares, base, q);
+        band_product(&self.bands.stiffness, &self.q, &mut self.history);
     }
 
     /// The chain's right-hand side under its firmware's forces (None for a moving force).
@@ -477,7 +495,6 @@ impl<'a> FeSim<'a> {
     /// [`MAX_PASSES`] times).
     fn solve(
         &mut self,
-        history: &DVector<f64>,
         rest_height: f64,
         chain_rhs: Option<DVector<f64>>,
     ) -> Result<Solved, CoreError> {
@@ -488,12 +505,11 @@ impl<'a> FeSim<'a> {
         let mut passes = 0;
         loop {
             passes += 1;
-            let rhs = self.slack_rhs(history);
-            let s = self.solve_once(rhs, &yp, rest_height);
+            self.slack_rhs();
+            let s = self.solve_once(&yp, rest_height);
             let mut changed = false;
             if let Rider::Chain(_) = self.rider {
                 let at = ContactPoint {
-                    element: self.element,
                     taps: &self.taps,
                     rest_height,
                 };
@@ -512,15 +528,16 @@ impl<'a> FeSim<'a> {
         }
     }
 
-    /// The history term with the slack droppers' static tensions given back; their share of
-    /// the stiffness-proportional damping beta K leaves it (as their stiffness and damping
-    /// leave the matrix).
-    fn slack_rhs(&self, history: &DVector<f64>) -> DVector<f64> {
-        let mut rhs = history.clone();
+    /// `rhs`: the history term with the slack droppers' static tensions given back; their
+    /// share of the stiffness-proportional damping beta K leaves it (as their stiffness and
+    /// damping leave the matrix).
+    fn slack_rhs(&mut self) {
+        let rhs = &mut self.rhs;
+        rhs.copy_from_slice(&self.history);
         for (d, e) in self.sys.droppers.iter().enumerate() {
             if self.slack[d] {
                 let t0 = self.st.dropper_tension[d];
-                let stretch_rate = e.stretch(&self.r);
+                let stretch_rate = e.stretch(&self.q);
                 if let Some(c) = e.contact {
                     rhs[c] -= t0 - e.stiffness * stretch_rate;
                 }
@@ -529,31 +546,35 @@ impl<'a> FeSim<'a> {
                 }
             }
         }
-        rhs
     }
 
-    /// One solve for the current active sets; `yp` is the chain's solve alone.
-    fn solve_once(&mut self, mut rhs: DVector<f64>, yp: &DVector<f64>, rest_height: f64) -> Solved {
+    /// One solve of `rhs` for the current active sets; `yp` is the chain's solve alone.
+    fn solve_once(&mut self, yp: &DVector<f64>, rest_height: f64) -> Solved {
+        let n = self.sys.order();
+        let mut y = self.spare.take().unwrap_or_else(|| DVector::zeros(n));
+        let factor = &self.effective.factor;
         match &self.rider {
             Rider::Force(f) => {
                 for t in &self.taps {
-                    rhs[t.row] += f * t.shape;
+                    self.rhs[t.row] += f * t.shape;
                 }
+                factor.solve(&self.rhs, y.as_mut_slice());
+                scaled_add(y.as_mut_slice(), 1.0, &self.base);
                 Solved {
-                    catenary: self.effective.factor.solve(&rhs),
+                    catenary: y,
                     chain: DVector::zeros(0),
                     force: *f,
                 }
             }
             Rider::Chain(c) => {
                 let at = ContactPoint {
-                    element: self.element,
                     taps: &self.taps,
                     rest_height,
                 };
-                let y = self.effective.factor.solve(&rhs);
+                factor.solve(&self.rhs, y.as_mut_slice());
+                scaled_add(y.as_mut_slice(), 1.0, &self.base);
                 self.contact.solve(
-                    &self.effective.factor,
+                    factor,
                     self.effective.generation,
                     &at,
                     y,
@@ -607,7 +628,7 @@ impl<'a> FeSim<'a> {
             let before = firmware
                 .as_ref()
                 .map_or(0.0, |f| f.suspension(&chain.motion));
-            self.nm.advance(&mut chain.motion, z_new);
+            let _ = self.nm.advance(&mut chain.motion, z_new);
             if let Some(fw) = firmware {
                 fw.integrate_chi(before, &chain.motion, self.run.dt);
             }

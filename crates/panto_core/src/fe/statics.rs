@@ -124,7 +124,7 @@ fn hang_wire(
             rhs[r] = load[i];
         }
     }
-    let sol = chol.solve_dividing(&rhs);
+    let sol = chol.solve(&rhs);
     let mut q = alloc::vec![0.0; n_full];
     for (i, r) in numbering.iter().enumerate() {
         q[i] = match (*r, fixed[i]) {
@@ -276,7 +276,7 @@ pub fn elasticity(
             ));
         }
         let (rhs, taps) = sys.point_load(&st.mesh, x, force);
-        let u = chol.solve_dividing(&rhs);
+        let u = chol.solve(&rhs);
         out.push(read(&taps, &u));
     }
     Ok(out)

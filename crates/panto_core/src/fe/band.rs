@@ -1,0 +1,383 @@
+//! The run's linear algebra on the catenary's band.
+//!
+//! Numbered node by node (four degrees of freedom a node, elements between neighbouring
+//! nodes, droppers within a node), every matrix of the catenary couples a degree of freedom
+//! only with those at most [`HALF_BAND`] rows away. So a run keeps its matrices as dense
+//! diagonals and its factor as dense rows, with no index lookups:
+//! - [`SymBand`]: a symmetric band by diagonals; [`band_product`] takes its product with a
+//!   vector, two diagonals at a time over blocks that stay in L1, in SIMD;
+//! - [`BandCholesky`]: L L^T with each row of L scaled by its diagonal's reciprocal, so each
+//!   row of a substitution costs one fused multiply-add on the chain of dependent rows (the
+//!   solve is bound by that chain: 2 n rows, one after the other).
+//!
+//! Every product and substitution is a fused multiply-add (`f64::mul_add`: one rounding on
+//! every CPU), compiled with FMA where the CPU has it (multiversion), so the bits do not depend
+//! on the machine.
+
+use alloc::vec::Vec;
+
+use multiversion::multiversion;
+use nalgebra_sparse::CscMatrix;
+
+/// The widest coupling between two unknowns of the catenary numbered node by node: an
+/// element joins a node's height to the next node's slope, 5 rows on.
+pub(crate) const HALF_BAND: usize = 5;
+const B: usize = HALF_BAND;
+// The substitution names its window's registers one by one.
+const _: () = assert!(B == 5);
+/// Rows per block of [`band_product`]: its vectors and diagonals stay in L1 over a block.
+const BLOCK: usize = 256;
+
+/// A symmetric matrix of order n and half-bandwidth at most [`HALF_BAND`], by diagonals:
+/// `diag[k][i]` = A[i, i + k], zero where i + k >= n.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct SymBand {
+    n: usize,
+    diag: [Vec<f64>; B + 1],
+}
+
+impl SymBand {
+    /// The band of `m` (symmetric, its entries read from the upper triangle), or the
+    /// half-bandwidth of `m` if it is wider than [`HALF_BAND`].
+    pub(crate) fn from_csc(m: &CscMatrix<f64>) -> Result<Self, usize> {
+        let n = m.nrows();
+        let width = m
+            .triplet_iter()
+            .map(|(row, col, _)| row.abs_diff(col))
+            .max()
+            .unwrap_or(0);
+        if width > B {
+            return Err(width);
+        }
+        let mut diag: [Vec<f64>; B + 1] = core::array::from_fn(|_| alloc::vec![0.0; n]);
+        for (row, col, &v) in m.triplet_iter().filter(|(row, col, _)| row <= col) {
+            diag[col - row][row] = v;
+        }
+        Ok(SymBand { n, diag })
+    }
+
+    /// a X + b Y on the same order.
+    pub(crate) fn combined(a: f64, x: &SymBand, b: f64, y: &SymBand) -> SymBand {
+        debug_assert_eq!(x.n, y.n);
+        SymBand {
+            n: x.n,
+            diag: core::array::from_fn(|k| {
+                x.diag[k]
+                    .iter()
+                    .zip(&y.diag[k])
+                    .map(|(&xv, &yv)| a * xv + b * yv)
+                    .collect()
+            }),
+        }
+    }
+
+    /// Adds v to the entries (i, j) and (j, i); `i` and `j` must lie within the band.
+    pub(crate) fn add(&mut self, i: usize, j: usize, v: f64) {
+        let (lo, hi) = (i.min(j), i.max(j));
+        self.diag[hi - lo][lo] += v;
+    }
+
+    /// Copies the values of `other` (the same order).
+    pub(crate) fn copy_from(&mut self, other: &SymBand) {
+        for (d, o) in self.diag.iter_mut().zip(&other.diag) {
+            d.copy_from_slice(o);
+        }
+    }
+}
+
+/// out = A x [units of the product]; `out` and `x` have the order of A.
+pub(crate) fn band_product(a: &SymBand, x: &[f64], out: &mut [f64]) {
+    assert!(x.len() == a.n && out.len() == a.n);
+    band_product_kernel(&a.diag, x, out);
+}
+
+#[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
+fn band_product_kernel(a: &[Vec<f64>; B + 1], x: &[f64], out: &mut [f64]) {
+    let n = out.len();
+    // out[i] gathers, diagonal by diagonal in a fixed order: the main diagonal, then for each
+    // k the entry above (A[i, i+k] x[i+k]) and the one below (A[i-k, i] x[i-k]). The order
+    // does not depend on the block, so neither do the bits.
+    for start in (0..n).step_by(BLOCK) {
+        let end = (start + BLOCK).min(n);
+        let o = &mut out[start..end];
+        for ((o, &av), &xv) in o.iter_mut().zip(&a[0][start..end]).zip(&x[start..end]) {
+            *o = av * xv;
+        }
+        for (d, diag) in a.iter().enumerate().skip(1) {
+            // Rows i < n - d read x[i + d]; rows i >= d read A[i - d, i] x[i - d].
+            let (up_end, lo) = (end.min(n.saturating_sub(d)), start.max(d));
+            // Both in one pass where both hold.
+            let (both_lo, both_hi) = (lo, up_end);
+            if both_lo < both_hi {
+                let o = &mut o[both_lo - start..both_hi - start];
+                let above = diag[both_lo..both_hi]
+                    .iter()
+                    .zip(&x[both_lo + d..both_hi + d]);
+                let below = diag[both_lo - d..both_hi - d]
+                    .iter()
+                    .zip(&x[both_lo - d..both_hi - d]);
+                for ((o, (&au, &xu)), (&ad, &xd)) in o.iter_mut().zip(above).zip(below) {
+                    *o = ad.mul_add(xd, au.mul_add(xu, *o));
+                }
+            }
+            // The edges: one of the two, entry by entry, in the same order.
+            let (blo, bhi) = if both_lo < both_hi {
+                (both_lo, both_hi)
+            } else {
+                (end, end)
+            };
+            for i in (start..blo).chain(bhi..end) {
+                let mut v = o[i - start];
+                if i + d < n {
+                    v = diag[i].mul_add(x[i + d], v);
+                }
+                if i >= d {
+                    v = diag[i - d].mul_add(x[i - d], v);
+                }
+                o[i - start] = v;
+            }
+        }
+    }
+}
+
+/// The Cholesky factor L L^T of a [`SymBand`], kept as the rows the two substitutions read,
+/// each scaled by the reciprocal of its diagonal and negated:
+/// - `forward[i][k - 1]` = -L[i, i - k] / L[i, i] (L y = b: y_i = b_i / L_ii + sum of these
+///   times y_{i-k});
+/// - `backward[i][k - 1]` = -L[i + k, i] / L[i, i] (L^T x = y: x_i = y_i / L_ii + sum of these
+///   times x_{i+k}).
+#[derive(Debug, Clone)]
+pub(crate) struct BandCholesky {
+    inv_diag: Vec<f64>,
+    forward: Vec<[f64; B]>,
+    backward: Vec<[f64; B]>,
+}
+
+impl BandCholesky {
+    /// The factor of `a`, or None if `a` is not positive definite (a pivot not positive, or
+    /// not finite).
+    pub(crate) fn new(a: &SymBand) -> Option<Self> {
+        let n = a.n;
+        // low[i][k - 1] = L[i, i - k], diag[i] = L[i, i].
+        let mut low = alloc::vec![[0.0; B]; n];
+        let mut diag = alloc::vec![0.0; n];
+        for i in 0..n {
+            for k in (1..=B.min(i)).rev() {
+                let j = i - k;
+                // L[i, j] = (A[i, j] - sum over the columns c < j both rows reach of
+                // L[i, c] L[j, c]) / L[j, j]; column c = i - m is L[j, j - (m - k)].
+                let mut s = a.diag[k][j];
+                for m in k + 1..=B.min(i) {
+                    s -= low[i][m - 1] * low[j][m - k - 1];
+                }
+                low[i][k - 1] = s / diag[j];
+            }
+            let pivot = a.diag[0][i] - low[i].iter().map(|l| l * l).sum::<f64>();
+            if !(pivot > 0.0 && pivot.is_finite()) {
+                return None;
+            }
+            diag[i] = pivot.sqrt();
+        }
+        let inv_diag: Vec<f64> = diag.iter().map(|d| 1.0 / d).collect();
+        let forward = (0..n)
+            .map(|i| core::array::from_fn(|k| -low[i][k] * inv_diag[i]))
+            .collect();
+        let backward = (0..n)
+            .map(|i| {
+                core::array::from_fn(|k| {
+                    low.get(i + k + 1).map_or(0.0, |row| -row[k] * inv_diag[i])
+                })
+            })
+            .collect();
+        Some(BandCholesky {
+            inv_diag,
+            forward,
+            backward,
+        })
+    }
+
+    /// Order.
+    pub(crate) fn order(&self) -> usize {
+        self.inv_diag.len()
+    }
+
+    /// x with L L^T x = b; `x` and `b` have the factor's order.
+    pub(crate) fn solve(&self, b: &[f64], x: &mut [f64]) {
+        let n = self.order();
+        assert!(b.len() == n && x.len() == n);
+        substitute(&self.inv_diag, &self.forward, &self.backward, b, x);
+    }
+}
+
+#[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
+fn substitute(inv: &[f64], forward: &[[f64; B]], backward: &[[f64; B]], b: &[f64], x: &mut [f64]) {
+    // The last B values solved, nearest first, in registers (named, not an array: an array
+    // shifted a row goes through memory, and each load of it waits on the store before).
+    // Only the nearest one's multiply-add waits for the row before; the others run ahead.
+    let mut w = Window::default();
+    let rows = x.chunks_mut(QUIET_BLOCK).zip(b.chunks(QUIET_BLOCK));
+    let coefficients = inv.chunks(QUIET_BLOCK).zip(forward.chunks(QUIET_BLOCK));
+    for ((xs, bs), (ds, fs)) in rows.zip(coefficients) {
+        if w.quiet() && bs.iter().all(|&v| v == 0.0) {
+            xs.fill(0.0);
+            w = Window::default();
+            continue;
+        }
+        for (((xi, &bi), &di), f) in xs.iter_mut().zip(bs).zip(ds).zip(fs) {
+            let y = w.next(f, bi * di);
+            // The back substitution starts from y_i / L_ii.
+            *xi = y * di;
+        }
+    }
+    let mut w = Window::default();
+    for (xs, gs) in x
+        .chunks_mut(QUIET_BLOCK)
+        .zip(backward.chunks(QUIET_BLOCK))
+        .rev()
+    {
+        if w.quiet() && xs.iter().all(|&v| v == 0.0) {
+            w = Window::default();
+            continue;
+        }
+        for (xi, g) in xs.iter_mut().zip(gs).rev() {
+            *xi = w.next(g, *xi);
+        }
+    }
+}
+
+/// Rows a substitution looks at together for a quiet stretch.
+const QUIET_BLOCK: usize = 16;
+/// Below this magnitude a substitution's running values count as zero. Ahead of the waves the
+/// right-hand side is zero, and the solution's tail decays row by row from the disturbed part
+/// into the subnormal numbers, where each multiply-add costs a hundred cycles or more
+/// (measured: 75 us for a solve whose tail sank through about 70 subnormal rows, against 38 us
+/// for one without). A block of zero right-hand side entered with every value of the window
+/// below this is set to zero: an error of at most 1e-150 relative, and the tail never reaches
+/// the subnormal numbers.
+const QUIET: f64 = 1e-150;
+
+/// The last B values a substitution solved, nearest first.
+#[derive(Default, Clone, Copy)]
+struct Window {
+    w0: f64,
+    w1: f64,
+    w2: f64,
+    w3: f64,
+    w4: f64,
+}
+
+impl Window {
+    /// The next value, start + c . window (only c[0] w0, the nearest, waits on the row
+    /// before), shifted in.
+    #[inline(always)]
+    fn next(&mut self, c: &[f64; B], start: f64) -> f64 {
+        let s = c[4].mul_add(self.w4, start);
+        let s = c[3].mul_add(self.w3, s);
+        let s = c[2].mul_add(self.w2, s);
+        let s = c[1].mul_add(self.w1, s);
+        let v = c[0].mul_add(self.w0, s);
+        *self = Window {
+            w0: v,
+            w1: self.w0,
+            w2: self.w1,
+            w3: self.w2,
+            w4: self.w3,
+        };
+        v
+    }
+
+    /// Every value below [`QUIET`].
+    #[inline(always)]
+    fn quiet(&self) -> bool {
+        [self.w0, self.w1, self.w2, self.w3, self.w4]
+            .iter()
+            .all(|v| v.abs() < QUIET)
+    }
+}
+
+/// o += a x, entry by entry (fused).
+pub(crate) fn scaled_add(o: &mut [f64], a: f64, x: &[f64]) {
+    assert_eq!(o.len(), x.len());
+    scaled_add_kernel(o, a, x);
+}
+
+#[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
+fn scaled_add_kernel(o: &mut [f64], a: f64, x: &[f64]) {
+    for (o, &x) in o.iter_mut().zip(x) {
+        *o = x.mul_add(a, *o);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+    use nalgebra_sparse::CooMatrix;
+
+    /// A symmetric positive definite matrix of half-bandwidth 5 with uneven entries.
+    fn banded(n: usize) -> CscMatrix<f64> {
+        let mut coo = CooMatrix::new(n, n);
+        for i in 0..n {
+            coo.push(i, i, 20.0 + (i % 7) as f64);
+            for k in 1..=B {
+                if i + k < n && (i + k) % 3 != 1 {
+                    let v = 1.0 + ((i * 13 + k * 5) % 11) as f64 / 7.0;
+                    coo.push(i, i + k, -v);
+                    coo.push(i + k, i, -v);
+                }
+            }
+        }
+        CscMatrix::from(&coo)
+    }
+
+    fn dense(m: &CscMatrix<f64>) -> DMatrix<f64> {
+        let mut d = DMatrix::zeros(m.nrows(), m.ncols());
+        for (r, c, &v) in m.triplet_iter() {
+            d[(r, c)] += v;
+        }
+        d
+    }
+
+    #[test]
+    fn the_band_solve_inverts_the_matrix() {
+        for n in [1, 2, 5, 6, 11, 600] {
+            let m = banded(n);
+            let f = BandCholesky::new(&SymBand::from_csc(&m).unwrap()).unwrap();
+            let b = DVector::from_fn(n, |i, _| (i as f64 * 0.37).sin() + 0.5);
+            let mut x = alloc::vec![0.0; n];
+            f.solve(b.as_slice(), &mut x);
+            let res = dense(&m) * DVector::from_column_slice(&x) - &b;
+            assert!(
+                res.amax() < 1e-12 * b.amax(),
+                "n = {n}: residual {}",
+                res.amax()
+            );
+        }
+    }
+
+    #[test]
+    fn the_band_product_is_the_dense_product() {
+        for n in [1, 3, 7, 300, 1000] {
+            let m = banded(n);
+            let x = DVector::from_fn(n, |i, _| (i as f64).cos());
+            let mut out = alloc::vec![0.0; n];
+            band_product(&SymBand::from_csc(&m).unwrap(), x.as_slice(), &mut out);
+            let want = dense(&m) * &x;
+            let d = (DVector::from_column_slice(&out) - &want).amax();
+            assert!(d < 1e-12 * want.amax(), "n = {n}: {d}");
+        }
+    }
+
+    #[test]
+    fn a_matrix_that_is_not_positive_definite_or_not_banded_is_refused() {
+        let mut coo = CooMatrix::new(3, 3);
+        coo.push(0, 0, 1.0);
+        coo.push(1, 1, -1.0);
+        coo.push(2, 2, 1.0);
+        let m = CscMatrix::from(&coo);
+        assert!(BandCholesky::new(&SymBand::from_csc(&m).unwrap()).is_none());
+        let mut coo = CooMatrix::new(8, 8);
+        coo.push(0, 7, 1.0);
+        assert_eq!(SymBand::from_csc(&CscMatrix::from(&coo)), Err(7));
+    }
+}

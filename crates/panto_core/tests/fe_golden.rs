@@ -190,12 +190,12 @@ fn cases() -> Vec<(&'static str, Pantograph, FeRun)> {
 /// Hashes recorded from the band solver (issue 20). It moved every bit (a new order of
 /// rounding); what it moved is pinned by [`BEFORE_BAND`]: no figure by more than 1e-9.
 const GOLDEN: [(&str, u64); 6] = [
-    ("moving force", 0xb8eb_1888_b2ac_1530),
-    ("two-mass", 0x0c59_b7bc_e08c_c84c),
-    ("three-mass", 0xa09f_935a_1316_c614),
-    ("adaptive FTC", 0x3bbc_1ecb_9a40_6589),
-    ("PI", 0x9104_f390_b294_b292),
-    ("slack droppers", 0x4082_9053_e155_f049),
+    ("moving force", 0xe002_b630_765b_6997),
+    ("two-mass", 0xa73b_afe1_7c8c_171c),
+    ("three-mass", 0x357c_cc78_16c2_3d46),
+    ("adaptive FTC", 0x9212_eaae_3819_3f0e),
+    ("PI", 0x70fa_8a57_2afd_fab4),
+    ("slack droppers", 0xbd9e_f15f_51ca_c7c2),
 ];
 
 #[test]

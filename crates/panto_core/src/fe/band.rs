@@ -6,9 +6,9 @@
 //! diagonals and its factor as dense rows, with no index lookups:
 //! - [`SymBand`]: a symmetric band by diagonals; [`band_product`] takes its product with a
 //!   vector, two diagonals at a time over blocks that stay in L1, in SIMD;
-//! - [`BandCholesky`]: L L^T with each row of L scaled by its diagonal's reciprocal, so each
-//!   row of a substitution costs one fused multiply-add on the chain of dependent rows (the
-//!   solve is bound by that chain: 2 n rows, one after the other).
+//! - [`BandCholesky`]: L D L^T (L unit lower triangular), so each row of a substitution
+//!   costs one fused multiply-add on the chain of dependent rows and no scaling (the solve is
+//!   bound by that chain: 2 n rows, one after the other, about 4 cycles each).
 //!
 //! Every product and substitution is a fused multiply-add (`f64::mul_add`: one rounding on
 //! every CPU), compiled with FMA where the CPU has it (multiversion), so the bits do not depend
@@ -140,17 +140,20 @@ fn band_product_kernel(a: &[Vec<f64>; B + 1], x: &[f64], out: &mut [f64]) {
     }
 }
 
-/// The Cholesky factor L L^T of a [`SymBand`], kept as the rows the two substitutions read,
-/// each scaled by the reciprocal of its diagonal and negated:
-/// - `forward[i][k - 1]` = -L[i, i - k] / L[i, i] (L y = b: y_i = b_i / L_ii + sum of these
-///   times y_{i-k});
-/// - `backward[i][k - 1]` = -L[i + k, i] / L[i, i] (L^T x = y: x_i = y_i / L_ii + sum of these
-///   times x_{i+k}).
+/// The factor L D L^T of a [`SymBand`] (L unit lower triangular, D diagonal), kept as the
+/// substitutions read it: `neg_low[i][k - 1]` = -L[i, i - k] (B rows of zeros past the end),
+/// `inv_d[i]` = 1 / D_i. Then
+/// - L y = b: y_i = b_i + sum over k of `neg_low[i][k - 1]` y_{i-k};
+/// - z = y / D, entry by entry, off the chain;
+/// - L^T x = z: x_i = z_i + sum over k of `neg_low[i + k][k - 1]` x_{i+k}.
+///
+/// Each row of either chain waits on one fused multiply-add, with no scaling (a Cholesky
+/// L L^T divides, or multiplies by a reciprocal, on the chain; this one does not), and the
+/// factor is 6 numbers a row, so a step's matrices and vectors stay in L2.
 #[derive(Debug, Clone)]
 pub(crate) struct BandCholesky {
-    inv_diag: Vec<f64>,
-    forward: Vec<[f64; B]>,
-    backward: Vec<[f64; B]>,
+    inv_d: Vec<f64>,
+    neg_low: Vec<[f64; B]>,
 }
 
 impl BandCholesky {
@@ -158,89 +161,90 @@ impl BandCholesky {
     /// not finite).
     pub(crate) fn new(a: &SymBand) -> Option<Self> {
         let n = a.n;
-        // low[i][k - 1] = L[i, i - k], diag[i] = L[i, i].
-        let mut low = alloc::vec![[0.0; B]; n];
-        let mut diag = alloc::vec![0.0; n];
+        // low[i][k - 1] = L[i, i - k].
+        let mut low = alloc::vec![[0.0; B]; n + B];
+        let mut d = alloc::vec![0.0; n];
         for i in 0..n {
-            for k in (1..=B.min(i)).rev() {
+            let reach = B.min(i);
+            for k in (1..=reach).rev() {
                 let j = i - k;
-                // L[i, j] = (A[i, j] - sum over the columns c < j both rows reach of
-                // L[i, c] L[j, c]) / L[j, j]; column c = i - m is L[j, j - (m - k)].
+                // L[i, j] D_j = A[i, j] - sum over the columns c = i - m < j both rows
+                // reach of L[i, c] D_c L[j, c], with L[j, c] = low[j][m - k - 1].
                 let mut s = a.diag[k][j];
-                for m in k + 1..=B.min(i) {
-                    s -= low[i][m - 1] * low[j][m - k - 1];
+                for m in k + 1..=reach {
+                    s -= low[i][m - 1] * d[i - m] * low[j][m - k - 1];
                 }
-                low[i][k - 1] = s / diag[j];
+                low[i][k - 1] = s / d[j];
             }
-            let pivot = a.diag[0][i] - low[i].iter().map(|l| l * l).sum::<f64>();
+            let mut pivot = a.diag[0][i];
+            for k in 1..=reach {
+                pivot -= low[i][k - 1] * low[i][k - 1] * d[i - k];
+            }
             if !(pivot > 0.0 && pivot.is_finite()) {
                 return None;
             }
-            diag[i] = pivot.sqrt();
+            d[i] = pivot;
         }
-        let inv_diag: Vec<f64> = diag.iter().map(|d| 1.0 / d).collect();
-        let forward = (0..n)
-            .map(|i| core::array::from_fn(|k| -low[i][k] * inv_diag[i]))
-            .collect();
-        let backward = (0..n)
-            .map(|i| {
-                core::array::from_fn(|k| {
-                    low.get(i + k + 1).map_or(0.0, |row| -row[k] * inv_diag[i])
-                })
-            })
-            .collect();
         Some(BandCholesky {
-            inv_diag,
-            forward,
-            backward,
+            inv_d: d.iter().map(|d| 1.0 / d).collect(),
+            neg_low: low.iter().map(|row| row.map(|l| -l)).collect(),
         })
     }
 
     /// Order.
     pub(crate) fn order(&self) -> usize {
-        self.inv_diag.len()
+        self.inv_d.len()
     }
 
     /// x with L L^T x = b; `x` and `b` have the factor's order.
     pub(crate) fn solve(&self, b: &[f64], x: &mut [f64]) {
+        self.solve_plus(b, &alloc::vec![0.0; b.len()], x);
+    }
+
+    /// x = base + A^-1 b (`base` added as the back substitution stores each row: no pass of
+    /// its own); every slice has the factor's order.
+    pub(crate) fn solve_plus(&self, b: &[f64], base: &[f64], x: &mut [f64]) {
         let n = self.order();
-        assert!(b.len() == n && x.len() == n);
-        substitute(&self.inv_diag, &self.forward, &self.backward, b, x);
+        assert!(b.len() == n && base.len() == n && x.len() == n);
+        substitute(&self.inv_d, &self.neg_low, b, base, x);
     }
 }
 
 #[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
-fn substitute(inv: &[f64], forward: &[[f64; B]], backward: &[[f64; B]], b: &[f64], x: &mut [f64]) {
+fn substitute(inv_d: &[f64], neg_low: &[[f64; B]], b: &[f64], base: &[f64], x: &mut [f64]) {
+    let n = x.len();
     // The last B values solved, nearest first, in registers (named, not an array: an array
     // shifted a row goes through memory, and each load of it waits on the store before).
     // Only the nearest one's multiply-add waits for the row before; the others run ahead.
     let mut w = Window::default();
     let rows = x.chunks_mut(QUIET_BLOCK).zip(b.chunks(QUIET_BLOCK));
-    let coefficients = inv.chunks(QUIET_BLOCK).zip(forward.chunks(QUIET_BLOCK));
-    for ((xs, bs), (ds, fs)) in rows.zip(coefficients) {
+    let coefficients = inv_d.chunks(QUIET_BLOCK).zip(neg_low.chunks(QUIET_BLOCK));
+    for ((xs, bs), (ds, ls)) in rows.zip(coefficients) {
         if w.quiet() && bs.iter().all(|&v| v == 0.0) {
             xs.fill(0.0);
             w = Window::default();
             continue;
         }
-        for (((xi, &bi), &di), f) in xs.iter_mut().zip(bs).zip(ds).zip(fs) {
-            let y = w.next(f, bi * di);
-            // The back substitution starts from y_i / L_ii.
+        for (((xi, &bi), &di), l) in xs.iter_mut().zip(bs).zip(ds).zip(ls) {
+            let y = w.next(l, bi);
+            // The back substitution starts from z_i = y_i / D_i.
             *xi = y * di;
         }
     }
     let mut w = Window::default();
-    for (xs, gs) in x
-        .chunks_mut(QUIET_BLOCK)
-        .zip(backward.chunks(QUIET_BLOCK))
-        .rev()
-    {
-        if w.quiet() && xs.iter().all(|&v| v == 0.0) {
+    for start in (0..n).step_by(QUIET_BLOCK).rev() {
+        let end = (start + QUIET_BLOCK).min(n);
+        if w.quiet() && x[start..end].iter().all(|&v| v == 0.0) {
             w = Window::default();
+            x[start..end].copy_from_slice(&base[start..end]);
             continue;
         }
-        for (xi, g) in xs.iter_mut().zip(gs).rev() {
-            *xi = w.next(g, *xi);
+        // Column i of L below the diagonal, from the next B rows (zeros past the end).
+        let columns = neg_low[start..end + B].windows(B + 1);
+        let rows = x[start..end].iter_mut().zip(&base[start..end]);
+        for ((xi, &zi), rows) in rows.zip(columns).rev() {
+            let c = core::array::from_fn(|k| rows[k + 1][k]);
+            *xi = w.next(&c, *xi) + zi;
         }
     }
 }

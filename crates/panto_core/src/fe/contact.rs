@@ -13,46 +13,76 @@ use nalgebra::{DMatrix, DVector};
 use super::assembly::{Tap, read};
 use super::band::{BandCholesky, scaled_add};
 
+/// A column of A^-1 where it is not zero: A^-1 decays fast away from its row (the Newmark
+/// matrix is dominated by its mass term), and the solve sets its tail below 1e-150 to zero
+/// (`band`), so the window is a few hundred rows of the thousands.
+struct Column {
+    row: usize,
+    /// The window's first row.
+    start: usize,
+    values: Vec<f64>,
+}
+
+impl Column {
+    /// A^-1 e_row.
+    fn solve(factor: &BandCholesky, row: usize) -> Self {
+        let n = factor.order();
+        let mut e = alloc::vec![0.0; n];
+        e[row] = 1.0;
+        let mut col = alloc::vec![0.0; n];
+        factor.solve(&e, &mut col);
+        let start = col.iter().position(|&v| v != 0.0).unwrap_or(row);
+        let end = col.iter().rposition(|&v| v != 0.0).map_or(row, |e| e + 1);
+        Column {
+            row,
+            start,
+            values: col[start..end.max(start)].to_vec(),
+        }
+    }
+
+    /// Entry i.
+    fn at(&self, i: usize) -> f64 {
+        i.checked_sub(self.start)
+            .and_then(|k| self.values.get(k))
+            .copied()
+            .unwrap_or(0.0)
+    }
+
+    /// o += f times the column.
+    fn add_to(&self, o: &mut [f64], f: f64) {
+        scaled_add(
+            &mut o[self.start..self.start + self.values.len()],
+            f,
+            &self.values,
+        );
+    }
+}
+
 /// Columns of A^-1 at the rows the contact taps, and the factor they belong to.
 struct ColumnCache {
     generation: usize,
-    /// (row, A^-1 e_row), in the taps' order after [`ColumnCache::at`].
-    columns: Vec<(usize, DVector<f64>)>,
+    /// In the taps' order after [`ColumnCache::at`].
+    columns: Vec<Column>,
 }
 
 impl ColumnCache {
     /// The columns at `taps`' rows, in their order: kept where cached for this factor, solved
     /// where not.
-    fn at(
-        &mut self,
-        factor: &BandCholesky,
-        generation: usize,
-        taps: &[Tap],
-    ) -> &[(usize, DVector<f64>)] {
+    fn at(&mut self, factor: &BandCholesky, generation: usize, taps: &[Tap]) -> &[Column] {
         if self.generation != generation {
             self.columns.clear();
             self.generation = generation;
         }
         let fresh = taps.len() != self.columns.len()
-            || taps
-                .iter()
-                .zip(&self.columns)
-                .any(|(t, (row, _))| t.row != *row);
+            || taps.iter().zip(&self.columns).any(|(t, c)| t.row != c.row);
         if fresh {
             let mut old = core::mem::take(&mut self.columns);
             for t in taps {
-                let column = match old.iter().position(|(row, _)| *row == t.row) {
-                    Some(k) => old.swap_remove(k).1,
-                    None => {
-                        let n = factor.order();
-                        let mut e = DVector::zeros(n);
-                        e[t.row] = 1.0;
-                        let mut col = DVector::zeros(n);
-                        factor.solve(e.as_slice(), col.as_mut_slice());
-                        col
-                    }
+                let column = match old.iter().position(|c| c.row == t.row) {
+                    Some(k) => old.swap_remove(k),
+                    None => Column::solve(factor, t.row),
                 };
-                self.columns.push((t.row, column));
+                self.columns.push(column);
             }
         }
         &self.columns
@@ -122,7 +152,7 @@ impl Contact {
                 let z_t: f64 = taps
                     .iter()
                     .zip(columns)
-                    .map(|(s, (_, col))| -s.shape * col[t.row])
+                    .map(|(s, col)| -s.shape * col.at(t.row))
                     .sum();
                 -t.shape * z_t
             })
@@ -133,8 +163,8 @@ impl Contact {
         let s = n_dot(&y, &yp) + k_s * w_s * nz;
         let shift = k_s * w_s - k_s * s / (1.0 + k_s * nz);
         let mut qc = y;
-        for (t, (_, col)) in taps.iter().zip(columns) {
-            scaled_add(qc.as_mut_slice(), -shift * t.shape, col.as_slice());
+        for (t, col) in taps.iter().zip(columns) {
+            col.add_to(qc.as_mut_slice(), -shift * t.shape);
         }
         let qp = &yp + &zp * shift;
         let gap = n_dot(&qc, &qp) - w_s;

@@ -15,7 +15,7 @@ use nalgebra::DVector;
 
 use super::CatenarySpec;
 use super::assembly::{Bands, DropperEntries, System, Tap, read};
-use super::band::{BandCholesky, SymBand, band_product, scaled_add};
+use super::band::{BandCholesky, SymBand, band_product};
 use super::contact::{Contact, ContactPoint, Solved};
 use super::factor::Factor;
 use super::newmark::{Motion, Newmark};
@@ -355,6 +355,8 @@ pub(crate) struct FeSim<'a> {
     q: Vec<f64>,
     history: Vec<f64>,
     rhs: Vec<f64>,
+    /// Whether `rhs` is the right-hand side (else `history` is).
+    rhs_differs: bool,
     /// The storage of the displacements before the last step, for the next solve.
     spare: Option<DVector<f64>>,
 }
@@ -436,6 +438,7 @@ impl<'a> FeSim<'a> {
             q: alloc::vec![0.0; n],
             history: alloc::vec![0.0; n],
             rhs: alloc::vec![0.0; n],
+            rhs_differs: false,
             spare: None,
         })
     }
@@ -530,8 +533,13 @@ impl<'a> FeSim<'a> {
 
     /// `rhs`: the history term with the slack droppers' static tensions given back; their
     /// share of the stiffness-proportional damping beta K leaves it (as their stiffness and
-    /// damping leave the matrix).
+    /// damping leave the matrix). Copied only when it differs from `history`: a dropper is
+    /// slack, or a force rides the wire.
     fn slack_rhs(&mut self) {
+        self.rhs_differs = matches!(self.rider, Rider::Force(_)) || self.slack.contains(&true);
+        if !self.rhs_differs {
+            return;
+        }
         let rhs = &mut self.rhs;
         rhs.copy_from_slice(&self.history);
         for (d, e) in self.sys.droppers.iter().enumerate() {
@@ -558,8 +566,7 @@ impl<'a> FeSim<'a> {
                 for t in &self.taps {
                     self.rhs[t.row] += f * t.shape;
                 }
-                factor.solve(&self.rhs, y.as_mut_slice());
-                scaled_add(y.as_mut_slice(), 1.0, &self.base);
+                factor.solve_plus(&self.rhs, &self.base, y.as_mut_slice());
                 Solved {
                     catenary: y,
                     chain: DVector::zeros(0),
@@ -571,8 +578,12 @@ impl<'a> FeSim<'a> {
                     taps: &self.taps,
                     rest_height,
                 };
-                factor.solve(&self.rhs, y.as_mut_slice());
-                scaled_add(y.as_mut_slice(), 1.0, &self.base);
+                let rhs = if self.rhs_differs {
+                    &self.rhs
+                } else {
+                    &self.history
+                };
+                factor.solve_plus(rhs, &self.base, y.as_mut_slice());
                 self.contact.solve(
                     factor,
                     self.effective.generation,

@@ -190,12 +190,12 @@ fn cases() -> Vec<(&'static str, Pantograph, FeRun)> {
 /// Hashes recorded from the band solver (issue 20). It moved every bit (a new order of
 /// rounding); what it moved is pinned by [`BEFORE_BAND`]: no figure by more than 1e-9.
 const GOLDEN: [(&str, u64); 6] = [
-    ("moving force", 0xe002_b630_765b_6997),
-    ("two-mass", 0xa73b_afe1_7c8c_171c),
-    ("three-mass", 0x357c_cc78_16c2_3d46),
-    ("adaptive FTC", 0x9212_eaae_3819_3f0e),
-    ("PI", 0x70fa_8a57_2afd_fab4),
-    ("slack droppers", 0xbd9e_f15f_51ca_c7c2),
+    ("moving force", 0xd9ce_ce2f_4550_3431),
+    ("two-mass", 0x689f_b4f4_dd07_4617),
+    ("three-mass", 0xe7ef_8c30_4084_99e3),
+    ("adaptive FTC", 0x939e_27b3_1b3a_6cc3),
+    ("PI", 0x0e15_d3aa_3d90_d38b),
+    ("slack droppers", 0xfe62_8096_914f_46a8),
 ];
 
 #[test]

@@ -71,17 +71,14 @@ impl SymBand {
         }
     }
 
-    /// Adds v to the entries (i, j) and (j, i); `i` and `j` must lie within the band.
-    pub(crate) fn add(&mut self, i: usize, j: usize, v: f64) {
-        let (lo, hi) = (i.min(j), i.max(j));
-        self.diag[hi - lo][lo] += v;
+    /// Entry (i, j) = entry (j, i); `i` and `j` must lie within the band.
+    pub(crate) fn get(&self, i: usize, j: usize) -> f64 {
+        self.diag[i.abs_diff(j)][i.min(j)]
     }
 
-    /// Copies the values of `other` (the same order).
-    pub(crate) fn copy_from(&mut self, other: &SymBand) {
-        for (d, o) in self.diag.iter_mut().zip(&other.diag) {
-            d.copy_from_slice(o);
-        }
+    /// Sets entries (i, j) and (j, i) to v; `i` and `j` must lie within the band.
+    pub(crate) fn set(&mut self, i: usize, j: usize, v: f64) {
+        self.diag[i.abs_diff(j)][i.min(j)] = v;
     }
 }
 
@@ -152,6 +149,8 @@ fn band_product_kernel(a: &[Vec<f64>; B + 1], x: &[f64], out: &mut [f64]) {
 /// factor is 6 numbers a row, so a step's matrices and vectors stay in L2.
 #[derive(Debug, Clone)]
 pub(crate) struct BandCholesky {
+    /// D, kept for [`BandCholesky::refactor_from`].
+    d: Vec<f64>,
     inv_d: Vec<f64>,
     neg_low: Vec<[f64; B]>,
 }
@@ -161,34 +160,48 @@ impl BandCholesky {
     /// not finite).
     pub(crate) fn new(a: &SymBand) -> Option<Self> {
         let n = a.n;
-        // low[i][k - 1] = L[i, i - k].
-        let mut low = alloc::vec![[0.0; B]; n + B];
-        let mut d = alloc::vec![0.0; n];
-        for i in 0..n {
+        let mut f = BandCholesky {
+            d: alloc::vec![0.0; n],
+            inv_d: alloc::vec![0.0; n],
+            neg_low: alloc::vec![[0.0; B]; n + B],
+        };
+        f.refactor_from(a, 0).then_some(f)
+    }
+
+    /// Refactors for `a` from row `from` on; the rows before `from` must be those of the
+    /// matrix the factor was made for (a row of L D L^T depends only on the rows above it),
+    /// and come out as a whole factorisation's, bit for bit. False if `a` is not positive
+    /// definite (the factor is then not to be used).
+    pub(crate) fn refactor_from(&mut self, a: &SymBand, from: usize) -> bool {
+        let (d, inv_d, neg_low) = (&mut self.d, &mut self.inv_d, &mut self.neg_low);
+        for i in from..a.n {
             let reach = B.min(i);
+            // row[k - 1] = L[i, i - k].
+            let mut row = [0.0; B];
             for k in (1..=reach).rev() {
                 let j = i - k;
                 // L[i, j] D_j = A[i, j] - sum over the columns c = i - m < j both rows
-                // reach of L[i, c] D_c L[j, c], with L[j, c] = low[j][m - k - 1].
+                // reach of L[i, c] D_c L[j, c], with L[j, c] = -neg_low[j][m - k - 1].
                 let mut s = a.diag[k][j];
                 for m in k + 1..=reach {
-                    s -= low[i][m - 1] * d[i - m] * low[j][m - k - 1];
+                    s += row[m - 1] * d[i - m] * neg_low[j][m - k - 1];
                 }
-                low[i][k - 1] = s / d[j];
+                // A product with 1 / D_j, not a division: the row's entries wait on each
+                // other, and a division takes four times a multiplication's latency.
+                row[k - 1] = s * inv_d[j];
             }
             let mut pivot = a.diag[0][i];
             for k in 1..=reach {
-                pivot -= low[i][k - 1] * low[i][k - 1] * d[i - k];
+                pivot -= row[k - 1] * row[k - 1] * d[i - k];
             }
             if !(pivot > 0.0 && pivot.is_finite()) {
-                return None;
+                return false;
             }
             d[i] = pivot;
+            inv_d[i] = 1.0 / pivot;
+            neg_low[i] = row.map(|l| -l);
         }
-        Some(BandCholesky {
-            inv_d: d.iter().map(|d| 1.0 / d).collect(),
-            neg_low: low.iter().map(|row| row.map(|l| -l)).collect(),
-        })
+        true
     }
 
     /// Order.

@@ -246,8 +246,10 @@ struct ChainRider<'a> {
 struct Effective {
     /// With every dropper taut.
     taut: SymBand,
-    /// With the slack droppers out (scratch for the factorisation).
+    /// With the slack droppers out.
     matrix: SymBand,
+    /// Which droppers `matrix` and `factor` leave out.
+    factored_slack: Vec<bool>,
     factor: BandCholesky,
     /// The stiffness's and the mass's shares, 1 + a1 beta and a0 + a1 alpha.
     ck: f64,
@@ -262,13 +264,20 @@ fn not_positive_definite() -> CoreError {
 }
 
 impl Effective {
-    fn new(bands: &Bands, nm: &Newmark, alpha: f64, beta: f64) -> Result<Self, CoreError> {
+    fn new(
+        bands: &Bands,
+        nm: &Newmark,
+        droppers: usize,
+        rayleigh: (f64, f64),
+    ) -> Result<Self, CoreError> {
+        let (alpha, beta) = rayleigh;
         let (ck, cm) = (1.0 + nm.a1 * beta, nm.a0 + nm.a1 * alpha);
         let taut = SymBand::combined(ck, &bands.stiffness, cm, &bands.mass);
         let factor = BandCholesky::new(&taut).ok_or_else(not_positive_definite)?;
         Ok(Effective {
             matrix: taut.clone(),
             taut,
+            factored_slack: alloc::vec![false; droppers],
             factor,
             ck,
             cm,
@@ -276,22 +285,36 @@ impl Effective {
         })
     }
 
-    /// Refactors without the slack droppers' stiffness and beta K damping.
+    /// Refactors without the slack droppers' stiffness and beta K damping: the entries of the
+    /// droppers that changed are set again from the taut matrix, and the factor is redone
+    /// from the first row they touch (the rows above it keep their factor).
     fn refresh(&mut self, droppers: &[DropperEntries], slack: &[bool]) -> Result<(), CoreError> {
-        self.matrix.copy_from(&self.taut);
-        for (e, _) in droppers.iter().zip(slack).filter(|(_, s)| **s) {
-            let k = self.ck * e.stiffness;
+        let mut first = usize::MAX;
+        for ((e, &now), was) in droppers.iter().zip(slack).zip(&mut self.factored_slack) {
+            if now == *was {
+                continue;
+            }
+            *was = now;
+            let k = if now { self.ck * e.stiffness } else { 0.0 };
+            let (taut, matrix) = (&self.taut, &mut self.matrix);
             if let Some(c) = e.contact {
-                self.matrix.add(c, c, -k);
+                matrix.set(c, c, taut.get(c, c) - k);
+                first = first.min(c);
             }
             if let Some(m) = e.messenger {
-                self.matrix.add(m, m, -k);
+                matrix.set(m, m, taut.get(m, m) - k);
+                first = first.min(m);
             }
             if let (Some(c), Some(m)) = (e.contact, e.messenger) {
-                self.matrix.add(c, m, k);
+                matrix.set(c, m, taut.get(c, m) + k);
             }
         }
-        self.factor = BandCholesky::new(&self.matrix).ok_or_else(not_positive_definite)?;
+        if first == usize::MAX {
+            return Ok(());
+        }
+        if !self.factor.refactor_from(&self.matrix, first) {
+            return Err(not_positive_definite());
+        }
         self.generation += 1;
         Ok(())
     }
@@ -385,7 +408,7 @@ impl<'a> FeSim<'a> {
         let nm = Newmark::new(run.dt);
         let (alpha, beta) = spec.damping.coefficients();
         let bands = Bands::of(&sys)?;
-        let effective = Effective::new(&bands, &nm, alpha, beta)?;
+        let effective = Effective::new(&bands, &nm, sys.droppers.len(), (alpha, beta))?;
         let x0 = x_at(run, 0);
         let force = pantograph.static_force();
         let (rhs, taps) = sys.point_load(&st.mesh, x0, force);

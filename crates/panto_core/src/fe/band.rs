@@ -5,7 +5,7 @@
 //! only with those at most [`HALF_BAND`] rows away. So a run keeps its matrices as dense
 //! diagonals and its factor as dense rows, with no index lookups:
 //! - [`SymBand`]: a symmetric band by diagonals; [`band_product`] takes its product with a
-//!   vector, two diagonals at a time over blocks that stay in L1, in SIMD;
+//!   vector, every diagonal in one pass of SIMD lanes;
 //! - [`BandCholesky`]: L D L^T (L unit lower triangular), so each row of a substitution
 //!   costs one fused multiply-add on the chain of dependent rows and no scaling (the solve is
 //!   bound by that chain: 2 n rows, one after the other, about 4 cycles each).
@@ -25,8 +25,6 @@ pub(crate) const HALF_BAND: usize = 5;
 const B: usize = HALF_BAND;
 // The substitution names its window's registers one by one.
 const _: () = assert!(B == 5);
-/// Rows per block of [`band_product`]: its vectors and diagonals stay in L1 over a block.
-const BLOCK: usize = 256;
 
 /// A symmetric matrix of order n and half-bandwidth at most [`HALF_BAND`], by diagonals:
 /// `diag[k][i]` = A[i, i + k], zero where i + k >= n.
@@ -91,49 +89,52 @@ pub(crate) fn band_product(a: &SymBand, x: &[f64], out: &mut [f64]) {
 #[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
 fn band_product_kernel(a: &[Vec<f64>; B + 1], x: &[f64], out: &mut [f64]) {
     let n = out.len();
-    // out[i] gathers, diagonal by diagonal in a fixed order: the main diagonal, then for each
-    // k the entry above (A[i, i+k] x[i+k]) and the one below (A[i-k, i] x[i-k]). The order
-    // does not depend on the block, so neither do the bits.
-    for start in (0..n).step_by(BLOCK) {
-        let end = (start + BLOCK).min(n);
-        let o = &mut out[start..end];
-        for ((o, &av), &xv) in o.iter_mut().zip(&a[0][start..end]).zip(&x[start..end]) {
-            *o = av * xv;
-        }
-        for (d, diag) in a.iter().enumerate().skip(1) {
-            // Rows i < n - d read x[i + d]; rows i >= d read A[i - d, i] x[i - d].
-            let (up_end, lo) = (end.min(n.saturating_sub(d)), start.max(d));
-            // Both in one pass where both hold.
-            let (both_lo, both_hi) = (lo, up_end);
-            if both_lo < both_hi {
-                let o = &mut o[both_lo - start..both_hi - start];
-                let above = diag[both_lo..both_hi]
-                    .iter()
-                    .zip(&x[both_lo + d..both_hi + d]);
-                let below = diag[both_lo - d..both_hi - d]
-                    .iter()
-                    .zip(&x[both_lo - d..both_hi - d]);
-                for ((o, (&au, &xu)), (&ad, &xd)) in o.iter_mut().zip(above).zip(below) {
-                    *o = ad.mul_add(xd, au.mul_add(xu, *o));
-                }
+    // Row i gathers, in a fixed order: the main diagonal, then for each k the entry above
+    // (A[i, i+k] x[i+k]) and the one below (A[i-k, i] x[i-k]). Rows with all 2 B + 1 terms
+    // run as one pass of SIMD lanes; the B rows at each end, whose terms past the matrix are
+    // left out, run one by one in the same order, so the bits do not depend on where a row
+    // falls.
+    let edge = |i: usize| {
+        let mut v = a[0][i] * x[i];
+        for k in 1..=B {
+            if i + k < n {
+                v = a[k][i].mul_add(x[i + k], v);
             }
-            // The edges: one of the two, entry by entry, in the same order.
-            let (blo, bhi) = if both_lo < both_hi {
-                (both_lo, both_hi)
-            } else {
-                (end, end)
-            };
-            for i in (start..blo).chain(bhi..end) {
-                let mut v = o[i - start];
-                if i + d < n {
-                    v = diag[i].mul_add(x[i + d], v);
-                }
-                if i >= d {
-                    v = diag[i - d].mul_add(x[i - d], v);
-                }
-                o[i - start] = v;
+            if i >= k {
+                v = a[k][i - k].mul_add(x[i - k], v);
             }
         }
+        v
+    };
+    if n <= 2 * B {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = edge(i);
+        }
+        return;
+    }
+    let m = n - 2 * B;
+    // Row B + r for r < m: the slices below are all m long, so the loop has no bounds checks.
+    let x0 = &x[B..B + m];
+    let above: [(&[f64], &[f64]); B] = core::array::from_fn(|j| {
+        let k = j + 1;
+        (&a[k][B..B + m], &x[B + k..B + k + m])
+    });
+    let below: [(&[f64], &[f64]); B] = core::array::from_fn(|j| {
+        let k = j + 1;
+        (&a[k][B - k..B - k + m], &x[B - k..B - k + m])
+    });
+    let a0 = &a[0][B..B + m];
+    let inner = &mut out[B..B + m];
+    for r in 0..m {
+        let mut v = a0[r] * x0[r];
+        for j in 0..B {
+            v = above[j].0[r].mul_add(above[j].1[r], v);
+            v = below[j].0[r].mul_add(below[j].1[r], v);
+        }
+        inner[r] = v;
+    }
+    for i in (0..B).chain(n - B..n) {
+        out[i] = edge(i);
     }
 }
 

@@ -110,21 +110,99 @@ impl Newmark {
         );
         (finite, core::mem::replace(&mut m.u, u_new))
     }
+
+    /// [`Newmark::advance`] and then [`Newmark::history_increment`] of the new state, in one
+    /// pass over the entries (the state is read once, not twice): the same bits as the two.
+    pub(crate) fn advance_with_history(
+        &self,
+        m: &mut Motion,
+        mut u_new: DVector<f64>,
+        rayleigh: (f64, f64),
+        shares: (f64, f64),
+        base: &mut [f64],
+        q: &mut [f64],
+    ) -> (bool, DVector<f64>) {
+        let c = self.history_constants(rayleigh, shares);
+        let finite = advance_history_kernel(
+            &[self.a0, self.a2, self.a3, self.dt],
+            &c,
+            u_new.as_mut_slice(),
+            m.u.as_slice(),
+            m.v.as_mut_slice(),
+            m.a.as_mut_slice(),
+            base,
+            q,
+        );
+        (finite, core::mem::replace(&mut m.u, u_new))
+    }
+
+    /// [a0, a2, a3, a1, a4, a5, alpha, beta, ck, 1 / cm], as [`history_terms`] takes them.
+    fn history_constants(&self, rayleigh: (f64, f64), shares: (f64, f64)) -> [f64; 10] {
+        [
+            self.a0,
+            self.a2,
+            self.a3,
+            self.a1,
+            self.a4,
+            self.a5,
+            rayleigh.0,
+            rayleigh.1,
+            shares.0,
+            1.0 / shares.1,
+        ]
+    }
 }
 
-/// [`Newmark::history_increment`] over the entries, `c` = [a0, a2, a3, a1, a4, a5, alpha,
-/// beta, ck, 1 / cm].
+/// [`Newmark::history_increment`] over the entries.
 #[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
 fn history_kernel(c: &[f64; 10], u: &[f64], v: &[f64], a: &[f64], base: &mut [f64], q: &mut [f64]) {
-    let [a0, a2, a3, a1, a4, a5, alpha, beta, ck, inv_cm] = *c;
     let each = u.iter().zip(v).zip(a);
     for ((bi, qi), ((&u, &v), &a)) in base.iter_mut().zip(q.iter_mut()).zip(each) {
-        let hm = a.mul_add(a3, v.mul_add(a2, a0 * u));
-        let hc = a.mul_add(a5, v.mul_add(a4, a1 * u));
-        let b = alpha.mul_add(hc, hm) * inv_cm;
-        *bi = b;
-        *qi = (-ck).mul_add(b, beta * hc);
+        (*bi, *qi) = history_terms(c, u, v, a);
     }
+}
+
+/// One entry's (base, q) of [`Newmark::history_increment`], `c` =
+/// [a0, a2, a3, a1, a4, a5, alpha, beta, ck, 1 / cm].
+#[inline(always)]
+fn history_terms(c: &[f64; 10], u: f64, v: f64, a: f64) -> (f64, f64) {
+    let [a0, a2, a3, a1, a4, a5, alpha, beta, ck, inv_cm] = *c;
+    let hm = a.mul_add(a3, v.mul_add(a2, a0 * u));
+    let hc = a.mul_add(a5, v.mul_add(a4, a1 * u));
+    let b = alpha.mul_add(hc, hm) * inv_cm;
+    (b, (-ck).mul_add(b, beta * hc))
+}
+
+/// [`Newmark::advance_with_history`] over the entries.
+#[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
+#[allow(clippy::too_many_arguments)]
+fn advance_history_kernel(
+    c: &[f64; 4],
+    h: &[f64; 10],
+    u_new: &mut [f64],
+    u: &[f64],
+    v: &mut [f64],
+    a: &mut [f64],
+    base: &mut [f64],
+    q: &mut [f64],
+) -> bool {
+    let mut finite = true;
+    let state = u_new.iter_mut().zip(u).zip(v.iter_mut().zip(a.iter_mut()));
+    for (((un, &u), (v, a)), (bi, qi)) in state.zip(base.iter_mut().zip(q.iter_mut())) {
+        finite &= un.is_finite();
+        (*un, *v, *a) = advanced(c, *un, u, *v, *a);
+        (*bi, *qi) = history_terms(h, *un, *v, *a);
+    }
+    finite
+}
+
+/// One entry moved to `un` [`Newmark::advance`]: (u, v, a) at the step's end, flushed.
+#[inline(always)]
+fn advanced(c: &[f64; 4], un: f64, u: f64, v: f64, a: f64) -> (f64, f64, f64) {
+    let [a0, a2, a3, dt] = *c;
+    let an = a0 * (un - u) - a2 * v - a3 * a;
+    let vn = v + dt * ((1.0 - GAMMA) * a + GAMMA * an);
+    (flush(un), flush(vn), flush(an))
 }
 
 /// [`Newmark::advance`] over the entries, `c` = [a0, a2, a3, dt]: the new velocities and
@@ -137,14 +215,10 @@ fn advance_kernel(
     v: &mut [f64],
     a: &mut [f64],
 ) -> bool {
-    let [a0, a2, a3, dt] = *c;
     let mut finite = true;
     for ((un, &u), (v, a)) in u_new.iter_mut().zip(u).zip(v.iter_mut().zip(a.iter_mut())) {
-        let an = a0 * (*un - u) - a2 * *v - a3 * *a;
-        *v = flush(*v + dt * ((1.0 - GAMMA) * *a + GAMMA * an));
-        *a = flush(an);
         finite &= un.is_finite();
-        *un = flush(*un);
+        (*un, *v, *a) = advanced(c, *un, u, *v, *a);
     }
     finite
 }

@@ -371,9 +371,9 @@ pub(crate) struct FeSim<'a> {
     /// Steps taken, and the steps of the run.
     k: usize,
     steps: usize,
-    /// The history terms in increment form (`Newmark::history_increment`): the new
-    /// displacements are `base` + A^-1 (K q + loads); `history` = K q; and the right-hand side
-    /// (scratch, kept to spare allocations a step).
+    /// The history terms of the next step in increment form (`Newmark::history_increment`,
+    /// taken as the step before ends): the new displacements are `base` + A^-1 (K q + loads);
+    /// `history` = K q; and the right-hand side (scratch, kept to spare allocations a step).
     base: Vec<f64>,
     q: Vec<f64>,
     history: Vec<f64>,
@@ -432,7 +432,7 @@ impl<'a> FeSim<'a> {
             })),
         };
         let n = sys.order();
-        Ok(FeSim {
+        let mut sim = FeSim {
             run,
             slack: alloc::vec![false; sys.droppers.len()],
             supports: sys.support_rows(&st.mesh),
@@ -463,7 +463,13 @@ impl<'a> FeSim<'a> {
             rhs: alloc::vec![0.0; n],
             rhs_differs: false,
             spare: None,
-        })
+        };
+        let shares = (sim.effective.ck, sim.effective.cm);
+        let rayleigh = (sim.alpha, sim.beta);
+        let (base, q) = (&mut sim.base, &mut sim.q);
+        sim.nm
+            .history_increment(&sim.catenary, rayleigh, shares, base, q);
+        Ok(sim)
     }
 
     /// One step of dt.
@@ -472,7 +478,7 @@ impl<'a> FeSim<'a> {
         let x = x_at(self.run, self.k);
         (self.taps, self.element) = self.sys.taps(&self.st.mesh, x, self.element);
         let rest_height = self.st.contact_height(x, self.element).0;
-        self.history();
+        band_product(&self.bands.stiffness, &self.q, &mut self.history);
         let chain_rhs = self.chain_rhs();
         let solved = self.solve(rest_height, chain_rhs)?;
         let on_wire = match self.rider {
@@ -480,7 +486,15 @@ impl<'a> FeSim<'a> {
             _ => solved.force,
         };
         self.add_work(&solved.catenary, on_wire);
-        let (finite, before) = self.nm.advance(&mut self.catenary, solved.catenary);
+        let shares = (self.effective.ck, self.effective.cm);
+        let (finite, before) = self.nm.advance_with_history(
+            &mut self.catenary,
+            solved.catenary,
+            (self.alpha, self.beta),
+            shares,
+            &mut self.base,
+            &mut self.q,
+        );
         self.spare = Some(before);
         self.advance_chain(solved.chain);
         self.force = on_wire;
@@ -490,16 +504,6 @@ impl<'a> FeSim<'a> {
         } else {
             Stepped::Diverged
         })
-    }
-
-    /// The history terms, `base` and `q`, and the history part of the right-hand side, K q
-    /// (C = alpha M + beta K), into `history`.
-    fn history(&mut self) {
-        let shares = (self.effective.ck, self.effective.cm);
-        let (base, q) = (&mut self.base, &mut self.q);
-        self.nm
-            .history_increment(&self.catenary, (self.alpha, self.beta), shares, base, q);
-        band_product(&self.bands.stiffness, &self.q, &mut self.history);
     }
 
     /// The chain's right-hand side under its firmware's forces (None for a moving force).

@@ -44,6 +44,7 @@ count, as ``pantors.fe.RunResult``, so ``pantors.fe.en50318.statistics`` reads b
 
     PYTHONPATH=python python benches/fe_peer_scipy.py --check   # 4 spans against pantors
     PYTHONPATH=python python benches/fe_peer_scipy.py --time    # 10 spans at 300 km/h, timed
+    PYTHONPATH=python python benches/fe_peer_scipy.py --write   # both peers, BENCHMARKS.md
 
 Agreement, measured: the statics to about 1e-13, the passage's records to a few 1e-10 (max |d|
 over max |ref|) and the EN 50318 statistics to about 1e-10 each (a few 1e-9 for the smallest,
@@ -73,7 +74,7 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-from compare_peers import cpu_model  # the benches' one reader of the CPU's name
+from compare_peers import cpu_model, machine, write_section  # the benches' one set
 from numpy.typing import NDArray
 from scipy.linalg import cho_solve_banded, cholesky_banded
 from scipy.sparse.linalg import splu
@@ -736,15 +737,88 @@ def timing(speed_kmh: float = 300.0, solver: str = "banded") -> None:
     print(f"  CPU: {cpu_model()}, {os.cpu_count()} logical CPUs, load average {load}")
 
 
+PANTORS_REPEATS = 3
+
+
+def write_benchmarks(speed_kmh: float = 300.0) -> None:
+    """The peer table of BENCHMARKS.md, in one run: pantors (median of PANTORS_REPEATS
+    passages), then the banded and the SuperLU peer once each, then pantors again (the
+    machine is shared: the two pantors medians bracket the peers)."""
+    cat, panto, run = inputs(None, speed_kmh, None)
+    spec, pspec = cat.to_core(), panto.to_core()
+    load_before = os.getloadavg()
+
+    def pantors_median() -> tuple[float, Any]:
+        times, ref = [], None
+        for _ in range(PANTORS_REPEATS):
+            t = time.perf_counter()
+            ref = fe.simulate(cat, panto, run)
+            times.append(time.perf_counter() - t)
+        return sorted(times)[len(times) // 2], ref
+
+    before, ref = pantors_median()
+    peers = {}
+    for solver in ("banded", "splu"):
+        t = time.perf_counter()
+        mine = simulate(spec, pspec, run, solver)
+        peers[solver] = (time.perf_counter() - t, mine)
+        print(f"{solver}: {peers[solver][0]:.2f} s", flush=True)
+    after, _ = pantors_median()
+    mid = 0.5 * (before + after)
+    real = run["distance"] / run["speed"]
+    dofs = int(system(spec, statics(spec)).order)
+    i, j = en50318.middle_supports(cat.n_spans)
+    stretch = (float(ref.support_x[i]), float(ref.support_x[j]))
+    banded = peers["banded"][1]
+    sa, sb = en50318.statistics(banded, stretch), en50318.statistics(ref, stretch)
+    worst = max(abs(getattr(sa, m) - getattr(sb, m)) / max(abs(getattr(sb, m)), 1e-300)
+                for m in en50318.METRICS)
+    names = {"banded": "scipy peer, banded Cholesky (LAPACK `cholesky_banded`)",
+             "splu": "scipy peer, SuperLU (natural order)"}
+    rows = [f"| {names[k]} | {t:.2f} | {t / mid:.1f} |" for k, (t, _) in peers.items()]
+    text = "\n".join([
+        "## The FE catenary against the scipy peer a user would write (issue 20)",
+        "",
+        f"Measured {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, `python "
+        f"benches/fe_peer_scipy.py --write`; load average before "
+        f"{', '.join(f'{v:.2f}' for v in load_before)}; {machine()}.",
+        "",
+        f"One passage of the two-mass EN 50318 pantograph over {cat.n_spans} spans of "
+        f"`simple_55m` ({run['distance']:g} m) at {speed_kmh:g} km/h, "
+        f"{cat.element_length:g} m elements ({dofs} unknowns), dt = {run['dt']:g} s, "
+        f"{ref.steps} steps, {ref.refactorisations} refactorisations (the peer: "
+        f"{banded.refactorisations}); every step recorded, the Python call included. "
+        f"pantors: median of {PANTORS_REPEATS} passages before the peers and "
+        f"{PANTORS_REPEATS} after; each peer once. The peer is the same model in "
+        f"numpy/scipy and agrees with pantors to "
+        f"{rel(banded.contact_force, ref.contact_force):.1e} on the contact-force history "
+        f"and {worst:.1e} on the EN 50318 figures (spans {i + 1}-{j}) in this run.",
+        "",
+        "| run | wall time [s] | against pantors |",
+        "|---|---|---|",
+        f"| pantors, before the peers | {before:.2f} | 1.0 |",
+        f"| pantors, after the peers | {after:.2f} | 1.0 |",
+        *rows,
+        f"| real time (distance / speed) | {real:.2f} | {real / mid:.1f} |",
+    ])
+    print(text)
+    write_section(text, "<!-- fepeer:begin -->", "<!-- fepeer:end -->")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--check", action="store_true", help="the short agreement check")
     ap.add_argument("--time", action="store_true", help="time a 10-span passage")
+    ap.add_argument("--write", action="store_true",
+                    help="time pantors and both peers, and write BENCHMARKS.md's peer table")
     ap.add_argument("--spans", type=int, default=4, help="spans of the check (default 4)")
     ap.add_argument("--speed", type=float, default=300.0, help="train speed [km/h]")
     ap.add_argument("--solver", choices=("banded", "splu"), default="banded",
                     help="the peer's factor: banded Cholesky (default) or SuperLU")
     args = ap.parse_args()
+    if args.write:
+        write_benchmarks(args.speed)
+        return
     if not (args.check or args.time):
         args.check = True
     if args.check:

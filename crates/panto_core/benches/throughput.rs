@@ -5,7 +5,13 @@
 //!
 //! The workload is the issue's: the paper plant and fault, noise off, dt = 1e-4 s, started near
 //! the operating point (the paper's x0 needs dt <= 8e-5 s), 2 s per scenario, speeds spread.
-//! The sampled group turns the paper's noise back on.
+//! The sampled group turns the paper's noise back on. The FE group times steps of the FE
+//! catenary (crate::fe): 10 spans of the 55 m simple catenary on 0.25 m elements (8,800
+//! unknowns), the two-mass pantograph at 300 km/h, dt = 2e-4 s, over 20 m from 200 m (its
+//! set-up, the statics, included).
+
+#[path = "../tests/common/mod.rs"]
+mod common;
 
 use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
@@ -214,5 +220,34 @@ fn sampled(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, step, lane_width, batch, sampled);
+fn fe_passage(c: &mut Criterion) {
+    use panto_core::fe::{FeRun, Pantograph, simulate_fe};
+    let mut g = c.benchmark_group("fe_passage");
+    g.sample_size(10);
+    let stop = AtomicBool::new(false);
+    let catenary = common::simple_55m(10, 0.25);
+    let pantograph = Pantograph::Lumped {
+        masses: vec![7.2, 15.0],
+        stiffness: vec![4200.0, 50.0],
+        damping: vec![0.0, 90.0],
+        static_force: 120.0,
+    };
+    let run = FeRun {
+        speed: 300.0 / 3.6,
+        dt: 2e-4,
+        contact_stiffness: 50_000.0,
+        start: 200.0,
+        distance: 20.0,
+        record_every: 1,
+        energy: false,
+    };
+    let steps = (run.distance / (run.speed * run.dt)).round() as u64;
+    g.throughput(Throughput::Elements(steps));
+    g.bench_function("simple_55m_10_spans_300kmh", |b| {
+        b.iter(|| simulate_fe(black_box(&catenary), &pantograph, &run, &stop).expect("runs"))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, step, lane_width, batch, sampled, fe_passage);
 criterion_main!(benches);

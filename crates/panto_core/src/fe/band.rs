@@ -358,18 +358,35 @@ mod tests {
 
     #[test]
     fn the_band_solve_inverts_the_matrix() {
-        for n in [1, 2, 5, 6, 11, 600] {
+        for n in (1..=12).chain([600, 8801]) {
             let m = banded(n);
             let f = BandCholesky::new(&SymBand::from_csc(&m).unwrap()).unwrap();
             let b = DVector::from_fn(n, |i, _| (i as f64 * 0.37).sin() + 0.5);
+            let base = DVector::from_fn(n, |i, _| 0.25 * (i as f64).cos());
             let mut x = alloc::vec![0.0; n];
-            f.solve(b.as_slice(), &mut x);
-            let res = dense(&m) * DVector::from_column_slice(&x) - &b;
+            f.solve_plus(b.as_slice(), base.as_slice(), &mut x);
+            let x = DVector::from_column_slice(&x) - &base;
+            let res = dense(&m) * x - &b;
             assert!(
                 res.amax() < 1e-12 * b.amax(),
                 "n = {n}: residual {}",
                 res.amax()
             );
+        }
+    }
+
+    #[test]
+    fn a_refactorisation_from_a_row_is_a_whole_one_bit_for_bit() {
+        let n = 3001;
+        let a = SymBand::from_csc(&banded(n)).unwrap();
+        for row in [0, 200, 1700, 2998] {
+            let mut changed = a.clone();
+            changed.set(row, row, a.get(row, row) - 3.0);
+            changed.set(row, row + 2, a.get(row, row + 2) + 1.5);
+            let mut f = BandCholesky::new(&a).unwrap();
+            assert!(f.refactor_from(&changed, row));
+            let g = BandCholesky::new(&changed).unwrap();
+            assert_eq!((&f.d, &f.inv_d, &f.neg_low), (&g.d, &g.inv_d, &g.neg_low));
         }
     }
 

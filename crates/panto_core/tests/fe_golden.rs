@@ -190,12 +190,12 @@ fn cases() -> Vec<(&'static str, Pantograph, FeRun)> {
 /// Hashes recorded from the band solver (issue 20). It moved every bit (a new order of
 /// rounding); what it moved is pinned by [`BEFORE_BAND`]: no figure by more than 1e-9.
 const GOLDEN: [(&str, u64); 6] = [
-    ("moving force", 0xd9ce_ce2f_4550_3431),
-    ("two-mass", 0x689f_b4f4_dd07_4617),
-    ("three-mass", 0xe7ef_8c30_4084_99e3),
-    ("adaptive FTC", 0x939e_27b3_1b3a_6cc3),
-    ("PI", 0x0e15_d3aa_3d90_d38b),
-    ("slack droppers", 0xfe62_8096_914f_46a8),
+    ("moving force", 0xa81b_8b6a_ba6b_a25f),
+    ("two-mass", 0x0864_863d_9991_5245),
+    ("three-mass", 0x1acd_2b92_e6e1_7fd7),
+    ("adaptive FTC", 0x47db_1be8_5c9d_30cd),
+    ("PI", 0xeca2_c426_a700_a0aa),
+    ("slack droppers", 0x9373_ada5_edb6_da04),
 ];
 
 #[test]

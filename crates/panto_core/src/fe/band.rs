@@ -3,12 +3,10 @@
 //! Numbered node by node (four degrees of freedom a node, elements between neighbouring
 //! nodes, droppers within a node), every matrix of the catenary couples a degree of freedom
 //! only with those at most [`HALF_BAND`] rows away. So a run keeps its matrices as dense
-//! diagonals and its factor as dense rows, with no index lookups:
+//! diagonals, with no index lookups:
 //! - [`SymBand`]: a symmetric band by diagonals; [`band_product`] takes its product with a
 //!   vector, every diagonal in one pass of SIMD lanes;
-//! - [`BandCholesky`]: L D L^T (L unit lower triangular), so each row of a substitution
-//!   costs one fused multiply-add on the chain of dependent rows and no scaling (the solve is
-//!   bound by that chain: 2 n rows, one after the other, about 4 cycles each).
+//! - the factor and its solve are `twisted`'s (two chains at once).
 //!
 //! Every product and substitution is a fused multiply-add (`f64::mul_add`: one rounding on
 //! every CPU), compiled with FMA where the CPU has it (multiversion), so the bits do not depend
@@ -67,6 +65,16 @@ impl SymBand {
                     .collect()
             }),
         }
+    }
+
+    /// Order.
+    pub(crate) fn order(&self) -> usize {
+        self.n
+    }
+
+    /// Entry (i, j) = entry (j, i), zero outside the band.
+    pub(crate) fn entry(&self, i: usize, j: usize) -> f64 {
+        self.diag.get(i.abs_diff(j)).map_or(0.0, |d| d[i.min(j)])
     }
 
     /// Entry (i, j) = entry (j, i); `i` and `j` must lie within the band.
@@ -138,181 +146,6 @@ fn band_product_kernel(a: &[Vec<f64>; B + 1], x: &[f64], out: &mut [f64]) {
     }
 }
 
-/// The factor L D L^T of a [`SymBand`] (L unit lower triangular, D diagonal), kept as the
-/// substitutions read it: `neg_low[i][k - 1]` = -L[i, i - k] (B rows of zeros past the end),
-/// `inv_d[i]` = 1 / D_i. Then
-/// - L y = b: y_i = b_i + sum over k of `neg_low[i][k - 1]` y_{i-k};
-/// - z = y / D, entry by entry, off the chain;
-/// - L^T x = z: x_i = z_i + sum over k of `neg_low[i + k][k - 1]` x_{i+k}.
-///
-/// Each row of either chain waits on one fused multiply-add, with no scaling (a Cholesky
-/// L L^T divides, or multiplies by a reciprocal, on the chain; this one does not), and the
-/// factor is 6 numbers a row, so a step's matrices and vectors stay in L2.
-#[derive(Debug, Clone)]
-pub(crate) struct BandCholesky {
-    /// D, kept for [`BandCholesky::refactor_from`].
-    d: Vec<f64>,
-    inv_d: Vec<f64>,
-    neg_low: Vec<[f64; B]>,
-}
-
-impl BandCholesky {
-    /// The factor of `a`, or None if `a` is not positive definite (a pivot not positive, or
-    /// not finite).
-    pub(crate) fn new(a: &SymBand) -> Option<Self> {
-        let n = a.n;
-        let mut f = BandCholesky {
-            d: alloc::vec![0.0; n],
-            inv_d: alloc::vec![0.0; n],
-            neg_low: alloc::vec![[0.0; B]; n + B],
-        };
-        f.refactor_from(a, 0).then_some(f)
-    }
-
-    /// Refactors for `a` from row `from` on; the rows before `from` must be those of the
-    /// matrix the factor was made for (a row of L D L^T depends only on the rows above it),
-    /// and come out as a whole factorisation's, bit for bit. False if `a` is not positive
-    /// definite (the factor is then not to be used).
-    pub(crate) fn refactor_from(&mut self, a: &SymBand, from: usize) -> bool {
-        let (d, inv_d, neg_low) = (&mut self.d, &mut self.inv_d, &mut self.neg_low);
-        for i in from..a.n {
-            let reach = B.min(i);
-            // row[k - 1] = L[i, i - k].
-            let mut row = [0.0; B];
-            for k in (1..=reach).rev() {
-                let j = i - k;
-                // L[i, j] D_j = A[i, j] - sum over the columns c = i - m < j both rows
-                // reach of L[i, c] D_c L[j, c], with L[j, c] = -neg_low[j][m - k - 1].
-                let mut s = a.diag[k][j];
-                for m in k + 1..=reach {
-                    s += row[m - 1] * d[i - m] * neg_low[j][m - k - 1];
-                }
-                // A product with 1 / D_j, not a division: the row's entries wait on each
-                // other, and a division takes four times a multiplication's latency.
-                row[k - 1] = s * inv_d[j];
-            }
-            let mut pivot = a.diag[0][i];
-            for k in 1..=reach {
-                pivot -= row[k - 1] * row[k - 1] * d[i - k];
-            }
-            if !(pivot > 0.0 && pivot.is_finite()) {
-                return false;
-            }
-            d[i] = pivot;
-            inv_d[i] = 1.0 / pivot;
-            neg_low[i] = row.map(|l| -l);
-        }
-        true
-    }
-
-    /// Order.
-    pub(crate) fn order(&self) -> usize {
-        self.inv_d.len()
-    }
-
-    /// x with L L^T x = b; `x` and `b` have the factor's order.
-    pub(crate) fn solve(&self, b: &[f64], x: &mut [f64]) {
-        self.solve_plus(b, &alloc::vec![0.0; b.len()], x);
-    }
-
-    /// x = base + A^-1 b (`base` added as the back substitution stores each row: no pass of
-    /// its own); every slice has the factor's order.
-    pub(crate) fn solve_plus(&self, b: &[f64], base: &[f64], x: &mut [f64]) {
-        let n = self.order();
-        assert!(b.len() == n && base.len() == n && x.len() == n);
-        substitute(&self.inv_d, &self.neg_low, b, base, x);
-    }
-}
-
-#[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
-fn substitute(inv_d: &[f64], neg_low: &[[f64; B]], b: &[f64], base: &[f64], x: &mut [f64]) {
-    let n = x.len();
-    // The last B values solved, nearest first, in registers (named, not an array: an array
-    // shifted a row goes through memory, and each load of it waits on the store before).
-    // Only the nearest one's multiply-add waits for the row before; the others run ahead.
-    let mut w = Window::default();
-    let rows = x.chunks_mut(QUIET_BLOCK).zip(b.chunks(QUIET_BLOCK));
-    let coefficients = inv_d.chunks(QUIET_BLOCK).zip(neg_low.chunks(QUIET_BLOCK));
-    for ((xs, bs), (ds, ls)) in rows.zip(coefficients) {
-        if w.quiet() && bs.iter().all(|&v| v == 0.0) {
-            xs.fill(0.0);
-            w = Window::default();
-            continue;
-        }
-        for (((xi, &bi), &di), l) in xs.iter_mut().zip(bs).zip(ds).zip(ls) {
-            let y = w.next(l, bi);
-            // The back substitution starts from z_i = y_i / D_i.
-            *xi = y * di;
-        }
-    }
-    let mut w = Window::default();
-    for start in (0..n).step_by(QUIET_BLOCK).rev() {
-        let end = (start + QUIET_BLOCK).min(n);
-        if w.quiet() && x[start..end].iter().all(|&v| v == 0.0) {
-            w = Window::default();
-            x[start..end].copy_from_slice(&base[start..end]);
-            continue;
-        }
-        // Column i of L below the diagonal, from the next B rows (zeros past the end).
-        let columns = neg_low[start..end + B].windows(B + 1);
-        let rows = x[start..end].iter_mut().zip(&base[start..end]);
-        for ((xi, &zi), rows) in rows.zip(columns).rev() {
-            let c = core::array::from_fn(|k| rows[k + 1][k]);
-            *xi = w.next(&c, *xi) + zi;
-        }
-    }
-}
-
-/// Rows a substitution looks at together for a quiet stretch.
-const QUIET_BLOCK: usize = 16;
-/// Below this magnitude a substitution's running values count as zero. Ahead of the waves the
-/// right-hand side is zero, and the solution's tail decays row by row from the disturbed part
-/// into the subnormal numbers, where each multiply-add costs a hundred cycles or more
-/// (measured: 75 us for a solve whose tail sank through about 70 subnormal rows, against 38 us
-/// for one without). A block of zero right-hand side entered with every value of the window
-/// below this is set to zero: an error of at most 1e-150 relative, and the tail never reaches
-/// the subnormal numbers.
-const QUIET: f64 = 1e-150;
-
-/// The last B values a substitution solved, nearest first.
-#[derive(Default, Clone, Copy)]
-struct Window {
-    w0: f64,
-    w1: f64,
-    w2: f64,
-    w3: f64,
-    w4: f64,
-}
-
-impl Window {
-    /// The next value, start + c . window (only c[0] w0, the nearest, waits on the row
-    /// before), shifted in.
-    #[inline(always)]
-    fn next(&mut self, c: &[f64; B], start: f64) -> f64 {
-        let s = c[4].mul_add(self.w4, start);
-        let s = c[3].mul_add(self.w3, s);
-        let s = c[2].mul_add(self.w2, s);
-        let s = c[1].mul_add(self.w1, s);
-        let v = c[0].mul_add(self.w0, s);
-        *self = Window {
-            w0: v,
-            w1: self.w0,
-            w2: self.w1,
-            w3: self.w2,
-            w4: self.w3,
-        };
-        v
-    }
-
-    /// Every value below [`QUIET`].
-    #[inline(always)]
-    fn quiet(&self) -> bool {
-        [self.w0, self.w1, self.w2, self.w3, self.w4]
-            .iter()
-            .all(|v| v.abs() < QUIET)
-    }
-}
-
 /// o += a x, entry by entry (fused).
 pub(crate) fn scaled_add(o: &mut [f64], a: f64, x: &[f64]) {
     assert_eq!(o.len(), x.len());
@@ -327,13 +160,13 @@ fn scaled_add_kernel(o: &mut [f64], a: f64, x: &[f64]) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use nalgebra::{DMatrix, DVector};
     use nalgebra_sparse::CooMatrix;
 
     /// A symmetric positive definite matrix of half-bandwidth 5 with uneven entries.
-    fn banded(n: usize) -> CscMatrix<f64> {
+    pub(in crate::fe) fn banded(n: usize) -> CscMatrix<f64> {
         let mut coo = CooMatrix::new(n, n);
         for i in 0..n {
             coo.push(i, i, 20.0 + (i % 7) as f64);
@@ -348,46 +181,12 @@ mod tests {
         CscMatrix::from(&coo)
     }
 
-    fn dense(m: &CscMatrix<f64>) -> DMatrix<f64> {
+    pub(in crate::fe) fn dense(m: &CscMatrix<f64>) -> DMatrix<f64> {
         let mut d = DMatrix::zeros(m.nrows(), m.ncols());
         for (r, c, &v) in m.triplet_iter() {
             d[(r, c)] += v;
         }
         d
-    }
-
-    #[test]
-    fn the_band_solve_inverts_the_matrix() {
-        for n in (1..=12).chain([600, 8801]) {
-            let m = banded(n);
-            let f = BandCholesky::new(&SymBand::from_csc(&m).unwrap()).unwrap();
-            let b = DVector::from_fn(n, |i, _| (i as f64 * 0.37).sin() + 0.5);
-            let base = DVector::from_fn(n, |i, _| 0.25 * (i as f64).cos());
-            let mut x = alloc::vec![0.0; n];
-            f.solve_plus(b.as_slice(), base.as_slice(), &mut x);
-            let x = DVector::from_column_slice(&x) - &base;
-            let res = dense(&m) * x - &b;
-            assert!(
-                res.amax() < 1e-12 * b.amax(),
-                "n = {n}: residual {}",
-                res.amax()
-            );
-        }
-    }
-
-    #[test]
-    fn a_refactorisation_from_a_row_is_a_whole_one_bit_for_bit() {
-        let n = 3001;
-        let a = SymBand::from_csc(&banded(n)).unwrap();
-        for row in [0, 200, 1700, 2998] {
-            let mut changed = a.clone();
-            changed.set(row, row, a.get(row, row) - 3.0);
-            changed.set(row, row + 2, a.get(row, row + 2) + 1.5);
-            let mut f = BandCholesky::new(&a).unwrap();
-            assert!(f.refactor_from(&changed, row));
-            let g = BandCholesky::new(&changed).unwrap();
-            assert_eq!((&f.d, &f.inv_d, &f.neg_low), (&g.d, &g.inv_d, &g.neg_low));
-        }
     }
 
     #[test]
@@ -404,13 +203,7 @@ mod tests {
     }
 
     #[test]
-    fn a_matrix_that_is_not_positive_definite_or_not_banded_is_refused() {
-        let mut coo = CooMatrix::new(3, 3);
-        coo.push(0, 0, 1.0);
-        coo.push(1, 1, -1.0);
-        coo.push(2, 2, 1.0);
-        let m = CscMatrix::from(&coo);
-        assert!(BandCholesky::new(&SymBand::from_csc(&m).unwrap()).is_none());
+    fn a_matrix_wider_than_the_band_is_refused() {
         let mut coo = CooMatrix::new(8, 8);
         coo.push(0, 7, 1.0);
         assert_eq!(SymBand::from_csc(&CscMatrix::from(&coo)), Err(7));

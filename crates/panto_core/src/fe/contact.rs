@@ -11,7 +11,8 @@ use alloc::vec::Vec;
 use nalgebra::{DMatrix, DVector};
 
 use super::assembly::{Tap, read};
-use super::band::{BandCholesky, scaled_add};
+use super::band::scaled_add;
+use super::twisted::BandFactor;
 
 /// A column of A^-1 where it is not zero: A^-1 decays fast away from its row (the Newmark
 /// matrix is dominated by its mass term), and the solve sets its tail below 1e-150 to zero
@@ -25,7 +26,7 @@ struct Column {
 
 impl Column {
     /// A^-1 e_row.
-    fn solve(factor: &BandCholesky, row: usize) -> Self {
+    fn solve(factor: &BandFactor, row: usize) -> Self {
         let n = factor.order();
         let mut e = alloc::vec![0.0; n];
         e[row] = 1.0;
@@ -68,7 +69,7 @@ struct ColumnCache {
 impl ColumnCache {
     /// The columns at `taps`' rows, in their order: kept where cached for this factor, solved
     /// where not.
-    fn at(&mut self, factor: &BandCholesky, generation: usize, taps: &[Tap]) -> &[Column] {
+    fn at(&mut self, factor: &BandFactor, generation: usize, taps: &[Tap]) -> &[Column] {
         if self.generation != generation {
             self.columns.clear();
             self.generation = generation;
@@ -125,7 +126,7 @@ impl Contact {
     /// matrix has the inverse `inv`), with the penalty spring k_s [N/m] when touching.
     pub(crate) fn solve(
         &mut self,
-        factor: &BandCholesky,
+        factor: &BandFactor,
         generation: usize,
         at: &ContactPoint<'_>,
         y: DVector<f64>,

@@ -3,8 +3,8 @@
 //! arms and messenger supports, pre-sag, Rayleigh damping; its static state (the dropper
 //! lengths that give the contact wire its pre-sag); and a moving pantograph on it through a
 //! penalty contact, integrated by Newmark's average acceleration (unconditionally stable, no
-//! numerical damping), with sparse Cholesky factors refreshed only when a dropper goes slack
-//! or taut again.
+//! numerical damping), with a banded factor refreshed only when a dropper goes slack or taut
+//! again.
 //!
 //! Coordinates: x along the track from the first support [m], heights upward [m] with the
 //! contact wire's support height at 0. The dynamics are written for displacements from the
@@ -15,7 +15,9 @@
 //! - [`mesh`]: nodes, degrees of freedom, element matrices, the sparse assembler;
 //! - [`statics`]: the catenary at rest (dropper lengths, tensions) and its elasticity;
 //! - `assembly`: the catenary's stiffness and mass on one pattern, and products over it;
-//! - `factor`: the one linear solver (sparse Cholesky);
+//! - `factor`: the statics' linear solver (sparse Cholesky);
+//! - `band`: a run's matrices as bands, and their product with a vector;
+//! - `twisted`: a run's factor and solve (a twisted L D L^T, two chains at once);
 //! - [`pantograph`]: what runs on the wire (a force, a chain of masses, the paper's active
 //!   pantograph and its firmware);
 //! - `contact`: the penalty contact, solved by Sherman-Morrison;
@@ -31,6 +33,7 @@ mod newmark;
 pub mod pantograph;
 pub mod run;
 pub mod statics;
+mod twisted;
 
 use crate::error::{CoreError, Rule, non_negative, positive};
 

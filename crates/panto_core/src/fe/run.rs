@@ -15,12 +15,13 @@ use nalgebra::DVector;
 
 use super::CatenarySpec;
 use super::assembly::{Bands, DropperEntries, System, Tap, read};
-use super::band::{BandCholesky, SymBand, band_product};
+use super::band::{SymBand, band_product};
 use super::contact::{Contact, ContactPoint, Solved};
 use super::factor::Factor;
 use super::newmark::{Motion, Newmark};
 use super::pantograph::{Firmware, FirmwareRecord, MovingChain, Pantograph};
 use super::statics::{StaticState, static_state};
+use super::twisted::BandFactor;
 use crate::error::{CoreError, Rule, non_negative, positive};
 
 /// Steps between looks at the stop flag.
@@ -250,7 +251,7 @@ struct Effective {
     matrix: SymBand,
     /// Which droppers `matrix` and `factor` leave out.
     factored_slack: Vec<bool>,
-    factor: BandCholesky,
+    factor: BandFactor,
     /// The stiffness's and the mass's shares, 1 + a1 beta and a0 + a1 alpha.
     ck: f64,
     cm: f64,
@@ -273,7 +274,7 @@ impl Effective {
         let (alpha, beta) = rayleigh;
         let (ck, cm) = (1.0 + nm.a1 * beta, nm.a0 + nm.a1 * alpha);
         let taut = SymBand::combined(ck, &bands.stiffness, cm, &bands.mass);
-        let factor = BandCholesky::new(&taut).ok_or_else(not_positive_definite)?;
+        let factor = BandFactor::new(&taut).ok_or_else(not_positive_definite)?;
         Ok(Effective {
             matrix: taut.clone(),
             taut,
@@ -289,7 +290,7 @@ impl Effective {
     /// droppers that changed are set again from the taut matrix, and the factor is redone
     /// from the first row they touch (the rows above it keep their factor).
     fn refresh(&mut self, droppers: &[DropperEntries], slack: &[bool]) -> Result<(), CoreError> {
-        let mut first = usize::MAX;
+        let (mut first, mut last) = (usize::MAX, 0);
         for ((e, &now), was) in droppers.iter().zip(slack).zip(&mut self.factored_slack) {
             if now == *was {
                 continue;
@@ -299,11 +300,11 @@ impl Effective {
             let (taut, matrix) = (&self.taut, &mut self.matrix);
             if let Some(c) = e.contact {
                 matrix.set(c, c, taut.get(c, c) - k);
-                first = first.min(c);
+                (first, last) = (first.min(c), last.max(c + 1));
             }
             if let Some(m) = e.messenger {
                 matrix.set(m, m, taut.get(m, m) - k);
-                first = first.min(m);
+                (first, last) = (first.min(m), last.max(m + 1));
             }
             if let (Some(c), Some(m)) = (e.contact, e.messenger) {
                 matrix.set(c, m, taut.get(c, m) + k);
@@ -312,7 +313,7 @@ impl Effective {
         if first == usize::MAX {
             return Ok(());
         }
-        if !self.factor.refactor_from(&self.matrix, first) {
+        if !self.factor.refactor(&self.matrix, first, last) {
             return Err(not_positive_definite());
         }
         self.generation += 1;

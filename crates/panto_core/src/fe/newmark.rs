@@ -82,18 +82,7 @@ impl Newmark {
         base: &mut [f64],
         q: &mut [f64],
     ) {
-        let c = [
-            self.a0,
-            self.a2,
-            self.a3,
-            self.a1,
-            self.a4,
-            self.a5,
-            rayleigh.0,
-            rayleigh.1,
-            shares.0,
-            1.0 / shares.1,
-        ];
+        let c = self.history_constants(rayleigh, shares);
         history_kernel(&c, m.u.as_slice(), m.v.as_slice(), m.a.as_slice(), base, q);
     }
 

@@ -71,11 +71,14 @@ def test_shipped_design_satisfies_the_lmis_and_matches_a_fresh_solve(
     fresh = solve_paper_design()
     assert fresh.verified and fresh.gamma is not None and paper_design.gamma is not None
     # Clarabel's default tolerances are 1e-8 on the scaled problem; across BLAS builds P moved
-    # in its 7th digit. 1e-5 of the largest entry holds that with a margin and still fails on
-    # any other design (the next weight set differs in its first digit).
+    # in its 7th digit, and on an AMD EPYC with cvxpy 1.9.4 and Clarabel 0.11.1 (2026-12-22)
+    # by 1.6e-6 of its largest entry. K1 comes out of the solve through P's inverse (P's
+    # condition number is 5e5), so it moves more: 3.0e-5 of its largest entry on that machine.
+    # 1e-5 (P) and 1e-4 (K1) hold that with a margin and still fail on any other design (the
+    # next weight set differs in its first digit).
     np.testing.assert_allclose(fresh.P, P, rtol=0.0, atol=1e-5 * np.abs(P).max())
     np.testing.assert_allclose(fresh.K1, paper_design.K1, rtol=0.0,
-                               atol=1e-5 * np.abs(paper_design.K1).max())
+                               atol=1e-4 * np.abs(paper_design.K1).max())
     assert fresh.gamma == pytest.approx(paper_design.gamma, rel=1e-5)
     assert fresh.objective == pytest.approx(paper_design.objective, rel=1e-5)
 

@@ -50,10 +50,10 @@ Agreement, measured: the statics to about 1e-13, the passage's records to a few 
 over max |ref|) and the EN 50318 statistics to about 1e-10 each (a few 1e-9 for the smallest,
 the minimum force); that is the scheme's rounding floor, not a modelling gap: the peer with
 its two solvers (banded Cholesky, SuperLU) differs from itself by as much. The slack-dropper
-count and the loss of contact agree record by record, and so does the number of
-refactorisations. Also checked, not by ``--check``: three_mass, the moving force, set_60m
-(fixed dropper stiffness), alpha/beta damping, a steady arm with stiffness, start and
-record_every, each to a few 1e-10.
+count and the loss of contact agree record by record, and so does the number of slack-set
+changes (the peer refactors at each; pantors corrects its one factor by low rank). Also
+checked, not by ``--check``: three_mass, the moving force, set_60m (fixed dropper stiffness),
+alpha/beta damping, a steady arm with stiffness, start and record_every, each to a few 1e-10.
 
 ``--check`` prints the largest relative difference of the contact-force history (max |dF| over
 max |F|) and of each EN 50318 statistic; ``--time`` runs one EN 50318 passage of ``simple_55m``
@@ -622,7 +622,7 @@ def simulate(cat: dict[str, Any], panto: dict[str, Any], run: dict[str, Any],
         wire_at_contact=np.array(rec["wire_at_contact"]), support_x=support_x,
         support_uplift=np.array(rec["support_uplift"]),
         slack_droppers=np.array(rec["slack"], dtype=np.int64),
-        refactorisations=generation, steps=steps, diverged_at=diverged)
+        slack_changes=generation, steps=steps, diverged_at=diverged)
 
 
 # ------------------------------------------------------------------------------------------
@@ -693,8 +693,8 @@ def check(n_spans: int = 4, distance: float | None = None, speed_kmh: float = 30
     if verbose:
         print(f"{cat.n_spans} spans, {speed_kmh:g} km/h, {run['distance']:g} m, "
               f"{ref.steps} steps; slack droppers at most {ref.slack_droppers.max()} "
-              f"(peer {mine.slack_droppers.max()}), refactorisations {ref.refactorisations} "
-              f"(peer {mine.refactorisations}), records with no contact "
+              f"(peer {mine.slack_droppers.max()}), slack-set changes {ref.slack_changes} "
+              f"(peer {mine.slack_changes}), records with no contact "
               f"{int((ref.contact_force == 0).sum())} (peer "
               f"{int((mine.contact_force == 0).sum())})")
         for key, val in out.items():
@@ -718,8 +718,8 @@ def timing(speed_kmh: float = 300.0, solver: str = "banded") -> None:
     dofs = int(system(spec, statics(spec)).order)
     print(f"simple_55m, {cat.n_spans} spans, {speed_kmh:g} km/h, {run['distance']:g} m, "
           f"element {cat.element_length:g} m ({dofs} unknowns), dt {run['dt']:g} s, "
-          f"{ref.steps} steps, refactorisations {ref.refactorisations} "
-          f"(peer {mine.refactorisations})")
+          f"{ref.steps} steps, slack-set changes {ref.slack_changes} "
+          f"(peer {mine.slack_changes})")
     print(f"  pantors            {t_pantors:8.2f} s")
     print(f"  numpy/scipy peer   {t_peer:8.2f} s ({solver})")
     print(f"  peer / pantors     {t_peer / t_pantors:8.1f}")
@@ -738,6 +738,21 @@ def timing(speed_kmh: float = 300.0, solver: str = "banded") -> None:
 
 
 PANTORS_REPEATS = 3
+#: The pack's passages: the same pantograph pressing with these static forces [N] (a spread a
+#: Monte Carlo over the uplift would draw; chosen: 110-145 N around EN 50318's 120 N).
+PACK_FORCES = tuple(110.0 + 5.0 * i for i in range(8))
+
+
+def pack_passages(panto: Any, run: dict[str, Any]) -> list[tuple[dict[str, Any], dict[str, Any]]]:
+    """PACK_FORCES' passages of `panto` over `run`."""
+    return [({**panto.to_core(), "static_force": f}, run) for f in PACK_FORCES]
+
+
+def time_pack(cat: Any, panto: Any, run: dict[str, Any], lanes: int | None) -> float:
+    """Wall time of the pack of PACK_FORCES' passages in one call [s]."""
+    t = time.perf_counter()
+    fe.simulate_pack(cat, pack_passages(panto, run), lanes=lanes)
+    return time.perf_counter() - t
 
 
 def write_benchmarks(speed_kmh: float = 300.0) -> None:
@@ -764,6 +779,8 @@ def write_benchmarks(speed_kmh: float = 300.0) -> None:
         peers[solver] = (time.perf_counter() - t, mine)
         print(f"{solver}: {peers[solver][0]:.2f} s", flush=True)
     after, _ = pantors_median()
+    packs = {lanes: time_pack(cat, panto, run, lanes) for lanes in (1, None)}
+    print(f"packs: {packs}", flush=True)
     mid = 0.5 * (before + after)
     real = run["distance"] / run["speed"]
     dofs = int(system(spec, statics(spec)).order)
@@ -786,18 +803,28 @@ def write_benchmarks(speed_kmh: float = 300.0) -> None:
         f"One passage of the two-mass EN 50318 pantograph over {cat.n_spans} spans of "
         f"`simple_55m` ({run['distance']:g} m) at {speed_kmh:g} km/h, "
         f"{cat.element_length:g} m elements ({dofs} unknowns), dt = {run['dt']:g} s, "
-        f"{ref.steps} steps, {ref.refactorisations} refactorisations (the peer: "
-        f"{banded.refactorisations}); every step recorded, the Python call included. "
+        f"{ref.steps} steps, {ref.slack_changes} slack-set changes (the peer "
+        f"refactors at each: {banded.slack_changes}); every step recorded, the Python call "
+        "included. "
         f"pantors: median of {PANTORS_REPEATS} passages before the peers and "
         f"{PANTORS_REPEATS} after; each peer once. The peer is the same model in "
         f"numpy/scipy and agrees with pantors to "
         f"{rel(banded.contact_force, ref.contact_force):.1e} on the contact-force history "
         f"and {worst:.1e} on the EN 50318 figures (spans {i + 1}-{j}) in this run.",
         "",
+        f"The pack: the same passage pressing with static forces of "
+        f"{PACK_FORCES[0]:g}-{PACK_FORCES[-1]:g} N, one result each; a passage's bits do not "
+        "depend on its pack (tested).",
+        "",
         "| run | wall time [s] | against pantors |",
         "|---|---|---|",
         f"| pantors, before the peers | {before:.2f} | 1.0 |",
         f"| pantors, after the peers | {after:.2f} | 1.0 |",
+        f"| pantors, {len(PACK_FORCES)} passages in one call, one at a time (lanes=1) | "
+        f"{packs[1]:.2f} | {packs[1] / mid:.1f} |",
+        f"| pantors, {len(PACK_FORCES)} passages in one call, side by side (lanes=None: "
+        f"{fe.pack_width(len(PACK_FORCES))} for this CPU) | {packs[None]:.2f} | "
+        f"{packs[None] / mid:.1f} |",
         *rows,
         f"| real time (distance / speed) | {real:.2f} | {real / mid:.1f} |",
     ])

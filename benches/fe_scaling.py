@@ -38,7 +38,7 @@ def main() -> None:
             times.append(time.perf_counter() - t)
         best = sorted(times)[len(times) // 2]
         dofs = 4 * nodes - 4
-        rows.append(f"| {h:g} | {nodes} | {dofs} | {res.steps} | {res.refactorisations} | "
+        rows.append(f"| {h:g} | {nodes} | {dofs} | {res.steps} | {res.slack_changes} | "
                     f"{best:.2f} | {1e6 * best / res.steps:.0f} | "
                     f"{1e9 * best / (res.steps * dofs):.1f} |")
         print(rows[-1], flush=True)
@@ -55,7 +55,7 @@ def main() -> None:
         "catenary, 10 spans (522.5 m), at 300 km/h, dt = "
         f"{settings['dt']:g} s, every step recorded; the Python call included.",
         "",
-        "| element length [m] | nodes | unknowns | steps | refactorisations | time [s] | "
+        "| element length [m] | nodes | unknowns | steps | slack-set changes | time [s] | "
         "µs per step | ns per unknown-step |",
         "|---|---|---|---|---|---|---|---|",
         *rows,

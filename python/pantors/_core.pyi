@@ -37,6 +37,8 @@ __all__ = [
     "paper_design", "schemas",
     "noise_samples", "CONTACT_FORCE_CUTOFF_HZ", "check_fe_catenary", "fe_static", "fe_elasticity",
     "fe_simulate",
+    "fe_simulate_pack",
+    "fe_pack_width",
     "__version__",
     "RECORDED_VALUES_PER_SAMPLE", "RECORDED_BYTES_PER_SAMPLE", "FIRMWARE_BYTES_PER_SAMPLE",
     "MEASURED_SIGNALS", "RATE_TRACKING_TIME",
@@ -82,6 +84,13 @@ def fe_elasticity(
 def fe_simulate(
     catenary: FeCatenarySpec, pantograph: dict[str, Any], run: FeRunSpec
 ) -> dict[str, Any]: ...
+def fe_pack_width(count: int) -> int: ...
+def fe_simulate_pack(
+    catenary: FeCatenarySpec,
+    passages: list[tuple[dict[str, Any], FeRunSpec]],
+    lanes: int | None = None,
+    workers: int = 0,
+) -> list[dict[str, Any]]: ...
 def simulate_batch(specs: list[ScenarioSpec], workers: int) -> list[SimResultSpec]: ...
 def batch_metrics(
     specs: list[ScenarioSpec],

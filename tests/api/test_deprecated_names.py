@@ -37,7 +37,7 @@ def test_a_trace_thins_by_thin_and_still_takes_every_and_u_applied(tmp_path) -> 
 
 def test_an_fe_run_result_answers_to_applied() -> None:
     res = fe.RunResult(*(np.zeros(2),) * 6, support_uplift=np.zeros((2, 1)),
-                       slack_droppers=np.zeros(2, dtype=np.int64), refactorisations=0,
+                       slack_droppers=np.zeros(2, dtype=np.int64), slack_changes=0,
                        steps=2, delivered=np.ones(2))
     with pytest.warns(DeprecationWarning, match="use RunResult.delivered"):
         assert res.applied is res.delivered

@@ -155,3 +155,23 @@ def test_a_sampled_firmware_runs_on_the_fe_catenary() -> None:
     assert slow.controller_states is not None and np.any(slow.controller_states != 0.0)
     with pytest.raises(InputError, match="sampling.period"):
         fe.simulate_scenario(_short(), sc.replace(sampling=Sampling(3e-4)), run)
+
+
+def test_a_pack_runs_each_passage_as_it_runs_alone() -> None:
+    active = fe.scenario_pantograph(Scenario.paper())
+    passive = fe.pantograph("en50318_2002")
+    passages = [(active, _run(20.0)), (passive, _run(30.0, speed=90.0)), (passive, _run(20.0))]
+    pack = fe.simulate_pack(_short(), passages, lanes=2)
+    assert len(pack) == 3
+    for (pantograph, run), res in zip(passages, pack, strict=True):
+        alone = fe.simulate(_short(), pantograph, run)
+        np.testing.assert_array_equal(res.contact_force, alone.contact_force)
+        np.testing.assert_array_equal(res.support_uplift, alone.support_uplift)
+        assert res.slack_changes == alone.slack_changes
+    assert pack[0].command is not None and pack[1].command is None
+    with pytest.raises(InputError, match=r"passages\[1\]\.run\.dt"):
+        fe.simulate_pack(_short(), [passages[0], (passive, {**_run(20.0), "dt": 1e-4})])
+    with pytest.raises(InputError, match="lanes"):
+        fe.simulate_pack(_short(), passages[:1], lanes=3)
+    with pytest.raises(InputError, match=r"passages\[0\]"):
+        fe.simulate_pack(_short(), [(passive,)])  # type: ignore[list-item]

@@ -195,7 +195,7 @@ class FakeCore:
         force = panto["static_force"] + 10.0 * np.sin(2 * np.pi * x / cat["span_length"])
         return {"time": t, "position": x, "contact_force": force, "head": 0 * t,
                 "wire_at_contact": 0 * t, "support_x": sx, "support_uplift": uplift,
-                "slack_droppers": np.zeros(t.size, dtype=np.int64), "refactorisations": 0,
+                "slack_droppers": np.zeros(t.size, dtype=np.int64), "slack_changes": 0,
                 "steps": t.size - 1}
 
 
@@ -268,7 +268,7 @@ def _passage(position: Any, force: Any, dt: float, support_x: Any,
                      contact_force=np.asarray(force, dtype=np.float64), head=np.zeros(n),
                      wire_at_contact=np.zeros(n), support_x=sx,
                      support_uplift=np.zeros((n, sx.size)) if uplift is None else uplift,
-                     slack_droppers=np.zeros(n, dtype=np.int64), refactorisations=0,
+                     slack_droppers=np.zeros(n, dtype=np.int64), slack_changes=0,
                      steps=n - 1)
 
 

@@ -247,6 +247,37 @@ fn fe_passage(c: &mut Criterion) {
         b.iter(|| simulate_fe(black_box(&catenary), &pantograph, &run, &stop).expect("runs"))
     });
     g.finish();
+    // Eight passages of that pantograph pressing with 110-145 N, in one call on one worker: one
+    // at a time (lanes 1) and side by side in each width; the throughput counts passage-steps.
+    let mut g = c.benchmark_group("fe_pack");
+    g.sample_size(10);
+    let pantographs: Vec<Pantograph> = (0..8)
+        .map(|i| match &pantograph {
+            Pantograph::Lumped {
+                masses,
+                stiffness,
+                damping,
+                ..
+            } => Pantograph::Lumped {
+                masses: masses.clone(),
+                stiffness: stiffness.clone(),
+                damping: damping.clone(),
+                static_force: 110.0 + 5.0 * i as f64,
+            },
+            other => other.clone(),
+        })
+        .collect();
+    let pack: Vec<(&Pantograph, &FeRun)> = pantographs.iter().map(|p| (p, &run)).collect();
+    g.throughput(Throughput::Elements(steps * pack.len() as u64));
+    for lanes in panto_core::fe::PACK_WIDTHS {
+        g.bench_function(format!("8_passages_lanes_{lanes}"), |b| {
+            b.iter(|| {
+                panto_core::fe::simulate_fe_pack(black_box(&catenary), &pack, Some(lanes), 1, &stop)
+                    .expect("runs")
+            })
+        });
+    }
+    g.finish();
 }
 
 criterion_group!(benches, step, lane_width, batch, sampled, fe_passage);

@@ -96,7 +96,7 @@ pub fn batch_metrics_width_until(
     out
 }
 
-fn in_pool<T: Send>(workers: usize, work: impl FnOnce() -> T + Send) -> T {
+pub(crate) fn in_pool<T: Send>(workers: usize, work: impl FnOnce() -> T + Send) -> T {
     match rayon::ThreadPoolBuilder::new().num_threads(workers).build() {
         Ok(pool) => pool.install(work),
         // No threads to be had: run in this thread, same results.

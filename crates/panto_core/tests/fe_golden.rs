@@ -10,7 +10,10 @@ mod common;
 
 use std::sync::atomic::AtomicBool;
 
-use panto_core::fe::{ActivePantograph, CatenarySpec, FeResult, FeRun, Pantograph, simulate_fe};
+use panto_core::fe::{
+    ActivePantograph, CatenarySpec, FeResult, FeRun, PACK_WIDTHS, Pantograph, simulate_fe,
+    simulate_fe_pack,
+};
 use panto_core::{
     Actuator, BiasProfile, ControllerSpec, FaultProfile, Interp, Noise, PI, PantographParams,
     Piecewise, Sinusoid,
@@ -61,7 +64,7 @@ fn channels(r: &FeResult) -> Vec<(&'static str, u64)> {
             "counts",
             channel_hash(
                 [
-                    r.refactorisations as u64,
+                    r.slack_changes as u64,
                     r.steps as u64,
                     r.diverged_at.map_or(u64::MAX, f64::to_bits),
                 ]
@@ -182,20 +185,21 @@ fn cases() -> Vec<(&'static str, Pantograph, FeRun)> {
             active(ControllerSpec::PI(PI::new(0.5, 5.0, 100.0).unwrap())),
             passage(true),
         ),
-        // A hard push at speed: droppers near the head go slack (and the factor is refreshed).
+        // A hard push at speed: droppers near the head go slack (a low-rank correction).
         ("slack droppers", two_mass(400.0), passage(true)),
     ]
 }
 
-/// Hashes recorded from the band solver (issue 20). It moved every bit (a new order of
-/// rounding); what it moved is pinned by [`BEFORE_BAND`]: no figure by more than 1e-9.
+/// Hashes recorded from the band solver with slack droppers as low-rank corrections of one
+/// all-taut factor (issue 20). Each of those changes moved every bit (a new order of rounding);
+/// what they moved is pinned by [`BEFORE_BAND`]: no figure by more than 1e-9.
 const GOLDEN: [(&str, u64); 6] = [
-    ("moving force", 0xa81b_8b6a_ba6b_a25f),
-    ("two-mass", 0x0864_863d_9991_5245),
-    ("three-mass", 0x1acd_2b92_e6e1_7fd7),
-    ("adaptive FTC", 0x47db_1be8_5c9d_30cd),
-    ("PI", 0xeca2_c426_a700_a0aa),
-    ("slack droppers", 0x9373_ada5_edb6_da04),
+    ("moving force", 0xd5e2_261d_9c86_921b),
+    ("two-mass", 0xd4c4_556c_c41f_9cc9),
+    ("three-mass", 0x6e51_c781_fe31_968a),
+    ("adaptive FTC", 0xdae3_f524_0e56_6dec),
+    ("PI", 0x2e8c_4117_37a5_6f34),
+    ("slack droppers", 0xdfc1_a313_039d_3292),
 ];
 
 #[test]
@@ -210,10 +214,10 @@ fn every_recorded_channel_of_the_golden_passages_is_the_same_bit_for_bit() {
         let h = run_hash(&r);
         if h != golden {
             eprintln!(
-                "{name}: {h:#018x} (golden {golden:#018x}), {} records, {} refactorisations, \
+                "{name}: {h:#018x} (golden {golden:#018x}), {} records, {} slack_changes, \
                  slack at most {}; channels:",
                 r.time.len(),
-                r.refactorisations,
+                r.slack_changes,
                 r.slack_droppers.iter().max().unwrap_or(&0)
             );
             for (c, v) in channels(&r) {
@@ -236,7 +240,7 @@ fn the_golden_passages_exercise_what_they_are_named_for() {
     };
     let slack = run(5);
     assert!(slack.slack_droppers.iter().any(|&s| s >= 5));
-    assert!(slack.refactorisations > 0);
+    assert!(slack.slack_changes > 0);
     // The adaptive FTC's demand falls below the actuator's u_min: it saturates there (the
     // lag approaches 0 N).
     assert!(run(3).delivered.iter().any(|&a| a < 1e-9));
@@ -372,4 +376,83 @@ fn the_band_solver_moves_no_figure_of_the_golden_passages_by_more_than_1e_9() {
             assert!(d < 1e-9, "{name}: figure {k} moved by {d:.1e} ({b} -> {a})");
         }
     }
+}
+
+/// The golden passages in packs: the passages of a pack differ (pantographs, controllers,
+/// speeds, lengths, a moving force); `i`th of the permutation `order`.
+fn pack_cases(order: &[usize]) -> Vec<(Pantograph, FeRun)> {
+    let mut cases: Vec<(Pantograph, FeRun)> = cases().into_iter().map(|(_, p, r)| (p, r)).collect();
+    // A faster, shorter one beside the others: it ends first.
+    let mut short = passage(false);
+    short.speed = 95.0;
+    short.distance = 7.5;
+    cases.push((two_mass(150.0), short));
+    order.iter().map(|&i| cases[i].clone()).collect()
+}
+
+#[test]
+fn a_passage_in_a_pack_is_the_passage_alone_bit_for_bit_whatever_its_mates_lanes_and_workers() {
+    let alone: Vec<u64> = pack_cases(&[0, 1, 2, 3, 4, 5, 6])
+        .iter()
+        .map(|(p, r)| {
+            run_hash(
+                &simulate_fe(&catenary(), p, r, &AtomicBool::new(false))
+                    .unwrap()
+                    .unwrap(),
+            )
+        })
+        .collect();
+    for order in [vec![0, 1, 2, 3, 4, 5, 6], vec![6, 5, 3, 1, 0, 4, 2]] {
+        let cases = pack_cases(&order);
+        let pairs: Vec<(&Pantograph, &FeRun)> = cases.iter().map(|(p, r)| (p, r)).collect();
+        let settings = PACK_WIDTHS
+            .iter()
+            .map(|&w| (Some(w), 1))
+            .chain([(None, 2), (Some(1), 3)]);
+        for (lanes, workers) in settings {
+            let out =
+                simulate_fe_pack(&catenary(), &pairs, lanes, workers, &AtomicBool::new(false))
+                    .unwrap()
+                    .unwrap();
+            for (r, &i) in out.iter().zip(&order) {
+                assert_eq!(
+                    run_hash(r),
+                    alone[i],
+                    "passage {i} in {order:?}, lanes {lanes:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_pack_refuses_what_it_cannot_run_naming_the_passage() {
+    let cases = pack_cases(&[1, 6]);
+    let mut other_dt = cases[1].1;
+    other_dt.dt = 1e-4;
+    let pairs = [(&cases[0].0, &cases[0].1), (&cases[1].0, &other_dt)];
+    let stop = AtomicBool::new(false);
+    let e = simulate_fe_pack(&catenary(), &pairs, None, 1, &stop).unwrap_err();
+    assert_eq!(e.field_path().to_string(), "passages[1].run.dt", "{e}");
+    let mut bad = cases[1].1;
+    bad.speed = -1.0;
+    let e = simulate_fe_pack(
+        &catenary(),
+        &[pairs[0], (&cases[1].0, &bad)],
+        None,
+        1,
+        &stop,
+    )
+    .unwrap_err();
+    assert_eq!(e.field_path().to_string(), "passages[1].run.speed", "{e}");
+    let e = simulate_fe_pack(&catenary(), &pairs[..1], Some(3), 1, &stop).unwrap_err();
+    assert_eq!(e.field_path().to_string(), "lanes", "{e}");
+    let e = simulate_fe_pack(&catenary(), &[], None, 1, &stop).unwrap_err();
+    assert_eq!(e.field_path().to_string(), "passages", "{e}");
+    let raised = AtomicBool::new(true);
+    assert!(
+        simulate_fe_pack(&catenary(), &pairs[..1], None, 2, &raised)
+            .unwrap()
+            .is_none()
+    );
 }

@@ -206,16 +206,76 @@ pub fn fe_simulate<'py>(
     let spec = catenary_from(&as_dict(catenary, "catenary")?)?;
     let panto = pantograph_from(&as_dict(pantograph, "pantograph")?)?;
     let run = run_from(&as_dict(run, "run")?)?;
-    let (out, signal) = run_interruptibly(py, |stop| {
+    let out = interruptible(py, |stop| {
         panto_core::fe::simulate_fe(&spec, &panto, &run, stop)
     })?;
+    result_dict(py, &spec, out)
+}
+
+/// Runs each (pantograph, run) pair of `passages` over the catenary, `lanes` of them side by
+/// side in one solve (1, 2, 4 or 8; None: the core picks for this CPU), each group on one of
+/// `workers` threads (0: one per core); one result dict each, as `fe_simulate`'s. Every run
+/// takes the same dt. Stops on Ctrl-C.
+#[pyfunction]
+#[pyo3(signature = (catenary, passages, lanes=None, workers=0))]
+pub fn fe_simulate_pack<'py>(
+    py: Python<'py>,
+    catenary: &Bound<'py, PyAny>,
+    passages: &Bound<'py, PyAny>,
+    lanes: Option<usize>,
+    workers: usize,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let spec = catenary_from(&as_dict(catenary, "catenary")?)?;
+    let mut specs = Vec::new();
+    for (i, item) in passages.try_iter()?.enumerate() {
+        let (p, r): (Bound<'py, PyAny>, Bound<'py, PyAny>) = item?.extract().map_err(|_| {
+            input_error(
+                py,
+                &format!("passages[{i}]"),
+                passages.clone().unbind(),
+                format!("passages[{i}] must be a (pantograph, run) pair"),
+            )
+        })?;
+        specs.push((
+            pantograph_from(&as_dict(&p, "pantograph")?)?,
+            run_from(&as_dict(&r, "run")?)?,
+        ));
+    }
+    let pairs: Vec<(&Pantograph, &FeRun)> = specs.iter().map(|(p, r)| (p, r)).collect();
+    let out = interruptible(py, |stop| {
+        panto_core::fe::simulate_fe_pack(&spec, &pairs, lanes, workers, stop)
+    })?;
+    out.into_iter().map(|r| result_dict(py, &spec, r)).collect()
+}
+
+/// The lanes `fe_simulate_pack` takes for `count` passages on this CPU when not told.
+#[pyfunction]
+pub fn fe_pack_width(count: usize) -> usize {
+    panto_core::fe::pack_width(count)
+}
+
+/// Runs `f` with the GIL released and a stop flag raised on Ctrl-C: its result, a refusal as
+/// the exception naming the field, or KeyboardInterrupt when it stopped.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    f: impl FnOnce(&std::sync::atomic::AtomicBool) -> Result<Option<T>, panto_core::CoreError> + Send,
+) -> PyResult<T> {
+    let (out, signal) = run_interruptibly(py, f)?;
     if let Some(e) = signal {
         return Err(e);
     }
-    let out = match out.map_err(|e| core_err(py, e))? {
-        Some(out) => out,
-        None => return Err(PyKeyboardInterrupt::new_err("simulation stopped")),
-    };
+    match out.map_err(|e| core_err(py, e))? {
+        Some(out) => Ok(out),
+        None => Err(PyKeyboardInterrupt::new_err("simulation stopped")),
+    }
+}
+
+/// A passage's record as the dict of arrays `fe_simulate` returns.
+fn result_dict<'py>(
+    py: Python<'py>,
+    spec: &CatenarySpec,
+    out: panto_core::fe::FeResult,
+) -> PyResult<Bound<'py, PyDict>> {
     let n = out.time.len();
     let supports = spec.n_spans + 1;
     let d = PyDict::new(py);
@@ -249,7 +309,7 @@ pub fn fe_simulate<'py>(
     d.set_item("slack_droppers", out.slack_droppers.into_pyarray(py))?;
     d.set_item("energy", out.energy.into_pyarray(py))?;
     d.set_item("work", out.work.into_pyarray(py))?;
-    d.set_item("refactorisations", out.refactorisations)?;
+    d.set_item("slack_changes", out.slack_changes)?;
     d.set_item("steps", out.steps)?;
     d.set_item("diverged_at", out.diverged_at)?;
     Ok(d)

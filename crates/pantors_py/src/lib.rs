@@ -112,7 +112,9 @@ mod _core {
     use crate::stepper::{AdaptiveStepper, FirmwareStepper};
 
     #[pymodule_export]
-    use crate::fe::{check_fe_catenary, fe_elasticity, fe_simulate, fe_static};
+    use crate::fe::{
+        check_fe_catenary, fe_elasticity, fe_pack_width, fe_simulate, fe_simulate_pack, fe_static,
+    };
 
     #[pymodule_export]
     use crate::schema::schemas;

@@ -9,7 +9,7 @@ starts with that file.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
 
@@ -95,8 +95,8 @@ class RunResult:
         support_uplift: the contact wire's displacement at each support from its static
             height [m], upward > 0, (N, S).
         slack_droppers: number of slack droppers per record, (N,).
-        refactorisations: how often the system matrix was factorised again (a dropper went
-            slack or taut).
+        slack_changes: steps whose set of slack droppers changed (each a new low-rank
+            correction of the all-taut factor, which is factored once a run).
         steps: time steps taken.
         diverged_at: time of the first step whose state was not finite [s], or None (the
             record stops there).
@@ -123,7 +123,7 @@ class RunResult:
     support_x: Array
     support_uplift: Array
     slack_droppers: NDArray[np.int64]
-    refactorisations: int
+    slack_changes: int
     steps: int
     diverged_at: float | None = None
     command: Array | None = None
@@ -148,12 +148,14 @@ class RunResult:
                   if k in raw and np.isfinite(np.asarray(raw[k], dtype=np.float64)).any()})
         return cls(**f, support_uplift=uplift,
                    slack_droppers=np.asarray(raw["slack_droppers"], dtype=np.int64),
-                   refactorisations=int(raw["refactorisations"]), steps=int(raw["steps"]),
+                   slack_changes=int(raw["slack_changes"]), steps=int(raw["steps"]),
                    diverged_at=None if raw.get("diverged_at") is None
                    else float(raw["diverged_at"]))
 
     #: Deprecated name of the delivered force.
     applied = renamed("delivered")
+    #: Deprecated: the count of slack-set changes, once each a refactorisation.
+    refactorisations = renamed("slack_changes")
 
     def __len__(self) -> int:
         return int(self.time.shape[0])
@@ -280,6 +282,39 @@ def simulate(catenary: Data, pantograph: Data, run: Data) -> RunResult:
         warnings.warn(f"the FE run diverged at t = {res.diverged_at:.6g} s (state not finite); "
                       "the record stops there", DivergenceWarning, stacklevel=2)
     return res
+
+
+def simulate_pack(catenary: Data, passages: Sequence[tuple[Data, Data]], *,
+                  lanes: int | None = None, workers: int = 0) -> list[RunResult]:
+    """Several passages over one catenary at once (``_core.fe_simulate_pack``): each
+    (pantograph, run) pair of `passages` as ``simulate`` runs it, `lanes` of them side by side
+    in one substitution chain of the all-taut factor (1, 2, 4 or 8; None: ``pack_width``),
+    each group of `lanes` on one of `workers` threads (0: one per core). Every run must take
+    the same dt [s]; speeds, starts, distances, pantographs, controllers and seeds may differ.
+    A passage's results do not depend on its pack-mates, on `lanes`, on `workers` or on its
+    place; errors name it as ``passages[i]``."""
+    pairs = []
+    for i, pair in enumerate(passages):
+        if not (isinstance(pair, (tuple, list)) and len(pair) == 2):
+            raise InputError(f"passages[{i}]", pair, f"passages[{i}] must be a (pantograph, "
+                             f"run) pair, got {pair!r}")
+        pairs.append((_spec(pair[0]), _spec(pair[1])))
+    with blaming(catenary):
+        raws = _core_function("fe_simulate_pack")(_spec(catenary), pairs, lanes, workers)
+    results = [RunResult.from_core(raw) for raw in raws]
+    for i, res in enumerate(results):
+        if res.diverged_at is not None:
+            from ..model.simulate import DivergenceWarning
+
+            warnings.warn(f"FE passage {i} diverged at t = {res.diverged_at:.6g} s (state not "
+                          "finite); its record stops there", DivergenceWarning, stacklevel=2)
+    return results
+
+
+def pack_width(count: int) -> int:
+    """The lanes ``simulate_pack`` takes for `count` passages on this CPU when not told (the
+    core's choice: 2 on AVX2, 4 with AVX-512, at most `count`)."""
+    return int(_core_function("fe_pack_width")(count))
 
 
 def scenario_pantograph(scenario: Any) -> dict[str, Any]:

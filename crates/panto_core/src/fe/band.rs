@@ -83,6 +83,7 @@ impl SymBand {
     }
 
     /// Sets entries (i, j) and (j, i) to v; `i` and `j` must lie within the band.
+    #[cfg(test)]
     pub(crate) fn set(&mut self, i: usize, j: usize, v: f64) {
         self.diag[i.abs_diff(j)][i.min(j)] = v;
     }

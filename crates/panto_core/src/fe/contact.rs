@@ -3,86 +3,41 @@
 //! The head presses the wire through a spring k_s at the point the element's shape functions
 //! interpolate. The point moves every step, so instead of refactoring, the contact's rank-one
 //! term k_s n n^T (n = [-N on the wire; +1 on the head]) is solved by the Sherman-Morrison
-//! formula with the columns of A^-1 at the taps' rows, each cached while the factor stays: one
-//! more solve per node passed (an element's far node is the next element's near one).
+//! formula with the columns of the all-taut A0^-1 at the taps' rows, each cached for as long as
+//! the taps keep its row: one more solve per node passed (an element's far node is the next
+//! element's near one). Slack droppers add their low-rank term to A^-1 N (`slack`).
 
 use alloc::vec::Vec;
 
 use nalgebra::{DMatrix, DVector};
 
 use super::assembly::{Tap, read};
-use super::band::scaled_add;
+use super::slack::{Column, Slack};
 use super::twisted::BandFactor;
 
-/// A column of A^-1 where it is not zero: A^-1 decays fast away from its row (the Newmark
-/// matrix is dominated by its mass term), and the solve sets its tail below 1e-150 to zero
-/// (`band`), so the window is a few hundred rows of the thousands.
-struct Column {
-    row: usize,
-    /// The window's first row.
-    start: usize,
-    values: Vec<f64>,
-}
-
-impl Column {
-    /// A^-1 e_row.
-    fn solve(factor: &BandFactor, row: usize) -> Self {
-        let n = factor.order();
-        let mut e = alloc::vec![0.0; n];
-        e[row] = 1.0;
-        let mut col = alloc::vec![0.0; n];
-        factor.solve(&e, &mut col);
-        let start = col.iter().position(|&v| v != 0.0).unwrap_or(row);
-        let end = col.iter().rposition(|&v| v != 0.0).map_or(row, |e| e + 1);
-        Column {
-            row,
-            start,
-            values: col[start..end.max(start)].to_vec(),
-        }
-    }
-
-    /// Entry i.
-    fn at(&self, i: usize) -> f64 {
-        i.checked_sub(self.start)
-            .and_then(|k| self.values.get(k))
-            .copied()
-            .unwrap_or(0.0)
-    }
-
-    /// o += f times the column.
-    fn add_to(&self, o: &mut [f64], f: f64) {
-        scaled_add(
-            &mut o[self.start..self.start + self.values.len()],
-            f,
-            &self.values,
-        );
-    }
-}
-
-/// Columns of A^-1 at the rows the contact taps, and the factor they belong to.
+/// Columns of A0^-1 at the rows the contact taps.
 struct ColumnCache {
-    generation: usize,
-    /// In the taps' order after [`ColumnCache::at`].
+    /// Each column's row, in the taps' order after [`ColumnCache::at`].
+    rows: Vec<usize>,
     columns: Vec<Column>,
 }
 
 impl ColumnCache {
-    /// The columns at `taps`' rows, in their order: kept where cached for this factor, solved
-    /// where not.
-    fn at(&mut self, factor: &BandFactor, generation: usize, taps: &[Tap]) -> &[Column] {
-        if self.generation != generation {
-            self.columns.clear();
-            self.generation = generation;
-        }
-        let fresh = taps.len() != self.columns.len()
-            || taps.iter().zip(&self.columns).any(|(t, c)| t.row != c.row);
+    /// The columns at `taps`' rows, in their order: kept where cached, solved where not.
+    fn at(&mut self, factor: &BandFactor, taps: &[Tap]) -> &[Column] {
+        let fresh =
+            taps.len() != self.rows.len() || taps.iter().zip(&self.rows).any(|(t, &r)| t.row != r);
         if fresh {
-            let mut old = core::mem::take(&mut self.columns);
+            let mut old: Vec<(usize, Column)> = core::mem::take(&mut self.rows)
+                .into_iter()
+                .zip(core::mem::take(&mut self.columns))
+                .collect();
             for t in taps {
-                let column = match old.iter().position(|c| c.row == t.row) {
-                    Some(k) => old.swap_remove(k),
-                    None => Column::solve(factor, t.row),
+                let column = match old.iter().position(|c| c.0 == t.row) {
+                    Some(k) => old.swap_remove(k).1,
+                    None => Column::solve(factor, &[(t.row, 1.0)]),
                 };
+                self.rows.push(t.row);
                 self.columns.push(column);
             }
         }
@@ -116,18 +71,20 @@ impl Contact {
         Contact {
             touching: true,
             cache: ColumnCache {
-                generation: 0,
+                rows: Vec::new(),
                 columns: Vec::new(),
             },
         }
     }
 
-    /// The joint solution from y = A^-1 b (catenary) and yp = Ap^-1 bp (chain, whose Newmark
-    /// matrix has the inverse `inv`), with the penalty spring k_s [N/m] when touching.
+    /// The joint solution from y = A^-1 b (catenary, A = A0 less the `slack` droppers) and
+    /// yp = Ap^-1 bp (chain, whose Newmark matrix has the inverse `inv`), with the penalty
+    /// spring k_s [N/m] when touching.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn solve(
         &mut self,
         factor: &BandFactor,
-        generation: usize,
+        slack: Option<&Slack<'_>>,
         at: &ContactPoint<'_>,
         y: DVector<f64>,
         yp: DVector<f64>,
@@ -143,9 +100,11 @@ impl Contact {
         }
         let taps = at.taps;
         let w_s = at.rest_height;
-        let columns = self.cache.at(factor, generation, taps);
+        let columns = self.cache.at(factor, taps);
         // z = A^-1 (-N) (catenary) and Ap^-1 e_head (chain); n.z from the columns' entries at
-        // the taps, so z itself is never formed.
+        // the taps, so z itself is never formed. With slack droppers A^-1 N = A0^-1 N + W e,
+        // e = G^-1 W^T N, and N^T A^-1 N gains (W^T N) . e.
+        let low_rank = slack.map(|s| (s, s.at_taps(taps)));
         let zp = inv.column(0).clone_owned();
         let nz = taps
             .iter()
@@ -158,6 +117,7 @@ impl Contact {
                 -t.shape * z_t
             })
             .sum::<f64>()
+            + low_rank.as_ref().map_or(0.0, |(_, (wn, e))| wn.dot(e))
             + zp[0];
         let n_dot = |c: &DVector<f64>, p: &DVector<f64>| -read(taps, c) + p[0];
         // q = y' - z k (n.y') / (1 + k n.z) with y' = y + z k w_s; the gap g = n.q - w_s.
@@ -166,6 +126,9 @@ impl Contact {
         let mut qc = y;
         for (t, col) in taps.iter().zip(columns) {
             col.add_to(qc.as_mut_slice(), -shift * t.shape);
+        }
+        if let Some((s, (_, e))) = &low_rank {
+            s.add(qc.as_mut_slice(), e, -shift);
         }
         let qp = &yp + &zp * shift;
         let gap = n_dot(&qc, &qp) - w_s;

@@ -3,8 +3,8 @@
 //! arms and messenger supports, pre-sag, Rayleigh damping; its static state (the dropper
 //! lengths that give the contact wire its pre-sag); and a moving pantograph on it through a
 //! penalty contact, integrated by Newmark's average acceleration (unconditionally stable, no
-//! numerical damping), with a banded factor refreshed only when a dropper goes slack or taut
-//! again.
+//! numerical damping), with one banded factor of the all-taut matrix a run: slack droppers and
+//! the contact are low-rank corrections of it, so passages of one catenary can share it.
 //!
 //! Coordinates: x along the track from the first support [m], heights upward [m] with the
 //! contact wire's support height at 0. The dynamics are written for displacements from the
@@ -17,12 +17,17 @@
 //! - `assembly`: the catenary's stiffness and mass on one pattern, and products over it;
 //! - `factor`: the statics' linear solver (sparse Cholesky);
 //! - `band`: a run's matrices as bands, and their product with a vector;
-//! - `twisted`: a run's factor and solve (a twisted L D L^T, two chains at once);
+//! - `twisted`: a run's factor and solve (a twisted L D L^T, two chains at once, and several
+//!   passages' right-hand sides side by side in SIMD lanes);
+//! - `slack`: slack droppers as a Woodbury correction on cached columns of the factor;
 //! - [`pantograph`]: what runs on the wire (a force, a chain of masses, the paper's active
 //!   pantograph and its firmware);
 //! - `contact`: the penalty contact, solved by Sherman-Morrison;
 //! - `newmark`: the integrator;
-//! - [`run`]: the passage loop ([`simulate_fe`]) on a stepper, recording through a sink.
+//! - `passage`: one passage's state and step (prepare, the shared solve, finish), and what the
+//!   passages over one catenary share;
+//! - [`run`]: the passage loop of one passage ([`simulate_fe`]) or a pack of them
+//!   ([`simulate_fe_pack`]), recording through a sink.
 
 mod assembly;
 mod band;
@@ -31,14 +36,18 @@ mod factor;
 pub mod mesh;
 mod newmark;
 pub mod pantograph;
+mod passage;
 pub mod run;
+mod slack;
 pub mod statics;
 mod twisted;
 
 use crate::error::{CoreError, Rule, non_negative, positive};
 
 pub use pantograph::{ActivePantograph, Pantograph};
-pub use run::{FeResult, FeRun, MAX_FE_STEPS, simulate_fe};
+pub use run::{
+    FeResult, FeRun, MAX_FE_STEPS, PACK_WIDTHS, pack_width, simulate_fe, simulate_fe_pack,
+};
 pub use statics::{StaticState, elasticity, static_state};
 
 crate::schema! {

@@ -202,61 +202,94 @@ impl BandFactor {
 
     /// x = base + A^-1 b; every slice has the factor's order.
     pub(crate) fn solve_plus(&self, b: &[f64], base: &[f64], x: &mut [f64]) {
+        self.solve_lanes::<2>(&[b], &[base], &mut [x], &mut LaneRows::default());
+    }
+
+    /// x_l = base_l + A^-1 b_l for the W / 2 right-hand sides `b`, side by side in W SIMD lanes
+    /// (rhs l in lane 2 l of the top part and lane 2 l + 1 of the bottom part, so that a row's
+    /// coefficients are its pair repeated), so that one chain of rows serves them all. Each
+    /// lane's operations are those of a solve alone, in the same order: its bits do not depend
+    /// on its lane, on W or on the other sides. `rows` is scratch, kept between solves.
+    pub(crate) fn solve_lanes<const W: usize>(
+        &self,
+        b: &[&[f64]],
+        base: &[&[f64]],
+        x: &mut [&mut [f64]],
+        rows: &mut LaneRows,
+    ) where
+        LaneRows: Rows<W>,
+    {
         let (n, p, m) = (self.n, self.p, self.m);
-        assert!(b.len() == n && base.len() == n && x.len() == n);
-        let mut z = alloc::vec![[0.0; 2]; p];
-        // z = D^-1 L^-1 b of each part.
-        forward(&self.inv_d, &self.neg_low, &b[..p], &b[p + m..], &mut z);
+        let sides = W / 2;
+        assert!(b.len() == sides && base.len() == sides && x.len() == sides);
+        assert!(b.iter().chain(base).all(|v| v.len() == n) && x.iter().all(|v| v.len() == n));
+        let z = rows.rows();
+        z.resize(p, [0.0; W]);
+        // z = D^-1 L^-1 b of each part, row r of both parts side by side.
+        forward::<W>(&self.inv_d, &self.neg_low, b, m, z);
         let near = B.min(p);
-        // The interface: S x_I = b_I - sum over the parts of W^T z at the rows next to it.
-        let mut c = [0.0; M];
-        c[..m].copy_from_slice(&b[p..p + m]);
-        for lane in 0..2 {
-            for i in 0..near {
-                let zi = z[p - near + i][lane];
-                for (k, ck) in c.iter_mut().enumerate().take(m) {
-                    let col = if lane == 0 { k } else { m - 1 - k };
-                    *ck -= self.w[lane][i][col] * zi;
+        for l in 0..sides {
+            // The interface: S x_I = b_I - sum over the parts of W^T z at the rows next to it.
+            let lanes = [2 * l, 2 * l + 1];
+            let mut c = [0.0; M];
+            c[..m].copy_from_slice(&b[l][p..p + m]);
+            for part in 0..2 {
+                for i in 0..near {
+                    let zi = z[p - near + i][lanes[part]];
+                    for (k, ck) in c.iter_mut().enumerate().take(m) {
+                        let col = if part == 0 { k } else { m - 1 - k };
+                        *ck -= self.w[part][i][col] * zi;
+                    }
                 }
             }
-        }
-        let mut xi = [0.0; M];
-        for (r, v) in xi.iter_mut().enumerate().take(m) {
-            *v = (0..m).fold(0.0, |s, k| self.s_inv[r][k].mul_add(c[k], s));
-        }
-        // The rows next to the interface: z -= D^-1 W x_I.
-        for lane in 0..2 {
-            for i in 0..near {
-                let r = p - near + i;
-                let mut wx = 0.0;
-                for k in 0..m {
-                    let col = if lane == 0 { k } else { m - 1 - k };
-                    wx = self.w[lane][i][col].mul_add(xi[k], wx);
+            let mut xi = [0.0; M];
+            for (r, v) in xi.iter_mut().enumerate().take(m) {
+                *v = (0..m).fold(0.0, |s, k| self.s_inv[r][k].mul_add(c[k], s));
+            }
+            // The rows next to the interface: z -= D^-1 W x_I.
+            for part in 0..2 {
+                for i in 0..near {
+                    let r = p - near + i;
+                    let mut wx = 0.0;
+                    for k in 0..m {
+                        let col = if part == 0 { k } else { m - 1 - k };
+                        wx = self.w[part][i][col].mul_add(xi[k], wx);
+                    }
+                    z[r][lanes[part]] -= wx * self.inv_d[r][part];
                 }
-                z[r][lane] -= wx * self.inv_d[r][lane];
+            }
+            for ((v, &bm), &x) in x[l][p..p + m].iter_mut().zip(&base[l][p..p + m]).zip(&xi) {
+                *v = x + bm;
             }
         }
-        backward(&self.neg_low, &mut z);
-        let (top, rest) = x.split_at_mut(p);
-        let (mid, bottom) = rest.split_at_mut(m);
-        let (base_top, rest) = base.split_at(p);
-        let (base_mid, base_bottom) = rest.split_at(m);
-        for ((t, &bt), zi) in top.iter_mut().zip(base_top).zip(&z) {
-            *t = zi[0] + bt;
-        }
-        for ((u, &bb), zi) in bottom
-            .iter_mut()
-            .rev()
-            .zip(base_bottom.iter().rev())
-            .zip(&z)
-        {
-            *u = zi[1] + bb;
-        }
-        for ((v, &bm), &x) in mid.iter_mut().zip(base_mid).zip(&xi) {
-            *v = x + bm;
-        }
+        backward::<W>(&self.neg_low, z, base, x, m);
     }
 }
+
+/// Scratch rows of W lanes for [`BandFactor::solve_lanes`], one store per width.
+#[derive(Default)]
+pub(crate) struct LaneRows {
+    w2: Vec<[f64; 2]>,
+    w4: Vec<[f64; 4]>,
+    w8: Vec<[f64; 8]>,
+    w16: Vec<[f64; 16]>,
+}
+
+/// The rows of one width.
+pub(crate) trait Rows<const W: usize> {
+    fn rows(&mut self) -> &mut Vec<[f64; W]>;
+}
+
+macro_rules! rows_of_width {
+    ($($w:literal => $field:ident),*) => {$(
+        impl Rows<$w> for LaneRows {
+            fn rows(&mut self) -> &mut Vec<[f64; $w]> {
+                &mut self.$field
+            }
+        }
+    )*};
+}
+rows_of_width!(2 => w2, 4 => w4, 8 => w8, 16 => w16);
 
 /// The inverse of the m x m symmetric positive definite `s`, by Gauss-Jordan without
 /// pivoting; None if a pivot is not positive.
@@ -286,33 +319,40 @@ fn invert(s: &[[f64; M]; M], m: usize) -> Option<[[f64; M]; M]> {
     Some(inv)
 }
 
-/// Both parts' z = D^-1 L^-1 b into `z` (row r of each part a pair): the top's rows in order,
-/// the bottom's from its far end (the natural order reversed).
+/// Both parts' z = D^-1 L^-1 b into `z` (row r of each part in one row of W lanes, as
+/// [`BandFactor::solve_lanes`] lays them out), `m` the interface's rows; each block of rows is
+/// gathered from `b` just before it is solved, while it is in cache.
 #[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
-fn forward(inv_d: &[Pair], neg_low: &[[Pair; B]], b_top: &[f64], b_bottom: &[f64], z: &mut [Pair]) {
+fn forward<const W: usize>(
+    inv_d: &[Pair],
+    neg_low: &[[Pair; B]],
+    b: &[&[f64]],
+    m: usize,
+    z: &mut [[f64; W]],
+) {
     let p = z.len();
-    let mut win = Window::default();
-    let rhs = b_top.chunks(QUIET_BLOCK).zip(b_bottom.rchunks(QUIET_BLOCK));
-    let rows = z.chunks_mut(QUIET_BLOCK).zip(inv_d.chunks(QUIET_BLOCK));
-    for ((bt, bb), ((zs, ds), ls)) in rhs.zip(rows.zip(neg_low[..p].chunks(QUIET_BLOCK))) {
-        win.settle([bt.iter().all(|&v| v == 0.0), bb.iter().all(|&v| v == 0.0)]);
+    let mut win = Window::<W>::default();
+    for start in (0..p).step_by(QUIET_BLOCK) {
+        let end = (start + QUIET_BLOCK).min(p);
+        let (zs, ds, ls) = (&mut z[start..end], &inv_d[start..end], &neg_low[start..end]);
+        win.settle(&gather(b, 2 * p + m, start, zs));
         if zs.len() == QUIET_BLOCK {
             // Five rows at a time, each row's window named anew: no value moves between rows.
             for g in 0..QUIET_BLOCK / B {
                 let r = g * B;
-                let start: [Pair; B] =
-                    core::array::from_fn(|k| [bt[r + k], bb[bb.len() - 1 - r - k]]);
                 let l = &ls[r..r + B];
                 let Window { w0, w1, w2, w3, w4 } = win;
-                let v0 = dot(&l[0], &start[0], [&w0, &w1, &w2, &w3, &w4]);
-                let v1 = dot(&l[1], &start[1], [&v0, &w0, &w1, &w2, &w3]);
-                let v2 = dot(&l[2], &start[2], [&v1, &v0, &w0, &w1, &w2]);
-                let v3 = dot(&l[3], &start[3], [&v2, &v1, &v0, &w0, &w1]);
-                let v4 = dot(&l[4], &start[4], [&v3, &v2, &v1, &v0, &w0]);
-                for (k, v) in [v0, v1, v2, v3, v4].iter().enumerate() {
-                    let di = ds[r + k];
-                    zs[r + k] = [v[0] * di[0], v[1] * di[1]];
-                }
+                let v0 = dot(&l[0], &zs[r], [w0, w1, w2, w3, w4]);
+                let v1 = dot(&l[1], &zs[r + 1], [v0, w0, w1, w2, w3]);
+                let v2 = dot(&l[2], &zs[r + 2], [v1, v0, w0, w1, w2]);
+                let v3 = dot(&l[3], &zs[r + 3], [v2, v1, v0, w0, w1]);
+                let v4 = dot(&l[4], &zs[r + 4], [v3, v2, v1, v0, w0]);
+                // Stored one by one: an array of the five rows would sit in memory.
+                zs[r] = scaled(&v0, &ds[r]);
+                zs[r + 1] = scaled(&v1, &ds[r + 1]);
+                zs[r + 2] = scaled(&v2, &ds[r + 2]);
+                zs[r + 3] = scaled(&v3, &ds[r + 3]);
+                zs[r + 4] = scaled(&v4, &ds[r + 4]);
                 win = Window {
                     w0: v4,
                     w1: v3,
@@ -323,38 +363,110 @@ fn forward(inv_d: &[Pair], neg_low: &[[Pair; B]], b_top: &[f64], b_bottom: &[f64
             }
             continue;
         }
-        let each = bt.iter().zip(bb.iter().rev());
-        for (((&t, &u), zi), (di, l)) in each.zip(zs.iter_mut()).zip(ds.iter().zip(ls)) {
-            let y = win.next(l, &[t, u]);
-            *zi = [y[0] * di[0], y[1] * di[1]];
+        for (zi, (di, l)) in zs.iter_mut().zip(ds.iter().zip(ls)) {
+            let y = win.next(l, zi);
+            *zi = scaled(&y, di);
         }
     }
 }
 
-/// Both parts' back substitution, in place in `z`, from the rows next to the interface out.
+/// Rows [start, start + zs.len()) of each part from the right-hand sides `b` of order `n` into
+/// `zs`: the top's rows in order, the bottom's from its far end (the natural order reversed).
+/// Which lanes are all zero there.
+#[inline(always)]
+fn gather<const W: usize>(b: &[&[f64]], n: usize, start: usize, zs: &mut [[f64; W]]) -> [bool; W] {
+    let end = start + zs.len();
+    let mut zero = [true; W];
+    for (l, b) in b.iter().enumerate() {
+        let (top, bottom) = (&b[start..end], &b[n - end..n - start]);
+        for (zr, &v) in zs.iter_mut().zip(top) {
+            zr[2 * l] = v;
+        }
+        for (zr, &v) in zs.iter_mut().zip(bottom.iter().rev()) {
+            zr[2 * l + 1] = v;
+        }
+        zero[2 * l] = top.iter().all(|&v| v == 0.0);
+        zero[2 * l + 1] = bottom.iter().all(|&v| v == 0.0);
+    }
+    zero
+}
+
+/// x_l = base_l + the solution in rows [start, start + zs.len()) of each part of `zs`, for
+/// order `n` ([`gather`]'s layout).
+#[inline(always)]
+fn scatter<const W: usize>(
+    zs: &[[f64; W]],
+    n: usize,
+    start: usize,
+    base: &[&[f64]],
+    x: &mut [&mut [f64]],
+) {
+    let end = start + zs.len();
+    for (l, (base, x)) in base.iter().zip(x.iter_mut()).enumerate() {
+        for ((t, &bt), zr) in x[start..end].iter_mut().zip(&base[start..end]).zip(zs) {
+            *t = zr[2 * l] + bt;
+        }
+        let (lo, hi) = (n - end, n - start);
+        let bottom = x[lo..hi].iter_mut().rev().zip(base[lo..hi].iter().rev());
+        for ((u, &bb), zr) in bottom.zip(zs) {
+            *u = zr[2 * l + 1] + bb;
+        }
+    }
+}
+
+/// Which lanes of `rows` are all zero.
+#[inline(always)]
+fn zero_lanes<const W: usize>(rows: &[[f64; W]]) -> [bool; W] {
+    let mut any = [0.0f64; W];
+    for row in rows {
+        for j in 0..W {
+            any[j] = any[j].max(row[j].abs());
+        }
+    }
+    any.map(|a| a == 0.0)
+}
+
+/// v times each part's d, lane by lane.
+#[inline(always)]
+fn scaled<const W: usize>(v: &[f64; W], d: &Pair) -> [f64; W] {
+    let mut out = *v;
+    for j in 0..W {
+        out[j] *= d[j % 2];
+    }
+    out
+}
+
+/// Both parts' back substitution, in place in `z`, from the rows next to the interface out;
+/// each block done goes out to `x` (plus `base`) while it is in cache, `m` the interface's
+/// rows.
 #[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
-fn backward(neg_low: &[[Pair; B]], z: &mut [Pair]) {
+fn backward<const W: usize>(
+    neg_low: &[[Pair; B]],
+    z: &mut [[f64; W]],
+    base: &[&[f64]],
+    x: &mut [&mut [f64]],
+    m: usize,
+) {
     let p = z.len();
-    let mut win = Window::default();
+    let n = 2 * p + m;
+    let mut win = Window::<W>::default();
     for start in (0..p).step_by(QUIET_BLOCK).rev() {
         let end = (start + QUIET_BLOCK).min(p);
         let zs = &mut z[start..end];
-        win.settle([
-            zs.iter().all(|v| v[0] == 0.0),
-            zs.iter().all(|v| v[1] == 0.0),
-        ]);
+        win.settle(&zero_lanes(zs));
         // Column r of L below the diagonal, from the next B rows (zeros past the end).
         let col = |r: usize| -> [Pair; B] { core::array::from_fn(|k| neg_low[r + k + 1][k]) };
         if zs.len() == QUIET_BLOCK {
             for g in (0..QUIET_BLOCK / B).rev() {
                 let r = g * B;
                 let Window { w0, w1, w2, w3, w4 } = win;
-                let v4 = dot(&col(start + r + 4), &zs[r + 4], [&w0, &w1, &w2, &w3, &w4]);
-                let v3 = dot(&col(start + r + 3), &zs[r + 3], [&v4, &w0, &w1, &w2, &w3]);
-                let v2 = dot(&col(start + r + 2), &zs[r + 2], [&v3, &v4, &w0, &w1, &w2]);
-                let v1 = dot(&col(start + r + 1), &zs[r + 1], [&v2, &v3, &v4, &w0, &w1]);
-                let v0 = dot(&col(start + r), &zs[r], [&v1, &v2, &v3, &v4, &w0]);
-                zs[r..r + B].copy_from_slice(&[v0, v1, v2, v3, v4]);
+                let v4 = dot(&col(start + r + 4), &zs[r + 4], [w0, w1, w2, w3, w4]);
+                let v3 = dot(&col(start + r + 3), &zs[r + 3], [v4, w0, w1, w2, w3]);
+                let v2 = dot(&col(start + r + 2), &zs[r + 2], [v3, v4, w0, w1, w2]);
+                let v1 = dot(&col(start + r + 1), &zs[r + 1], [v2, v3, v4, w0, w1]);
+                let v0 = dot(&col(start + r), &zs[r], [v1, v2, v3, v4, w0]);
+                (zs[r], zs[r + 1], zs[r + 2]) = (v0, v1, v2);
+                (zs[r + 3], zs[r + 4]) = (v3, v4);
                 win = Window {
                     w0: v0,
                     w1: v1,
@@ -363,45 +475,59 @@ fn backward(neg_low: &[[Pair; B]], z: &mut [Pair]) {
                     w4: v4,
                 };
             }
-            continue;
+        } else {
+            for (k, zi) in zs.iter_mut().enumerate().rev() {
+                *zi = win.next(&col(start + k), zi);
+            }
         }
-        for (k, zi) in zs.iter_mut().enumerate().rev() {
-            *zi = win.next(&col(start + k), zi);
+        scatter(zs, n, start, base, x);
+    }
+}
+
+/// start + c . w, lane by lane (lane j takes its part's coefficients); only c[0] w[0], the
+/// nearest row's, waits on the row before.
+#[inline(always)]
+fn dot<const W: usize>(c: &[Pair; B], start: &[f64; W], w: [[f64; W]; B]) -> [f64; W] {
+    let mut s = *start;
+    for k in (0..B).rev() {
+        for j in 0..W {
+            let ck = c[k][j % 2];
+            s[j] = ck.mul_add(w[k][j], s[j]);
+        }
+    }
+    s
+}
+
+/// The last B rows a substitution solved, nearest first, W lanes: named, not an array, so
+/// that a row's shift is register renaming (an array is shifted through shuffles, which land
+/// on the chain).
+#[derive(Clone, Copy)]
+struct Window<const W: usize> {
+    w0: [f64; W],
+    w1: [f64; W],
+    w2: [f64; W],
+    w3: [f64; W],
+    w4: [f64; W],
+}
+
+impl<const W: usize> Default for Window<W> {
+    fn default() -> Self {
+        Window {
+            w0: [0.0; W],
+            w1: [0.0; W],
+            w2: [0.0; W],
+            w3: [0.0; W],
+            w4: [0.0; W],
         }
     }
 }
 
-/// start + c . w, lane by lane; only c[0] w[0], the nearest row's, waits on the row before.
-#[inline(always)]
-fn dot(c: &[Pair; B], start: &Pair, w: [&Pair; B]) -> Pair {
-    let lane = |j: usize| {
-        let s = c[4][j].mul_add(w[4][j], start[j]);
-        let s = c[3][j].mul_add(w[3][j], s);
-        let s = c[2][j].mul_add(w[2][j], s);
-        let s = c[1][j].mul_add(w[1][j], s);
-        c[0][j].mul_add(w[0][j], s)
-    };
-    [lane(0), lane(1)]
-}
-
-/// The last B rows a substitution solved, nearest first, a lane a part: named, not an array,
-/// so that a row's shift is register renaming (an array is shifted through shuffles, which
-/// land on the chain).
-#[derive(Default, Clone, Copy)]
-struct Window {
-    w0: Pair,
-    w1: Pair,
-    w2: Pair,
-    w3: Pair,
-    w4: Pair,
-}
-
-impl Window {
+impl<const W: usize> Window<W> {
     /// start + c . window, lane by lane (only c[0] w0, the nearest, waits on the row before),
     /// shifted in.
     #[inline(always)]
-    fn next(&mut self, c: &[Pair; B], start: &Pair) -> Pair {
-        let v = dot(c, start, [&self.w0, &self.w1, &self.w2, &self.w3, &self.w4]);
+    fn next(&mut self, c: &[Pair; B], start: &[f64; W]) -> [f64; W] {
+        let v = dot(c, start, [self.w0, self.w1, self.w2, self.w3, self.w4]);
         (self.w4, self.w3, self.w2, self.w1, self.w0) = (self.w3, self.w2, self.w1, self.w0, v);
         v
     }
@@ -409,7 +535,7 @@ impl Window {
     /// Starts a lane from zero where its right-hand side block is `zero` and its window is
     /// below [`QUIET`] (see there).
     #[inline(always)]
-    fn settle(&mut self, zero: [bool; 2]) {
+    fn settle(&mut self, zero: &[bool; W]) {
         for (lane, &z) in zero.iter().enumerate() {
             let quiet = [self.w0, self.w1, self.w2, self.w3, self.w4]
                 .iter()
@@ -452,6 +578,49 @@ mod tests {
                 "n = {n}: residual {}",
                 res.amax()
             );
+        }
+    }
+
+    #[test]
+    fn each_lane_of_a_solve_in_lanes_is_the_solve_alone_bit_for_bit() {
+        fn lanes<const W: usize>(f: &BandFactor, b: &[Vec<f64>], base: &[f64]) -> Vec<Vec<f64>>
+        where
+            LaneRows: Rows<W>,
+        {
+            let n = base.len();
+            let mut out: Vec<Vec<f64>> = (0..W / 2).map(|_| alloc::vec![0.0; n]).collect();
+            let bs: Vec<&[f64]> = b.iter().map(|v| v.as_slice()).collect();
+            let bases: Vec<&[f64]> = (0..W / 2).map(|_| base).collect();
+            let mut xs: Vec<&mut [f64]> = out.iter_mut().map(|v| v.as_mut_slice()).collect();
+            f.solve_lanes::<W>(&bs, &bases, &mut xs, &mut LaneRows::default());
+            out
+        }
+        for n in [3, 11, 12, 61, 600] {
+            let f = BandFactor::new(&SymBand::from_csc(&banded(n)).unwrap()).unwrap();
+            let base: Vec<f64> = (0..n).map(|i| 0.1 * (i as f64).cos()).collect();
+            // Eight sides, some zero over long stretches (the quiet lanes).
+            let b: Vec<Vec<f64>> = (0..8)
+                .map(|l| {
+                    (0..n)
+                        .map(|i| match l % 3 {
+                            0 => ((i * (l + 1)) as f64 * 0.37).sin(),
+                            1 if i > n / 2 => 0.0,
+                            _ => 1e-3 * (i as f64 - l as f64),
+                        })
+                        .collect()
+                })
+                .collect();
+            let alone: Vec<Vec<f64>> = b
+                .iter()
+                .map(|bl| {
+                    let mut x = alloc::vec![0.0; n];
+                    f.solve_plus(bl, &base, &mut x);
+                    x
+                })
+                .collect();
+            assert_eq!(lanes::<4>(&f, &b[2..4], &base), alone[2..4], "n = {n}");
+            assert_eq!(lanes::<8>(&f, &b[4..8], &base), alone[4..8], "n = {n}");
+            assert_eq!(lanes::<16>(&f, &b, &base), alone, "n = {n}");
         }
     }
 

@@ -1,0 +1,448 @@
+//! One passage over a catenary ([`Passage`]), and what the passages of a pack share
+//! ([`Catenary`]: the catenary at rest, its matrices and the one factor of its all-taut
+//! Newmark matrix).
+//!
+//! A step is cut in three so that passages can share the step's solve: [`Passage::prepare`]
+//! forms the right-hand side, the pack solves every passage's at once with the all-taut factor
+//! (`run`), and [`Passage::finish`] adds the slack droppers (`slack`) and the contact
+//! (`contact`) as low-rank corrections, settles the active sets and advances the state.
+
+use alloc::boxed::Box;
+use alloc::vec::Vec;
+
+use nalgebra::DVector;
+
+use super::CatenarySpec;
+use super::assembly::{Bands, System, Tap, read};
+use super::band::{SymBand, band_product};
+use super::contact::{Contact, ContactPoint, Solved};
+use super::factor::Factor;
+use super::newmark::{Motion, Newmark};
+use super::pantograph::{Firmware, MovingChain, Pantograph};
+use super::run::{Energy, FeRun, FeSample, FirmwareSample, Stepped};
+use super::slack::{DropperColumns, Slack};
+use super::statics::{StaticState, static_state};
+use super::twisted::BandFactor;
+use crate::error::{CoreError, Rule};
+
+/// Most active-set passes (droppers, contact) within one step.
+const MAX_PASSES: usize = 12;
+
+/// A matrix that lost positive definiteness (a NaN, or a slack set that frees a wire).
+fn not_positive_definite() -> CoreError {
+    CoreError::new("catenary", f64::NAN, Rule::PositiveDefinite)
+}
+
+/// What the passages over one catenary at one step share.
+pub(crate) struct Catenary {
+    pub(crate) st: StaticState,
+    pub(crate) sys: System,
+    bands: Bands,
+    pub(crate) nm: Newmark,
+    /// Rayleigh's alpha [1/s] and beta [s].
+    rayleigh: (f64, f64),
+    /// The stiffness's and the mass's shares of the Newmark matrix, 1 + a1 beta and
+    /// a0 + a1 alpha.
+    shares: (f64, f64),
+    /// A0 = ck K + cm M with every dropper taut, factored once for the run.
+    pub(crate) factor: BandFactor,
+    /// The stiffness's factor, for each passage's start at rest.
+    statics: Factor,
+    /// Reduced index of the contact wire's height at each support (None: an anchor).
+    pub(crate) supports: Vec<Option<usize>>,
+}
+
+impl Catenary {
+    /// `spec` at rest, for steps of `dt` [s] (checked by the runs).
+    pub(crate) fn new(spec: &CatenarySpec, dt: f64) -> Result<Self, CoreError> {
+        let st = static_state(spec)?;
+        let sys = System::new(spec, &st.mesh, &st.dropper_length, &st.dropper_stiffness);
+        let nm = Newmark::new(dt);
+        let (alpha, beta) = spec.damping.coefficients();
+        let bands = Bands::of(&sys)?;
+        let shares = (1.0 + nm.a1 * beta, nm.a0 + nm.a1 * alpha);
+        let taut = SymBand::combined(shares.0, &bands.stiffness, shares.1, &bands.mass);
+        let factor = BandFactor::new(&taut).ok_or_else(not_positive_definite)?;
+        let statics = Factor::new(&sys.stiffness).ok_or_else(not_positive_definite)?;
+        Ok(Catenary {
+            supports: sys.support_rows(&st.mesh),
+            st,
+            sys,
+            bands,
+            nm,
+            rayleigh: (alpha, beta),
+            shares,
+            factor,
+            statics,
+        })
+    }
+
+    pub(crate) fn order(&self) -> usize {
+        self.sys.order()
+    }
+}
+
+/// What runs on the wire in a run.
+enum Rider<'a> {
+    /// A constant upward force [N].
+    Force(f64),
+    /// A chain of masses (boxed: large beside a force).
+    Chain(Box<ChainRider<'a>>),
+}
+
+/// A chain of masses, and the firmware of an active pantograph.
+struct ChainRider<'a> {
+    chain: MovingChain,
+    firmware: Option<Firmware<'a>>,
+}
+
+/// The work done on the catenary by the load on the wire, by the trapezoid over each step:
+/// Newmark's average acceleration balances exactly this against the energy.
+struct Work {
+    /// So far [J].
+    total: f64,
+    /// The last step's taps and the force on them [N].
+    taps: Vec<Tap>,
+    force: f64,
+}
+
+/// A passage in progress: the catenary's motion under it and what runs on it.
+pub(crate) struct Passage<'a> {
+    pub(crate) run: &'a FeRun,
+    rider: Rider<'a>,
+    contact: Contact,
+    /// The element holding the contact point (where the next search starts), its taps and
+    /// the wire's height at rest there [m], this step.
+    element: usize,
+    taps: Vec<Tap>,
+    rest_height: f64,
+    /// The chain's solve alone this step (empty for a moving force).
+    yp: DVector<f64>,
+    /// The contact force [N] and the wire's height under it [m] at the last step's end.
+    force: f64,
+    wire: f64,
+    work: Work,
+    /// Steps taken, and the steps of the run.
+    pub(crate) k: usize,
+    pub(crate) steps: usize,
+    slack: Vec<bool>,
+    /// Steps whose slack set changed.
+    pub(crate) slack_changes: usize,
+    catenary: Motion,
+    /// The history terms of the next step in increment form (`Newmark::history_increment`,
+    /// taken as the step before ends): the new displacements are `base` + A^-1 (K q + loads);
+    /// `history` = K q plus a moving force's load.
+    base: Vec<f64>,
+    q: Vec<f64>,
+    history: Vec<f64>,
+    /// `base` + A0^-1 `history`: the all-taut solve of this step, the pack's to fill.
+    y0: Vec<f64>,
+    /// The storage of the displacements before the last step, for the next solve.
+    spare: Option<DVector<f64>>,
+}
+
+/// Checks a passage's inputs on a valid `spec`; the steps it takes.
+pub(crate) fn check_passage(
+    spec: &CatenarySpec,
+    pantograph: &Pantograph,
+    run: &FeRun,
+) -> Result<usize, CoreError> {
+    let steps = run.validate(spec)?;
+    let active = pantograph.active();
+    if let Some(ac) = active.and_then(|a| a.actuator.as_ref()) {
+        ac.validate(run.dt)?;
+    }
+    if let Some(s) = active.and_then(|a| a.sampling.as_ref()) {
+        s.validate(run.dt).map_err(|e| e.within("sampling"))?;
+    }
+    Ok(steps)
+}
+
+impl<'a> Passage<'a> {
+    /// The passage at t = 0 (inputs checked by [`check_passage`], `steps` its answer): the
+    /// catenary at rest under the pantograph's static force, the pantograph at rest on it (an
+    /// active one pressing with its reference force, which its actuator then has to deliver).
+    pub(crate) fn new(
+        cat: &Catenary,
+        pantograph: &'a Pantograph,
+        run: &'a FeRun,
+        steps: usize,
+    ) -> Result<Self, CoreError> {
+        let x0 = x_at(run, 0);
+        let force = pantograph.static_force();
+        let (rhs, taps) = cat.sys.point_load(&cat.st.mesh, x0, force);
+        let element = cat.sys.taps(&cat.st.mesh, x0, 0).1;
+        let u = cat.statics.solve(&rhs);
+        let wire = cat.st.contact_height(x0, 0).0 + read(&taps, &u);
+        let active = pantograph.active();
+        let rider = match pantograph.chain() {
+            None => Rider::Force(force),
+            Some(c) => Rider::Chain(Box::new(ChainRider {
+                chain: MovingChain::at_rest(
+                    &c,
+                    wire,
+                    run.contact_stiffness,
+                    &cat.nm,
+                    force,
+                    active.is_some(),
+                )?,
+                firmware: active.map(|a| Firmware::new(a, run.dt)),
+            })),
+        };
+        let n = cat.order();
+        let mut p = Passage {
+            run,
+            rider,
+            contact: Contact::new(),
+            element,
+            rest_height: 0.0,
+            yp: DVector::zeros(0),
+            work: Work {
+                total: 0.0,
+                taps: taps.clone(),
+                force,
+            },
+            taps,
+            force,
+            wire,
+            k: 0,
+            steps,
+            slack: alloc::vec![false; cat.sys.droppers.len()],
+            slack_changes: 0,
+            catenary: Motion::resting(u),
+            base: alloc::vec![0.0; n],
+            q: alloc::vec![0.0; n],
+            history: alloc::vec![0.0; n],
+            y0: alloc::vec![0.0; n],
+            spare: None,
+        };
+        let (base, q) = (&mut p.base, &mut p.q);
+        cat.nm
+            .history_increment(&p.catenary, cat.rayleigh, cat.shares, base, q);
+        Ok(p)
+    }
+
+    /// Whether the passage has steps left.
+    pub(crate) fn running(&self) -> bool {
+        self.k < self.steps
+    }
+
+    /// The step's start: the contact point, and the right-hand side of the all-taut solve.
+    pub(crate) fn prepare(&mut self, cat: &Catenary) {
+        self.k += 1;
+        let x = x_at(self.run, self.k);
+        (self.taps, self.element) = cat.sys.taps(&cat.st.mesh, x, self.element);
+        self.rest_height = cat.st.contact_height(x, self.element).0;
+        band_product(&cat.bands.stiffness, &self.q, &mut self.history);
+        match &mut self.rider {
+            Rider::Force(f) => {
+                for t in &self.taps {
+                    self.history[t.row] += *f * t.shape;
+                }
+            }
+            Rider::Chain(c) => {
+                let ChainRider { chain, firmware } = &mut **c;
+                let drive = match firmware {
+                    Some(fw) => fw.drive(self.k, self.run.dt, &chain.motion),
+                    None => DVector::zeros(chain.len()),
+                };
+                self.yp = &chain.inverse * chain.rhs(&cat.nm, &drive);
+            }
+        }
+    }
+
+    /// The all-taut solve's right-hand side and base, and where it goes (`y0`).
+    pub(crate) fn solve_slices(&mut self) -> (&[f64], &[f64], &mut [f64]) {
+        (&self.history, &self.base, &mut self.y0)
+    }
+
+    /// The step's end, from the all-taut solve in `y0`: the slack droppers and the contact,
+    /// the state advanced. `columns` caches the droppers' columns of the pack.
+    pub(crate) fn finish(
+        &mut self,
+        cat: &Catenary,
+        columns: &mut DropperColumns,
+    ) -> Result<Stepped, CoreError> {
+        let solved = self.solve(cat, columns)?;
+        let on_wire = match self.rider {
+            Rider::Chain(_) if !self.contact.touching => 0.0,
+            _ => solved.force,
+        };
+        self.add_work(&solved.catenary, on_wire);
+        let (finite, before) = cat.nm.advance_with_history(
+            &mut self.catenary,
+            solved.catenary,
+            cat.rayleigh,
+            cat.shares,
+            &mut self.base,
+            &mut self.q,
+        );
+        self.spare = Some(before);
+        self.advance_chain(&cat.nm, solved.chain);
+        self.force = on_wire;
+        self.wire = self.rest_height + read(&self.taps, &self.catenary.u);
+        Ok(if finite {
+            Stepped::Finite
+        } else {
+            Stepped::Diverged
+        })
+    }
+
+    /// The step's end for the current active sets, again while the contact or a dropper
+    /// changes state (at most [`MAX_PASSES`] passes).
+    fn solve(&mut self, cat: &Catenary, columns: &mut DropperColumns) -> Result<Solved, CoreError> {
+        let droppers = &cat.sys.droppers;
+        let mut passes = 0;
+        loop {
+            passes += 1;
+            let slack: Vec<usize> = (0..droppers.len()).filter(|&d| self.slack[d]).collect();
+            columns.ensure(&cat.factor, droppers, &slack);
+            let low_rank = match slack.is_empty() {
+                true => None,
+                false => Some(
+                    Slack::new(columns, droppers, &slack, cat.shares.0)
+                        .ok_or_else(not_positive_definite)?,
+                ),
+            };
+            let n = cat.order();
+            let mut y = self.spare.take().unwrap_or_else(|| DVector::zeros(n));
+            y.as_mut_slice().copy_from_slice(&self.y0);
+            if let Some(s) = &low_rank {
+                // Each slack dropper's static tension and its damping force given back [N].
+                let sigma: Vec<f64> = slack
+                    .iter()
+                    .map(|&d| {
+                        cat.st.dropper_tension[d]
+                            - droppers[d].stiffness * droppers[d].stretch(&self.q)
+                    })
+                    .collect();
+                s.correct(y.as_mut_slice(), &self.base, &sigma);
+            }
+            let at = ContactPoint {
+                taps: &self.taps,
+                rest_height: self.rest_height,
+            };
+            let s = match &self.rider {
+                Rider::Force(f) => Solved {
+                    catenary: y,
+                    chain: DVector::zeros(0),
+                    force: *f,
+                },
+                Rider::Chain(c) => self.contact.solve(
+                    &cat.factor,
+                    low_rank.as_ref(),
+                    &at,
+                    y,
+                    self.yp.clone(),
+                    &c.chain.inverse,
+                    self.run.contact_stiffness,
+                ),
+            };
+            let mut changed = matches!(self.rider, Rider::Chain(_)) && self.contact.update(&s, &at);
+            if self.update_slack(cat, &s.catenary) {
+                self.slack_changes += 1;
+                changed = true;
+            }
+            if !changed || passes >= MAX_PASSES {
+                return Ok(Solved {
+                    force: s.force.max(0.0),
+                    ..s
+                });
+            }
+            self.spare = Some(s.catenary);
+        }
+    }
+
+    /// Each dropper's state for the displacements `u`: slack where its tension would turn
+    /// negative. True if one changed.
+    fn update_slack(&mut self, cat: &Catenary, u: &DVector<f64>) -> bool {
+        let mut changed = false;
+        for (d, e) in cat.sys.droppers.iter().enumerate() {
+            let tension =
+                cat.st.dropper_tension[d] + cat.st.dropper_stiffness[d] * e.stretch(u.as_slice());
+            let is_slack = tension < 0.0;
+            if is_slack != self.slack[d] {
+                self.slack[d] = is_slack;
+                changed = true;
+            }
+        }
+        changed
+    }
+
+    /// The work of the step's load on the wire, `on_wire` [N] at its end, moving it to `u_new`.
+    fn add_work(&mut self, u_new: &DVector<f64>, on_wire: f64) {
+        let u = &self.catenary.u;
+        let du_at = |r: usize| u_new[r] - u[r];
+        let w = &mut self.work;
+        w.total += 0.5
+            * (w.taps
+                .iter()
+                .map(|t| w.force * t.shape * du_at(t.row))
+                .sum::<f64>()
+                + self
+                    .taps
+                    .iter()
+                    .map(|t| on_wire * t.shape * du_at(t.row))
+                    .sum::<f64>());
+        w.taps.clone_from(&self.taps);
+        w.force = on_wire;
+    }
+
+    /// Moves the chain to `z_new`, and its firmware's chi over the step.
+    fn advance_chain(&mut self, nm: &Newmark, z_new: DVector<f64>) {
+        if let Rider::Chain(c) = &mut self.rider {
+            let ChainRider { chain, firmware } = &mut **c;
+            let before = firmware
+                .as_ref()
+                .map_or(0.0, |f| f.suspension(&chain.motion));
+            let _ = nm.advance(&mut chain.motion, z_new);
+            if let Some(fw) = firmware {
+                fw.integrate_chi(before, &chain.motion, self.run.dt);
+            }
+        }
+    }
+
+    /// The state now, as recorded.
+    pub(crate) fn sample<'s>(&'s self, cat: &'s Catenary) -> FeSample<'s> {
+        let (head, command, delivered) = match &self.rider {
+            Rider::Force(_) => (f64::NAN, f64::NAN, f64::NAN),
+            Rider::Chain(c) => (
+                c.chain.head(),
+                c.firmware.as_ref().map_or(f64::NAN, |f| f.command),
+                c.firmware.as_ref().map_or(f64::NAN, |f| f.delivered),
+            ),
+        };
+        let firmware = match &self.rider {
+            Rider::Chain(c) => c.firmware.as_ref().map(|f| FirmwareSample {
+                record: f.record(&c.chain.motion),
+                rho: f.rho,
+                bias: f.bias,
+                aero: f.aero,
+                limited: f.limited,
+            }),
+            Rider::Force(_) => None,
+        };
+        FeSample {
+            t: self.k as f64 * self.run.dt,
+            position: x_at(self.run, self.k),
+            force: self.force,
+            head,
+            wire: self.wire,
+            command,
+            delivered,
+            firmware,
+            supports: &cat.supports,
+            u: &self.catenary.u,
+            slack: self.slack.iter().filter(|s| **s).count() as u32,
+            energy: self.run.energy.then(|| Energy {
+                energy: cat.sys.energy(&self.catenary.u, &self.catenary.v),
+                work: self.work.total,
+            }),
+        }
+    }
+}
+
+/// Pantograph position at step k [m].
+fn x_at(run: &FeRun, step: usize) -> f64 {
+    run.start + run.speed * run.dt * step as f64
+}

@@ -748,10 +748,11 @@ def pack_passages(panto: Any, run: dict[str, Any]) -> list[tuple[dict[str, Any],
     return [({**panto.to_core(), "static_force": f}, run) for f in PACK_FORCES]
 
 
-def time_pack(cat: Any, panto: Any, run: dict[str, Any], lanes: int | None) -> float:
+def time_pack(cat: Any, panto: Any, run: dict[str, Any], lanes: int | None,
+              workers: int) -> float:
     """Wall time of the pack of PACK_FORCES' passages in one call [s]."""
     t = time.perf_counter()
-    fe.simulate_pack(cat, pack_passages(panto, run), lanes=lanes)
+    fe.simulate_pack(cat, pack_passages(panto, run), lanes=lanes, workers=workers)
     return time.perf_counter() - t
 
 
@@ -779,7 +780,7 @@ def write_benchmarks(speed_kmh: float = 300.0) -> None:
         peers[solver] = (time.perf_counter() - t, mine)
         print(f"{solver}: {peers[solver][0]:.2f} s", flush=True)
     after, _ = pantors_median()
-    packs = {lanes: time_pack(cat, panto, run, lanes) for lanes in (1, None)}
+    packs = {key: time_pack(cat, panto, run, *key) for key in ((1, 1), (None, 1), (None, 0))}
     print(f"packs: {packs}", flush=True)
     mid = 0.5 * (before + after)
     real = run["distance"] / run["speed"]
@@ -820,11 +821,13 @@ def write_benchmarks(speed_kmh: float = 300.0) -> None:
         "|---|---|---|",
         f"| pantors, before the peers | {before:.2f} | 1.0 |",
         f"| pantors, after the peers | {after:.2f} | 1.0 |",
-        f"| pantors, {len(PACK_FORCES)} passages in one call, one at a time (lanes=1) | "
-        f"{packs[1]:.2f} | {packs[1] / mid:.1f} |",
-        f"| pantors, {len(PACK_FORCES)} passages in one call, side by side (lanes=None: "
-        f"{fe.pack_width(len(PACK_FORCES))} for this CPU) | {packs[None]:.2f} | "
-        f"{packs[None] / mid:.1f} |",
+        f"| pantors, {len(PACK_FORCES)} passages in one call on one core, one at a time "
+        f"(lanes=1) | {packs[1, 1]:.2f} | {packs[1, 1] / mid:.1f} |",
+        f"| pantors, {len(PACK_FORCES)} passages in one call on one core, side by side "
+        f"(lanes={fe.pack_width(len(PACK_FORCES))}, this CPU's default) | "
+        f"{packs[None, 1]:.2f} | {packs[None, 1] / mid:.1f} |",
+        f"| pantors, {len(PACK_FORCES)} passages in one call on {os.cpu_count()} cores "
+        f"(workers=0), side by side | {packs[None, 0]:.2f} | {packs[None, 0] / mid:.1f} |",
         *rows,
         f"| real time (distance / speed) | {real:.2f} | {real / mid:.1f} |",
     ])

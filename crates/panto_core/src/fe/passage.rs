@@ -22,7 +22,7 @@ use super::pantograph::{Firmware, MovingChain, Pantograph};
 use super::run::{Energy, FeRun, FeSample, FirmwareSample, Stepped};
 use super::slack::{DropperColumns, Slack};
 use super::statics::{StaticState, static_state};
-use super::twisted::BandFactor;
+use super::twisted::{BandFactor, LaneRows};
 use crate::error::{CoreError, Rule};
 
 /// Most active-set passes (droppers, contact) within one step.
@@ -130,15 +130,15 @@ pub(crate) struct Passage<'a> {
     pub(crate) slack_changes: usize,
     catenary: Motion,
     /// The history terms of the next step in increment form (`Newmark::history_increment`,
-    /// taken as the step before ends): the new displacements are `base` + A^-1 (K q + loads);
-    /// `history` = K q plus a moving force's load.
+    /// taken as the step before ends): the new displacements are `base` + A^-1 (K q + loads).
     base: Vec<f64>,
     q: Vec<f64>,
-    history: Vec<f64>,
-    /// `base` + A0^-1 `history`: the all-taut solve of this step, the pack's to fill.
-    y0: Vec<f64>,
-    /// The storage of the displacements before the last step, for the next solve.
-    spare: Option<DVector<f64>>,
+    /// The step's working vector (the storage of the displacements before the last step): the
+    /// load K q plus a moving force's, then in place the all-taut solve `base` + A0^-1 (that),
+    /// the pack's to do, then the step's solution.
+    y: DVector<f64>,
+    /// Scratch of a passage's own solves (a step whose active set changed).
+    rows: LaneRows,
 }
 
 /// Checks a passage's inputs on a valid `spec`; the steps it takes.
@@ -212,9 +212,8 @@ impl<'a> Passage<'a> {
             catenary: Motion::resting(u),
             base: alloc::vec![0.0; n],
             q: alloc::vec![0.0; n],
-            history: alloc::vec![0.0; n],
-            y0: alloc::vec![0.0; n],
-            spare: None,
+            y: DVector::zeros(n),
+            rows: LaneRows::default(),
         };
         let (base, q) = (&mut p.base, &mut p.q);
         cat.nm
@@ -227,19 +226,16 @@ impl<'a> Passage<'a> {
         self.k < self.steps
     }
 
-    /// The step's start: the contact point, and the right-hand side of the all-taut solve.
+    /// The step's start: the contact point, and the right-hand side of the all-taut solve in
+    /// `y`.
     pub(crate) fn prepare(&mut self, cat: &Catenary) {
         self.k += 1;
         let x = x_at(self.run, self.k);
         (self.taps, self.element) = cat.sys.taps(&cat.st.mesh, x, self.element);
         self.rest_height = cat.st.contact_height(x, self.element).0;
-        band_product(&cat.bands.stiffness, &self.q, &mut self.history);
+        self.load(cat);
         match &mut self.rider {
-            Rider::Force(f) => {
-                for t in &self.taps {
-                    self.history[t.row] += *f * t.shape;
-                }
-            }
+            Rider::Force(_) => {}
             Rider::Chain(c) => {
                 let ChainRider { chain, firmware } = &mut **c;
                 let drive = match firmware {
@@ -251,9 +247,20 @@ impl<'a> Passage<'a> {
         }
     }
 
-    /// The all-taut solve's right-hand side and base, and where it goes (`y0`).
-    pub(crate) fn solve_slices(&mut self) -> (&[f64], &[f64], &mut [f64]) {
-        (&self.history, &self.base, &mut self.y0)
+    /// The step's load into `y`: K q, and a moving force's on its taps.
+    fn load(&mut self, cat: &Catenary) {
+        let y = self.y.as_mut_slice();
+        band_product(&cat.bands.stiffness, &self.q, y);
+        if let Rider::Force(f) = self.rider {
+            for t in &self.taps {
+                y[t.row] += f * t.shape;
+            }
+        }
+    }
+
+    /// The all-taut solve's right-hand side, in place (`y`), and its base.
+    pub(crate) fn solve_slices(&mut self) -> (&mut [f64], &[f64]) {
+        (self.y.as_mut_slice(), &self.base)
     }
 
     /// The step's end, from the all-taut solve in `y0`: the slack droppers and the contact,
@@ -277,7 +284,7 @@ impl<'a> Passage<'a> {
             &mut self.base,
             &mut self.q,
         );
-        self.spare = Some(before);
+        self.y = before;
         self.advance_chain(&cat.nm, solved.chain);
         self.force = on_wire;
         self.wire = self.rest_height + read(&self.taps, &self.catenary.u);
@@ -289,7 +296,8 @@ impl<'a> Passage<'a> {
     }
 
     /// The step's end for the current active sets, again while the contact or a dropper
-    /// changes state (at most [`MAX_PASSES`] passes).
+    /// changes state (at most [`MAX_PASSES`] passes): each pass from the all-taut solve in `y`,
+    /// which a pass after the first does again (the same bits as the pack's).
     fn solve(&mut self, cat: &Catenary, columns: &mut DropperColumns) -> Result<Solved, CoreError> {
         let droppers = &cat.sys.droppers;
         let mut passes = 0;
@@ -304,9 +312,7 @@ impl<'a> Passage<'a> {
                         .ok_or_else(not_positive_definite)?,
                 ),
             };
-            let n = cat.order();
-            let mut y = self.spare.take().unwrap_or_else(|| DVector::zeros(n));
-            y.as_mut_slice().copy_from_slice(&self.y0);
+            let mut y = core::mem::replace(&mut self.y, DVector::zeros(0));
             if let Some(s) = &low_rank {
                 // Each slack dropper's static tension and its damping force given back [N].
                 let sigma: Vec<f64> = slack
@@ -349,7 +355,10 @@ impl<'a> Passage<'a> {
                     ..s
                 });
             }
-            self.spare = Some(s.catenary);
+            self.y = s.catenary;
+            self.load(cat);
+            let y = self.y.as_mut_slice();
+            cat.factor.solve_in_place(y, &self.base, &mut self.rows);
         }
     }
 

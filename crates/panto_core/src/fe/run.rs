@@ -416,7 +416,8 @@ fn run_pack(
     Ok(true)
 }
 
-/// Zero right-hand sides and scratch solutions for the lanes a last chunk leaves empty.
+/// Zero bases and zero right-hand sides (solved in place to zeros) for the lanes a last chunk
+/// leaves empty.
 struct Pad {
     zeros: Vec<f64>,
     out: Vec<Vec<f64>>,
@@ -441,24 +442,23 @@ fn joint_solve(
     width: usize,
     pad: &mut Pad,
 ) {
-    let (mut b, mut base, mut x) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut x, mut base) = (Vec::new(), Vec::new());
     for (p, _) in chunk.iter_mut() {
-        let (bi, basei, xi) = p.solve_slices();
-        b.push(bi);
-        base.push(basei);
+        let (xi, basei) = p.solve_slices();
         x.push(xi);
+        base.push(basei);
     }
-    let empty = width - b.len();
+    // Empty lanes solve zeros to zeros: their storage stays zero.
+    let empty = width - x.len();
     for o in pad.out.iter_mut().take(empty) {
-        b.push(&pad.zeros);
         base.push(&pad.zeros);
         x.push(o.as_mut_slice());
     }
     let rows = &mut pad.rows;
     match width {
-        1 => factor.solve_lanes::<2>(&b, &base, &mut x, rows),
-        2 => factor.solve_lanes::<4>(&b, &base, &mut x, rows),
-        4 => factor.solve_lanes::<8>(&b, &base, &mut x, rows),
-        _ => factor.solve_lanes::<16>(&b, &base, &mut x, rows),
+        1 => factor.solve_lanes::<2>(&mut x, &base, rows),
+        2 => factor.solve_lanes::<4>(&mut x, &base, rows),
+        4 => factor.solve_lanes::<8>(&mut x, &base, rows),
+        _ => factor.solve_lanes::<16>(&mut x, &base, rows),
     }
 }

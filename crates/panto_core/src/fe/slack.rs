@@ -99,17 +99,19 @@ impl DropperColumns {
     ) {
         for &j in slack {
             if self.columns[j].is_none() {
-                let e = &droppers[j];
-                let v: Vec<(usize, f64)> = e
-                    .messenger
-                    .map(|m| (m, 1.0))
-                    .into_iter()
-                    .chain(e.contact.map(|c| (c, -1.0)))
-                    .collect();
-                self.columns[j] = Some(Column::solve(factor, &v));
+                self.columns[j] = Some(Column::solve(factor, &direction(&droppers[j])));
             }
         }
     }
+}
+
+/// A dropper's d = e_messenger - e_contact as (row, value) entries (an anchored end has none).
+fn direction(e: &DropperEntries) -> Vec<(usize, f64)> {
+    e.messenger
+        .map(|m| (m, 1.0))
+        .into_iter()
+        .chain(e.contact.map(|c| (c, -1.0)))
+        .collect()
 }
 
 /// The slack droppers of one solve, by Woodbury on the all-taut factor.
@@ -216,12 +218,7 @@ mod tests {
         let mut a = a0.clone();
         for e in &droppers {
             let k = ck * e.stiffness;
-            let ends: Vec<(usize, f64)> = e
-                .messenger
-                .map(|m| (m, 1.0))
-                .into_iter()
-                .chain(e.contact.map(|c| (c, -1.0)))
-                .collect();
+            let ends = direction(e);
             for &(i, si) in &ends {
                 for &(j, sj) in &ends {
                     if i <= j {

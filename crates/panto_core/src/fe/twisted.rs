@@ -202,37 +202,42 @@ impl BandFactor {
 
     /// x = base + A^-1 b; every slice has the factor's order.
     pub(crate) fn solve_plus(&self, b: &[f64], base: &[f64], x: &mut [f64]) {
-        self.solve_lanes::<2>(&[b], &[base], &mut [x], &mut LaneRows::default());
+        x.copy_from_slice(b);
+        self.solve_in_place(x, base, &mut LaneRows::default());
     }
 
-    /// x_l = base_l + A^-1 b_l for the W / 2 right-hand sides `b`, side by side in W SIMD lanes
+    /// x = base + A^-1 x, in place; `rows` is scratch, kept between solves.
+    pub(crate) fn solve_in_place(&self, x: &mut [f64], base: &[f64], rows: &mut LaneRows) {
+        self.solve_lanes::<2>(&mut [x], &[base], rows);
+    }
+
+    /// x_l = base_l + A^-1 x_l, in place, for the W / 2 right-hand sides in `x`, side by side in W SIMD lanes
     /// (rhs l in lane 2 l of the top part and lane 2 l + 1 of the bottom part, so that a row's
     /// coefficients are its pair repeated), so that one chain of rows serves them all. Each
     /// lane's operations are those of a solve alone, in the same order: its bits do not depend
     /// on its lane, on W or on the other sides. `rows` is scratch, kept between solves.
     pub(crate) fn solve_lanes<const W: usize>(
         &self,
-        b: &[&[f64]],
-        base: &[&[f64]],
         x: &mut [&mut [f64]],
+        base: &[&[f64]],
         rows: &mut LaneRows,
     ) where
         LaneRows: Rows<W>,
     {
         let (n, p, m) = (self.n, self.p, self.m);
         let sides = W / 2;
-        assert!(b.len() == sides && base.len() == sides && x.len() == sides);
-        assert!(b.iter().chain(base).all(|v| v.len() == n) && x.iter().all(|v| v.len() == n));
+        assert!(base.len() == sides && x.len() == sides);
+        assert!(base.iter().all(|v| v.len() == n) && x.iter().all(|v| v.len() == n));
         let z = rows.rows();
         z.resize(p, [0.0; W]);
         // z = D^-1 L^-1 b of each part, row r of both parts side by side.
-        forward::<W>(&self.inv_d, &self.neg_low, b, m, z);
+        forward::<W>(&self.inv_d, &self.neg_low, x, m, z);
         let near = B.min(p);
         for l in 0..sides {
             // The interface: S x_I = b_I - sum over the parts of W^T z at the rows next to it.
             let lanes = [2 * l, 2 * l + 1];
             let mut c = [0.0; M];
-            c[..m].copy_from_slice(&b[l][p..p + m]);
+            c[..m].copy_from_slice(&x[l][p..p + m]);
             for part in 0..2 {
                 for i in 0..near {
                     let zi = z[p - near + i][lanes[part]];
@@ -326,7 +331,7 @@ fn invert(s: &[[f64; M]; M], m: usize) -> Option<[[f64; M]; M]> {
 fn forward<const W: usize>(
     inv_d: &[Pair],
     neg_low: &[[Pair; B]],
-    b: &[&[f64]],
+    b: &[&mut [f64]],
     m: usize,
     z: &mut [[f64; W]],
 ) {
@@ -374,7 +379,12 @@ fn forward<const W: usize>(
 /// `zs`: the top's rows in order, the bottom's from its far end (the natural order reversed).
 /// Which lanes are all zero there.
 #[inline(always)]
-fn gather<const W: usize>(b: &[&[f64]], n: usize, start: usize, zs: &mut [[f64; W]]) -> [bool; W] {
+fn gather<const W: usize>(
+    b: &[&mut [f64]],
+    n: usize,
+    start: usize,
+    zs: &mut [[f64; W]],
+) -> [bool; W] {
     let end = start + zs.len();
     let mut zero = [true; W];
     for (l, b) in b.iter().enumerate() {
@@ -587,12 +597,10 @@ mod tests {
         where
             LaneRows: Rows<W>,
         {
-            let n = base.len();
-            let mut out: Vec<Vec<f64>> = (0..W / 2).map(|_| alloc::vec![0.0; n]).collect();
-            let bs: Vec<&[f64]> = b.iter().map(|v| v.as_slice()).collect();
+            let mut out: Vec<Vec<f64>> = b.to_vec();
             let bases: Vec<&[f64]> = (0..W / 2).map(|_| base).collect();
             let mut xs: Vec<&mut [f64]> = out.iter_mut().map(|v| v.as_mut_slice()).collect();
-            f.solve_lanes::<W>(&bs, &bases, &mut xs, &mut LaneRows::default());
+            f.solve_lanes::<W>(&mut xs, &bases, &mut LaneRows::default());
             out
         }
         for n in [3, 11, 12, 61, 600] {

@@ -141,6 +141,23 @@ except KeyboardInterrupt:
     _interrupt_script(code, 1.0)
 
 
+def test_a_pack_of_fe_passages_on_two_workers_stops_on_ctrl_c() -> None:
+    code = """
+from pantors import fe
+cat = fe.catenary("simple_55m").with_values({"element_length": 0.125}, "a long run")
+run = {**fe.run_settings("en50318").to_core(), "dt": 5e-5, "speed": 80.0, "start": 0.0,
+       "distance": 500.0}   # ~80 s of work a passage
+panto = fe.pantograph("en50318_2002")
+print("ready", flush=True)
+try:
+    fe.simulate_pack(cat, [(panto, run)] * 4, lanes=2, workers=2)
+except KeyboardInterrupt:
+    print("caught KeyboardInterrupt", flush=True)
+    raise SystemExit(7)
+"""
+    _interrupt_script(code, 1.0)
+
+
 def _console_script() -> list[str]:
     """The console script's own lines (``from pantors.cli import main``), under -S with the
     test's sys.path: the environment's site hooks (.pth files) run before any line of the

@@ -39,6 +39,7 @@ __all__ = [
     "fe_simulate",
     "fe_simulate_pack",
     "fe_pack_width",
+    "fe_pack_statistics",
     "__version__",
     "RECORDED_VALUES_PER_SAMPLE", "RECORDED_BYTES_PER_SAMPLE", "FIRMWARE_BYTES_PER_SAMPLE",
     "MEASURED_SIGNALS", "RATE_TRACKING_TIME",
@@ -85,6 +86,13 @@ def fe_simulate(
     catenary: FeCatenarySpec, pantograph: dict[str, Any], run: FeRunSpec
 ) -> dict[str, Any]: ...
 def fe_pack_width(count: int) -> int: ...
+def fe_pack_statistics(
+    catenary: FeCatenarySpec,
+    passages: list[tuple[dict[str, Any], FeRunSpec]],
+    stretches: list[tuple[float, float]],
+    lanes: int | None = None,
+    workers: int = 0,
+) -> list[dict[str, Any]]: ...
 def fe_simulate_pack(
     catenary: FeCatenarySpec,
     passages: list[tuple[dict[str, Any], FeRunSpec]],

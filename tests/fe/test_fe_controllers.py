@@ -175,3 +175,24 @@ def test_a_pack_runs_each_passage_as_it_runs_alone() -> None:
         fe.simulate_pack(_short(), passages[:1], lanes=3)
     with pytest.raises(InputError, match=r"passages\[0\]"):
         fe.simulate_pack(_short(), [(passive,)])  # type: ignore[list-item]
+
+
+def test_pack_statistics_are_the_recorded_passages_en50318_figures() -> None:
+    active = fe.scenario_pantograph(Scenario.paper())
+    passive = fe.pantograph("en50318_2002")
+    passages = [(active, _run(150.0)), (passive, _run(160.0, speed=90.0))]
+    stretches = [(55.0, 110.0), (20.0, 140.0)]
+    streamed = fe.pack_statistics(_short(), passages, stretches, lanes=2, workers=2)
+    for (pantograph, run), got in zip(passages, streamed, strict=True):
+        alone = fe.simulate(_short(), pantograph, run)
+        assert (got.steps, got.slack_changes, got.diverged_at) == (
+            alone.steps, alone.slack_changes, None)
+        for stretch, s in zip(stretches, got.stretches, strict=True):
+            want = en50318.statistics(alone, stretch)
+            assert s.samples == want.samples and s.stretch == want.stretch
+            for m in en50318.METRICS:
+                assert getattr(s, m) == pytest.approx(getattr(want, m), rel=1e-9, abs=1e-9), m
+    with pytest.raises(InputError, match=r"stretches\[1\]"):
+        fe.pack_statistics(_short(), passages[:1], [(55.0, 110.0), (90.0, 80.0)])
+    with pytest.raises(InputError, match=r"stretches\[0\]"):
+        fe.pack_statistics(_short(), passages[:1], [(180.0, 200.0)])  # no record reaches it

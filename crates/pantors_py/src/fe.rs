@@ -226,9 +226,75 @@ pub fn fe_simulate_pack<'py>(
     workers: usize,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let spec = catenary_from(&as_dict(catenary, "catenary")?)?;
+    let specs = passages_from(py, passages)?;
+    let pairs: Vec<(&Pantograph, &FeRun)> = specs.iter().map(|(p, r)| (p, r)).collect();
+    let out = interruptible(py, |stop| {
+        panto_core::fe::simulate_fe_pack(&spec, &pairs, lanes, workers, stop)
+    })?;
+    out.into_iter().map(|r| result_dict(py, &spec, r)).collect()
+}
+
+/// Each passage's EN 50318 figures over `stretches` [(from, to) m], taken while it runs (no
+/// trace kept); otherwise as `fe_simulate_pack`. One dict a passage: "stretches" (a dict of
+/// figures a stretch, the uplift in m), "steps", "slack_changes", "diverged_at".
+#[pyfunction]
+#[pyo3(signature = (catenary, passages, stretches, lanes=None, workers=0))]
+pub fn fe_pack_statistics<'py>(
+    py: Python<'py>,
+    catenary: &Bound<'py, PyAny>,
+    passages: &Bound<'py, PyAny>,
+    stretches: Vec<(f64, f64)>,
+    lanes: Option<usize>,
+    workers: usize,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let spec = catenary_from(&as_dict(catenary, "catenary")?)?;
+    let specs = passages_from(py, passages)?;
+    let pairs: Vec<(&Pantograph, &FeRun)> = specs.iter().map(|(p, r)| (p, r)).collect();
+    let out = interruptible(py, |stop| {
+        panto_core::fe::simulate_fe_pack_statistics(&spec, &pairs, &stretches, lanes, workers, stop)
+    })?;
+    out.into_iter()
+        .map(|p| {
+            let d = PyDict::new(py);
+            let rows = p
+                .stretches
+                .iter()
+                .map(|s| {
+                    let m = &s.metrics;
+                    let row = PyDict::new(py);
+                    for (k, v) in [
+                        ("mean", m.mean),
+                        ("std", m.std),
+                        ("stat_max", m.stat_max),
+                        ("stat_min", m.stat_min),
+                        ("max", m.max),
+                        ("min", m.min),
+                        ("loss_of_contact_pct", m.loss_of_contact_pct),
+                        ("uplift", s.uplift),
+                    ] {
+                        row.set_item(k, v)?;
+                    }
+                    row.set_item("samples", m.samples)?;
+                    Ok(row)
+                })
+                .collect::<PyResult<Vec<_>>>()?;
+            d.set_item("stretches", rows)?;
+            d.set_item("steps", p.steps)?;
+            d.set_item("slack_changes", p.slack_changes)?;
+            d.set_item("diverged_at", p.diverged_at)?;
+            Ok(d)
+        })
+        .collect()
+}
+
+/// The (pantograph, run) pairs of a pack, read here, checked by the core.
+fn passages_from(
+    py: Python<'_>,
+    passages: &Bound<'_, PyAny>,
+) -> PyResult<Vec<(Pantograph, FeRun)>> {
     let mut specs = Vec::new();
     for (i, item) in passages.try_iter()?.enumerate() {
-        let (p, r): (Bound<'py, PyAny>, Bound<'py, PyAny>) = item?.extract().map_err(|_| {
+        let (p, r): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item?.extract().map_err(|_| {
             input_error(
                 py,
                 &format!("passages[{i}]"),
@@ -241,11 +307,7 @@ pub fn fe_simulate_pack<'py>(
             run_from(&as_dict(&r, "run")?)?,
         ));
     }
-    let pairs: Vec<(&Pantograph, &FeRun)> = specs.iter().map(|(p, r)| (p, r)).collect();
-    let out = interruptible(py, |stop| {
-        panto_core::fe::simulate_fe_pack(&spec, &pairs, lanes, workers, stop)
-    })?;
-    out.into_iter().map(|r| result_dict(py, &spec, r)).collect()
+    Ok(specs)
 }
 
 /// The lanes `fe_simulate_pack` takes for `count` passages on this CPU when not told.

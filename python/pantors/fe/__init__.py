@@ -25,9 +25,11 @@ from .data import (
 )
 from .solve import (
     Elasticity,
+    PassageStatistics,
     RunResult,
     StaticResult,
     elasticity,
+    pack_statistics,
     pack_width,
     scenario_pantograph,
     simulate,
@@ -58,6 +60,8 @@ __all__ = [
     "simulate",
     "simulate_pack",
     "pack_width",
+    "pack_statistics",
+    "PassageStatistics",
     "simulate_scenario",
     "span_elasticity",
     "static",

@@ -24,6 +24,7 @@ from .data import DataSet, blaming, plain
 
 if TYPE_CHECKING:
     from ..model.results import Metrics
+    from .en50318 import Statistics
 
 Array = NDArray[np.float64]
 Data = FeCatenary | DataSet | Mapping[str, Any]
@@ -293,12 +294,7 @@ def simulate_pack(catenary: Data, passages: Sequence[tuple[Data, Data]], *,
     the same dt [s]; speeds, starts, distances, pantographs, controllers and seeds may differ.
     A passage's results do not depend on its pack-mates, on `lanes`, on `workers` or on its
     place; errors name it as ``passages[i]``."""
-    pairs = []
-    for i, pair in enumerate(passages):
-        if not (isinstance(pair, (tuple, list)) and len(pair) == 2):
-            raise InputError(f"passages[{i}]", pair, f"passages[{i}] must be a (pantograph, "
-                             f"run) pair, got {pair!r}")
-        pairs.append((_spec(pair[0]), _spec(pair[1])))
+    pairs = _pairs(passages)
     with blaming(catenary):
         raws = _core_function("fe_simulate_pack")(_spec(catenary), pairs, lanes, workers)
     results = [RunResult.from_core(raw) for raw in raws]
@@ -309,6 +305,70 @@ def simulate_pack(catenary: Data, passages: Sequence[tuple[Data, Data]], *,
             warnings.warn(f"FE passage {i} diverged at t = {res.diverged_at:.6g} s (state not "
                           "finite); its record stops there", DivergenceWarning, stacklevel=2)
     return results
+
+
+@dataclass(frozen=True, eq=False)
+class PassageStatistics:
+    """A passage's EN 50318 figures over stretches, taken while it ran (``pack_statistics``).
+
+    Attributes:
+        stretches: one ``en50318.Statistics`` a stretch, in their order (``uplift_mm`` NaN
+            when no support lies in the stretch).
+        steps: time steps taken.
+        slack_changes: steps whose set of slack droppers changed.
+        diverged_at: time of the first step whose state was not finite [s], or None (the
+            figures are those of the records before it).
+    """
+
+    stretches: list[Statistics]
+    steps: int
+    slack_changes: int
+    diverged_at: float | None
+
+
+def _pairs(passages: Sequence[tuple[Data, Data]]) -> list[tuple[dict[str, Any], dict[str, Any]]]:
+    pairs = []
+    for i, pair in enumerate(passages):
+        if not (isinstance(pair, (tuple, list)) and len(pair) == 2):
+            raise InputError(f"passages[{i}]", pair, f"passages[{i}] must be a (pantograph, "
+                             f"run) pair, got {pair!r}")
+        pairs.append((_spec(pair[0]), _spec(pair[1])))
+    return pairs
+
+
+def pack_statistics(catenary: Data, passages: Sequence[tuple[Data, Data]],
+                    stretches: Sequence[tuple[float, float]], *, lanes: int | None = None,
+                    workers: int = 0) -> list[PassageStatistics]:
+    """Each passage's EN 50318 figures over `stretches` [(from, to) m from the first support,
+    both ends included], taken while it runs, so no trace is kept and memory stays that of the
+    passages' state however long they run (``_core.fe_pack_statistics``). The same figures as
+    ``en50318.statistics`` of the recorded passage (to rounding: the std by a running update);
+    passages, `lanes` and `workers` as ``simulate_pack``."""
+    from .en50318 import Statistics
+
+    pairs = _pairs(passages)
+    spans = [(float(a), float(b)) for a, b in stretches]
+    with blaming(catenary):
+        raws = _core_function("fe_pack_statistics")(_spec(catenary), pairs, spans, lanes,
+                                                    workers)
+    out = []
+    for i, raw in enumerate(raws):
+        rows = [Statistics(mean=r["mean"], std=r["std"], stat_max=r["stat_max"],
+                           stat_min=r["stat_min"], max=r["max"], min=r["min"],
+                           uplift_mm=1e3 * r["uplift"],
+                           loss_of_contact_pct=r["loss_of_contact_pct"],
+                           samples=int(r["samples"]), stretch=stretch)
+                for r, stretch in zip(raw["stretches"], spans, strict=True)]
+        diverged = raw["diverged_at"]
+        if diverged is not None:
+            from ..model.simulate import DivergenceWarning
+
+            warnings.warn(f"FE passage {i} diverged at t = {diverged:.6g} s (state not "
+                          "finite); its figures are those of the records before",
+                          DivergenceWarning, stacklevel=2)
+        out.append(PassageStatistics(rows, int(raw["steps"]), int(raw["slack_changes"]),
+                                     None if diverged is None else float(diverged)))
+    return out
 
 
 def pack_width(count: int) -> int:

@@ -26,6 +26,7 @@
 //! - `newmark`: the integrator;
 //! - `passage`: one passage's state and step (prepare, the shared solve, finish), and what the
 //!   passages over one catenary share;
+//! - [`stream`]: a passage's EN 50318 figures over stretches, taken while it runs;
 //! - [`run`]: the passage loop of one passage ([`simulate_fe`]) or a pack of them
 //!   ([`simulate_fe_pack`]), recording through a sink.
 
@@ -40,6 +41,7 @@ mod passage;
 pub mod run;
 mod slack;
 pub mod statics;
+pub mod stream;
 mod twisted;
 
 use crate::error::{CoreError, Rule, non_negative, positive};
@@ -47,8 +49,10 @@ use crate::error::{CoreError, Rule, non_negative, positive};
 pub use pantograph::{ActivePantograph, Pantograph};
 pub use run::{
     FeResult, FeRun, MAX_FE_STEPS, PACK_WIDTHS, pack_width, simulate_fe, simulate_fe_pack,
+    simulate_fe_pack_statistics,
 };
 pub use statics::{StaticState, elasticity, static_state};
+pub use stream::{FeStatistics, StretchStatistics};
 
 crate::schema! {
     /// A wire as a tensioned beam.

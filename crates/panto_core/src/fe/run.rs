@@ -20,6 +20,7 @@ use super::CatenarySpec;
 use super::pantograph::{FirmwareRecord, Pantograph};
 use super::passage::{Catenary, Passage, check_passage};
 use super::slack::DropperColumns;
+use super::stream::{FeStatistics, StretchSink, check_stretches};
 use super::twisted::{BandFactor, LaneRows};
 use crate::error::{CoreError, Rule, non_negative, positive};
 
@@ -148,6 +149,9 @@ pub struct FeResult {
 /// What the passage loop does with each record.
 pub(crate) trait FeSink {
     fn take(&mut self, s: &FeSample<'_>);
+    /// The passage diverged at `at` [s]: it stops there.
+    fn diverge(&mut self, at: f64);
+    fn diverged_at(&self) -> Option<f64>;
 }
 
 /// One recorded instant.
@@ -202,6 +206,14 @@ impl FeSample<'_> {
 }
 
 impl FeSink for FeResult {
+    fn diverge(&mut self, at: f64) {
+        self.diverged_at = Some(at);
+    }
+
+    fn diverged_at(&self) -> Option<f64> {
+        self.diverged_at
+    }
+
     fn take(&mut self, s: &FeSample<'_>) {
         self.time.push(s.t);
         self.position.push(s.position);
@@ -271,6 +283,89 @@ fn run_passages<L: Fn(CoreError) -> CoreError>(
     stop: &AtomicBool,
     locate: impl Fn(usize) -> L,
 ) -> Result<Option<Vec<FeResult>>, CoreError> {
+    let (cat, width, steps) = prepare_pack(spec, passages, lanes, &locate)?;
+    let sinks = passages
+        .iter()
+        .zip(&steps)
+        .map(|((_, r), &n)| {
+            let mut out = FeResult {
+                steps: n,
+                ..FeResult::default()
+            };
+            out.time.reserve(n / r.record_every + 1);
+            Ok(out)
+        })
+        .collect::<Result<Vec<_>, CoreError>>()?;
+    let ran = run_in_groups(
+        &cat,
+        passages,
+        &steps,
+        sinks,
+        (width, workers),
+        stop,
+        &locate,
+    )?;
+    Ok(ran.map(|done| {
+        done.into_iter()
+            .map(|(mut r, changes)| {
+                r.slack_changes = changes;
+                r
+            })
+            .collect()
+    }))
+}
+
+/// Each passage's EN 50318 figures over `stretches` [m from the first support, both ends
+/// included], taken while it runs, no trace kept (`stream`); otherwise as
+/// [`simulate_fe_pack`]. A stretch that no record of a passage reaches is refused, naming it.
+pub fn simulate_fe_pack_statistics(
+    spec: &CatenarySpec,
+    passages: &[(&Pantograph, &FeRun)],
+    stretches: &[(f64, f64)],
+    lanes: Option<usize>,
+    workers: usize,
+    stop: &AtomicBool,
+) -> Result<Option<Vec<FeStatistics>>, CoreError> {
+    check_stretches(stretches)?;
+    let locate = |i: usize| move |e: CoreError| e.at_index(i).within("passages");
+    let (cat, width, steps) = prepare_pack(spec, passages, lanes, &locate)?;
+    let support_x: Vec<f64> = spec.support_positions().collect();
+    let sinks = passages
+        .iter()
+        .enumerate()
+        .map(|(i, (_, r))| {
+            let sample = r.record_every as f64 * r.dt;
+            StretchSink::new(stretches, &support_x, sample).map_err(|e| locate(i)(e.within("run")))
+        })
+        .collect::<Result<Vec<_>, CoreError>>()?;
+    let Some(done) = run_in_groups(
+        &cat,
+        passages,
+        &steps,
+        sinks,
+        (width, workers),
+        stop,
+        &locate,
+    )?
+    else {
+        return Ok(None);
+    };
+    let mut out = Vec::with_capacity(done.len());
+    for (i, ((mut sink, changes), &n)) in done.into_iter().zip(&steps).enumerate() {
+        (sink.out.steps, sink.out.slack_changes) = (n, changes);
+        out.push(sink.finish().map_err(locate(i))?);
+    }
+    Ok(Some(out))
+}
+
+/// Checks a pack's inputs and sets up what its passages share: the catenary, the lane width
+/// and each passage's steps.
+fn prepare_pack<L: Fn(CoreError) -> CoreError>(
+    spec: &CatenarySpec,
+    passages: &[(&Pantograph, &FeRun)],
+    lanes: Option<usize>,
+    locate: &impl Fn(usize) -> L,
+) -> Result<(Catenary, usize, Vec<usize>), CoreError> {
     if passages.is_empty() {
         return Err(CoreError::new("passages", 0.0, Rule::NotEmpty));
     }
@@ -304,34 +399,38 @@ fn run_passages<L: Fn(CoreError) -> CoreError>(
             return Err(locate(i)(e.within("run")));
         }
     }
-    let cat = Catenary::new(spec, passages[0].1.dt)?;
+    Ok((Catenary::new(spec, passages[0].1.dt)?, width, steps))
+}
+
+/// Runs the passages into their sinks, each group of `width` on one of `workers`: each sink
+/// with the passage's count of slack-set changes, or None when `stop` was raised.
+fn run_in_groups<S: FeSink + Send, L: Fn(CoreError) -> CoreError>(
+    cat: &Catenary,
+    passages: &[(&Pantograph, &FeRun)],
+    steps: &[usize],
+    mut sinks: Vec<S>,
+    (width, workers): (usize, usize),
+    stop: &AtomicBool,
+    locate: &impl Fn(usize) -> L,
+) -> Result<Option<Vec<(S, usize)>>, CoreError> {
     let mut pack = Vec::with_capacity(passages.len());
-    for (i, ((p, r), &n)) in passages.iter().zip(&steps).enumerate() {
-        pack.push(Passage::new(&cat, p, r, n).map_err(locate(i))?);
+    for (i, ((p, r), &n)) in passages.iter().zip(steps).enumerate() {
+        pack.push(Passage::new(cat, p, r, n).map_err(locate(i))?);
     }
-    let mut out: Vec<FeResult> = pack
-        .iter()
-        .map(|p| {
-            let mut r = FeResult {
-                steps: p.steps,
-                ..FeResult::default()
-            };
-            r.time.reserve(p.steps / p.run.record_every + 1);
-            r
-        })
+    let groups: Vec<_> = pack
+        .chunks_mut(width)
+        .zip(sinks.chunks_mut(width))
         .collect();
-    // Each group of `width` passages steps on its own, on one of the workers.
-    let groups: Vec<_> = pack.chunks_mut(width).zip(out.chunks_mut(width)).collect();
     let ran: Vec<Result<bool, CoreError>> = if groups.len() == 1 || workers == 1 {
         groups
             .into_iter()
-            .map(|(p, o)| run_pack(&cat, p, o, width, stop))
+            .map(|(p, o)| run_pack(cat, p, o, width, stop))
             .collect()
     } else {
         crate::batch::in_pool(workers, || {
             groups
                 .into_par_iter()
-                .map(|(p, o)| run_pack(&cat, p, o, width, stop))
+                .map(|(p, o)| run_pack(cat, p, o, width, stop))
                 .collect()
         })
     };
@@ -340,10 +439,8 @@ fn run_passages<L: Fn(CoreError) -> CoreError>(
             return Ok(None);
         }
     }
-    for (r, p) in out.iter_mut().zip(&pack) {
-        r.slack_changes = p.slack_changes;
-    }
-    Ok(Some(out))
+    let changes: Vec<usize> = pack.iter().map(|p| p.slack_changes).collect();
+    Ok(Some(sinks.into_iter().zip(changes).collect()))
 }
 
 /// The lane width that suits this CPU for `count` passages: a chain row of w passages is 2 w
@@ -377,10 +474,10 @@ fn avx512() -> bool {
 /// Records each passage's start, then steps them together to the longest run's end, each
 /// recording into its sink every `record_every` steps, a diverged one stopping there. False
 /// when `stop` was raised (looked at every [`STOP_CHECK_STEPS`] steps).
-fn run_pack(
+fn run_pack<S: FeSink>(
     cat: &Catenary,
     pack: &mut [Passage<'_>],
-    sinks: &mut [FeResult],
+    sinks: &mut [S],
     width: usize,
     stop: &AtomicBool,
 ) -> Result<bool, CoreError> {
@@ -394,10 +491,10 @@ fn run_pack(
         if k % STOP_CHECK_STEPS == 0 && stop.load(Ordering::Relaxed) {
             return Ok(false);
         }
-        let mut live: Vec<(&mut Passage<'_>, &mut FeResult)> = pack
+        let mut live: Vec<(&mut Passage<'_>, &mut S)> = pack
             .iter_mut()
             .zip(sinks.iter_mut())
-            .filter(|(p, s)| p.running() && s.diverged_at.is_none())
+            .filter(|(p, s)| p.running() && s.diverged_at().is_none())
             .collect();
         for (p, _) in live.iter_mut() {
             p.prepare(cat);
@@ -407,7 +504,7 @@ fn run_pack(
         }
         for (p, s) in live {
             if p.finish(cat, &mut columns)? == Stepped::Diverged {
-                s.diverged_at = Some(k as f64 * p.run.dt);
+                s.diverge(k as f64 * p.run.dt);
             } else if k % p.run.record_every == 0 {
                 s.take(&p.sample(cat));
             }
@@ -436,9 +533,9 @@ impl Pad {
 }
 
 /// The all-taut solve of the passages of `chunk` (at most `width`), side by side.
-fn joint_solve(
+fn joint_solve<S>(
     factor: &BandFactor,
-    chunk: &mut [(&mut Passage<'_>, &mut FeResult)],
+    chunk: &mut [(&mut Passage<'_>, &mut S)],
     width: usize,
     pad: &mut Pad,
 ) {

@@ -225,11 +225,8 @@ pub fn fe_simulate_pack<'py>(
     lanes: Option<usize>,
     workers: usize,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    let spec = catenary_from(&as_dict(catenary, "catenary")?)?;
-    let specs = passages_from(py, passages)?;
-    let pairs: Vec<(&Pantograph, &FeRun)> = specs.iter().map(|(p, r)| (p, r)).collect();
-    let out = interruptible(py, |stop| {
-        panto_core::fe::simulate_fe_pack(&spec, &pairs, lanes, workers, stop)
+    let (spec, out) = run_pack(py, catenary, passages, |spec, pairs, stop| {
+        panto_core::fe::simulate_fe_pack(spec, pairs, lanes, workers, stop)
     })?;
     out.into_iter().map(|r| result_dict(py, &spec, r)).collect()
 }
@@ -247,11 +244,8 @@ pub fn fe_pack_statistics<'py>(
     lanes: Option<usize>,
     workers: usize,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    let spec = catenary_from(&as_dict(catenary, "catenary")?)?;
-    let specs = passages_from(py, passages)?;
-    let pairs: Vec<(&Pantograph, &FeRun)> = specs.iter().map(|(p, r)| (p, r)).collect();
-    let out = interruptible(py, |stop| {
-        panto_core::fe::simulate_fe_pack_statistics(&spec, &pairs, &stretches, lanes, workers, stop)
+    let (_, out) = run_pack(py, catenary, passages, |spec, pairs, stop| {
+        panto_core::fe::simulate_fe_pack_statistics(spec, pairs, &stretches, lanes, workers, stop)
     })?;
     out.into_iter()
         .map(|p| {
@@ -285,6 +279,25 @@ pub fn fe_pack_statistics<'py>(
             Ok(d)
         })
         .collect()
+}
+
+/// Reads a pack's catenary and (pantograph, run) pairs and runs `f` on them, interruptibly.
+fn run_pack<T: Send>(
+    py: Python<'_>,
+    catenary: &Bound<'_, PyAny>,
+    passages: &Bound<'_, PyAny>,
+    f: impl FnOnce(
+        &CatenarySpec,
+        &[(&Pantograph, &FeRun)],
+        &std::sync::atomic::AtomicBool,
+    ) -> Result<Option<T>, panto_core::CoreError>
+    + Send,
+) -> PyResult<(CatenarySpec, T)> {
+    let spec = catenary_from(&as_dict(catenary, "catenary")?)?;
+    let specs = passages_from(py, passages)?;
+    let pairs: Vec<(&Pantograph, &FeRun)> = specs.iter().map(|(p, r)| (p, r)).collect();
+    let out = interruptible(py, |stop| f(&spec, &pairs, stop))?;
+    Ok((spec, out))
 }
 
 /// The (pantograph, run) pairs of a pack, read here, checked by the core.

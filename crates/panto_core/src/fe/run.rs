@@ -283,10 +283,10 @@ fn run_passages<L: Fn(CoreError) -> CoreError>(
     stop: &AtomicBool,
     locate: impl Fn(usize) -> L,
 ) -> Result<Option<Vec<FeResult>>, CoreError> {
-    let (cat, width, steps) = prepare_pack(spec, passages, lanes, &locate)?;
+    let pack = Pack::new(spec, passages, lanes, &locate)?;
     let sinks = passages
         .iter()
-        .zip(&steps)
+        .zip(&pack.steps)
         .map(|((_, r), &n)| {
             let mut out = FeResult {
                 steps: n,
@@ -296,15 +296,7 @@ fn run_passages<L: Fn(CoreError) -> CoreError>(
             Ok(out)
         })
         .collect::<Result<Vec<_>, CoreError>>()?;
-    let ran = run_in_groups(
-        &cat,
-        passages,
-        &steps,
-        sinks,
-        (width, workers),
-        stop,
-        &locate,
-    )?;
+    let ran = pack.run(passages, sinks, workers, stop, &locate)?;
     Ok(ran.map(|done| {
         done.into_iter()
             .map(|(mut r, changes)| {
@@ -328,7 +320,7 @@ pub fn simulate_fe_pack_statistics(
 ) -> Result<Option<Vec<FeStatistics>>, CoreError> {
     check_stretches(stretches)?;
     let locate = |i: usize| move |e: CoreError| e.at_index(i).within("passages");
-    let (cat, width, steps) = prepare_pack(spec, passages, lanes, &locate)?;
+    let pack = Pack::new(spec, passages, lanes, &locate)?;
     let support_x: Vec<f64> = spec.support_positions().collect();
     let sinks = passages
         .iter()
@@ -338,109 +330,112 @@ pub fn simulate_fe_pack_statistics(
             StretchSink::new(stretches, &support_x, sample).map_err(|e| locate(i)(e.within("run")))
         })
         .collect::<Result<Vec<_>, CoreError>>()?;
-    let Some(done) = run_in_groups(
-        &cat,
-        passages,
-        &steps,
-        sinks,
-        (width, workers),
-        stop,
-        &locate,
-    )?
-    else {
+    let Some(done) = pack.run(passages, sinks, workers, stop, &locate)? else {
         return Ok(None);
     };
     let mut out = Vec::with_capacity(done.len());
-    for (i, ((mut sink, changes), &n)) in done.into_iter().zip(&steps).enumerate() {
+    for (i, ((mut sink, changes), &n)) in done.into_iter().zip(&pack.steps).enumerate() {
         (sink.out.steps, sink.out.slack_changes) = (n, changes);
         out.push(sink.finish().map_err(locate(i))?);
     }
     Ok(Some(out))
 }
 
-/// Checks a pack's inputs and sets up what its passages share: the catenary, the lane width
-/// and each passage's steps.
-fn prepare_pack<L: Fn(CoreError) -> CoreError>(
-    spec: &CatenarySpec,
-    passages: &[(&Pantograph, &FeRun)],
-    lanes: Option<usize>,
-    locate: &impl Fn(usize) -> L,
-) -> Result<(Catenary, usize, Vec<usize>), CoreError> {
-    if passages.is_empty() {
-        return Err(CoreError::new("passages", 0.0, Rule::NotEmpty));
-    }
-    let width = match lanes {
-        Some(w) if PACK_WIDTHS.contains(&w) => w,
-        Some(w) => {
-            return Err(CoreError::new(
-                "lanes",
-                w as f64,
-                Rule::AtMost { limit: 8.0 },
-            ));
-        }
-        None => pack_width(passages.len()),
-    };
-    for (i, (p, _)) in passages.iter().enumerate() {
-        p.validate().map_err(locate(i))?;
-    }
-    spec.validate()?;
-    let mut steps = Vec::with_capacity(passages.len());
-    for (i, (p, r)) in passages.iter().enumerate() {
-        steps.push(check_passage(spec, p, r).map_err(locate(i))?);
-        if r.dt != passages[0].1.dt {
-            let e = CoreError::new(
-                "dt",
-                r.dt,
-                Rule::Between {
-                    low: passages[0].1.dt,
-                    high: passages[0].1.dt,
-                },
-            );
-            return Err(locate(i)(e.within("run")));
-        }
-    }
-    Ok((Catenary::new(spec, passages[0].1.dt)?, width, steps))
+/// What a pack's passages share, its inputs checked: the catenary, the lane width and each
+/// passage's steps.
+struct Pack {
+    cat: Catenary,
+    width: usize,
+    steps: Vec<usize>,
 }
 
-/// Runs the passages into their sinks, each group of `width` on one of `workers`: each sink
-/// with the passage's count of slack-set changes, or None when `stop` was raised.
-fn run_in_groups<S: FeSink + Send, L: Fn(CoreError) -> CoreError>(
-    cat: &Catenary,
-    passages: &[(&Pantograph, &FeRun)],
-    steps: &[usize],
-    mut sinks: Vec<S>,
-    (width, workers): (usize, usize),
-    stop: &AtomicBool,
-    locate: &impl Fn(usize) -> L,
-) -> Result<Option<Vec<(S, usize)>>, CoreError> {
-    let mut pack = Vec::with_capacity(passages.len());
-    for (i, ((p, r), &n)) in passages.iter().zip(steps).enumerate() {
-        pack.push(Passage::new(cat, p, r, n).map_err(locate(i))?);
+impl Pack {
+    fn new<L: Fn(CoreError) -> CoreError>(
+        spec: &CatenarySpec,
+        passages: &[(&Pantograph, &FeRun)],
+        lanes: Option<usize>,
+        locate: &impl Fn(usize) -> L,
+    ) -> Result<Self, CoreError> {
+        if passages.is_empty() {
+            return Err(CoreError::new("passages", 0.0, Rule::NotEmpty));
+        }
+        let width = match lanes {
+            Some(w) if PACK_WIDTHS.contains(&w) => w,
+            Some(w) => {
+                return Err(CoreError::new(
+                    "lanes",
+                    w as f64,
+                    Rule::AtMost { limit: 8.0 },
+                ));
+            }
+            None => pack_width(passages.len()),
+        };
+        for (i, (p, _)) in passages.iter().enumerate() {
+            p.validate().map_err(locate(i))?;
+        }
+        spec.validate()?;
+        let mut steps = Vec::with_capacity(passages.len());
+        for (i, (p, r)) in passages.iter().enumerate() {
+            steps.push(check_passage(spec, p, r).map_err(locate(i))?);
+            if r.dt != passages[0].1.dt {
+                let e = CoreError::new(
+                    "dt",
+                    r.dt,
+                    Rule::Between {
+                        low: passages[0].1.dt,
+                        high: passages[0].1.dt,
+                    },
+                );
+                return Err(locate(i)(e.within("run")));
+            }
+        }
+        Ok(Pack {
+            cat: Catenary::new(spec, passages[0].1.dt)?,
+            width,
+            steps,
+        })
     }
-    let groups: Vec<_> = pack
-        .chunks_mut(width)
-        .zip(sinks.chunks_mut(width))
-        .collect();
-    let ran: Vec<Result<bool, CoreError>> = if groups.len() == 1 || workers == 1 {
-        groups
-            .into_iter()
-            .map(|(p, o)| run_pack(cat, p, o, width, stop))
-            .collect()
-    } else {
-        crate::batch::in_pool(workers, || {
+
+    /// Runs the passages into their sinks, each group of `width` on one of `workers`: each
+    /// sink with the passage's count of slack-set changes, or None when `stop` was raised.
+    fn run<S: FeSink + Send, L: Fn(CoreError) -> CoreError>(
+        &self,
+        passages: &[(&Pantograph, &FeRun)],
+        mut sinks: Vec<S>,
+        workers: usize,
+        stop: &AtomicBool,
+        locate: &impl Fn(usize) -> L,
+    ) -> Result<Option<Vec<(S, usize)>>, CoreError> {
+        let (cat, width, steps) = (&self.cat, self.width, &self.steps);
+        let mut pack = Vec::with_capacity(passages.len());
+        for (i, ((p, r), &n)) in passages.iter().zip(steps).enumerate() {
+            pack.push(Passage::new(cat, p, r, n).map_err(locate(i))?);
+        }
+        let groups: Vec<_> = pack
+            .chunks_mut(width)
+            .zip(sinks.chunks_mut(width))
+            .collect();
+        let ran: Vec<Result<bool, CoreError>> = if groups.len() == 1 || workers == 1 {
             groups
-                .into_par_iter()
+                .into_iter()
                 .map(|(p, o)| run_pack(cat, p, o, width, stop))
                 .collect()
-        })
-    };
-    for r in ran {
-        if !r? {
-            return Ok(None);
+        } else {
+            crate::batch::in_pool(workers, || {
+                groups
+                    .into_par_iter()
+                    .map(|(p, o)| run_pack(cat, p, o, width, stop))
+                    .collect()
+            })
+        };
+        for r in ran {
+            if !r? {
+                return Ok(None);
+            }
         }
+        let changes: Vec<usize> = pack.iter().map(|p| p.slack_changes).collect();
+        Ok(Some(sinks.into_iter().zip(changes).collect()))
     }
-    let changes: Vec<usize> = pack.iter().map(|p| p.slack_changes).collect();
-    Ok(Some(sinks.into_iter().zip(changes).collect()))
 }
 
 /// The lane width that suits this CPU for `count` passages: a chain row of w passages is 2 w

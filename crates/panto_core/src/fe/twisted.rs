@@ -54,7 +54,7 @@ pub(crate) struct BandFactor {
     p: usize,
     /// Rows of the interface, [p, p + m).
     m: usize,
-    /// D of row r of each part (kept for refactoring), and 1 / D.
+    /// D of row r of each part, and 1 / D.
     d: Vec<Pair>,
     inv_d: Vec<Pair>,
     /// -L[r, r - k - 1] of row r of each part, B rows of zeros past the end.
@@ -83,7 +83,7 @@ impl BandFactor {
             w: [[[0.0; M]; B]; 2],
             s_inv: [[0.0; M]; M],
         };
-        f.refactor(a, 0, n).then_some(f)
+        (f.factor_part(a, 0) && f.factor_part(a, 1) && f.interface(a)).then_some(f)
     }
 
     /// Order.
@@ -96,27 +96,12 @@ impl BandFactor {
         if lane == 0 { r } else { self.n - 1 - r }
     }
 
-    /// Refactors for `a`, which differs from the matrix the factor was made for only in rows
-    /// [first, last): each part from its first row that sees them (its rows before keep their
-    /// factor, bit for bit as a whole factorisation), then the interface. False if `a` is not
-    /// positive definite (the factor is then not to be used).
-    pub(crate) fn refactor(&mut self, a: &SymBand, first: usize, last: usize) -> bool {
-        let (n, p) = (self.n, self.p);
-        let from = [first.min(p), (n - last.min(n)).min(p)];
-        for (lane, &from) in from.iter().enumerate() {
-            if !self.factor_part(a, lane, from) {
-                return false;
-            }
-        }
-        self.interface(a)
-    }
-
-    /// L D L^T of part `lane`'s rows from its row `from` on.
-    fn factor_part(&mut self, a: &SymBand, lane: usize, from: usize) -> bool {
+    /// L D L^T of part `lane`'s rows; false if a pivot is not positive (or not finite).
+    fn factor_part(&mut self, a: &SymBand, lane: usize) -> bool {
         let n = self.n;
         let natural = move |r: usize| if lane == 0 { r } else { n - 1 - r };
         let at = |i: usize, j: usize| a.get(natural(i), natural(j));
-        for i in from..self.p {
+        for i in 0..self.p {
             let reach = B.min(i);
             // row[k - 1] = L[i, i - k].
             let mut row = [0.0; B];
@@ -629,31 +614,6 @@ mod tests {
             assert_eq!(lanes::<4>(&f, &b[2..4], &base), alone[2..4], "n = {n}");
             assert_eq!(lanes::<8>(&f, &b[4..8], &base), alone[4..8], "n = {n}");
             assert_eq!(lanes::<16>(&f, &b, &base), alone, "n = {n}");
-        }
-    }
-
-    #[test]
-    fn a_refactorisation_of_some_rows_is_a_whole_one_bit_for_bit() {
-        let n = 3001;
-        let a = SymBand::from_csc(&banded(n)).unwrap();
-        for rows in [
-            (1700, 1703),
-            (200, 203),
-            (1497, 1500),
-            (1499, 1502),
-            (2998, 3001),
-        ] {
-            let mut changed = a.clone();
-            changed.set(rows.0, rows.0, a.get(rows.0, rows.0) - 3.0);
-            changed.set(rows.0, rows.1 - 1, a.get(rows.0, rows.1 - 1) + 1.5);
-            changed.set(rows.1 - 1, rows.1 - 1, a.get(rows.1 - 1, rows.1 - 1) - 2.0);
-            let mut f = BandFactor::new(&a).unwrap();
-            assert!(f.refactor(&changed, rows.0, rows.1));
-            let g = BandFactor::new(&changed).unwrap();
-            assert_eq!(
-                (f.d, f.neg_low, f.w, f.s_inv),
-                (g.d, g.neg_low, g.w, g.s_inv)
-            );
         }
     }
 

@@ -27,7 +27,14 @@ if TYPE_CHECKING:
         robustness_report,
     )
     from .model.actuator import Actuator
-    from .model.controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
+    from .model.controllers import (
+        PI,
+        AdaptiveFtc,
+        AdaptiveGains,
+        FixedGain,
+        Passive,
+        SpanFeedforward,
+    )
     from .model.faults import FaultProfile
     from .model.noise import Noise
     from .model.params import PantographParams
@@ -66,6 +73,7 @@ __all__ = [
     "Sensor",
     "Sensors",
     "SimResult",
+    "SpanFeedforward",
     "Traces",
     "Trailing",
     "Stretch",
@@ -94,6 +102,7 @@ _EXPORTS = {
     "FaultProfile": "model.faults",
     "FirmwareRecord": "model.sampling",
     "FixedGain": "model.controllers",
+    "SpanFeedforward": "model.controllers",
     "InputError": "errors",
     "LmiDesign": "lmi",
     "LmiInfeasibleError": "lmi",

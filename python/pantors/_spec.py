@@ -88,7 +88,23 @@ class AdaptiveFtcSpec(TypedDict):
     k5_hat0: float
 
 
-ControllerSpec = PassiveSpec | FixedGainSpec | PISpec | AdaptiveFtcSpec
+class SpanFeedforwardSpec(TypedDict):
+    """SpanFeedforward."""
+
+    kind: Literal["span_feedforward"]
+    K: Vector
+    u0: float
+    omega: float
+    phase: float
+    harmonics: Vector
+    gains: Vector
+    lags: Vector
+    amplitudes: Vector
+    leakage: float
+    head_mass: float
+
+
+ControllerSpec = PassiveSpec | FixedGainSpec | PISpec | AdaptiveFtcSpec | SpanFeedforwardSpec
 
 
 class ScenarioSpec(TypedDict):

@@ -276,6 +276,57 @@ class RefPI:
 
 
 @dataclass(frozen=True)
+class RefSpanFeedforward:
+    """u = K xbar + u0 + sum_j a_j cos(n_j th) + b_j sin(n_j th), th = omega t + phase; state
+    z = [a_0, b_0, a_1, b_1, a_2, b_2]. With e_j = y_r - C x - m_h (n_j omega)^2 x1 and the
+    learning g = gamma_j e_j (cos(n_j th - phi_j), sin(n_j th - phi_j)), the rate of (a_j, b_j)
+    is g minus its outward part where |(a_j, b_j)| >= A_j and g points out, minus sigma (a, b);
+    a slot past A_j is applied scaled back to A_j.
+    """
+
+    K: tuple[float, ...]
+    u0: float
+    omega: float
+    phase: float
+    harmonics: tuple[float, ...]
+    gains: tuple[float, ...]
+    lags: tuple[float, ...]
+    amplitudes: tuple[float, ...]
+    leakage: float
+    head_mass: float
+
+    def initial(self) -> np.ndarray:
+        """Coefficients at t = 0: zero."""
+        return np.zeros(2 * len(self.harmonics))
+
+    def output(self, t: float, xbar: np.ndarray, z: np.ndarray, ctx: Context) -> float:
+        """Commanded uplift u [N]."""
+        th = self.omega * t + self.phase
+        u = float(np.dot(np.asarray(self.K, dtype=float), xbar) + self.u0)
+        for j, n in enumerate(self.harmonics):
+            r = math.hypot(z[2 * j], z[2 * j + 1])
+            shrink = self.amplitudes[j] / r if r > self.amplitudes[j] else 1.0
+            u += shrink * (z[2 * j] * math.cos(n * th) + z[2 * j + 1] * math.sin(n * th))
+        return u
+
+    def derivative(self, t: float, xbar: np.ndarray, z: np.ndarray, ctx: Context) -> np.ndarray:
+        """The coefficients' rates."""
+        th = self.omega * t + self.phase
+        e = ctx.y_r - float(ctx.mats["C"][0] @ xbar[1:])
+        out = np.zeros_like(z)
+        for j, n in enumerate(self.harmonics):
+            w = n * self.omega
+            ej = e - self.head_mass * w * w * xbar[3]
+            g = self.gains[j] * ej * np.array([math.cos(n * th - self.lags[j]),
+                                               math.sin(n * th - self.lags[j])])
+            ab = z[2 * j:2 * j + 2]
+            if ab @ ab >= self.amplitudes[j] ** 2 and ab @ g > 0.0:
+                g = g - (ab @ g) / (ab @ ab) * ab
+            out[2 * j:2 * j + 2] = g - self.leakage * ab
+        return out
+
+
+@dataclass(frozen=True)
 class RefAdaptive:
     """Adaptive robust FTC (18), (25), (31)-(35); controller state z = [K1hat (5), k4hat, k5hat].
 
@@ -407,14 +458,12 @@ def simulate(
             rows["delivered"].append(rho * u + bias)
             rows["rho"].append(rho)
             rows["bias"].append(bias)
-            if isinstance(controller, RefAdaptive):
-                rows["k1_hat"].append(z[:5].copy())
-                rows["k4_hat"].append(z[5])
-                rows["k5_hat"].append(z[6])
-            else:
-                rows["k1_hat"].append(np.zeros(5))
-                rows["k4_hat"].append(0.0)
-                rows["k5_hat"].append(0.0)
+            # The controller's own states in the core's seven slots (zeros past its own).
+            slots = np.zeros(7)
+            slots[:z.size] = z
+            rows["k1_hat"].append(slots[:5])
+            rows["k4_hat"].append(slots[5])
+            rows["k5_hat"].append(slots[6])
         if k == n:
             break
         with np.errstate(over="ignore", invalid="ignore"):

@@ -196,6 +196,25 @@ def test_pi(params: Any) -> None:
     assert_agrees(got, want, "PI")
 
 
+def test_span_feedforward(params: Any, design: Any) -> None:
+    """The span feedforward on K1 + 50 N, three harmonics learning on the contact force with
+    the head's inertia term, one of them held by its amplitude bound (the projection), with
+    leakage: the core against the reference's plain loops."""
+    k = gain_of(design)
+    fields = {"u0": 50.0, "omega": 9.7, "phase": 0.3, "harmonics": (1.0, 2.0, 5.0),
+              "gains": (40.0, 25.0, 10.0), "lags": (-1.2, -0.9, 0.4),
+              "amplitudes": (500.0, 2.0, 500.0), "leakage": 0.05, "head_mass": 12.0}
+    core_fault, ref_fault = fault_pair()
+    core = pantors.SpanFeedforward(K=k, **fields)
+    got = run_core(params, core_fault, core, MILD_X0)
+    want = run_ref(params, ref_fault, ref.RefSpanFeedforward(K=tuple(k), **fields), MILD_X0)
+    assert_agrees(got, want, "span feedforward")
+    # The bound binds: the u of the same loop without it differs.
+    free = run_ref(params, ref_fault, ref.RefSpanFeedforward(
+        K=tuple(k), **{**fields, "amplitudes": (500.0, 500.0, 500.0)}), MILD_X0)
+    assert np.max(np.abs(free["u"] - want["u"])) > 1e-3
+
+
 def adaptive_pair(design: Any) -> tuple[Any, ref.RefAdaptive]:
     """The adaptive FTC with Section 4's gains and initial estimates, P of the design, for the
     core (gains from AdaptiveGains.paper()) and the reference (the same numbers typed in)."""

@@ -35,3 +35,13 @@ pub fn firmware_step(
 ) -> f32 {
     firmware.step(state, readings, false)
 }
+
+/// The span-periodic feedforward's firmware step in f32 (`panto_core::control::periodic`):
+/// the same firmware loop, another controller.
+pub fn span_feedforward_step(
+    firmware: &panto_core::control::firmware::Firmware<f32, panto_core::SpanFeedforward<f32>>,
+    state: &mut panto_core::control::firmware::FirmwareState<f32>,
+    readings: &panto_core::control::firmware::Readings<f32>,
+) -> f32 {
+    firmware.step(state, readings, false)
+}

@@ -29,6 +29,11 @@ pub enum Rule {
         /// The bound it must stay under.
         limit: f64,
     },
+    /// A whole number in [0, `max`].
+    WholeNumber {
+        /// The largest value allowed.
+        max: f64,
+    },
     /// Finite and >= `limit`.
     AtLeast {
         /// The smallest value allowed.
@@ -321,6 +326,9 @@ impl fmt::Display for CoreError {
             Rule::AtMost { limit } => write!(f, " must be <= {limit:?}, got {v:?}"),
             Rule::Below { limit } => write!(f, " must be < {limit:?}, got {v:?}"),
             Rule::AtLeast { limit } => write!(f, " must be >= {limit:?}, got {v:?}"),
+            Rule::WholeNumber { max } => {
+                write!(f, " must be a whole number from 0 to {max:?}, got {v:?}")
+            }
             Rule::WholeSteps { dt } => {
                 write!(f, " must be a whole number of steps dt = {dt:?}, got {v:?}")
             }

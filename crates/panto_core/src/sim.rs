@@ -8,6 +8,7 @@ use nalgebra::{SVector, SimdRealField};
 
 use crate::actuator::{Actuator, Delivered};
 use crate::control::adaptive::AdaptiveFtc;
+use crate::control::periodic::SpanFeedforward;
 use crate::control::{CONTROLLER_STATES, Controller, Decay, FixedGain, Measurement, PI, Passive};
 use crate::error::{CoreError, Rule, all_finite, non_negative, positive};
 use crate::fault::FaultProfile;
@@ -65,6 +66,7 @@ macro_rules! with_controller {
             $crate::sim::ControllerSpec::FixedGain($c) => $body,
             $crate::sim::ControllerSpec::PI($c) => $body,
             $crate::sim::ControllerSpec::AdaptiveFtc($c) => $body,
+            $crate::sim::ControllerSpec::SpanFeedforward($c) => $body,
         }
     };
 }
@@ -107,6 +109,8 @@ pub enum ControllerSpec {
     PI(PI),
     /// The paper's adaptive robust FTC.
     AdaptiveFtc(AdaptiveFtc<f64>),
+    /// Span-periodic adaptive feedforward on a fixed state feedback.
+    SpanFeedforward(SpanFeedforward),
 }
 
 impl ControllerSpec {

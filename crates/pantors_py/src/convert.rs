@@ -12,8 +12,9 @@ use panto_core::augmented::b_bar1;
 use panto_core::fault::{BIAS_FIELDS, RHO_FIELDS};
 use panto_core::{
     Actuator, AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, CoreError,
-    FaultProfile, FixedGain, Interp, Noise, PI, PantographParams, Passive, Piecewise, Precision,
-    Sampling, Scenario, Sensors, SimResult, Sinusoid,
+    FaultProfile, FixedGain, HARMONIC_SLOTS, Interp, Noise, PI, PantographParams, Passive,
+    Piecewise, Precision, Sampling, Scenario, Sensors, SimResult, Sinusoid, SpanFeedforward,
+    control::periodic::Slot,
 };
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -373,6 +374,32 @@ pub fn adaptive_from(
     AdaptiveFtc::new(&p, &b_bar1(params), gains, initial).map_err(|e| core_err(d.py(), e))
 }
 
+/// A span-periodic feedforward from its spec (`SpanFeedforward.to_core()`).
+fn span_feedforward_from(d: &Bound<'_, PyDict>) -> PyResult<SpanFeedforward> {
+    let c = "controller";
+    let (n, g, lag, a) = (
+        vector::<HARMONIC_SLOTS>(d, c, "harmonics")?,
+        vector::<HARMONIC_SLOTS>(d, c, "gains")?,
+        vector::<HARMONIC_SLOTS>(d, c, "lags")?,
+        vector::<HARMONIC_SLOTS>(d, c, "amplitudes")?,
+    );
+    SpanFeedforward::new(
+        Vector5::from(vector::<5>(d, c, "K")?),
+        item(d, c, "u0")?,
+        item(d, c, "omega")?,
+        item(d, c, "phase")?,
+        core::array::from_fn(|j| Slot {
+            harmonic: n[j],
+            gain: g[j],
+            lag: lag[j],
+            amplitude: a[j],
+        }),
+        item(d, c, "leakage")?,
+        item(d, c, "head_mass")?,
+    )
+    .map_err(|e| core_err(d.py(), e))
+}
+
 pub fn controller_from(
     d: &Bound<'_, PyDict>,
     params: &PantographParams,
@@ -395,12 +422,14 @@ pub fn controller_from(
                 .map_err(|e| core_err(py, e))?,
         ),
         "adaptive" => ControllerSpec::AdaptiveFtc(adaptive_from(d, params)?),
+        "span_feedforward" => ControllerSpec::SpanFeedforward(span_feedforward_from(d)?),
         _ => {
             return Err(refuse(
                 &kind_obj,
                 &kind_field,
                 format!(
-                    "{kind_field} {} is not one of passive, fixed_gain, pi, adaptive",
+                    "{kind_field} {} is not one of passive, fixed_gain, pi, adaptive, \
+                     span_feedforward",
                     shown(&kind_obj)
                 ),
             ));

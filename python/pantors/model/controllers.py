@@ -11,7 +11,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import _checks as check
 from .. import _core
-from .._spec import AdaptiveFtcSpec, AdaptiveGainsSpec, FixedGainSpec, PassiveSpec, PISpec
+from .._spec import (
+    AdaptiveFtcSpec,
+    AdaptiveGainsSpec,
+    FixedGainSpec,
+    PassiveSpec,
+    PISpec,
+    SpanFeedforwardSpec,
+)
 from ..errors import InputError
 
 
@@ -256,4 +263,153 @@ class AdaptiveFtc:
                 "k1_hat0": self.k1_hat0, "k4_hat0": self.k4_hat0, "k5_hat0": self.k5_hat0}
 
 
-Controller = Passive | FixedGain | PI | AdaptiveFtc
+#: Harmonics a SpanFeedforward learns at once, and the largest harmonic number (the core's).
+HARMONIC_SLOTS: int = _core.HARMONIC_SLOTS
+MAX_HARMONIC: float = _core.MAX_HARMONIC
+#: A SpanFeedforward's default amplitude bound [N] (chosen: ten times the largest uplift a
+#: pantograph actuator delivers, +/-300 N in ``Actuator.realistic``, so it binds only as a
+#: guard).
+UNBOUNDED_AMPLITUDE = 3000.0
+#: The share of the actuator's headroom and rate that ``SpanFeedforward.design`` lets each
+#: learned harmonic take (chosen: half, the other half left to the feedback; the slots may
+#: add up past the limits, where the actuator's anti-windup holds the learning).
+ACTUATOR_SHARE = 0.5
+
+
+def _slots(name: str, values: ArrayLike) -> tuple[float, ...]:
+    """`values` as HARMONIC_SLOTS floats (fewer are padded with zeros: slots off)."""
+    v = np.atleast_1d(np.asarray(values, dtype=np.float64))
+    if v.ndim != 1 or v.size > HARMONIC_SLOTS:
+        raise InputError(f"controller.{name}", np.asarray(values).tolist(),
+                         f"controller.{name} must hold at most {HARMONIC_SLOTS} values, got "
+                         f"shape {np.shape(values)}")
+    return tuple(float(x) for x in np.pad(v, (0, HARMONIC_SLOTS - v.size)))
+
+
+@dataclass(frozen=True, eq=False)
+class SpanFeedforward:
+    """Span-periodic adaptive feedforward on a fixed state feedback (core:
+    ``panto_core::control::periodic``). The catenary repeats every span, so the force's error
+    does too; the controller learns a correction at a few harmonics of the span frequency:
+
+    u = K xbar + u0 + sum_j a_j cos(n_j theta) + b_j sin(n_j theta), theta = omega t + phase,
+    a_j' = gamma_j e_j cos(n_j theta - phi_j) - sigma a_j, b_j' = gamma_j e_j sin(n_j theta -
+    phi_j) - sigma b_j, with e_j = y_r - C x - m_h (n_j omega)^2 x1 (filtered-x LMS: phi_j is
+    the loop's phase lag at the harmonic, sigma the leakage; the last term takes the head's
+    inertia force off the suspension force C x, so that e_j is the contact force's error at
+    harmonic j).
+
+    Attributes:
+        K: fixed gain (5,) on [chi, x1', x2', x1, x2] (the LMI gain K1, say).
+        u0: constant feedforward [N].
+        omega: span-passing angular frequency 2 pi v / L [rad/s] (speed v, span length L).
+        phase: span phase at t = 0 [rad], 2 pi x0 / L for a start x0 [m] from a support.
+        harmonics: each slot's harmonic number n_j (whole, 0 to MAX_HARMONIC; 0 = off), at
+            most HARMONIC_SLOTS (fewer are padded with slots off).
+        gains: each slot's learning gain gamma_j [1/s] (>= 0).
+        lags: each slot's loop phase lag phi_j [rad].
+        amplitudes: each slot's bound A_j on sqrt(a_j^2 + b_j^2) [N] (> 0): the learning's
+            outward part is projected off at the bound, so what the actuator cannot deliver is
+            not learned without end.
+        leakage: sigma [1/s] (>= 0).
+        head_mass: m_h [kg] (>= 0; 0 learns on C x itself).
+    """
+
+    K: NDArray[np.float64]
+    omega: float
+    u0: float = 0.0
+    phase: float = 0.0
+    harmonics: tuple[float, ...] = (1.0, 2.0, 3.0)
+    gains: tuple[float, ...] = (0.0, 0.0, 0.0)
+    lags: tuple[float, ...] = (0.0, 0.0, 0.0)
+    amplitudes: tuple[float, ...] = (UNBOUNDED_AMPLITUDE,) * HARMONIC_SLOTS
+    leakage: float = 0.0
+    head_mass: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("harmonics", "gains", "lags", "amplitudes"):
+            object.__setattr__(self, name, _slots(name, getattr(self, name)))
+        _core.check_controller(self.to_core())
+        object.__setattr__(self, "K", _stored(self.K))
+        for name in ("omega", "u0", "phase", "leakage", "head_mass"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+
+    @classmethod
+    def design(cls, base: FixedGain, params: Any, *, span_length: float | None = None,
+               start: float = 0.0, harmonics: ArrayLike = (1, 2, 3),
+               time_constant: float = 1.0, leakage: float = 0.0,
+               actuator: Any = None, reference: float | None = None,
+               on_contact_force: bool = True) -> SpanFeedforward:
+        """The feedforward on `base` for a pantograph at `params.speed` [m/s] on spans of
+        `span_length` [m] (``params.span_length`` by default), starting `start` [m] past a
+        support. With `on_contact_force` it learns on the contact force at the head
+        (head_mass = ``params.m1``: what the FE catenary's contact carries); without, on C x
+        itself (head_mass = 0: the paper's lumped model calls C x the contact force). Each
+        slot's lag phi_j and gain come from the loop's frequency response G(j w) at
+        w = n_j omega, from the feedforward input to that force (C x + m_h w^2 x1), of the
+        nominal augmented
+        plant (7) of `params` closed by K (so ``params.kc0`` should be the catenary's mean
+        stiffness at the contact [N/m]), times the `actuator`'s first-order lag
+        1 / (1 + j w tau) (an ``Actuator``, or None: ideal): phi_j = -arg G, and gamma_j =
+        2 / (|G| time_constant), so each harmonic's coefficients settle with `time_constant`
+        [s] when the lag is right. With an actuator, each slot may take ACTUATOR_SHARE of its
+        headroom above the static uplift (which equals the `reference` contact force y_r [N]
+        on the paper's pantograph, whose frame has no spring) and of its rate:
+        A_j = ACTUATOR_SHARE * min(u_max - y_r, rate_max / (n_j omega))."""
+        from .actuator import Actuator
+        from .params import PantographParams
+        from .plant import plant_matrices
+
+        if not isinstance(base, FixedGain):
+            raise InputError("base", base, f"base must be a FixedGain, got "
+                             f"{type(base).__name__}")
+        if not isinstance(params, PantographParams):
+            raise InputError("params", params, f"params must be a PantographParams, got "
+                             f"{type(params).__name__}")
+        length = params.span_length if span_length is None else check.positive(
+            "span_length", span_length)
+        tau = check.positive("time_constant", time_constant)
+        if actuator is not None and not isinstance(actuator, Actuator):
+            raise InputError("actuator", actuator, f"actuator must be an Actuator or None, got "
+                             f"{type(actuator).__name__}")
+        lag = 0.0 if actuator is None or actuator.time_constant is None else \
+            actuator.time_constant
+        n = _slots("harmonics", harmonics)
+        head_mass = params.m1 if on_contact_force else 0.0
+        omega = 2.0 * np.pi * params.speed / length
+        m = plant_matrices(params)
+        a = np.asarray(m["Abar"]) + np.asarray(m["Bbar1"]) @ base.K.reshape(1, 5)
+        b = np.asarray(m["Bbar1"]).reshape(5, 1)
+        c = np.hstack([[0.0], np.asarray(m["C"])[0]])
+        lags, gains, bounds = [], [], []
+        for nj in n:
+            w = nj * omega
+            # The contact force: C x plus the head's inertia term m_h w^2 x1 (x1 is xbar[3]).
+            row = c + head_mass * w * w * np.eye(5)[3]
+            g = complex((row @ np.linalg.solve(1j * w * np.eye(5) - a, b))[0]) / (1 + 1j * w * lag)
+            lags.append(-float(np.angle(g)) if nj > 0 else 0.0)
+            gains.append(2.0 / (abs(g) * tau) if nj > 0 and abs(g) > 0 else 0.0)
+            reach = [UNBOUNDED_AMPLITUDE]
+            if actuator is not None and actuator.u_max is not None:
+                if reference is None:
+                    raise InputError("reference", None, "reference (the contact force y_r "
+                                     "[N]) is needed to share an actuator's headroom")
+                reach.append(actuator.u_max - check.finite("reference", reference))
+            if actuator is not None and actuator.rate_max is not None and nj > 0:
+                reach.append(actuator.rate_max / w)
+            share = ACTUATOR_SHARE if actuator is not None else 1.0
+            bounds.append(max(share * min(reach), 1e-3))
+        return cls(K=base.K, u0=base.u0, omega=omega, phase=2.0 * np.pi * start / length,
+                   harmonics=n, gains=tuple(gains), lags=tuple(lags),
+                   amplitudes=tuple(bounds), leakage=leakage, head_mass=head_mass)
+
+    def to_core(self) -> SpanFeedforwardSpec:
+        """The spec handed to the Rust core."""
+        return {"kind": "span_feedforward", "K": self.K, "u0": self.u0, "omega": self.omega,
+                "phase": self.phase, "harmonics": list(self.harmonics),
+                "gains": list(self.gains), "lags": list(self.lags),
+                "amplitudes": list(self.amplitudes), "leakage": self.leakage,
+                "head_mass": self.head_mass}
+
+
+Controller = Passive | FixedGain | PI | AdaptiveFtc | SpanFeedforward

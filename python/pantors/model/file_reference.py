@@ -14,7 +14,7 @@ from typing import Any
 
 from ..lmi import design_lmi
 from .actuator import Actuator
-from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
+from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive, SpanFeedforward
 from .faults import FaultProfile
 from .files import ADC_BITS_KEY, DESIGN_RECIPE_KEYS
 from .noise import Noise
@@ -161,7 +161,7 @@ def reference_markdown() -> str:
                   "this order: low-pass, bias, noise, quantisation. `Scenario.to_toml()` "
                   "writes only the sensors that are not perfect.", _rows(Sensor))
     out += ["### [controller]", "", "`kind` is one of `passive`, `fixed_gain`, `pi`, "
-            "`adaptive`; the other keys depend on it.", ""]
+            "`adaptive`, `span_feedforward`; the other keys depend on it.", ""]
     out += _table("kind = \"passive\"", "The passive pantograph.", _rows(Passive))
     out += _table("kind = \"pi\"", "PI on the contact force.", _rows(PI))
     out += _table("kind = \"fixed_gain\"", "Fixed state feedback u = K xbar + u0. Give `K` or "
@@ -181,6 +181,9 @@ def reference_markdown() -> str:
                   "`design`.", adaptive_rows)
     out += _table("[controller.gains]", "Gains of the adaptive laws (31)-(35).",
                   _rows(AdaptiveGains))
+    out += _table("kind = \"span_feedforward\"", "Span-periodic adaptive feedforward on a "
+                  "fixed state feedback (`SpanFeedforward`; `SpanFeedforward.design` computes "
+                  "omega, phase, lags, gains and amplitudes).", _rows(SpanFeedforward))
     dsig = inspect.signature(design_lmi)
     recipe = []
     for name in DESIGN_RECIPE_KEYS:

@@ -37,7 +37,7 @@ import tomli_w
 
 from ..errors import InputError
 from .actuator import Actuator
-from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive
+from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive, SpanFeedforward
 from .faults import FaultProfile
 from .noise import Noise
 from .params import PantographParams
@@ -216,6 +216,7 @@ _CONTROLLERS: dict[str, tuple[type, set[str]]] = {
     "fixed_gain": (FixedGain, {"K", "design", "u0"}),
     "pi": (PI, {"kp", "ki", "u0"}),
     "adaptive": (AdaptiveFtc, {"P", "design", "gains", "k1_hat0", "k4_hat0", "k5_hat0"}),
+    "span_feedforward": (SpanFeedforward, _names(SpanFeedforward)),
 }
 #: The matrix each kind takes from a design: P for the adaptive FTC, K (= K1) for a fixed gain.
 _DESIGN_MATRIX = {"adaptive": "P", "fixed_gain": "K"}

@@ -80,7 +80,8 @@ class SimResult:
         rho: loss of effectiveness, (N,).
         bias: bias fault f [N], (N,).
         omega: held aerodynamic forces [omega_1 (frame), omega_2 (head)] [N], (N, 2).
-        k1_hat, k4_hat, k5_hat: the adaptive estimates (zeros for other controllers).
+        k1_hat, k4_hat, k5_hat: the adaptive estimates (for another controller its own
+            states, zeros past them: ``controller_states``).
         firmware: a sampled controller's every sample (``FirmwareRecord``: what it read and
             commanded), or None when the controller ran continuously. With sampling,
             ``states`` holds the plant's chi (the exact integral of y_r - C x) and
@@ -169,6 +170,12 @@ class SimResult:
         if self.passage is None:
             return ()
         return tuple(SimResult.from_passage(t, self.scenario) for t in self.passage.trailing)
+
+    @property
+    def controller_states(self) -> Array:
+        """The controller's own states, (N, 7): the adaptive FTC's [K1hat, k4hat, k5hat], a
+        SpanFeedforward's [a_0, b_0, a_1, b_1, a_2, b_2, 0] [N]; zeros for the others."""
+        return np.column_stack([self.k1_hat, self.k4_hat, self.k5_hat])
 
     @property
     def x1(self) -> Array:

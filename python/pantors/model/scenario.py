@@ -17,7 +17,7 @@ from .._schema import FeRunSpec
 from .._spec import ScenarioSpec
 from ..errors import InputError, warn_implausible
 from .actuator import Actuator
-from .controllers import PI, AdaptiveFtc, Controller, FixedGain, Passive
+from .controllers import PI, AdaptiveFtc, Controller, FixedGain, Passive, SpanFeedforward
 from .faults import FaultProfile
 from .noise import Noise
 from .params import PantographParams
@@ -65,7 +65,7 @@ class Scenario:
         params: plant parameters.
         fault: actuator faults rho(t), f(t).
         noise: aerodynamic noise.
-        controller: Passive, FixedGain, PI or AdaptiveFtc.
+        controller: Passive, FixedGain, PI, AdaptiveFtc or SpanFeedforward.
         actuator: the actuator's limits on the delivered force (``Actuator``), or None for the
             paper's ideal actuator.
         reference: reference contact force y_r [N].
@@ -137,9 +137,11 @@ class Scenario:
         if self.sampling is not None and not isinstance(self.sampling, Sampling):
             raise InputError("sampling", self.sampling, "sampling must be a Sampling or None, "
                              f"got {type(self.sampling).__name__}")
-        if not isinstance(self.controller, (Passive, FixedGain, PI, AdaptiveFtc)):
+        if not isinstance(self.controller, (Passive, FixedGain, PI, AdaptiveFtc,
+                                            SpanFeedforward)):
             raise InputError("controller", self.controller, "controller must be Passive, "
-                             f"FixedGain, PI or AdaptiveFtc, got {type(self.controller).__name__}")
+                             "FixedGain, PI, AdaptiveFtc or SpanFeedforward, got "
+                             f"{type(self.controller).__name__}")
         # The core checks every field and their relations (steps, noise hold, recording budget).
         warn_implausible(_core.check_scenario(self.to_core()))
         object.__setattr__(self, "reference", float(self.reference))

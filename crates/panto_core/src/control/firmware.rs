@@ -19,6 +19,7 @@ use nalgebra::SimdValue;
 use nalgebra::{RealField, SVector, SimdRealField};
 
 use super::adaptive::{AdaptiveFtc, AdaptiveGains, AdaptiveState};
+use super::periodic::SpanFeedforward;
 use super::{CONTROLLER_STATES, Controller, FixedGain, Measurement, PI, Passive};
 use crate::error::{CoreError, non_negative, positive};
 use crate::integrate::{Plain, Rk4Rhs, Rk4Stage, rk4_stages};
@@ -344,6 +345,24 @@ impl InPrecision for PI {
             kp: F::round_from(self.kp),
             ki: F::round_from(self.ki),
             u0: F::round_from(self.u0),
+        }
+    }
+}
+
+impl InPrecision for SpanFeedforward {
+    type At<F: FirmwareFloat> = SpanFeedforward<F>;
+    fn in_precision<F: FirmwareFloat>(&self) -> SpanFeedforward<F> {
+        SpanFeedforward {
+            k: self.k.map(F::round_from),
+            u0: F::round_from(self.u0),
+            omega: F::round_from(self.omega),
+            phase: F::round_from(self.phase),
+            harmonics: self.harmonics.map(F::round_from),
+            gains: self.gains.map(F::round_from),
+            lags: self.lags.map(F::round_from),
+            amplitudes: self.amplitudes.map(F::round_from),
+            leakage: F::round_from(self.leakage),
+            head_mass: F::round_from(self.head_mass),
         }
     }
 }

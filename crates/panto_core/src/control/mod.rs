@@ -6,6 +6,7 @@
 
 pub mod adaptive;
 pub mod firmware;
+pub mod periodic;
 
 use nalgebra::{SVector, SimdRealField, SimdValue, Vector5};
 

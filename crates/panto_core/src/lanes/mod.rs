@@ -31,6 +31,7 @@ use simba::simd::{AutoF64x2, AutoF64x4, AutoF64x8};
 
 use crate::actuator::{Actuator, Delivered};
 use crate::control::adaptive::AdaptiveFtc;
+use crate::control::periodic::SpanFeedforward;
 use crate::control::{CONTROLLER_STATES, Controller, Decay, FixedGain, PI, Passive, gather};
 use crate::fault::{FaultProfile, PiecewiseCursor};
 use crate::integrate::Rk4Arithmetic;
@@ -318,6 +319,18 @@ packable!(PI for PI, |lanes| PI {
     u0: gather(|l| lanes[l].u0),
 });
 packable!(AdaptiveFtc for AdaptiveFtc<f64>, |lanes| AdaptiveFtc::from_lanes(lanes));
+packable!(SpanFeedforward for SpanFeedforward, |lanes| SpanFeedforward {
+    k: SVector::from_fn(|i, _| gather(|l| lanes[l].k[i])),
+    u0: gather(|l| lanes[l].u0),
+    omega: gather(|l| lanes[l].omega),
+    phase: gather(|l| lanes[l].phase),
+    harmonics: core::array::from_fn(|j| gather(|l| lanes[l].harmonics[j])),
+    gains: core::array::from_fn(|j| gather(|l| lanes[l].gains[j])),
+    lags: core::array::from_fn(|j| gather(|l| lanes[l].lags[j])),
+    amplitudes: core::array::from_fn(|j| gather(|l| lanes[l].amplitudes[j])),
+    leakage: gather(|l| lanes[l].leakage),
+    head_mass: gather(|l| lanes[l].head_mass),
+});
 
 /// What decides whether two scenarios can share a pack.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

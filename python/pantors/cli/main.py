@@ -195,15 +195,19 @@ def _parser() -> argparse.ArgumentParser:
     stu = sub.add_parser("study", help="the flagship studies; 'faults': where does adaptation "
                          "pay off? 'sampling': what sample rate, delay, precision and ADC does "
                          "each controller need as firmware? 'catenary': which controllers meet "
-                         "EN 50367 on the FE catenary, at which speed, on how irregular wires?")
-    stu.add_argument("name", choices=["faults", "sampling", "catenary"])
+                         "EN 50367 on the FE catenary, at which speed, on how irregular wires? "
+                         "'fe-control': which controllers, the paper's and ones designed for "
+                         "the FE catenary, meet it with a realistic, faulty actuator, and what "
+                         "limits them?")
+    stu.add_argument("name", choices=["faults", "sampling", "catenary", "fe-control"])
     stu.add_argument("--out", type=Path, default=None, help="directory (default study-NAME)")
     stu.add_argument("--seeds", type=int, default=3, help="noise seeds per case (default 3)")
     stu.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
     stu.add_argument("--quick", action="store_true",
                      help="a smoke run: faults, one design and two faults; sampling, three "
                      "rates, two delays, one seed; catenary, one speed, two controllers, "
-                     "wires as designed and typical, one seed")
+                     "wires as designed and typical, one seed; fe-control, 360 km/h, the "
+                     "design line, three controllers, one seed")
     stu.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     bat.add_argument("--plots", type=Path, default=None, metavar="DIR",
                      help="also write the study's figures (PNG) into DIR")
@@ -543,6 +547,8 @@ def _run(args: argparse.Namespace) -> int:
             from ..studies.sampling import run_sampling_study as run_study
         elif args.name == "catenary":
             from ..studies.catenary import run_catenary_study as run_study
+        elif args.name == "fe-control":
+            from ..studies.fe_control import run_fe_control_study as run_study
         else:
             from ..studies.faultstudy import run_fault_study as run_study
         out = args.out if args.out is not None else Path(f"study-{args.name}")

@@ -155,14 +155,20 @@ def per_pantograph(table: Any) -> Any:
     return pd.concat(parts, ignore_index=True)
 
 
-def verdict(table: Any) -> Any:
-    """Each pantograph's EN 50367 verdict (column ``en50367``) and Fm, a row a pantograph
-    (``per_pantograph``)."""
-    rows = per_pantograph(table)
+def with_en50367(rows: Any) -> Any:
+    """`rows` (columns speed_kmh, mean, std, stat_min, loss_of_contact_pct, diverged) with Fm
+    (``fm``) and EN 50367's verdict (``en50367``): mean <= Fm, sigma <= 0.3 Fm,
+    mean - 3 sigma > 0 and no loss of contact, on a passage that did not diverge."""
     fm = rows["speed_kmh"].map(target_mean_force)
     ok = ((rows["mean"] <= fm) & (rows["std"] <= 0.3 * fm) & (rows["stat_min"] > 0.0)
           & (rows["loss_of_contact_pct"] == 0.0) & ~rows["diverged"])
     return rows.assign(fm=fm, en50367=ok)
+
+
+def verdict(table: Any) -> Any:
+    """Each pantograph's EN 50367 verdict (column ``en50367``) and Fm, a row a pantograph
+    (``per_pantograph``)."""
+    return with_en50367(per_pantograph(table))
 
 
 def run_catenary_study(out: Path, seeds: int = 3, workers: int | None = None,
@@ -182,13 +188,13 @@ def run_catenary_study(out: Path, seeds: int = 3, workers: int | None = None,
     return table, summary
 
 
-def _spread(s: Any) -> str:
-    """Median [5-95 %] of a column, one decimal."""
+def spread(s: Any, digits: int = 1) -> str:
+    """Median [5-95 %] of a column, `digits` decimals ("-" when it holds no value)."""
     v = s.dropna().to_numpy()
     if not v.size:
         return "-"
-    return (f"{np.median(v):.1f} [{np.percentile(v, 5):.1f}-"
-            f"{np.percentile(v, 95):.1f}]")
+    return (f"{np.median(v):.{digits}f} [{np.percentile(v, 5):.{digits}f}-"
+            f"{np.percentile(v, 95):.{digits}f}]")
 
 
 _GROUPS = ["controller", "level", "speed_kmh", "pantograph"]
@@ -212,9 +218,9 @@ def summary_markdown(table: Any, seeds: int) -> str:
              "0.3 Fm [N] | loss of contact [%] |", "|---|---|---|---|---|---|---|---|"]
     for (name, level, speed, which), g in table.groupby(_GROUPS, sort=False):
         lines.append(f"| {name} | {level} | {speed:g} | {which} | {int(g['en50367'].sum())} "
-                     f"of {len(g)} | {_spread(g['std'])} | "
+                     f"of {len(g)} | {spread(g['std'])} | "
                      f"{0.3 * target_mean_force(speed):.1f} | "
-                     f"{_spread(g['loss_of_contact_pct'])} |")
+                     f"{spread(g['loss_of_contact_pct'])} |")
     lines += ["", compact_markdown(table), "", pair_markdown(table)]
     passing = table.groupby(_GROUPS, sort=False)["en50367"].all()
     met = [f"{c} ({lv}, {s:g} km/h, {w})" for (c, lv, s, w), ok in passing.items() if ok]
@@ -233,7 +239,7 @@ def compact_markdown(table: Any) -> str:
             + " | ".join(f"std [N], {lv} wires" for lv in levels) + " |")
     lines = [head, "|" + "---|" * (3 + len(levels))]
     for (name, speed), g in table.groupby(["controller", "speed_kmh"], sort=False):
-        cells = [_spread(g[g["level"] == lv]["std"]) for lv in levels]
+        cells = [spread(g[g["level"] == lv]["std"]) for lv in levels]
         lines.append(f"| {name} | {speed:g} | {0.3 * target_mean_force(speed):.1f} | "
                      + " | ".join(cells) + " |")
     return "\n".join(lines)
@@ -251,8 +257,8 @@ def pair_markdown(table: Any) -> str:
     for (name, speed), g in table.groupby(["controller", "speed_kmh"], sort=False):
         of = {w: g[g["pantograph"] == w] for w in ("single", "leading", "trailing")}
         lines.append(f"| {name} | {speed:g} | {0.3 * target_mean_force(speed):.1f} | "
-                     + " | ".join(_spread(of[w]["std"]) for w in of) + " | "
-                     + " | ".join(_spread(of[w]["loss_of_contact_pct"])
+                     + " | ".join(spread(of[w]["std"]) for w in of) + " | "
+                     + " | ".join(spread(of[w]["loss_of_contact_pct"])
                                   for w in ("leading", "trailing")) + " |")
     return "\n".join(lines)
 

@@ -55,7 +55,7 @@ from ..model.scenario import Scenario
 from ..model.simulate import simulate, simulate_batch
 from ..reports.en50367 import target_mean_force
 from ..reports.reproduce import PI_BASELINE
-from .catenary import LEVELS
+from .catenary import LEVELS, spread, with_en50367
 
 #: The line the model-based controllers are designed on, and the one they are tested on.
 DESIGN_LINE = "simple_55m"
@@ -264,15 +264,6 @@ def passage_rows(labels: dict[str, Any], sc: Scenario, res: Any) -> list[dict[st
     return rows
 
 
-def verdict(table: Any) -> Any:
-    """Each row's EN 50367 verdict (``en50367``): mean <= Fm, sigma <= 0.3 Fm,
-    mean - 3 sigma > 0 and no loss of contact."""
-    fm = table["speed_kmh"].map(target_mean_force)
-    ok = ((table["mean"] <= fm) & (table["std"] <= 0.3 * fm) & (table["stat_min"] > 0.0)
-          & (table["loss_of_contact_pct"] == 0.0) & ~table["diverged"])
-    return table.assign(fm=fm, en50367=ok)
-
-
 def run_fe_control_study(out: Path, seeds: int = 3, workers: int | None = None,
                          progress: bool = True, quick: bool = False) -> tuple[Any, Path]:
     """Runs the study into `out`: study.csv (a row per passage and window), summary.md and the
@@ -305,22 +296,13 @@ def run_fe_control_study(out: Path, seeds: int = 3, workers: int | None = None,
     finally:
         if bar is not None:
             bar.close()
-    table = verdict(pd.DataFrame(rows))
+    table = with_en50367(pd.DataFrame(rows))
     out.mkdir(parents=True, exist_ok=True)
     table.to_csv(out / "study.csv", index=False)
     summary = out / "summary.md"
     summary.write_text(summary_markdown(table, n))
     plot_figures(table, out)
     return table, summary
-
-
-def _spread(s: Any, digits: int = 1) -> str:
-    """Median [5-95 %] of a column."""
-    v = s.dropna().to_numpy()
-    if not v.size:
-        return "-"
-    return (f"{np.median(v):.{digits}f} [{np.percentile(v, 5):.{digits}f}-"
-            f"{np.percentile(v, 95):.{digits}f}]")
 
 
 def summary_markdown(table: Any, seeds: int) -> str:
@@ -339,9 +321,9 @@ def summary_markdown(table: Any, seeds: int) -> str:
     keys = ["line", "speed_kmh", "controller", "window"]
     for (ln, speed, name, win), g in table.groupby(keys, sort=False):
         lines.append(f"| {ln} | {speed:g} | {name} | {win} | {int(g['en50367'].sum())} of "
-                     f"{len(g)} | {_spread(g['std'])} | {0.3 * target_mean_force(speed):.1f} | "
-                     f"{_spread(g['loss_of_contact_pct'])} | {_spread(g['delivered_rms'])} | "
-                     f"{_spread(g['limited_pct'])} |")
+                     f"{len(g)} | {spread(g['std'])} | {0.3 * target_mean_force(speed):.1f} | "
+                     f"{spread(g['loss_of_contact_pct'])} | {spread(g['delivered_rms'])} | "
+                     f"{spread(g['limited_pct'])} |")
     lines += ["", limits_markdown(table), ""]
     met = table[table["en50367"]]
     lines += ["Passages that meet EN 50367: " + (
@@ -359,10 +341,10 @@ def limits_markdown(table: Any) -> str:
     out = [head, "|---|---|---|---|---|---|"]
     before = table[(table["window"] == "before") & ~table["diverged"]]
     for (speed, name), g in before.groupby(["speed_kmh", "controller"], sort=False):
-        out.append(f"| {speed:g} | {name} | {_spread(g['reach_hz'])} | "
-                   f"{_spread(100 * g['share_above_reach'])} | "
-                   f"{_spread(100 * g['share_span_periodic'])} | "
-                   f"{_spread(g['command_rate_p99'], 0)} |")
+        out.append(f"| {speed:g} | {name} | {spread(g['reach_hz'])} | "
+                   f"{spread(100 * g['share_above_reach'])} | "
+                   f"{spread(100 * g['share_span_periodic'])} | "
+                   f"{spread(g['command_rate_p99'], 0)} |")
     return "\n".join(out)
 
 

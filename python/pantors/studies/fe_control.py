@@ -324,12 +324,31 @@ def summary_markdown(table: Any, seeds: int) -> str:
                      f"{len(g)} | {spread(g['std'])} | {0.3 * target_mean_force(speed):.1f} | "
                      f"{spread(g['loss_of_contact_pct'])} | {spread(g['delivered_rms'])} | "
                      f"{spread(g['limited_pct'])} |")
-    lines += ["", limits_markdown(table), ""]
+    lines += ["", compact_markdown(table), "", limits_markdown(table), ""]
     met = table[table["en50367"]]
     lines += ["Passages that meet EN 50367: " + (
         ", ".join(f"{r.controller} ({r.line}, {r.speed_kmh:g} km/h, {r.window}, seed {r.seed})"
                   for r in met.itertuples()) if len(met) else "none") + ".", ""]
     return "\n".join(lines)
+
+
+def compact_markdown(table: Any) -> str:
+    """The std [N] per controller and speed, a column per window and line (median [5-95 %]
+    over the seeds), with 0.3 Fm and the loss of contact and time at a limit before the fault
+    over both lines: the table the README shows."""
+    lines_ = list(dict.fromkeys(table["line"]))
+    cols = [(w, ln) for w in ("before", "after") for ln in lines_]
+    head = ("| controller | speed [km/h] | 0.3 Fm [N] | "
+            + " | ".join(f"std [N], {w}, {ln}" for w, ln in cols)
+            + " | loss [%], before | limited [%], before |")
+    out = [head, "|" + "---|" * (5 + len(cols))]
+    for (name, speed), g in table.groupby(["controller", "speed_kmh"], sort=False):
+        cells = [spread(g[(g["window"] == w) & (g["line"] == ln)]["std"]) for w, ln in cols]
+        before = g[g["window"] == "before"]
+        out.append(f"| {name} | {speed:g} | {0.3 * target_mean_force(speed):.1f} | "
+                   + " | ".join(cells) + f" | {spread(before['loss_of_contact_pct'])} | "
+                   f"{spread(before['limited_pct'], 0)} |")
+    return "\n".join(out)
 
 
 def limits_markdown(table: Any) -> str:

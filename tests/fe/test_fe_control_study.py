@@ -59,12 +59,28 @@ def test_the_limit_figures() -> None:
     assert above > 0.95 and share < 0.2
 
 
+def test_the_spectrum_integrates_to_the_variance() -> None:
+    """Welch's PSD over the window holds the force's variance (Parseval), up to what the
+    method drops: each segment's mean (the force below 2 Hz moves it) and the weight the Hann
+    window takes off each segment's ends, on a force that is not stationary. Measured 7.5 %
+    low here; held to 12 %."""
+    labels, sc = next(iter(study.scenarios(1, speeds=(300.0,), lines=(study.DESIGN_LINE,),
+                                           controllers_=("passive",))))
+    res = study.simulate(sc.replace(noise=sc.noise.replace(seed=3)))
+    freq, psd, reach = study.spectrum(sc, res)
+    a, b = study.windows(sc.catenary)["before"]
+    x = np.asarray(res.passage.position)
+    var = np.asarray(res.contact_force)[(x >= a) & (x <= b)].var()
+    assert np.sum(psd) * (freq[1] - freq[0]) == pytest.approx(var, rel=0.12)
+    assert 1.0 < reach < 16.0
+
+
 def test_the_quick_study(tmp_path: Path) -> None:
     table, summary = study.run_fe_control_study(tmp_path, quick=True, progress=False)
     assert len(table) == 2 * len(study.QUICK["controllers"])
     assert set(table["window"]) == {"before", "after"}
     assert {p.name for p in tmp_path.iterdir()} >= {"study.csv", "summary.md",
-                                                    "std_vs_speed.png"}
+                                                    "std_vs_speed.png", "spectra.png"}
     text = summary.read_text()
     assert "| simple_55m | 360 | span feedforward | after |" in text
     assert "variance above reach [%]" in text

@@ -46,7 +46,7 @@ import numpy as np
 from .. import _checks as check
 from ..fe import catenary
 from ..fe.en50318 import statistics
-from ..fe.solve import span_elasticity
+from ..fe.solve import span_elasticity, static
 from ..model.actuator import Actuator
 from ..model.controllers import PI, AdaptiveFtc, FixedGain, Passive, SpanFeedforward
 from ..model.faults import FaultProfile
@@ -280,6 +280,7 @@ def run_fe_control_study(out: Path, seeds: int = 3, workers: int | None = None,
     items = list(scenarios(n, **axes))
     chunk = 2 * len(CONTROLLERS)
     rows: list[dict[str, Any]] = []
+    spectra: dict[tuple[float, str], tuple[np.ndarray, np.ndarray, float]] = {}
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -291,6 +292,8 @@ def run_fe_control_study(out: Path, seeds: int = 3, workers: int | None = None,
             results = simulate_batch([sc for _, sc in part], workers=workers, progress=False)
             for (labels, sc), res in zip(part, results, strict=True):
                 rows += passage_rows(labels, sc, res)
+                if (labels["seed"], labels["line"]) == (0, DESIGN_LINE) and not res.diverged:
+                    spectra[(labels["speed_kmh"], labels["controller"])] = spectrum(sc, res)
             if bar is not None:
                 bar.update(len(part))
     finally:
@@ -302,6 +305,7 @@ def run_fe_control_study(out: Path, seeds: int = 3, workers: int | None = None,
     summary = out / "summary.md"
     summary.write_text(summary_markdown(table, n))
     plot_figures(table, out)
+    plot_spectra(spectra, out)
     return table, summary
 
 
@@ -365,6 +369,75 @@ def limits_markdown(table: Any) -> str:
                    f"{spread(100 * g['share_span_periodic'])} | "
                    f"{spread(g['command_rate_p99'], 0)} |")
     return "\n".join(out)
+
+
+#: Welch segments of the spectra [s] (chosen: 0.5 s, 2 Hz resolution, and several half-
+#: overlapping segments in a window of three spans at every speed).
+SEGMENT = 0.5
+
+
+def spectrum(sc: Scenario, res: Any) -> tuple[np.ndarray, np.ndarray, float]:
+    """The one-sided power spectral density of the contact force before the fault
+    [N^2/Hz] against frequency [Hz] (Welch: Hann segments of ``SEGMENT`` s, half overlapping;
+    the force as the pantograph meets it, not filtered), and the actuator's reach there [Hz]."""
+    assert sc.catenary is not None
+    a, b = windows(sc.catenary)["before"]
+    x = np.asarray(res.passage.position)
+    f = np.asarray(res.contact_force)[(x >= a) & (x <= b)]
+    dt = sc.dt * sc.record_every
+    n = int(round(SEGMENT / dt))
+    w = np.hanning(n)
+    segs = [f[i:i + n] - f[i:i + n].mean() for i in range(0, f.size - n + 1, n // 2)]
+    psd = np.mean([np.abs(np.fft.rfft(w * g)) ** 2 for g in segs], axis=0)
+    psd *= 2.0 * dt / float(np.sum(w * w))
+    std = float(np.asarray(res.contact_force_filtered)[(x >= a) & (x <= b)].std())
+    return np.fft.rfftfreq(n, dt), psd, reach_frequency(Actuator.realistic(), std)
+
+
+def plot_spectra(spectra: dict[tuple[float, str], tuple[np.ndarray, np.ndarray, float]],
+                 out: Path) -> list[Path]:
+    """The contact force's spectrum before the fault on the design line, seed 0, a panel per
+    speed and a line per controller, with the passive pantograph's actuator reach and the
+    span and dropper passing frequencies marked (``spectra.png``)."""
+    from ..reports import plots
+
+    plt = plots.plt
+    speeds = sorted({s for s, _ in spectra})
+    if not speeds:
+        return []
+    fig, axes = plt.subplots(1, len(speeds), figsize=(5.5 * len(speeds), 4), squeeze=False,
+                             sharey=True)
+    cat = catenary(DESIGN_LINE)
+    dropper = float(np.median(np.diff(static(cat).dropper_x)))
+    top = 40.0  # [Hz]: twice the 20 Hz the standards filter at
+    for ax, speed in zip(axes[0], speeds, strict=True):
+        reach = None
+        shown: list[float] = []
+        for (s, name), (freq, psd, r) in spectra.items():
+            if s != speed:
+                continue
+            ax.semilogy(freq, psd, lw=1.0, label=name)
+            shown += list(psd[(freq > 0.0) & (freq <= top)])
+            reach = r if name == "passive" or reach is None else reach
+        v = speed / 3.6
+        ax.axvline(v / cat.span_length, color="grey", ls=":", lw=1.0, label="span passing")
+        ax.axvline(v / dropper, color="grey", ls="--", lw=1.0, label="dropper passing")
+        if shown:
+            ax.set_ylim(0.5 * min(shown), 2.0 * max(shown))
+        if reach is not None:
+            ax.axvspan(reach, top, color="tab:red", alpha=0.08,
+                       label="beyond the actuator's reach")
+        ax.set_xlim(0.0, top)
+        ax.set_title(f"{DESIGN_LINE}, {speed:g} km/h, before the fault (seed 0)")
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel("PSD of the contact force [N^2/Hz]")
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    path = out / "spectra.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return [path]
 
 
 def plot_figures(table: Any, out: Path) -> list[Path]:

@@ -428,16 +428,28 @@ def plot_spectra(spectra: dict[tuple[float, str], tuple[np.ndarray, np.ndarray, 
             ax.axvspan(reach, top, color="tab:red", alpha=0.08,
                        label="beyond the actuator's reach")
         ax.set_xlim(0.0, top)
-        ax.set_title(f"{DESIGN_LINE}, {speed:g} km/h, before the fault (seed 0)")
-        ax.set_xlabel("frequency [Hz]")
-        ax.set_ylabel("PSD of the contact force [N^2/Hz]")
-        ax.grid(alpha=0.3)
+        _label(ax, f"{DESIGN_LINE}, {speed:g} km/h, before the fault (seed 0)",
+               "frequency [Hz]", "PSD of the contact force [N^2/Hz]")
+    return [_save(fig, axes, out / "spectra.png")]
+
+
+def _label(ax: Any, title: str, xlabel: str, ylabel: str) -> None:
+    """A panel's title, axis labels and grid."""
+    ax.set_title(title)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+
+
+def _save(fig: Any, axes: Any, path: Path) -> Path:
+    """The legend on the first panel, the figure written to `path` (PNG) and closed."""
+    from ..reports import plots
+
     axes[0][0].legend(fontsize=7)
     fig.tight_layout()
-    path = out / "spectra.png"
     fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return [path]
+    plots.plt.close(fig)
+    return path
 
 
 def plot_figures(table: Any, out: Path) -> list[Path]:
@@ -461,13 +473,6 @@ def plot_figures(table: Any, out: Path) -> list[Path]:
                 ax.fill_between(q.index, q[0.05], q[0.95], alpha=0.15)
             ax.plot(speeds, [0.3 * target_mean_force(s) for s in speeds], "k--",
                     label="0.3 Fm (EN 50367)")
-            ax.set_title(f"{ln}, {win} the fault")
-            ax.set_xlabel("speed [km/h]")
-            ax.set_ylabel("std of the 20 Hz filtered contact force [N]")
-            ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=7)
-    fig.tight_layout()
-    path = out / "std_vs_speed.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return [path]
+            _label(ax, f"{ln}, {win} the fault", "speed [km/h]",
+                   "std of the 20 Hz filtered contact force [N]")
+    return [_save(fig, axes, out / "std_vs_speed.png")]

@@ -10,6 +10,7 @@ import pytest
 import pantors as pt
 from pantors import fe
 from pantors.errors import InputError
+from pantors.model.controllers import UNBOUNDED_AMPLITUDE
 from pantors.model.files import scenario_from_toml, scenario_to_toml
 
 
@@ -87,6 +88,15 @@ def test_bad_values_name_their_field(change: dict[str, object], field: str) -> N
     with pytest.raises(InputError) as err:
         pt.SpanFeedforward(**fields)  # type: ignore[arg-type]
     assert err.value.field == field
+
+
+def test_fewer_slots_are_padded_with_slots_off() -> None:
+    """Two harmonics given: the third slot has no harmonic, gain or lag, and the guard bound."""
+    ff = pt.SpanFeedforward(K=np.zeros(5), omega=10.0, harmonics=(1, 2), gains=(5.0, 3.0),
+                            lags=(0.1, 0.2), amplitudes=(40.0, 30.0))
+    assert ff.harmonics == (1.0, 2.0, 0.0) and ff.gains == (5.0, 3.0, 0.0)
+    assert ff.lags == (0.1, 0.2, 0.0)
+    assert ff.amplitudes == (40.0, 30.0, UNBOUNDED_AMPLITUDE)
 
 
 def test_file_round_trip(base: pt.FixedGain, paper_params: pt.PantographParams) -> None:

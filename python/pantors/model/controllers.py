@@ -276,14 +276,16 @@ UNBOUNDED_AMPLITUDE = 3000.0
 ACTUATOR_SHARE = 0.5
 
 
-def _slots(name: str, values: ArrayLike) -> tuple[float, ...]:
-    """`values` as HARMONIC_SLOTS floats (fewer are padded with zeros: slots off)."""
+def _slots(name: str, values: ArrayLike, fill: float = 0.0) -> tuple[float, ...]:
+    """`values` as HARMONIC_SLOTS floats, fewer padded with `fill` (a slot off: no harmonic, no
+    gain, no lag; an amplitude bound that only guards)."""
     v = np.atleast_1d(np.asarray(values, dtype=np.float64))
     if v.ndim != 1 or v.size > HARMONIC_SLOTS:
         raise InputError(f"controller.{name}", np.asarray(values).tolist(),
                          f"controller.{name} must hold at most {HARMONIC_SLOTS} values, got "
                          f"shape {np.shape(values)}")
-    return tuple(float(x) for x in np.pad(v, (0, HARMONIC_SLOTS - v.size)))
+    return tuple(float(x) for x in np.pad(v, (0, HARMONIC_SLOTS - v.size),
+                                          constant_values=fill))
 
 
 @dataclass(frozen=True, eq=False)
@@ -328,7 +330,8 @@ class SpanFeedforward:
 
     def __post_init__(self) -> None:
         for name in ("harmonics", "gains", "lags", "amplitudes"):
-            object.__setattr__(self, name, _slots(name, getattr(self, name)))
+            fill = UNBOUNDED_AMPLITUDE if name == "amplitudes" else 0.0
+            object.__setattr__(self, name, _slots(name, getattr(self, name), fill))
         _core.check_controller(self.to_core())
         object.__setattr__(self, "K", _stored(self.K))
         for name in ("omega", "u0", "phase", "leakage", "head_mass"):

@@ -32,6 +32,7 @@ if TYPE_CHECKING:
         AdaptiveFtc,
         AdaptiveGains,
         FixedGain,
+        ObserverFeedback,
         Passive,
         SpanFeedforward,
     )
@@ -74,6 +75,7 @@ __all__ = [
     "Sensors",
     "SimResult",
     "SpanFeedforward",
+    "ObserverFeedback",
     "Traces",
     "Trailing",
     "Stretch",
@@ -103,6 +105,7 @@ _EXPORTS = {
     "FirmwareRecord": "model.sampling",
     "FixedGain": "model.controllers",
     "SpanFeedforward": "model.controllers",
+    "ObserverFeedback": "model.controllers",
     "InputError": "errors",
     "LmiDesign": "lmi",
     "LmiInfeasibleError": "lmi",

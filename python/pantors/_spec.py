@@ -104,7 +104,25 @@ class SpanFeedforwardSpec(TypedDict):
     head_mass: float
 
 
-ControllerSpec = PassiveSpec | FixedGainSpec | PISpec | AdaptiveFtcSpec | SpanFeedforwardSpec
+class ObserverFeedbackSpec(TypedDict):
+    """ObserverFeedback."""
+
+    kind: Literal["observer_feedback"]
+    A: Matrix
+    B: Vector
+    C: Matrix
+    L: Matrix
+    K: Vector
+    k_chi: float
+    u0: float
+    y0: Vector
+    u_op: float
+    u_min: float
+    u_max: float
+
+
+ControllerSpec = (PassiveSpec | FixedGainSpec | PISpec | AdaptiveFtcSpec | SpanFeedforwardSpec
+                  | ObserverFeedbackSpec)
 
 
 class ScenarioSpec(TypedDict):

@@ -327,6 +327,38 @@ class RefSpanFeedforward:
 
 
 @dataclass(frozen=True)
+class RefObserverFeedback:
+    """u = u0 + k_chi chi + K q; q' = A q + B (clip(u, u_min, u_max) - u_op) + L (y - y0 - C q),
+    y = [x1, x2, C x] (the unclipped suspension force); state z = q."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    L: np.ndarray
+    K: np.ndarray
+    k_chi: float
+    u0: float
+    y0: np.ndarray
+    u_op: float
+    u_min: float
+    u_max: float
+
+    def initial(self) -> np.ndarray:
+        """The estimate at t = 0: zero."""
+        return np.zeros(len(self.B))
+
+    def output(self, t: float, xbar: np.ndarray, z: np.ndarray, ctx: Context) -> float:
+        """Commanded uplift u [N]."""
+        return float(self.u0 + self.k_chi * xbar[0] + np.dot(self.K, z))
+
+    def derivative(self, t: float, xbar: np.ndarray, z: np.ndarray, ctx: Context) -> np.ndarray:
+        """The estimate's rate."""
+        y = np.array([xbar[3], xbar[4], float(ctx.mats["C"][0] @ xbar[1:])])
+        u = min(max(self.output(t, xbar, z, ctx), self.u_min), self.u_max)
+        return self.A @ z + self.B * (u - self.u_op) + self.L @ (y - self.y0 - self.C @ z)
+
+
+@dataclass(frozen=True)
 class RefAdaptive:
     """Adaptive robust FTC (18), (25), (31)-(35); controller state z = [K1hat (5), k4hat, k5hat].
 

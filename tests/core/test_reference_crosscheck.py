@@ -215,6 +215,25 @@ def test_span_feedforward(params: Any, design: Any) -> None:
     assert np.max(np.abs(free["u"] - want["u"])) > 1e-3
 
 
+def test_observer_feedback(params: Any) -> None:
+    """The LQG observer feedback designed on the paper plant (its actuator lag and disturbance
+    states, Kalman and LQR gains from lqg.design), its copy of the command clipped at 130 N so
+    that the clip binds: the core against the reference's plain matrix algebra."""
+    act = pantors.Actuator(u_min=-300.0, u_max=130.0, time_constant=0.01)
+    core = pantors.ObserverFeedback.lqg(params, reference=100.0, actuator=act,
+                                        static_state=(0.0, 0.0, 0.0, 0.01, 0.02))
+    fields = {name: np.array(getattr(core, name)) for name in ("A", "B", "C", "L", "K", "y0")}
+    scalars = {name: getattr(core, name) for name in ("k_chi", "u0", "u_op", "u_min", "u_max")}
+    core_fault, ref_fault = fault_pair()
+    got = run_core(params, core_fault, core, MILD_X0)
+    want = run_ref(params, ref_fault, ref.RefObserverFeedback(**fields, **scalars), MILD_X0)
+    assert_agrees(got, want, "observer feedback")
+    assert np.max(want["u"]) > 130.0  # the clip binds
+    wide = run_ref(params, ref_fault, ref.RefObserverFeedback(
+        **fields, **{**scalars, "u_max": 1e6}), MILD_X0)
+    assert np.max(np.abs(wide["u"] - want["u"])) > 1e-3
+
+
 def adaptive_pair(design: Any) -> tuple[Any, ref.RefAdaptive]:
     """The adaptive FTC with Section 4's gains and initial estimates, P of the design, for the
     core (gains from AdaptiveGains.paper()) and the reference (the same numbers typed in)."""

@@ -45,3 +45,13 @@ pub fn span_feedforward_step(
 ) -> f32 {
     firmware.step(state, readings, false)
 }
+
+/// The observer-based output feedback's (LQG) firmware step in f32
+/// (`panto_core::control::observer`).
+pub fn observer_feedback_step(
+    firmware: &panto_core::control::firmware::Firmware<f32, panto_core::ObserverFeedback<f32>>,
+    state: &mut panto_core::control::firmware::FirmwareState<f32>,
+    readings: &panto_core::control::firmware::Readings<f32>,
+) -> f32 {
+    firmware.step(state, readings, false)
+}

@@ -52,6 +52,7 @@ pub mod sim;
 
 pub use actuator::Actuator;
 pub use control::adaptive::{AdaptiveFtc, AdaptiveGains, AdaptiveState};
+pub use control::observer::{OBSERVER_MEASUREMENTS, OBSERVER_STATES, ObserverFeedback};
 pub use control::periodic::{HARMONIC_SLOTS, SpanFeedforward};
 pub use control::{Controller, ControllerState, Decay, FixedGain, Measurement, PI, Passive};
 pub use error::{CoreError, Rule};

@@ -8,6 +8,7 @@ use nalgebra::{SVector, SimdRealField};
 
 use crate::actuator::{Actuator, Delivered};
 use crate::control::adaptive::AdaptiveFtc;
+use crate::control::observer::ObserverFeedback;
 use crate::control::periodic::SpanFeedforward;
 use crate::control::{CONTROLLER_STATES, Controller, Decay, FixedGain, Measurement, PI, Passive};
 use crate::error::{CoreError, Rule, all_finite, non_negative, positive};
@@ -67,6 +68,7 @@ macro_rules! with_controller {
             $crate::sim::ControllerSpec::PI($c) => $body,
             $crate::sim::ControllerSpec::AdaptiveFtc($c) => $body,
             $crate::sim::ControllerSpec::SpanFeedforward($c) => $body,
+            $crate::sim::ControllerSpec::ObserverFeedback($c) => $body,
         }
     };
 }
@@ -111,6 +113,8 @@ pub enum ControllerSpec {
     AdaptiveFtc(AdaptiveFtc<f64>),
     /// Span-periodic adaptive feedforward on a fixed state feedback.
     SpanFeedforward(SpanFeedforward),
+    /// Observer-based output feedback (LQG).
+    ObserverFeedback(ObserverFeedback),
 }
 
 impl ControllerSpec {

@@ -6,15 +6,15 @@
 //! are the core's: each reader builds the core type and calls its `validate`.
 
 use crate::schema::{read, read_checked, to_dict, write_into};
-use nalgebra::{Matrix5, Vector5};
+use nalgebra::{Matrix5, SMatrix, SVector, Vector5};
 use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use panto_core::augmented::b_bar1;
 use panto_core::fault::{BIAS_FIELDS, RHO_FIELDS};
 use panto_core::{
     Actuator, AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, CoreError,
-    FaultProfile, FixedGain, HARMONIC_SLOTS, Interp, Noise, PI, PantographParams, Passive,
-    Piecewise, Precision, Sampling, Scenario, Sensors, SimResult, Sinusoid, SpanFeedforward,
-    control::periodic::Slot,
+    FaultProfile, FixedGain, HARMONIC_SLOTS, Interp, Noise, OBSERVER_MEASUREMENTS, OBSERVER_STATES,
+    ObserverFeedback, PI, PantographParams, Passive, Piecewise, Precision, Sampling, Scenario,
+    Sensors, SimResult, Sinusoid, SpanFeedforward, control::periodic::Slot,
 };
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -251,29 +251,37 @@ fn vector<const N: usize>(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResu
 
 /// A 5x5 matrix: a float64 numpy array, or 5 rows of 5 numbers.
 pub fn matrix5(v: &Bound<'_, PyAny>, field: &str) -> PyResult<Matrix5<f64>> {
+    matrix::<5, 5>(v, field)
+}
+
+/// An R x C matrix: a float64 numpy array, or R rows of C numbers.
+pub fn matrix<const R: usize, const C: usize>(
+    v: &Bound<'_, PyAny>,
+    field: &str,
+) -> PyResult<SMatrix<f64, R, C>> {
     let bad_shape = |shape: String| {
         refuse(
             v,
             field,
-            format!("{field} must have shape (5, 5), got {shape}"),
+            format!("{field} must have shape ({R}, {C}), got {shape}"),
         )
     };
     if let Ok(arr) = v.extract::<PyReadonlyArray2<'_, f64>>() {
         let a = arr.as_array();
-        if a.shape() != [5, 5] {
+        if a.shape() != [R, C] {
             return Err(bad_shape(format!("{:?}", a.shape())));
         }
-        return Ok(Matrix5::from_fn(|i, j| a[[i, j]]));
+        return Ok(SMatrix::from_fn(|i, j| a[[i, j]]));
     }
     let rows = arg::<Vec<Bound<'_, PyAny>>>(v, field)?
         .iter()
         .enumerate()
         .map(|(i, r)| float_vec(r, &format!("{field}[{i}]")))
         .collect::<PyResult<Vec<_>>>()?;
-    if rows.len() != 5 || rows.iter().any(|r| r.len() != 5) {
+    if rows.len() != R || rows.iter().any(|r| r.len() != C) {
         return Err(bad_shape(format!("{} rows", rows.len())));
     }
-    Ok(Matrix5::from_fn(|i, j| rows[i][j]))
+    Ok(SMatrix::from_fn(|i, j| rows[i][j]))
 }
 
 fn interp(d: &Bound<'_, PyDict>, ctx: &str, key: &str) -> PyResult<Interp> {
@@ -400,6 +408,27 @@ fn span_feedforward_from(d: &Bound<'_, PyDict>) -> PyResult<SpanFeedforward> {
     .map_err(|e| core_err(d.py(), e))
 }
 
+/// An observer-based output feedback from its spec (`ObserverFeedback.to_core()`).
+fn observer_feedback_from(d: &Bound<'_, PyDict>) -> PyResult<ObserverFeedback> {
+    let c = "controller";
+    let m = |key: &str| get(d, c, key);
+    ObserverFeedback {
+        a: matrix::<OBSERVER_STATES, OBSERVER_STATES>(&m("A")?, &path(c, "A"))?,
+        b: SVector::from(vector::<OBSERVER_STATES>(d, c, "B")?),
+        c: matrix::<OBSERVER_MEASUREMENTS, OBSERVER_STATES>(&m("C")?, &path(c, "C"))?,
+        l: matrix::<OBSERVER_STATES, OBSERVER_MEASUREMENTS>(&m("L")?, &path(c, "L"))?,
+        k: SVector::from(vector::<OBSERVER_STATES>(d, c, "K")?),
+        k_chi: item(d, c, "k_chi")?,
+        u0: item(d, c, "u0")?,
+        y0: SVector::from(vector::<OBSERVER_MEASUREMENTS>(d, c, "y0")?),
+        u_op: item(d, c, "u_op")?,
+        u_min: item(d, c, "u_min")?,
+        u_max: item(d, c, "u_max")?,
+    }
+    .new()
+    .map_err(|e| core_err(d.py(), e))
+}
+
 pub fn controller_from(
     d: &Bound<'_, PyDict>,
     params: &PantographParams,
@@ -423,13 +452,14 @@ pub fn controller_from(
         ),
         "adaptive" => ControllerSpec::AdaptiveFtc(adaptive_from(d, params)?),
         "span_feedforward" => ControllerSpec::SpanFeedforward(span_feedforward_from(d)?),
+        "observer_feedback" => ControllerSpec::ObserverFeedback(observer_feedback_from(d)?),
         _ => {
             return Err(refuse(
                 &kind_obj,
                 &kind_field,
                 format!(
                     "{kind_field} {} is not one of passive, fixed_gain, pi, adaptive, \
-                     span_feedforward",
+                     span_feedforward, observer_feedback",
                     shown(&kind_obj)
                 ),
             ));

@@ -152,6 +152,8 @@ mod _core {
         m.add("CONTROLLER_STATES", panto_core::control::CONTROLLER_STATES)?;
         m.add("HARMONIC_SLOTS", panto_core::HARMONIC_SLOTS)?;
         m.add("MAX_HARMONIC", panto_core::control::periodic::MAX_HARMONIC)?;
+        m.add("OBSERVER_STATES", panto_core::OBSERVER_STATES)?;
+        m.add("OBSERVER_MEASUREMENTS", panto_core::OBSERVER_MEASUREMENTS)?;
         m.add("MAX_STEPS", panto_core::sim::MAX_STEPS)?;
         m.add(
             "DEFAULT_MAX_OUTPUT_BYTES",

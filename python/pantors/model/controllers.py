@@ -15,6 +15,7 @@ from .._spec import (
     AdaptiveFtcSpec,
     AdaptiveGainsSpec,
     FixedGainSpec,
+    ObserverFeedbackSpec,
     PassiveSpec,
     PISpec,
     SpanFeedforwardSpec,
@@ -415,4 +416,94 @@ class SpanFeedforward:
                 "head_mass": self.head_mass}
 
 
-Controller = Passive | FixedGain | PI | AdaptiveFtc | SpanFeedforward
+#: Entries of an ObserverFeedback's estimate q, and the signals it measures: [x1 (m), x2 (m),
+#: C x (N)] (the core's).
+OBSERVER_STATES: int = _core.OBSERVER_STATES
+OBSERVER_MEASUREMENTS: int = _core.OBSERVER_MEASUREMENTS
+#: An ObserverFeedback's default clip of its copy of the command [N] (chosen: far past any
+#: pantograph actuator's force, so it never binds).
+UNCLIPPED = 1e6
+
+
+def _padded(name: str, value: ArrayLike, shape: tuple[int, ...]) -> NDArray[np.float64]:
+    """`value` zero-padded to `shape` (a smaller model leaves the observer's last entries
+    unused: their rows and columns zero)."""
+    v = np.asarray(value, dtype=np.float64)
+    if v.ndim != len(shape) or any(a > b for a, b in zip(v.shape, shape, strict=True)):
+        raise InputError(f"controller.{name}", np.asarray(value).tolist(),
+                         f"controller.{name} must have at most shape {shape}, got {v.shape}")
+    return np.pad(v, [(0, b - a) for a, b in zip(v.shape, shape, strict=True)])
+
+
+@dataclass(frozen=True, eq=False)
+class ObserverFeedback:
+    """Observer-based output feedback (core: ``panto_core::control::observer``): an estimate q
+    of a reduced model's state from the signals a pantograph measures, y = [x1, x2, C x] (the
+    head's and frame's positions [m] and the head suspension's load cell [N]; no velocities),
+    and state feedback on it with integral action:
+
+    u = u0 + k_chi chi + K q,  q' = A q + B (clip(u) - u_op) + L (y - y0 - C q),
+
+    clip holding the command in [u_min, u_max] (the actuator's limits: the observer is fed the
+    force the actuator can deliver, so it does not wind up). With a Kalman gain L and an LQR
+    gain K this is LQG; ``ObserverFeedback.lqg`` designs one on the two-mass pantograph on a
+    reduced catenary. Matrices smaller than OBSERVER_STATES are zero-padded (entries unused).
+
+    Attributes:
+        A: model state matrix (n, n), n <= OBSERVER_STATES.
+        B: model input column (n,) [per N].
+        C: measurement matrix (OBSERVER_MEASUREMENTS, n): y - y0 = C q.
+        L: observer gain (n, OBSERVER_MEASUREMENTS).
+        K: feedback gain (n,) on q [N per unit of each entry].
+        k_chi: gain on chi, the integral of y_r - C x [N/(N s)].
+        u0: feedforward offset [N].
+        y0: the measurements at the operating point (3,) [m, m, N].
+        u_op: the command at the operating point [N].
+        u_min: the lowest command the observer is fed [N] (< u_max).
+        u_max: the highest command the observer is fed [N].
+    """
+
+    A: NDArray[np.float64]
+    B: NDArray[np.float64]
+    C: NDArray[np.float64]
+    L: NDArray[np.float64]
+    K: NDArray[np.float64]
+    k_chi: float = 0.0
+    u0: float = 0.0
+    y0: NDArray[np.float64] = field(default_factory=lambda: np.zeros(OBSERVER_MEASUREMENTS))
+    u_op: float = 0.0
+    u_min: float = -UNCLIPPED
+    u_max: float = UNCLIPPED
+
+    def __post_init__(self) -> None:
+        n, p = OBSERVER_STATES, OBSERVER_MEASUREMENTS
+        for name, shape in (("A", (n, n)), ("B", (n,)), ("C", (p, n)), ("L", (n, p)),
+                            ("K", (n,)), ("y0", (p,))):
+            object.__setattr__(self, name, _padded(name, getattr(self, name), shape))
+        _core.check_controller(self.to_core())
+        for name in ("A", "B", "C", "L", "K", "y0"):
+            object.__setattr__(self, name, _stored(getattr(self, name)))
+        for name in ("k_chi", "u0", "u_op", "u_min", "u_max"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+
+    @classmethod
+    def lqg(cls, params: Any, *, reference: float, static_state: ArrayLike,
+            actuator: Any = None, **weights: Any) -> ObserverFeedback:
+        """LQG on the two-mass pantograph of `params` on its reduced catenary (``params.kc0``,
+        no variation), around the rest state `static_state` (xbar [chi, x1', x2', x1, x2] the
+        pantograph holds at y_r = `reference` [N]), with the `actuator`'s first-order lag as a
+        state and a disturbance force on the head; `weights` are ``lqg.design``'s
+        (``pantors.model.lqg``)."""
+        from .lqg import design
+
+        return design(params, reference=reference, static_state=static_state,
+                      actuator=actuator, **weights)
+
+    def to_core(self) -> ObserverFeedbackSpec:
+        """The spec handed to the Rust core."""
+        return {"kind": "observer_feedback", "A": self.A, "B": self.B, "C": self.C,
+                "L": self.L, "K": self.K, "k_chi": self.k_chi, "u0": self.u0, "y0": self.y0,
+                "u_op": self.u_op, "u_min": self.u_min, "u_max": self.u_max}
+
+
+Controller = Passive | FixedGain | PI | AdaptiveFtc | SpanFeedforward | ObserverFeedback

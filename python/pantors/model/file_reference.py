@@ -14,9 +14,17 @@ from typing import Any
 
 from ..lmi import design_lmi
 from .actuator import Actuator
-from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive, SpanFeedforward
+from .controllers import (
+    PI,
+    AdaptiveFtc,
+    AdaptiveGains,
+    FixedGain,
+    ObserverFeedback,
+    Passive,
+    SpanFeedforward,
+)
 from .faults import FaultProfile
-from .files import ADC_BITS_KEY, DESIGN_RECIPE_KEYS
+from .files import ADC_BITS_KEY, CONTROLLER_KINDS, DESIGN_RECIPE_KEYS
 from .noise import Noise
 from .params import PantographParams
 from .sampling import ADC_SPANS, MEASURED_SIGNALS, Sampling, Sensor, Sensors
@@ -160,8 +168,9 @@ def reference_markdown() -> str:
     out += _table("[sampling.sensors.<signal>]", "One signal's sensor (`Sensor`), applied in "
                   "this order: low-pass, bias, noise, quantisation. `Scenario.to_toml()` "
                   "writes only the sensors that are not perfect.", _rows(Sensor))
-    out += ["### [controller]", "", "`kind` is one of `passive`, `fixed_gain`, `pi`, "
-            "`adaptive`, `span_feedforward`; the other keys depend on it.", ""]
+    kinds = ", ".join(f"`{k}`" for k in CONTROLLER_KINDS)
+    out += ["### [controller]", "", f"`kind` is one of {kinds}; the other keys depend on it.",
+            ""]
     out += _table("kind = \"passive\"", "The passive pantograph.", _rows(Passive))
     out += _table("kind = \"pi\"", "PI on the contact force.", _rows(PI))
     out += _table("kind = \"fixed_gain\"", "Fixed state feedback u = K xbar + u0. Give `K` or "
@@ -184,6 +193,9 @@ def reference_markdown() -> str:
     out += _table("kind = \"span_feedforward\"", "Span-periodic adaptive feedforward on a "
                   "fixed state feedback (`SpanFeedforward`; `SpanFeedforward.design` computes "
                   "omega, phase, lags, gains and amplitudes).", _rows(SpanFeedforward))
+    out += _table("kind = \"observer_feedback\"", "Observer-based output feedback, LQG "
+                  "(`ObserverFeedback`; `ObserverFeedback.lqg` designs one). Matrices as rows "
+                  "of numbers; smaller ones are zero-padded.", _rows(ObserverFeedback))
     dsig = inspect.signature(design_lmi)
     recipe = []
     for name in DESIGN_RECIPE_KEYS:

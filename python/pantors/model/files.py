@@ -37,7 +37,15 @@ import tomli_w
 
 from ..errors import InputError
 from .actuator import Actuator
-from .controllers import PI, AdaptiveFtc, AdaptiveGains, FixedGain, Passive, SpanFeedforward
+from .controllers import (
+    PI,
+    AdaptiveFtc,
+    AdaptiveGains,
+    FixedGain,
+    ObserverFeedback,
+    Passive,
+    SpanFeedforward,
+)
 from .faults import FaultProfile
 from .noise import Noise
 from .params import PantographParams
@@ -217,7 +225,10 @@ _CONTROLLERS: dict[str, tuple[type, set[str]]] = {
     "pi": (PI, {"kp", "ki", "u0"}),
     "adaptive": (AdaptiveFtc, {"P", "design", "gains", "k1_hat0", "k4_hat0", "k5_hat0"}),
     "span_feedforward": (SpanFeedforward, _names(SpanFeedforward)),
+    "observer_feedback": (ObserverFeedback, _names(ObserverFeedback)),
 }
+#: The controller kinds a file's ``[controller]`` names.
+CONTROLLER_KINDS = tuple(_CONTROLLERS)
 #: The matrix each kind takes from a design: P for the adaptive FTC, K (= K1) for a fixed gain.
 _DESIGN_MATRIX = {"adaptive": "P", "fixed_gain": "K"}
 #: Keys of a design recipe: design_lmi's arguments.

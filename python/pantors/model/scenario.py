@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -17,7 +18,7 @@ from .._schema import FeRunSpec
 from .._spec import ScenarioSpec
 from ..errors import InputError, warn_implausible
 from .actuator import Actuator
-from .controllers import PI, AdaptiveFtc, Controller, FixedGain, Passive, SpanFeedforward
+from .controllers import AdaptiveFtc, Controller, Passive
 from .faults import FaultProfile
 from .noise import Noise
 from .params import PantographParams
@@ -65,7 +66,7 @@ class Scenario:
         params: plant parameters.
         fault: actuator faults rho(t), f(t).
         noise: aerodynamic noise.
-        controller: Passive, FixedGain, PI, AdaptiveFtc or SpanFeedforward.
+        controller: Passive, FixedGain, PI, AdaptiveFtc, SpanFeedforward or ObserverFeedback.
         actuator: the actuator's limits on the delivered force (``Actuator``), or None for the
             paper's ideal actuator.
         reference: reference contact force y_r [N].
@@ -137,10 +138,11 @@ class Scenario:
         if self.sampling is not None and not isinstance(self.sampling, Sampling):
             raise InputError("sampling", self.sampling, "sampling must be a Sampling or None, "
                              f"got {type(self.sampling).__name__}")
-        if not isinstance(self.controller, (Passive, FixedGain, PI, AdaptiveFtc,
-                                            SpanFeedforward)):
-            raise InputError("controller", self.controller, "controller must be Passive, "
-                             "FixedGain, PI, AdaptiveFtc or SpanFeedforward, got "
+        kinds = typing.get_args(Controller)
+        if not isinstance(self.controller, kinds):
+            names = [k.__name__ for k in kinds]
+            raise InputError("controller", self.controller, "controller must be "
+                             f"{', '.join(names[:-1])} or {names[-1]}, got "
                              f"{type(self.controller).__name__}")
         # The core checks every field and their relations (steps, noise hold, recording budget).
         warn_implausible(_core.check_scenario(self.to_core()))

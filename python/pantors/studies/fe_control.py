@@ -35,6 +35,7 @@ actuator's feedforward, the rate its command needs (99th percentile of |du/dt|) 
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -48,9 +49,16 @@ from ..fe import catenary
 from ..fe.en50318 import statistics
 from ..fe.solve import span_elasticity, static
 from ..model.actuator import Actuator
-from ..model.controllers import PI, AdaptiveFtc, FixedGain, Passive, SpanFeedforward
+from ..model.controllers import (
+    PI,
+    AdaptiveFtc,
+    FixedGain,
+    ObserverFeedback,
+    Passive,
+    SpanFeedforward,
+)
 from ..model.faults import FaultProfile
-from ..model.paper import paper_design
+from ..model.paper import PAPER_R, paper_design
 from ..model.scenario import Scenario
 from ..model.simulate import simulate, simulate_batch
 from ..reports.en50367 import target_mean_force
@@ -85,13 +93,19 @@ DT = 2e-4
 #: holds the actuator at a limit 93 % of the time (std 74.2 N), 1e-3 45 % (76.6 N), 1e-2
 #: never but does no better than the passive pantograph (84.4 N against 84.0 N)).
 LQR_R = 1e-3
+#: The input weight R [1/N^2] of the LMI design on the reduced catenary (chosen: the paper
+#: design's, with its Q. On the design line at 360 km/h, seed 0, R = 1e-4, 1e-3 and 0.1 all hold
+#: the actuator at a limit 100 % of the time (std 145, 174 and 72 N before the fault, with
+#: 79, 71 and 48 % loss of contact); 1e-2 and 1 fail numerically in Clarabel).
+LMI_R = PAPER_R
 #: The feedforward's harmonics of the span frequency and settling time [s] (chosen: the three
 #: lowest, whose rates the actuator can deliver at tens of newtons; 1 s is two spans at
 #: 360 km/h).
 FF_HARMONICS = (1, 2, 3)
 FF_TIME_CONSTANT = 1.0
-CONTROLLERS = ("passive", "PI", "fixed LMI gain K1", "adaptive FTC", "LQR, reduced catenary",
-               "span feedforward", "span feedforward, ideal actuator")
+CONTROLLERS = ("passive", "PI", "fixed LMI gain K1", "adaptive FTC",
+               "adaptive FTC, reduced catenary", "LQR, reduced catenary",
+               "LQG, reduced catenary", "span feedforward", "span feedforward, ideal actuator")
 #: The smoke run (CI): one speed, the design line, three controllers, one seed.
 QUICK = {"speeds": (360.0,), "lines": (DESIGN_LINE,),
          "controllers": ("passive", "LQR, reduced catenary", "span feedforward")}
@@ -108,15 +122,36 @@ def line(name: str) -> Any:
 @dataclass(frozen=True)
 class Reduced:
     """The reduced catenary the model-based controllers are designed on: the design line's
-    mean static stiffness at the contact [N/m] over a middle span."""
+    mean static stiffness at the contact [N/m] over a middle span, and half its swing along
+    the span [N/m] (the LMI design's periodic part kc1)."""
 
     stiffness: float
+    swing: float
 
     @classmethod
     def of(cls, name: str = DESIGN_LINE) -> Reduced:
         """From the bundled line's static elasticity along its middle span."""
-        e = span_elasticity(catenary(name), 100.0).elasticity
-        return cls(float(1.0 / np.mean(e)))
+        e = np.asarray(span_elasticity(catenary(name), 100.0).elasticity)
+        return cls(float(1.0 / np.mean(e)), float((1.0 / e.min() - 1.0 / e.max()) / 2.0))
+
+    def params(self, base: Any, span_length: float) -> Any:
+        """`base` (PantographParams) on this catenary without its variation: the LQR's and
+        LQG's model."""
+        return base.replace(kc0=self.stiffness, kc1=0.0, span_length=span_length)
+
+    def lmi_design(self, base: Any, span_length: float) -> Any:
+        """Lemma 2 on `base`'s pantograph on this catenary, its swing as the periodic part
+        (kc1; bc1 the paper's), at uncertainty scale 1 with the paper design's weights."""
+        return _lmi_design(base.replace(kc0=self.stiffness, kc1=self.swing,
+                                        span_length=span_length))
+
+
+@functools.lru_cache(maxsize=4)
+def _lmi_design(params: Any) -> Any:
+    from ..lmi import design_lmi
+    from ..model.paper import PAPER_Q
+
+    return design_lmi(params, uncertainty_scale=1.0, Q=PAPER_Q, R=LMI_R)
 
 
 def _static_state(cat: Any, start: float, reference: float) -> np.ndarray:
@@ -134,8 +169,7 @@ def controllers(base: Scenario, cat: Any, reduced: Reduced, start: float,
     xs = _static_state(cat, start, reference)
     act = Actuator.realistic()
     k1 = FixedGain.from_design(paper_design())
-    design_params = base.params.replace(kc0=reduced.stiffness, kc1=0.0,
-                                        span_length=cat.span_length)
+    design_params = reduced.params(base.params, cat.span_length)
     lqr = FixedGain.lqr(design_params, R=LQR_R)
 
     def calibrated(g: FixedGain) -> FixedGain:
@@ -153,7 +187,12 @@ def controllers(base: Scenario, cat: Any, reduced: Reduced, start: float,
         "PI": (PI(PI_BASELINE.kp, PI_BASELINE.ki, u0=reference), act),
         "fixed LMI gain K1": (calibrated(k1), act),
         "adaptive FTC": (AdaptiveFtc(paper_design()), act),
+        "adaptive FTC, reduced catenary": (AdaptiveFtc(reduced.lmi_design(
+            base.params, cat.span_length)), act),
         "LQR, reduced catenary": (lqr, act),
+        "LQG, reduced catenary": (ObserverFeedback.lqg(
+            design_params, reference=reference, static_state=xs, actuator=act,
+            control_weight=LQR_R), act),
         "span feedforward": (feedforward(act), act),
         "span feedforward, ideal actuator": (feedforward(None), None),
     }

@@ -19,6 +19,7 @@ use nalgebra::SimdValue;
 use nalgebra::{RealField, SVector, SimdRealField};
 
 use super::adaptive::{AdaptiveFtc, AdaptiveGains, AdaptiveState};
+use super::observer::ObserverFeedback;
 use super::periodic::SpanFeedforward;
 use super::{CONTROLLER_STATES, Controller, FixedGain, Measurement, PI, Passive};
 use crate::error::{CoreError, non_negative, positive};
@@ -363,6 +364,25 @@ impl InPrecision for SpanFeedforward {
             amplitudes: self.amplitudes.map(F::round_from),
             leakage: F::round_from(self.leakage),
             head_mass: F::round_from(self.head_mass),
+        }
+    }
+}
+
+impl InPrecision for ObserverFeedback {
+    type At<F: FirmwareFloat> = ObserverFeedback<F>;
+    fn in_precision<F: FirmwareFloat>(&self) -> ObserverFeedback<F> {
+        ObserverFeedback {
+            a: self.a.map(F::round_from),
+            b: self.b.map(F::round_from),
+            c: self.c.map(F::round_from),
+            l: self.l.map(F::round_from),
+            k: self.k.map(F::round_from),
+            k_chi: F::round_from(self.k_chi),
+            u0: F::round_from(self.u0),
+            y0: self.y0.map(F::round_from),
+            u_op: F::round_from(self.u_op),
+            u_min: F::round_from(self.u_min),
+            u_max: F::round_from(self.u_max),
         }
     }
 }

@@ -6,6 +6,7 @@
 
 pub mod adaptive;
 pub mod firmware;
+pub mod observer;
 pub mod periodic;
 
 use nalgebra::{SVector, SimdRealField, SimdValue, Vector5};
@@ -16,7 +17,8 @@ use crate::error::{CoreError, all_finite, finite, non_negative};
 /// scenario's part, locate their errors in (their `validate` names only their own fields).
 pub(crate) const IN_SCENARIO: &str = "controller";
 
-/// Room for a controller's own state: K1hat (5), k4hat, k5hat for the adaptive controller.
+/// Room for a controller's own state: K1hat (5), k4hat, k5hat for the adaptive controller;
+/// the span feedforward's six coefficients; the observer's six estimates.
 pub const CONTROLLER_STATES: usize = 7;
 
 /// A lane value from one f64 per lane (lane l gets `f(l)`; f64 itself has one lane).

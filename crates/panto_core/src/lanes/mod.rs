@@ -26,11 +26,12 @@ use alloc::vec::Vec;
 use core::sync::atomic::AtomicBool;
 
 use multiversion::multiversion;
-use nalgebra::{SVector, SimdBool, SimdRealField, SimdValue};
+use nalgebra::{SMatrix, SVector, SimdBool, SimdRealField, SimdValue};
 use simba::simd::{AutoF64x2, AutoF64x4, AutoF64x8};
 
 use crate::actuator::{Actuator, Delivered};
 use crate::control::adaptive::AdaptiveFtc;
+use crate::control::observer::ObserverFeedback;
 use crate::control::periodic::SpanFeedforward;
 use crate::control::{CONTROLLER_STATES, Controller, Decay, FixedGain, PI, Passive, gather};
 use crate::fault::{FaultProfile, PiecewiseCursor};
@@ -330,6 +331,19 @@ packable!(SpanFeedforward for SpanFeedforward, |lanes| SpanFeedforward {
     amplitudes: core::array::from_fn(|j| gather(|l| lanes[l].amplitudes[j])),
     leakage: gather(|l| lanes[l].leakage),
     head_mass: gather(|l| lanes[l].head_mass),
+});
+packable!(ObserverFeedback for ObserverFeedback, |lanes| ObserverFeedback {
+    a: SMatrix::from_fn(|i, j| gather(|l| lanes[l].a[(i, j)])),
+    b: SVector::from_fn(|i, _| gather(|l| lanes[l].b[i])),
+    c: SMatrix::from_fn(|i, j| gather(|l| lanes[l].c[(i, j)])),
+    l: SMatrix::from_fn(|i, j| gather(|l| lanes[l].l[(i, j)])),
+    k: SVector::from_fn(|i, _| gather(|l| lanes[l].k[i])),
+    k_chi: gather(|l| lanes[l].k_chi),
+    u0: gather(|l| lanes[l].u0),
+    y0: SVector::from_fn(|i, _| gather(|l| lanes[l].y0[i])),
+    u_op: gather(|l| lanes[l].u_op),
+    u_min: gather(|l| lanes[l].u_min),
+    u_max: gather(|l| lanes[l].u_max),
 });
 
 /// What decides whether two scenarios can share a pack.

@@ -36,6 +36,10 @@ def test_every_state_feedback_commands_the_reference_at_rest() -> None:
         ctrl, act = made[name]
         assert float(ctrl.K @ xs) + ctrl.u0 == pytest.approx(reference, rel=1e-12), name
         assert act == Actuator.realistic()
+    lqg, act = made["LQG, reduced catenary"]
+    assert lqg.u0 + lqg.k_chi * xs[0] == pytest.approx(reference, rel=1e-12)
+    assert (lqg.u_min, lqg.u_max) == (act.u_min, act.u_max)
+    assert lqg.y0[:2].tolist() == [xs[3], xs[4]]
     ideal, act = made["span feedforward, ideal actuator"]
     assert act is None and ideal.omega == pytest.approx(2 * math.pi * sc.params.speed / 60.0)
 

@@ -207,7 +207,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="a smoke run: faults, one design and two faults; sampling, three "
                      "rates, two delays, one seed; catenary, one speed, two controllers, "
                      "wires as designed and typical, one seed; fe-control, 360 km/h, the "
-                     "design line, three controllers, one seed")
+                     "design line, four controllers, one seed")
     stu.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     bat.add_argument("--plots", type=Path, default=None, metavar="DIR",
                      help="also write the study's figures (PNG) into DIR")

@@ -19,12 +19,18 @@ Conditions (each chosen value says why):
 - Windows: ``BEFORE`` and ``AFTER``, stretches of three spans on either side of the fault.
 
 Controllers: the paper's four (passive at y_r, PI, the fixed LMI gain K1, the adaptive FTC;
-designed on the paper's lumped catenary), and three designed here on the reduced FE catenary
-(the paper's two-mass pantograph on a spring of the design line's mean static stiffness, no
-stiffness variation): an LQR state feedback on the measured head and frame states with the
-integral of the force error, the span-periodic feedforward on it (``SpanFeedforward``,
-harmonics 1-3 of the span frequency, learning on the contact force at the head), and the same
-feedforward behind an ideal actuator (no limits: what the actuator's limits cost it).
+designed on the paper's lumped catenary), and five designed here on the reduced FE catenary
+(the paper's two-mass pantograph on a spring of the design line's mean static stiffness):
+- the paper's adaptive FTC on an LMI design (Lemma 2) whose plant is that reduced catenary,
+  the stiffness's swing along the span as its periodic part (kc1);
+- an LQR state feedback on the measured head and frame states with the integral of the force
+  error (no stiffness variation);
+- an LQG (``ObserverFeedback.lqg``): the same cost, on an estimate from the head and frame
+  positions and the load cell only (a Kalman filter on the reduced model with the actuator's
+  lag and a disturbance force on the head), the velocities not measured;
+- the span-periodic feedforward on the LQR (``SpanFeedforward``, harmonics 1-3 of the span
+  frequency, learning on the contact force at the head);
+- and the same feedforward behind an ideal actuator (no limits: what the limits cost it).
 
 What limits them, per passage and window: the share of the contact force's variance above the
 frequency the actuator can reach at the force's own amplitude (its rate limit R over
@@ -106,9 +112,10 @@ FF_TIME_CONSTANT = 1.0
 CONTROLLERS = ("passive", "PI", "fixed LMI gain K1", "adaptive FTC",
                "adaptive FTC, reduced catenary", "LQR, reduced catenary",
                "LQG, reduced catenary", "span feedforward", "span feedforward, ideal actuator")
-#: The smoke run (CI): one speed, the design line, three controllers, one seed.
+#: The smoke run (CI): one speed, the design line, four controllers, one seed.
 QUICK = {"speeds": (360.0,), "lines": (DESIGN_LINE,),
-         "controllers": ("passive", "LQR, reduced catenary", "span feedforward")}
+         "controllers": ("passive", "LQR, reduced catenary", "LQG, reduced catenary",
+                         "span feedforward")}
 #: Seeds a run may ask for (the wires' levels hold for these: ``pantors study catenary``).
 MAX_SEEDS = 40
 

@@ -35,8 +35,9 @@ pub fn simulate_batch_until(
 
 /// The metrics of `windows` (and a trace, with `trace_thin`) for every scenario
 /// ([`crate::sim::simulate_metrics_until`]), on `workers` threads, through the lane kernel
-/// ([`crate::lanes`], packs of [`LaneWidth::Eight`]); `Ok(None)` for the scenarios `stop`
-/// caught unfinished.
+/// ([`crate::lanes`], packs of up to [`LaneWidth::Eight`]: narrower when there are too few
+/// scenarios for a pack per worker, and a pack of one or two runs two lanes); `Ok(None)` for
+/// the scenarios `stop` caught unfinished.
 pub fn batch_metrics_until(
     scenarios: &[Scenario],
     windows: &[Window],
@@ -74,15 +75,18 @@ pub fn batch_metrics_width_until(
         .iter()
         .enumerate()
         .filter(|(i, _)| checked[*i].is_ok());
-    let packs = lanes::packs(valid, width);
-    let ran: Vec<Option<Vec<RunMetrics>>> = in_pool(workers, || {
-        packs
+    let (packs, ran): (Vec<Vec<usize>>, Vec<Option<Vec<RunMetrics>>>) = in_pool(workers, || {
+        // Narrower packs when there are too few scenarios to give every thread one.
+        let width = width.for_workers(valid.clone().count(), rayon::current_num_threads());
+        let packs = lanes::packs(valid, width);
+        let ran = packs
             .par_iter()
             .map(|p| {
                 let pack: Vec<&Scenario> = p.iter().map(|&i| &scenarios[i]).collect();
                 lanes::run_pack(&pack, width, windows, trace_thin, stop)
             })
-            .collect()
+            .collect();
+        (packs, ran)
     });
     let mut out: Vec<Result<Option<RunMetrics>, CoreError>> =
         checked.into_iter().map(|c| c.map(|()| None)).collect();

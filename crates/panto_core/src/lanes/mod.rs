@@ -69,6 +69,26 @@ impl LaneWidth {
             LaneWidth::Eight => 8,
         }
     }
+
+    /// The narrowest width, no wider than this one, that holds `n` scenarios: a pack of one
+    /// or two runs two lanes, not eight (the bits are the same at every width).
+    pub fn fitting(self, n: usize) -> LaneWidth {
+        [LaneWidth::Two, LaneWidth::Four]
+            .into_iter()
+            .find(|w| n <= w.lanes() && w.lanes() < self.lanes())
+            .unwrap_or(self)
+    }
+
+    /// The widest width, no wider than this one, at which `n` scenarios make at least one pack
+    /// for each of `workers` threads (so a small batch keeps every core busy); the narrowest
+    /// when even that cannot.
+    pub fn for_workers(self, n: usize, workers: usize) -> LaneWidth {
+        [LaneWidth::Eight, LaneWidth::Four]
+            .into_iter()
+            .filter(|w| w.lanes() <= self.lanes())
+            .find(|w| n.div_ceil(w.lanes()) >= workers)
+            .unwrap_or(LaneWidth::Two)
+    }
 }
 
 /// The recurrences of the time-only terms restart from libm every this many steps: 2048
@@ -412,6 +432,7 @@ pub(crate) fn run_pack(
     stop: &AtomicBool,
 ) -> Option<Vec<RunMetrics>> {
     debug_assert!(!pack.is_empty() && pack.len() <= width.lanes());
+    let width = width.fitting(pack.len());
     if let [sc] = pack
         && sc.sampling.is_some()
         && sc.actuator.is_some()
@@ -829,6 +850,26 @@ fn record<T: SimdRealField<Element = f64> + Copy, const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn packs_narrow_for_few_scenarios_and_to_feed_every_worker() {
+        use LaneWidth::{Eight, Four, Two};
+        assert_eq!(
+            [1, 2, 3, 4, 5, 8].map(|n| Eight.fitting(n)),
+            [Two, Two, Four, Four, Eight, Eight]
+        );
+        assert_eq!(Four.fitting(1), Two);
+        assert_eq!(Two.fitting(2), Two);
+        // 64 on 2 workers: eight packs of 8; 12: two of 8 (one of them 4 wide at its run);
+        // 8 on 2: two of 4; 3 on 2: two of 2; 9 on 4: three of 4 is too few, so of 2.
+        assert_eq!(Eight.for_workers(64, 2), Eight);
+        assert_eq!(Eight.for_workers(12, 2), Eight);
+        assert_eq!(Eight.for_workers(8, 2), Four);
+        assert_eq!(Eight.for_workers(3, 2), Two);
+        assert_eq!(Eight.for_workers(9, 4), Two);
+        assert_eq!(Four.for_workers(64, 2), Four);
+        assert_eq!(Two.for_workers(64, 2), Two);
+    }
 
     #[test]
     fn recurrences_stay_within_1e12_of_libm_between_resyncs() {

@@ -35,7 +35,7 @@ pub fn simulate_batch_until(
 
 /// The metrics of `windows` (and a trace, with `trace_thin`) for every scenario
 /// ([`crate::sim::simulate_metrics_until`]), on `workers` threads, through the lane kernel
-/// ([`crate::lanes`], packs of up to [`LaneWidth::Eight`]: narrower when there are too few
+/// ([`crate::lanes`], packs of this CPU's width ([`LaneWidth::for_this_cpu`]): narrower when there are too few
 /// scenarios for a pack per worker, and a pack of one or two runs two lanes); `Ok(None)` for
 /// the scenarios `stop` caught unfinished.
 pub fn batch_metrics_until(
@@ -50,7 +50,7 @@ pub fn batch_metrics_until(
         windows,
         trace_thin,
         workers,
-        LaneWidth::default(),
+        LaneWidth::for_this_cpu(),
         stop,
     )
 }

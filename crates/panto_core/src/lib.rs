@@ -28,6 +28,8 @@ pub mod augmented;
 #[cfg(feature = "std")]
 pub mod batch;
 pub mod control;
+#[cfg(feature = "std")]
+pub mod cpu;
 pub mod error;
 #[cfg(feature = "alloc")]
 pub mod fault;

@@ -651,27 +651,13 @@ fn run_packs<S: FeSink + Send>(
 /// the substitution's five-row window out of the registers: measured on an AVX2 CPU, 4
 /// passages side by side took 2.5 times as long as one alone, 2 side by side 1.1-1.4 times.
 pub fn pack_width(count: usize) -> usize {
-    let widest = if cfg!(target_arch = "x86_64") && avx512() {
-        4
-    } else {
-        2
-    };
+    let widest = if crate::cpu::avx512() { 4 } else { 2 };
     PACK_WIDTHS
         .iter()
         .copied()
         .filter(|&w| w <= widest && w <= count)
         .max()
         .unwrap_or(1)
-}
-
-#[cfg(target_arch = "x86_64")]
-fn avx512() -> bool {
-    std::is_x86_feature_detected!("avx512f")
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-fn avx512() -> bool {
-    false
 }
 
 /// Records each passage's start, then steps them together to the longest run's end, each

@@ -1,9 +1,10 @@
 //! Scenarios in SIMD lanes: a pack of up to [`LANES`] compatible scenarios (same controller
 //! kind, drive, dt and step count) steps together, one scenario per lane of f64.
 //!
-//! - The pack runs the one joined right-hand side, [`ClosedLoop::derivative`], over
-//!   `AutoF64x8` (simba's lane type: 8 f64 that the compiler keeps in one AVX-512 register, or
-//!   two AVX2 ones). Parameters, faults, noise streams, controllers and divergence are per lane;
+//! - The pack runs the one joined right-hand side, [`ClosedLoop::derivative`], over simba's
+//!   lane types: `AutoF64x8` (8 f64 in one AVX-512 register) on an AVX-512 CPU, `AutoF64x4`
+//!   on an AVX2 one ([`LaneWidth::for_this_cpu`]), and `AutoF64x2` for a pack of one or two
+//!   scenarios. Parameters, faults, noise streams, controllers and divergence are per lane;
 //!   a diverged lane is masked (it stops counting and steps on from rest).
 //! - A lane's arithmetic never reads another lane, so its result does not depend on which
 //!   scenarios share its pack, on the pack's width or on the worker count: bit for bit (a pack
@@ -44,23 +45,34 @@ use crate::sim::{
     Scenario, Sink, Stage, Stepped, TimeTerms, drive,
 };
 
-/// Scenarios per pack by default: 8 f64 lanes fill one AVX-512 register or two AVX2 ones.
+/// Scenarios in the widest pack: 8 f64 lanes fill one AVX-512 register. An AVX2 CPU runs
+/// packs of 4 ([`LaneWidth::for_this_cpu`]).
 pub const LANES: usize = 8;
 
 /// How many scenarios share a pack. A scenario's result is the same, bit for bit, at every
 /// width (tests/lanes.rs); only the speed differs (BENCHMARKS.md).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum LaneWidth {
     /// simba's AutoF64x2 (one SSE2 register).
     Two,
     /// AutoF64x4 (one AVX2 register).
     Four,
-    /// AutoF64x8 (one AVX-512 register): the default.
-    #[default]
+    /// AutoF64x8 (one AVX-512 register).
     Eight,
 }
 
 impl LaneWidth {
+    /// The width of one vector register of this CPU: Eight with AVX-512, Four otherwise. On
+    /// an AVX2 CPU a pack of 8 is two registers a value and spills: measured (AMD EPYC,
+    /// `lane_kernel_per_width_adaptive`) x4 ran 2.0 times the scenario-steps of x8.
+    pub fn for_this_cpu() -> LaneWidth {
+        if crate::cpu::avx512() {
+            LaneWidth::Eight
+        } else {
+            LaneWidth::Four
+        }
+    }
+
     /// Scenarios per pack.
     pub fn lanes(self) -> usize {
         match self {

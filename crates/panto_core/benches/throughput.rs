@@ -12,6 +12,7 @@
 
 #[path = "../tests/common/mod.rs"]
 mod common;
+mod plain;
 
 use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
@@ -103,6 +104,41 @@ fn step(c: &mut Criterion) {
             b.iter(|| batch_metrics_until(black_box(&pack), &WINDOW, None, 1, &stop))
         });
     }
+    g.finish();
+}
+
+/// One adaptive trajectory through `simulate` (metrics only, and recorded) against the
+/// plain-array version of the same loop (`plain.rs`), 1 s at 1e-4 s, in the same run.
+fn against_plain(c: &mut Criterion) {
+    let sc = scenario(ControllerSpec::AdaptiveFtc(paper_adaptive()), 1.0);
+    let floor = plain::PlainLoop::new(&sc);
+    // The same loop: simulate's final state agrees with the plain one to rounding.
+    let got = simulate(&sc).expect("runs");
+    let last = &got.states[got.states.len() - 5..];
+    let want = floor.run();
+    for (i, w) in want.iter().take(5).enumerate() {
+        let g = last[i];
+        assert!(
+            (g - w).abs() <= 1e-9 * (1.0 + w.abs()),
+            "state {i}: {g} against {w}"
+        );
+    }
+    let stop = AtomicBool::new(false);
+    let mut g = c.benchmark_group("one_trajectory_vs_plain");
+    g.throughput(Throughput::Elements(sc.n_steps() as u64));
+    g.bench_function("simulate/metrics_only", |b| {
+        b.iter(|| simulate_metrics_until(black_box(&sc), &WINDOW, None, &stop))
+    });
+    g.bench_function("simulate/recorded", |b| {
+        b.iter(|| simulate(black_box(&sc)).expect("runs"))
+    });
+    g.bench_function("plain_arrays", |b| b.iter(|| black_box(&floor).run()));
+    g.bench_function("plain_arrays_libm_terms", |b| {
+        b.iter(|| black_box(&floor).run_libm::<false>())
+    });
+    g.bench_function("plain_arrays_libm_terms_divisions", |b| {
+        b.iter(|| black_box(&floor).run_libm::<true>())
+    });
     g.finish();
 }
 
@@ -300,5 +336,13 @@ fn fe_passage(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, step, lane_width, batch, sampled, fe_passage);
+criterion_group!(
+    benches,
+    step,
+    against_plain,
+    lane_width,
+    batch,
+    sampled,
+    fe_passage
+);
 criterion_main!(benches);

@@ -412,6 +412,54 @@ impl InPrecision for AdaptiveFtc<f64> {
     }
 }
 
+/// Test support: readings that swing at 0.02 rad per sample around a frame at `frame` [m] and a
+/// force of `force` [N] (the head at 2 cm).
+#[cfg(test)]
+pub(crate) fn swinging(k: usize, force: f64, frame: f64) -> Readings<f64> {
+    let s = libm::sin(k as f64 * 0.02);
+    Readings {
+        head_position: 0.02 + 2e-3 * s,
+        head_velocity: 0.04 * s,
+        frame_position: frame - 1e-3 * s,
+        frame_velocity: -0.02 * s,
+        contact_force: force + 40.0 * s,
+    }
+}
+
+/// Test support: a controller stepped at 1 kHz as f64 and as f32 firmware side by side on the
+/// same readings (`readings(k)` at sample k, rounded to f32 for the f32 one), their commands
+/// agreeing to `tol` relative (of 1 + |u|) at every sample; the f64 firmware's state at the end.
+#[cfg(test)]
+pub(crate) fn f32_follows_f64<C: InPrecision + Controller<f64> + Copy>(
+    controller: C,
+    reference: f64,
+    samples: usize,
+    readings: impl Fn(usize) -> Readings<f64>,
+    tol: f64,
+) -> FirmwareState<f64> {
+    let fw64 = Firmware {
+        controller,
+        reference,
+        period: 1e-3,
+    };
+    let fw32 = Firmware {
+        controller: controller.in_precision::<f32>(),
+        reference: reference as f32,
+        period: 1e-3f32,
+    };
+    let (mut a, mut b) = (fw64.start(), fw32.start());
+    for k in 0..samples {
+        let r = readings(k);
+        let r32 = Readings::from_array(r.to_array().map(|v| v as f32));
+        let (u64_, u32_) = (fw64.step(&mut a, &r, false), fw32.step(&mut b, &r32, false));
+        assert!(
+            (u64_ - u32_ as f64).abs() <= tol * (1.0 + u64_.abs()),
+            "{k}: {u64_} {u32_}"
+        );
+    }
+    a
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -468,26 +516,6 @@ mod tests {
 
     #[test]
     fn f32_firmware_follows_the_f64_one() {
-        let ftc = paper_adaptive();
-        let fw64 = Firmware {
-            controller: ftc,
-            reference: 100.0,
-            period: 1e-3,
-        };
-        let fw32 = Firmware {
-            controller: ftc.in_precision::<f32>(),
-            reference: 100.0f32,
-            period: 1e-3f32,
-        };
-        let (mut a, mut b) = (fw64.start(), fw32.start());
-        for k in 0..200 {
-            let r = readings(k);
-            let r32 = Readings::from_array(r.to_array().map(|v| v as f32));
-            let (u64_, u32_) = (fw64.step(&mut a, &r, false), fw32.step(&mut b, &r32, false));
-            assert!(
-                (u64_ - u32_ as f64).abs() <= 1e-3 * (1.0 + u64_.abs()),
-                "{k}: {u64_} {u32_}"
-            );
-        }
+        f32_follows_f64(paper_adaptive(), 100.0, 200, readings, 1e-3);
     }
 }

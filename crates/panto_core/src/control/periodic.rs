@@ -209,7 +209,7 @@ mod tests {
     use std::string::ToString;
 
     use super::*;
-    use crate::control::firmware::{Firmware, InPrecision, Readings};
+    use crate::control::firmware::{f32_follows_f64, swinging};
 
     fn slot(harmonic: f64, amplitude: f64) -> Slot {
         Slot {
@@ -287,35 +287,9 @@ mod tests {
 
     #[test]
     fn f32_firmware_follows_the_f64_one() {
-        let c = controller();
-        let fw64 = Firmware {
-            controller: c,
-            reference: 170.0,
-            period: 1e-3,
-        };
-        let fw32 = Firmware {
-            controller: c.in_precision::<f32>(),
-            reference: 170.0f32,
-            period: 1e-3f32,
-        };
-        let (mut a, mut b) = (fw64.start(), fw32.start());
-        for k in 0..2000 {
-            let s = libm::sin(k as f64 * 0.02);
-            let r = Readings {
-                head_position: 0.02 + 2e-3 * s,
-                head_velocity: 0.04 * s,
-                frame_position: 0.058 - 1e-3 * s,
-                frame_velocity: -0.02 * s,
-                contact_force: 170.0 + 40.0 * s,
-            };
-            let r32 = Readings::from_array(r.to_array().map(|v| v as f32));
-            let (u64_, u32_) = (fw64.step(&mut a, &r, false), fw32.step(&mut b, &r32, false));
-            assert!(
-                (u64_ - u32_ as f64).abs() <= 2e-3 * (1.0 + u64_.abs()),
-                "{k}: {u64_} {u32_}"
-            );
-        }
+        let readings = |k| swinging(k, 170.0, 0.058);
+        let end = f32_follows_f64(controller(), 170.0, 2000, readings, 2e-3);
         // It learned something: the coefficients moved off zero.
-        assert!(a.controller.iter().take(6).any(|v| v.abs() > 1.0));
+        assert!(end.controller.iter().take(6).any(|v| v.abs() > 1.0));
     }
 }

@@ -431,6 +431,9 @@ pub(crate) fn packs<'a>(
         }
     }
     done.extend(open.into_iter().map(|(_, v)| v));
+    // In the order of their first scenarios, so the threads start with the earliest (a study
+    // interrupted keeps the rows of its first scenarios, whatever the packs' widths).
+    done.sort_unstable_by_key(|p| p[0]);
     done
 }
 

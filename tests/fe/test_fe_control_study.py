@@ -44,6 +44,15 @@ def test_every_state_feedback_commands_the_reference_at_rest() -> None:
     assert act is None and ideal.omega == pytest.approx(2 * math.pi * sc.params.speed / 60.0)
 
 
+def test_the_feedforward_is_designed_for_its_passages_speed() -> None:
+    """Each passage's span feedforward learns at its own span frequency 2 pi v / L."""
+    for speed in (300.0, 330.0):
+        (labels, sc), = study.scenarios(1, speeds=(speed,), lines=(study.TEST_LINE,),
+                                        controllers_=("span feedforward",))
+        assert sc.params.speed == pytest.approx(speed / 3.6)
+        assert sc.controller.omega == pytest.approx(2 * math.pi * sc.params.speed / 60.0)
+
+
 def test_the_limit_figures() -> None:
     """reach = min(R / (2 pi sqrt(2) sigma), 1 / (2 pi tau)); a force at the span's harmonics is
     all span-periodic, and the share of its third harmonic (5.45 Hz at 100 m/s on 55 m, a

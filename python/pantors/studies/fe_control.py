@@ -234,7 +234,8 @@ def scenarios(seeds: int, speeds: tuple[float, ...] = SPEEDS_KMH,
                 t_fault = (FAULT_SUPPORT * span - start) / v
                 fault = FaultProfile.paper().replace(rho_times=(0.0, t_fault, t_fault + 0.2))
                 steps = math.ceil((end - start) / v / DT)
-                made = controllers(base, cat, reduced, start, reference)
+                at_speed = base.replace(params=base.params.replace(speed=v))
+                made = controllers(at_speed, cat, reduced, start, reference)
                 for cname in controllers_:
                     ctrl, act = made[cname]
                     labels = {"controller": cname, "line": name, "speed_kmh": speed,

@@ -2,16 +2,17 @@
 the README's 50 noise seeds (0-49), both windows, every metric of `reproduce`'s table and every
 controller (README, "Studies"). Differences are relative to max(|value|, 1) (N, N/s, %).
 
-- The paper's ideal actuator: the loop is smooth, and the lane kernel's recurrences for the
-  time-only terms leave rounding differences only. Measured: 1.2e-11 at worst (the fixed gain's
-  mean - 3 sigma, near 0 N), 5.2e-12 for the adaptive FTC, 2e-13 for the PI and the passive
-  pantograph; medians over the seeds 4e-13. The test holds all of it to 1e-10.
+- The paper's ideal actuator: the loop is smooth, and the lanes' fused multiply-adds leave
+  rounding differences only (both loops take the time-only terms from the same clock since
+  2026-12-24; before, the scalar loop's libm terms gave up to 1.2e-11). Measured: 2.8e-13 at
+  worst (the fixed gain), 8.8e-14 for the adaptive FTC, 5e-14 for the PI and the passive
+  pantograph; medians over the seeds 2e-14. The test holds all of it to 1e-11.
 - The realistic actuator (+/-300 N, 2 kN/s, 10 ms): the adaptive FTC and the fixed gain sit at
   a limit 84-99 % of the time, their loops are chaotic, and those rounding differences grow
-  into another draw. Measured: rows differ by up to 34 % (the adaptive FTC's u peak; 19 % in
-  its std) and 7.1 % (the fixed gain); the medians over the seeds agree within 1.8 %. The test
-  holds rows to 50 % and medians to 4 %. The PI's and the passive pantograph's rows agree to
-  2e-13 (the PI's limit binds 8.6 % of the time before the fault at seed 0; its loop stays
+  into another draw. Measured: rows differ by up to 23 % (the adaptive FTC's u RMS) and 14 %
+  (the fixed gain's u peak); the medians over the seeds agree within 2.1 %. The test holds
+  rows to 50 % and medians to 4 %. The PI's and the passive pantograph's rows agree to
+  6e-14 (the PI's limit binds 8.6 % of the time before the fault at seed 0; its loop stays
   smooth), as test_lanes.py checks on short runs.
 """
 
@@ -34,7 +35,7 @@ pytestmark = pytest.mark.slow  # tens of seconds: CI runs it with pytest -m slow
 
 WINDOWS = {"before": PRE_FAULT, "after": POST_FAULT}
 #: The bounds the README states (measured on seeds 0-49, with a margin).
-IDEAL_BOUND = 1e-10
+IDEAL_BOUND = 1e-11
 LIMITED_ROW_BOUND = 0.5
 LIMITED_MEDIAN_BOUND = 0.04
 

@@ -4,8 +4,15 @@ time, states, contact force, command and delivered force. A refactor of the loop
 them to the bit; a change that moves them says so in its commit, with the size of the move,
 and updates them here (the hashes are the published numbers' fingerprint).
 
-The core's loop takes its transcendental terms from libm (the adaptive law's exp included), so
-the hashes hold on every x86-64 CPU whatever maths variant glibc picks (test_determinism.py)."""
+The core's loop takes its transcendental terms from libm (the adaptive law's exp included, at
+each resynchronisation of the clock's recurrences), so the hashes hold on every x86-64 CPU
+whatever maths variant glibc picks (test_determinism.py).
+
+Moved once on purpose (issue 24, 2026-12-24): the scalar loop took the lanes' clock
+(recurrences instead of libm at each stage time) and the plant multiplies by 1/m1, 1/m2. The
+ideal-actuator runs' contact forces moved by at most 1e-10 N (2e-14 relative); the realistic
+actuator's adaptive FTC and fixed gain, whose saturated loops are chaotic, left their old
+trajectories from 3.8 s and 7.2 s on (README, "Under a realistic actuator")."""
 
 from __future__ import annotations
 
@@ -17,14 +24,14 @@ import pantors as pt
 from pantors.reports.reproduce import REALISTIC_ACTUATOR, paper_runs
 
 GOLDEN = {
-    ("ideal", "adaptive FTC"): "41c4927e996c85b0",
-    ("ideal", "passive 100 N"): "8b0e44e96b209166",
-    ("ideal", "fixed LMI gain K1"): "a2ccc98b23174790",
-    ("ideal", "PI"): "70032a5e588d3a18",
-    ("realistic", "adaptive FTC"): "c3fe516f547cd7fc",
-    ("realistic", "passive 100 N"): "c5982523af229301",
-    ("realistic", "fixed LMI gain K1"): "f35239e27975b73e",
-    ("realistic", "PI"): "59d9925f81b74ea6",
+    ("ideal", "adaptive FTC"): "74c9ba2371f319c9",
+    ("ideal", "passive 100 N"): "f4a7657d74a91c6f",
+    ("ideal", "fixed LMI gain K1"): "d76fcfd5ae1bf29e",
+    ("ideal", "PI"): "25ac023bb02d6a89",
+    ("realistic", "adaptive FTC"): "c68188b7013f3192",
+    ("realistic", "passive 100 N"): "3273ca14f0c7a3cb",
+    ("realistic", "fixed LMI gain K1"): "58c09f3d8922241d",
+    ("realistic", "PI"): "060d198e47fd1c6e",
 }
 
 
@@ -64,4 +71,4 @@ def test_batch_rows_keep_their_bits() -> None:
 
 
 #: Hash of the rows of test_batch_rows_keep_their_bits.
-GOLDEN_ROWS = "2e446db8cd20ebcc"
+GOLDEN_ROWS = "8f6d33c47657f685"

@@ -116,7 +116,7 @@ impl PlainLoop {
             -kc * x1 - bc * v1 + suspension,
             -self.b2 * v2 - suspension + u + w.bias,
         );
-        // simulate divides by the masses (its bits); the floor multiplies by their inverses.
+        // simulate divided by the masses until 2026-12-24; the floor multiplies by 1/m.
         let (a1, a2) = if DIVIDE {
             (f1 / (1.0 / self.m1_inv), f2 / (1.0 / self.m2_inv))
         } else {
@@ -138,7 +138,8 @@ impl PlainLoop {
         r
     }
 
-    /// The terms at t [s] by libm, as `simulate`'s clock evaluates them at each stage time.
+    /// The terms at t [s] by libm, as `simulate`'s clock evaluated them at each stage time
+    /// until 2026-12-24 (it now shares the lanes' recurrences).
     #[inline(always)]
     fn libm_terms(&self, t: f64) -> Terms {
         Terms {
@@ -149,7 +150,7 @@ impl PlainLoop {
     }
 
     /// [`PlainLoop::run`] with the time-only terms by libm at each new stage time (two a
-    /// step, three calls each), as `simulate` has them (what the recurrences save), and with
+    /// step, three calls each), as `simulate` had them (what the recurrences save), and with
     /// `DIVIDE` the masses' divisions too (what the reciprocals save).
     pub fn run_libm<const DIVIDE: bool>(&self) -> [f64; 12] {
         let h = self.dt;

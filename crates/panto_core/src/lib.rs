@@ -27,6 +27,8 @@ pub mod actuator;
 pub mod augmented;
 #[cfg(feature = "std")]
 pub mod batch;
+#[cfg(feature = "alloc")]
+pub(crate) mod clock;
 pub mod control;
 #[cfg(feature = "std")]
 pub mod cpu;

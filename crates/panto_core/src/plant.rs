@@ -32,10 +32,10 @@ pub struct PlantInputs<T = f64> {
 /// of f64 (one scenario per lane) for a pack. The one place the plant's equations live.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlantCoefficients<T = f64> {
-    /// Head mass m1 [kg].
-    pub m1: T,
-    /// Frame mass m2 [kg].
-    pub m2: T,
+    /// The head mass's reciprocal 1/m1 [1/kg] (a multiply in the step, not a division).
+    pub inv_m1: T,
+    /// The frame mass's reciprocal 1/m2 [1/kg].
+    pub inv_m2: T,
     /// Head suspension stiffness k1 [N/m].
     pub k1: T,
     /// Head suspension damping b1 [N s/m].
@@ -58,8 +58,8 @@ impl PlantCoefficients<f64> {
     /// The coefficients of parameters already made effective (nominal honoured).
     fn of(p: &PantographParams) -> Self {
         PlantCoefficients {
-            m1: p.m1,
-            m2: p.m2,
+            inv_m1: 1.0 / p.m1,
+            inv_m2: 1.0 / p.m2,
             k1: p.k1,
             b1: p.b1,
             b2: p.b2,
@@ -105,9 +105,12 @@ impl<T: SimdRealField + Copy> PlantCoefficients<T> {
         // d_a v1 + d_b v2 + d_c x1 + d_d x2, left to right.
         let uncertain =
             |d: &[T]| mul_add(d[3], x2, mul_add(d[2], x1, mul_add(d[1], v2, d[0] * v1)));
-        let acc1 = (mul_add(-kc, x1, -bc * v1) + suspension + w2) / self.m1 + uncertain(&d[..4]);
-        let acc2 = (mul_add(-self.b2, v2, -suspension) + inputs.actuator + w1) / self.m2
-            + uncertain(&d[4..]);
+        // The command reaches acc2 last, so the step's longest chain (the controller's output)
+        // passes one add and one multiply-add.
+        let head = mul_add(-kc, x1, -bc * v1) + suspension + w2;
+        let frame = mul_add(-self.b2, v2, -suspension) + w1 + inputs.actuator;
+        let acc1 = mul_add(head, self.inv_m1, uncertain(&d[..4]));
+        let acc2 = mul_add(frame, self.inv_m2, uncertain(&d[4..]));
         Vector4::new(acc1, acc2, v1, v2)
     }
 

@@ -15,6 +15,7 @@ use nalgebra::SVector;
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
+use crate::clock::Clock;
 use crate::control::Controller;
 use crate::control::firmware::{
     Firmware, FirmwareFloat, FirmwareState, InPrecision, Readings, SIGNALS,
@@ -24,7 +25,7 @@ use crate::integrate::Plain;
 use crate::noise::{mix, standard_normal};
 use crate::plant::{PlantCoefficients, PlantInputs, plant_part};
 use crate::sim::{
-    Aero, Clock, Drive, Ideal, JOINED_STATES, Outcome, Sample, Scenario, Sink, Stage, TimeTerms,
+    Aero, Drive, Every, Ideal, JOINED_STATES, Outcome, Sample, Scenario, Sink, Stage, TimeTerms,
     sane,
 };
 use crate::{Actuator, Plant};
@@ -432,7 +433,7 @@ struct SampledRun<'a, F: FirmwareFloat, C, D, S, const N: usize> {
     reference: f64,
     clock: Clock<'a>,
     aero: Aero,
-    every: usize,
+    every: Every,
     bound: f64,
     sink: &'a mut S,
     y: SVector<f64, N>,
@@ -572,7 +573,7 @@ impl<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>
     #[inline(always)]
     fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms; 3] {
         self.aero.at_step(k);
-        let terms = self.clock.step_terms(t, dt);
+        let terms = self.clock.step_terms(k, t, dt);
         self.firmware_at(k, t, &terms[0]);
         terms
     }
@@ -593,7 +594,7 @@ impl<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>
 
     #[inline(always)]
     fn record(&mut self, k: usize, t: f64, stage: &Stage) {
-        if k % self.every == 0 {
+        if self.every.due(k) {
             // The record's layout: xbar, the controller's state, the actuator's force.
             let mut joined = [0.0; JOINED_STATES + 1];
             joined[..5].copy_from_slice(&self.y.as_slice()[..5]);
@@ -670,9 +671,9 @@ fn run<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>(
         plant: coefficients,
         drive: drive_,
         reference: sc.reference,
-        clock: Clock::new(plant, &sc.fault, crate::control::Decay::NONE),
+        clock: Clock::new(&[sc], alloc::vec![crate::control::Decay::NONE], sc.dt),
         aero: Aero::new(sc),
-        every: sc.record_every,
+        every: Every::new(sc.record_every),
         bound: sc.divergence_bound,
         sink,
         fw: FirmwareLoop::new(sc, sampling, ctrl, truth(&coefficients, &sc.x0)),
@@ -680,6 +681,7 @@ fn run<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>(
         diverged_at: None,
     };
     // A dynamic actuator starts at the first command, if it acts at t = 0 (within its limits).
+    r.clock.resync(0.0);
     let terms = r.clock.terms(0.0);
     r.firmware_at(0, 0.0, &terms);
     if let Some(a) = sc.actuator.filter(|a| N > FORCE && a.is_dynamic()) {

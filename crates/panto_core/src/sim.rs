@@ -7,10 +7,11 @@ use core::sync::atomic::{AtomicBool, Ordering};
 use nalgebra::{SVector, SimdRealField};
 
 use crate::actuator::{Actuator, Delivered};
+use crate::clock::Clock;
 use crate::control::adaptive::AdaptiveFtc;
 use crate::control::observer::ObserverFeedback;
 use crate::control::periodic::SpanFeedforward;
-use crate::control::{CONTROLLER_STATES, Controller, Decay, FixedGain, Measurement, PI, Passive};
+use crate::control::{CONTROLLER_STATES, Controller, FixedGain, Measurement, PI, Passive};
 use crate::error::{CoreError, Rule, all_finite, non_negative, positive};
 use crate::fault::FaultProfile;
 use crate::fused::mul_add;
@@ -647,26 +648,13 @@ fn with_drive<C: Controller, S: Sink>(
 }
 
 /// What the joined derivative needs of time alone: the catenary, rho, f and the controller's
-/// decay. The scalar loop evaluates them once per stage time; the lane kernel by recurrences.
+/// decay. Every loop takes them from the one [`Clock`] (recurrences resynchronised with libm).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct TimeTerms<T = f64> {
     pub(crate) catenary: Catenary<T>,
     pub(crate) rho: T,
     pub(crate) f: T,
     pub(crate) decay: T,
-}
-
-impl TimeTerms {
-    /// Before any evaluation.
-    pub(crate) const ZERO: TimeTerms = TimeTerms {
-        catenary: Catenary {
-            stiffness: 0.0,
-            damping: 0.0,
-        },
-        rho: 0.0,
-        f: 0.0,
-        decay: 0.0,
-    };
 }
 
 /// The closed loop's fixed parts: plant, controller, drive and reference, over f64 (one run)
@@ -831,56 +819,10 @@ where
     }
 }
 
-/// The time-only terms of one run, by libm at each stage time: plant, fault and the
-/// controller's decay. Shared by the continuous and the sampled loop.
-pub(crate) struct Clock<'a> {
-    pub(crate) plant: Plant,
-    fault: &'a FaultProfile,
-    decay: Decay,
-    /// The terms at the last step's end, which the next step starts at when its time is the
-    /// same to the bit.
-    last: (f64, TimeTerms),
-}
-
-impl<'a> Clock<'a> {
-    pub(crate) fn new(plant: Plant, fault: &'a FaultProfile, decay: Decay) -> Self {
-        Clock {
-            plant,
-            fault,
-            decay,
-            last: (f64::NAN, TimeTerms::ZERO),
-        }
-    }
-
-    /// The terms at t [s].
-    pub(crate) fn terms(&self, t: f64) -> TimeTerms {
-        if t == self.last.0 {
-            return self.last.1;
-        }
-        let (rho, f) = self.fault.at(t);
-        TimeTerms {
-            catenary: self.plant.catenary(t),
-            rho,
-            f,
-            decay: self.decay.at(t),
-        }
-    }
-
-    /// The terms at t, t + dt/2 and t + dt [s], for the step from t.
-    #[inline(always)]
-    pub(crate) fn step_terms(&mut self, t: f64, dt: f64) -> [TimeTerms; 3] {
-        let now = self.terms(t);
-        let half = self.terms(t + 0.5 * dt);
-        let end = self.terms(t + dt);
-        self.last = (t + dt, end);
-        [now, half, end]
-    }
-}
-
 /// The aerodynamic noise of one run: a new held pair every `per_sample` steps.
 pub(crate) struct Aero {
     noise: NoiseSource,
-    per_sample: usize,
+    draw: Every,
     /// The pair held now [N].
     pub(crate) w: AeroForces,
 }
@@ -889,7 +831,7 @@ impl Aero {
     pub(crate) fn new(sc: &Scenario) -> Self {
         Aero {
             noise: NoiseSource::new(&sc.noise),
-            per_sample: sc.steps_per_noise_sample(),
+            draw: Every::new(sc.steps_per_noise_sample()),
             w: AeroForces::default(),
         }
     }
@@ -897,9 +839,34 @@ impl Aero {
     /// Draws the pair due at step k, if one is.
     #[inline(always)]
     pub(crate) fn at_step(&mut self, k: usize) {
-        if k % self.per_sample == 0 {
+        if self.draw.due(k) {
             self.w = self.noise.next_pair();
         }
+    }
+}
+
+/// Steps 0, p, 2p, ... of a loop that asks at every step k in turn: a count, not a division
+/// per step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Every {
+    period: usize,
+    next: usize,
+}
+
+impl Every {
+    /// Every `period` (>= 1) steps from step 0.
+    pub(crate) fn new(period: usize) -> Self {
+        Every { period, next: 0 }
+    }
+
+    /// Whether step k is one of them; asked for k = 0, 1, 2, ... in turn.
+    #[inline(always)]
+    pub(crate) fn due(&mut self, k: usize) -> bool {
+        let due = k == self.next;
+        if due {
+            self.next += self.period;
+        }
+        due
     }
 }
 
@@ -910,13 +877,13 @@ pub(crate) fn sane<const N: usize>(y: &SVector<f64, N>, bound: f64) -> bool {
     y.iter().all(|v| v.is_finite()) && y[3].abs() <= bound && y[4].abs() <= bound
 }
 
-/// One run through the loop: its closed loop, time-only terms (libm at each stage time),
-/// noise, sink and state.
+/// One run through the loop: its closed loop, time-only terms (the clock a lane has, at width
+/// one), noise, sink and state.
 struct Single<'a, C, D, S, const N: usize> {
     lp: ClosedLoop<'a, C, D>,
     clock: Clock<'a>,
     aero: Aero,
-    every: usize,
+    every: Every,
     bound: f64,
     sink: &'a mut S,
     y: SVector<f64, N>,
@@ -929,7 +896,7 @@ impl<C: Controller, D: Drive, S: Sink, const N: usize> Stepped<f64, N> for Singl
     #[inline(always)]
     fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms; 3] {
         self.aero.at_step(k);
-        self.clock.step_terms(t, dt)
+        self.clock.step_terms(k, t, dt)
     }
 
     #[inline(always)]
@@ -948,12 +915,12 @@ impl<C: Controller, D: Drive, S: Sink, const N: usize> Stepped<f64, N> for Singl
 
     #[inline(always)]
     fn record(&mut self, k: usize, t: f64, stage: &Stage) {
-        if k % self.every == 0 {
+        if self.every.due(k) {
             let x = plant_part(&self.y.fixed_rows::<5>(0).into_owned());
             self.sink.take(&Sample {
                 t,
                 y: self.y.as_slice(),
-                raw: self.clock.plant.contact_force_raw(&x),
+                raw: self.lp.plant.contact_force_raw(&x),
                 stage,
                 aero: self.aero.w,
             });
@@ -995,9 +962,9 @@ fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
             drive: drive_,
             reference: sc.reference,
         },
-        clock: Clock::new(plant, &sc.fault, ctrl.decay()),
+        clock: Clock::new(&[sc], alloc::vec![ctrl.decay()], sc.dt),
         aero: Aero::new(sc),
-        every: sc.record_every,
+        every: Every::new(sc.record_every),
         bound: sc.divergence_bound,
         sink,
         y,
@@ -1005,6 +972,7 @@ fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
     };
     // A dynamic actuator starts at what it is asked for at t = 0 (within its limits).
     if let Some(a) = sc.actuator.filter(|a| has_force && a.is_dynamic()) {
+        single.clock.resync(0.0);
         let terms = single.clock.terms(0.0);
         let demand = single.derivative(0.0, &single.y, &terms).1.demand();
         single.y[ACTUATOR_FORCE] = a.saturate(demand).0;

@@ -65,5 +65,6 @@ fn noise_stream_has_the_same_bits_with_and_without_std() {
     );
 }
 
-const PAPER_RUN_CHECKSUM: u64 = 0x0e73_2ced_7387_dfde;
+// Moved with the scalar loop's clock and reciprocal masses (issue 24, 2026-12-24).
+const PAPER_RUN_CHECKSUM: u64 = 0x1c3c_f31d_4204_54be;
 const NOISE_CHECKSUM: u64 = 0x6a13_42bc_7d3d_73bf;

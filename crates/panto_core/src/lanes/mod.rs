@@ -10,12 +10,10 @@
 //!   scenarios share its pack, on the pack's width or on the worker count: bit for bit (a pack
 //!   whose lanes have different numbers of bias sinusoids pads them with zero amplitudes, which
 //!   adds +0 N: the same bits, short of the sign of a zero bias).
-//! - The time-only terms (the catenary's sine, the bias sinusoids, the adaptive law's
-//!   exp(-beta t)) come from recurrences (a rotation, a product) over the lanes, resynchronised
-//!   with libm every [`RESYNC_STEPS`] steps; they stay within 1e-12 of libm. rho(t) and the
-//!   piecewise bias are read per lane by cursors. So a lane agrees with the scalar loop
-//!   ([`crate::sim`]) to rounding, not bit for bit (tests/lanes.rs: 1e-9 relative on every
-//!   metric).
+//! - The time-only terms come from the one clock ([`crate::clock`]: recurrences over the
+//!   lanes, resynchronised with libm), as in the scalar loop ([`crate::sim`]). A lane agrees
+//!   with the scalar loop to rounding, not bit for bit: the lanes fuse their multiply-adds
+//!   (tests/lanes.rs: 1e-9 relative on every metric).
 //! - The limited [`Actuator`] branches per lane, so its scenarios run as packs of one (f64),
 //!   through the same kernel and recurrences.
 //! - The kernel is compiled for AVX-512 and AVX2+FMA besides the baseline and picks one at run
@@ -27,22 +25,22 @@ use alloc::vec::Vec;
 use core::sync::atomic::AtomicBool;
 
 use multiversion::multiversion;
-use nalgebra::{SMatrix, SVector, SimdBool, SimdRealField, SimdValue};
+use nalgebra::{SMatrix, SVector, SimdBool, SimdRealField};
 use simba::simd::{AutoF64x2, AutoF64x4, AutoF64x8};
 
 use crate::actuator::{Actuator, Delivered};
+use crate::clock::{Clock, gather_plant};
 use crate::control::adaptive::AdaptiveFtc;
 use crate::control::observer::ObserverFeedback;
 use crate::control::periodic::SpanFeedforward;
 use crate::control::{CONTROLLER_STATES, Controller, Decay, FixedGain, PI, Passive, gather};
-use crate::fault::{FaultProfile, PiecewiseCursor};
 use crate::integrate::Rk4Arithmetic;
 use crate::metrics::Window;
 use crate::noise::{AeroForces, NoiseSource};
 use crate::plant::{Plant, PlantCoefficients, plant_part};
 use crate::sim::{
-    ClosedLoop, ControllerSpec, Drive, Ideal, JOINED_STATES, MetricsSink, RunMetrics, Sample,
-    Scenario, Sink, Stage, Stepped, TimeTerms, drive,
+    ClosedLoop, ControllerSpec, Drive, Every, Ideal, JOINED_STATES, MetricsSink, RunMetrics,
+    Sample, Scenario, Sink, Stage, Stepped, TimeTerms, drive,
 };
 
 /// Scenarios in the widest pack: 8 f64 lanes fill one AVX-512 register. An AVX2 CPU runs
@@ -100,215 +98,6 @@ impl LaneWidth {
             .filter(|w| w.lanes() <= self.lanes())
             .find(|w| n.div_ceil(w.lanes()) >= workers)
             .unwrap_or(LaneWidth::Two)
-    }
-}
-
-/// The recurrences of the time-only terms restart from libm every this many steps: 2048
-/// rotations keep the sines within about 5e-13 of libm's.
-pub const RESYNC_STEPS: usize = 1024;
-
-/// sin and cos of a phase that advances by a fixed increment (a rotation), lane by lane.
-#[derive(Debug, Clone, Copy)]
-struct Rotor<T> {
-    sin: T,
-    cos: T,
-    step_sin: T,
-    step_cos: T,
-}
-
-impl<T: SimdRealField<Element = f64> + Copy> Rotor<T> {
-    /// Phases advancing by `increment(l)` [rad] in lane l.
-    fn new(increment: impl Fn(usize) -> f64) -> Self {
-        Rotor {
-            sin: T::zero(),
-            cos: T::one(),
-            step_sin: gather(|l| libm::sin(increment(l))),
-            step_cos: gather(|l| libm::cos(increment(l))),
-        }
-    }
-
-    /// Restarts lane l at `phase` [rad].
-    fn set(&mut self, l: usize, phase: f64) {
-        self.sin.replace(l, libm::sin(phase));
-        self.cos.replace(l, libm::cos(phase));
-    }
-
-    #[inline(always)]
-    fn advance(&mut self) {
-        let (s, c) = (self.sin, self.cos);
-        self.sin = s * self.step_cos + c * self.step_sin;
-        self.cos = c * self.step_cos - s * self.step_sin;
-    }
-}
-
-/// A piecewise profile per lane (None: zero), read for all lanes at once: while every lane
-/// sits on a flat stretch, one vector test answers; otherwise each lane's cursor.
-struct LanePiecewise<'a, T> {
-    cursors: Vec<Option<PiecewiseCursor<'a>>>,
-    from: T,
-    to: T,
-    value: T,
-}
-
-impl<'a, T: SimdRealField<Element = f64> + Copy> LanePiecewise<'a, T> {
-    fn new(cursors: Vec<Option<PiecewiseCursor<'a>>>) -> Self {
-        LanePiecewise {
-            cursors,
-            // Empty stretches, so the first read asks every cursor.
-            from: T::splat(f64::INFINITY),
-            to: T::splat(f64::NEG_INFINITY),
-            value: T::zero(),
-        }
-    }
-
-    #[inline(always)]
-    fn at(&mut self, t: f64) -> T {
-        let tv = T::splat(t);
-        if (self.from.simd_le(tv) & tv.simd_lt(self.to)).all() {
-            return self.value;
-        }
-        for (l, c) in self.cursors.iter_mut().enumerate() {
-            let (from, to, value) = match c {
-                Some(c) => {
-                    let v = c.at(t);
-                    let (from, to, _) = c.steady();
-                    (from, to, v)
-                }
-                None => (f64::NEG_INFINITY, f64::INFINITY, 0.0),
-            };
-            self.from.replace(l, from);
-            self.to.replace(l, to);
-            self.value.replace(l, value);
-        }
-        self.value
-    }
-}
-
-/// A pack's time-only terms at RK4's stage times t, t + dt/2, t + dt, by recurrences.
-struct PackClock<'a, T> {
-    plants: Vec<Plant>,
-    faults: Vec<&'a FaultProfile>,
-    decays: Vec<Decay>,
-    coefficients: PlantCoefficients<T>,
-    span: Rotor<T>,
-    /// Per sinusoid index (padded to the pack's most): amplitudes [N] and phases.
-    bias: Vec<(T, Rotor<T>)>,
-    bias_constant: T,
-    rho: LanePiecewise<'a, T>,
-    bias_piecewise: LanePiecewise<'a, T>,
-    decay_value: T,
-    decay_factor: T,
-    /// The pack's step [s] and step count.
-    dt: f64,
-    steps: usize,
-}
-
-impl<'a, T: SimdRealField<Element = f64> + Copy> PackClock<'a, T> {
-    /// For lanes `scs` (T::LANES of them) sharing the step `dt` [s]; the phases advance by
-    /// half steps.
-    fn new(scs: &[&'a Scenario], decays: Vec<Decay>, dt: f64) -> Self {
-        let half = 0.5 * dt;
-        let plants: Vec<Plant> = scs.iter().map(|s| Plant::new(&s.params)).collect();
-        let faults: Vec<&FaultProfile> = scs.iter().map(|s| &s.fault).collect();
-        let most = faults
-            .iter()
-            .map(|f| f.bias.sinusoids.len())
-            .max()
-            .unwrap_or(0);
-        let sinusoid = |l: usize, i: usize| faults[l].bias.sinusoids.get(i).copied();
-        let bias = (0..most)
-            .map(|i| {
-                let amplitude = gather(|l| sinusoid(l, i).map_or(0.0, |s| s.amplitude));
-                let rotor = Rotor::new(|l| sinusoid(l, i).map_or(0.0, |s| s.omega * half));
-                (amplitude, rotor)
-            })
-            .collect();
-        let coefficients = gather_plant(&plants);
-        PackClock {
-            span: Rotor::new(|l| plants[l].span_phase(half)),
-            bias,
-            bias_constant: gather(|l| faults[l].bias.constant),
-            rho: LanePiecewise::new(faults.iter().map(|f| Some(f.rho.cursor())).collect()),
-            bias_piecewise: LanePiecewise::new(
-                faults
-                    .iter()
-                    .map(|f| f.bias.piecewise.as_ref().map(|p| p.cursor()))
-                    .collect(),
-            ),
-            decay_value: T::zero(),
-            decay_factor: gather(|l| {
-                Decay {
-                    scale: 1.0,
-                    rate: decays[l].rate,
-                }
-                .at(half)
-            }),
-            decays,
-            coefficients,
-            plants,
-            faults,
-            dt,
-            steps: scs[0].n_steps(),
-        }
-    }
-
-    /// Restarts the recurrences from libm at time t [s].
-    fn resync(&mut self, t: f64) {
-        for l in 0..T::LANES {
-            self.span.set(l, self.plants[l].span_phase(t));
-            for (i, (_, r)) in self.bias.iter_mut().enumerate() {
-                let phase = self.faults[l]
-                    .bias
-                    .sinusoids
-                    .get(i)
-                    .map_or(0.0, |s| s.phase_at(t));
-                r.set(l, phase);
-            }
-            self.decay_value.replace(l, self.decays[l].at(t));
-        }
-    }
-
-    /// Moves the recurrences on by half a step.
-    #[inline(always)]
-    fn advance_half(&mut self) {
-        self.span.advance();
-        for (_, r) in &mut self.bias {
-            r.advance();
-        }
-        self.decay_value *= self.decay_factor;
-    }
-
-    /// The terms at time t [s], where the recurrences stand now. The bias adds in
-    /// BiasProfile::sum's order: constant, sinusoids, piecewise part.
-    #[inline(always)]
-    fn terms(&mut self, t: f64) -> TimeTerms<T> {
-        let mut f = self.bias_constant;
-        for (amplitude, r) in &self.bias {
-            f += *amplitude * r.sin;
-        }
-        f += self.bias_piecewise.at(t);
-        TimeTerms {
-            catenary: self.coefficients.catenary_from_sine(self.span.sin),
-            rho: self.rho.at(t),
-            f,
-            decay: self.decay_value,
-        }
-    }
-}
-
-fn gather_plant<T: SimdValue<Element = f64>>(plants: &[Plant]) -> PlantCoefficients<T> {
-    let c = |f: &dyn Fn(&PlantCoefficients) -> f64| gather::<T>(|l| f(plants[l].coefficients()));
-    PlantCoefficients {
-        m1: c(&|p| p.m1),
-        m2: c(&|p| p.m2),
-        k1: c(&|p| p.k1),
-        b1: c(&|p| p.b1),
-        b2: c(&|p| p.b2),
-        kc0: c(&|p| p.kc0),
-        kc1: c(&|p| p.kc1),
-        bc0: c(&|p| p.bc0),
-        bc1: c(&|p| p.bc1),
-        deltas: core::array::from_fn(|i| c(&|p| p.deltas[i])),
     }
 }
 
@@ -562,19 +351,20 @@ impl<T: SimdRealField<Element = f64> + Copy, const N: usize> LaneHook<T, N> for 
 struct Pack<'a, T: SimdRealField<Element = f64> + Copy, L, D, H, const N: usize> {
     lp: ClosedLoop<'a, L, D, T>,
     hook: H,
-    clock: PackClock<'a, T>,
+    clock: Clock<'a, T>,
     noise: Vec<NoiseSource>,
     sinks: Vec<MetricsSink>,
-    per_sample: Vec<usize>,
-    every: Vec<usize>,
-    /// The next step at which each lane draws its noise and records (no division per step).
-    next_draw: Vec<usize>,
-    next_record: Vec<usize>,
+    /// The steps at which each lane draws its noise and records.
+    draw: Vec<Every>,
+    every: Vec<Every>,
     bounds: T,
     y: SVector<T, N>,
     w: AeroForces<T>,
     alive_mask: u64,
     diverged_at: Vec<Option<f64>>,
+    /// The pack's step count and step [s].
+    steps: usize,
+    dt: f64,
 }
 
 impl<'a, T, L, D, H, const N: usize> Pack<'a, T, L, D, H, N>
@@ -598,16 +388,17 @@ where
         let initial: Vec<SVector<f64, CONTROLLER_STATES>> = starts.iter().map(|s| s.0).collect();
         let mut pack = Pack {
             hook,
-            clock: PackClock::new(scs, starts.iter().map(|s| s.1).collect(), scs[0].dt),
+            clock: Clock::new(scs, starts.iter().map(|s| s.1).collect(), scs[0].dt),
             noise: scs.iter().map(|s| NoiseSource::new(&s.noise)).collect(),
             sinks: scs
                 .iter()
                 .map(|s| MetricsSink::new(s, windows, trace_thin))
                 .collect(),
-            per_sample: scs.iter().map(|s| s.steps_per_noise_sample()).collect(),
-            every: scs.iter().map(|s| s.record_every).collect(),
-            next_draw: alloc::vec![0; lanes],
-            next_record: alloc::vec![0; lanes],
+            draw: scs
+                .iter()
+                .map(|s| Every::new(s.steps_per_noise_sample()))
+                .collect(),
+            every: scs.iter().map(|s| Every::new(s.record_every)).collect(),
             bounds: gather(|l| scs[l].divergence_bound),
             y: SVector::from_fn(|i, _| {
                 gather(|l| match i {
@@ -626,6 +417,8 @@ where
                 (1 << lanes) - 1
             },
             diverged_at: alloc::vec![None; lanes],
+            steps: scs[0].n_steps(),
+            dt: scs[0].dt,
             lp,
         };
         // A dynamic actuator starts at what it is asked for at t = 0 (within its limits), as
@@ -647,42 +440,32 @@ where
     /// t + dt/2 and t + dt.
     #[inline(always)]
     fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms<T>; 3] {
-        if k % RESYNC_STEPS == 0 {
-            self.clock.resync(t);
-        }
         for l in 0..T::LANES {
-            if k == self.next_draw[l] {
-                self.next_draw[l] += self.per_sample[l];
+            if self.draw[l].due(k) {
                 let pair = self.noise[l].next_pair();
                 self.w.frame.replace(l, pair.frame);
                 self.w.head.replace(l, pair.head);
             }
         }
         self.hook.start_step(k, t, &mut self.y, &self.lp.plant);
-        let terms0 = self.clock.terms(t);
-        self.clock.advance_half();
-        let terms1 = self.clock.terms(t + 0.5 * dt);
-        self.clock.advance_half();
-        [terms0, terms1, self.clock.terms(t + dt)]
+        self.clock.step_terms(k, t, dt)
     }
 
     /// Hands the samples due at step k to the sinks of the lanes still alive.
     #[inline(always)]
     fn record(&mut self, k: usize, t: f64, stage: &Stage<T>) {
         for l in 0..T::LANES {
-            if k == self.next_record[l] {
-                self.next_record[l] += self.every[l];
-                if (self.alive_mask >> l) & 1 == 1 {
-                    record(
-                        &mut self.sinks[l],
-                        l,
-                        t,
-                        &self.y,
-                        stage,
-                        &self.w,
-                        &self.lp.plant,
-                    );
-                }
+            // due() first: it counts the step whether the lane is alive or not.
+            if self.every[l].due(k) && (self.alive_mask >> l) & 1 == 1 {
+                record(
+                    &mut self.sinks[l],
+                    l,
+                    t,
+                    &self.y,
+                    stage,
+                    &self.w,
+                    &self.lp.plant,
+                );
             }
         }
     }
@@ -743,7 +526,7 @@ where
     D: Drive<T>,
     H: LaneHook<T, N>,
 {
-    let (n, dt) = (pack.clock.steps, pack.clock.dt);
+    let (n, dt) = (pack.steps, pack.dt);
     if !drive(&mut pack, n, dt, stop) {
         return None;
     }
@@ -884,39 +667,5 @@ mod tests {
         assert_eq!(Eight.for_workers(9, 4), Two);
         assert_eq!(Four.for_workers(64, 2), Four);
         assert_eq!(Two.for_workers(64, 2), Two);
-    }
-
-    #[test]
-    fn recurrences_stay_within_1e12_of_libm_between_resyncs() {
-        // The paper's fastest phases: the span at 380 km/h, a 50 rad/s bias, e_t at beta 2.
-        let dt = 5e-5;
-        let half = 0.5 * dt;
-        for omega in [2.0 * core::f64::consts::PI * 105.6 / 65.0, 50.0, 3.0] {
-            let mut r = Rotor::<f64>::new(|_| omega * half);
-            let t0 = 1234.0 * dt * RESYNC_STEPS as f64;
-            r.set(0, omega * t0);
-            let mut worst: f64 = 0.0;
-            for j in 1..=2 * RESYNC_STEPS {
-                r.advance();
-                let t = t0 + j as f64 * half;
-                worst = worst.max((r.sin - libm::sin(omega * t)).abs());
-            }
-            assert!(worst < 1e-12, "omega {omega}: {worst:e}");
-        }
-        let decay = Decay {
-            scale: 2.0,
-            rate: 2.0,
-        };
-        let factor = Decay {
-            scale: 1.0,
-            rate: decay.rate,
-        }
-        .at(half);
-        let mut v = decay.at(0.0);
-        for j in 1..=2 * RESYNC_STEPS {
-            v *= factor;
-            let exact = decay.at(j as f64 * half);
-            assert!((v - exact).abs() <= 1e-12 * exact, "step {j}");
-        }
     }
 }

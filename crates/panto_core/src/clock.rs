@@ -12,7 +12,7 @@ use nalgebra::{SimdBool, SimdRealField, SimdValue};
 
 use crate::control::{Decay, gather};
 use crate::fault::{FaultProfile, PiecewiseCursor};
-use crate::plant::{Plant, PlantCoefficients};
+use crate::plant::{Catenary, Plant, PlantCoefficients};
 use crate::sim::{Scenario, TimeTerms};
 
 /// The recurrences of the time-only terms restart from libm every this many steps: 2048
@@ -111,6 +111,9 @@ pub(crate) struct Clock<'a, T = f64> {
     bias_piecewise: LanePiecewise<'a, T>,
     decay_value: T,
     decay_factor: T,
+    /// The last step's end time [s] and terms: the next step starts there, unless it
+    /// resynchronises or its time differs by an ulp (rho's ramp reads t).
+    last_end: (f64, TimeTerms<T>),
 }
 
 impl<'a, T: SimdRealField<Element = f64> + Copy> Clock<'a, T> {
@@ -157,6 +160,19 @@ impl<'a, T: SimdRealField<Element = f64> + Copy> Clock<'a, T> {
             coefficients,
             plants,
             faults,
+            // Never read: step 0 resynchronises.
+            last_end: (
+                f64::NAN,
+                TimeTerms {
+                    catenary: Catenary {
+                        stiffness: T::zero(),
+                        damping: T::zero(),
+                    },
+                    rho: T::zero(),
+                    f: T::zero(),
+                    decay: T::zero(),
+                },
+            ),
         }
     }
 
@@ -191,14 +207,20 @@ impl<'a, T: SimdRealField<Element = f64> + Copy> Clock<'a, T> {
     /// of moving its clock on.
     #[inline(always)]
     pub(crate) fn step_terms(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms<T>; 3] {
-        if k % RESYNC_STEPS == 0 {
+        let now = if k % RESYNC_STEPS == 0 {
             self.resync(t);
-        }
-        let now = self.terms(t);
+            self.terms(t)
+        } else if t == self.last_end.0 {
+            self.last_end.1
+        } else {
+            self.terms(t)
+        };
         self.advance_half();
         let half = self.terms(t + 0.5 * dt);
         self.advance_half();
-        [now, half, self.terms(t + dt)]
+        let end = self.terms(t + dt);
+        self.last_end = (t + dt, end);
+        [now, half, end]
     }
 
     /// The terms at time t [s], where the recurrences stand now. The bias adds in

@@ -874,7 +874,9 @@ impl Every {
 /// `bound` [m]: the one divergence rule of the scalar loops.
 #[inline(always)]
 pub(crate) fn sane<const N: usize>(y: &SVector<f64, N>, bound: f64) -> bool {
-    y.iter().all(|v| v.is_finite()) && y[3].abs() <= bound && y[4].abs() <= bound
+    // Every entry tested, no early exit: straight-line compares the compiler can pack.
+    let finite = y.iter().fold(true, |ok, v| ok & v.is_finite());
+    finite & (y[3].abs() <= bound) & (y[4].abs() <= bound)
 }
 
 /// One run through the loop: its closed loop, time-only terms (the clock a lane has, at width

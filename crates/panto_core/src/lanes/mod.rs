@@ -478,12 +478,8 @@ where
         // Sane lanes: every value finite (v * 0 is NaN otherwise) and |x1|, |x2| in bounds,
         // tested for all lanes at once; only a lane that just failed is looked at.
         let mut probe = T::zero();
-        for l in 0..T::LANES {
-            let mut p = 0.0;
-            for i in 0..N {
-                p += y[i].extract(l) * 0.0;
-            }
-            probe.replace(l, p);
+        for i in 0..N {
+            probe += y[i] * T::zero();
         }
         let sane = probe.simd_eq(T::zero())
             & y[3].simd_abs().simd_le(self.bounds)

@@ -1,19 +1,14 @@
 """How far `batch_metrics`'s rows are from `simulate(...).metrics(...)` on the paper run, over
 the README's 50 noise seeds (0-49), both windows, every metric of `reproduce`'s table and every
-controller (README, "Studies"). Differences are relative to max(|value|, 1) (N, N/s, %).
+controller, with the paper's ideal actuator and the realistic one (README, "Studies").
+Differences are relative to max(|value|, 1) (N, N/s, %).
 
-- The paper's ideal actuator: the loop is smooth, and the lanes' fused multiply-adds leave
-  rounding differences only (both loops take the time-only terms from the same clock since
-  2026-12-24; before, the scalar loop's libm terms gave up to 1.2e-11). Measured: 2.8e-13 at
-  worst (the fixed gain), 8.8e-14 for the adaptive FTC, 5e-14 for the PI and the passive
-  pantograph; medians over the seeds 2e-14. The test holds all of it to 1e-11.
-- The realistic actuator (+/-300 N, 2 kN/s, 10 ms): the adaptive FTC and the fixed gain sit at
-  a limit 84-99 % of the time, their loops are chaotic, and those rounding differences grow
-  into another draw. Measured: rows differ by up to 23 % (the adaptive FTC's u RMS) and 14 %
-  (the fixed gain's u peak); the medians over the seeds agree within 2.1 %. The test holds
-  rows to 50 % and medians to 4 %. The PI's and the passive pantograph's rows agree to
-  6e-14 (the PI's limit binds 8.6 % of the time before the fault at seed 0; its loop stays
-  smooth), as test_lanes.py checks on short runs.
+Both integrate the same bits (one clock, one multiply-add rule, since 2026-12-24; before, the
+scalar loop did not fuse its multiply-adds, and the realistic actuator's chaotic, saturated
+loops grew that into rows 23 % apart). What is left is the metrics' own arithmetic: running
+sums and Welford's update in the core against NumPy over the recorded trace. Measured: 2.7e-13
+at worst (the fixed gain, ideal actuator), 3.3e-14 with the realistic actuator; medians over
+the seeds 1.8e-14 at worst. The test holds all of it to 1e-11.
 """
 
 from __future__ import annotations
@@ -34,10 +29,8 @@ from pantors.reports.reproduce import (
 pytestmark = pytest.mark.slow  # tens of seconds: CI runs it with pytest -m slow
 
 WINDOWS = {"before": PRE_FAULT, "after": POST_FAULT}
-#: The bounds the README states (measured on seeds 0-49, with a margin).
-IDEAL_BOUND = 1e-11
-LIMITED_ROW_BOUND = 0.5
-LIMITED_MEDIAN_BOUND = 0.04
+#: The bound the README states (measured on seeds 0-49, with a margin).
+BOUND = 1e-11
 
 
 def _differences(actuator: object, controllers: tuple[str, ...]
@@ -70,15 +63,9 @@ def _differences(actuator: object, controllers: tuple[str, ...]
     return row_diff, median_diff
 
 
-def test_ideal_actuator_rows_agree_to_rounding() -> None:
-    rows, medians = _differences(None, ("adaptive FTC", "passive 100 N", "fixed LMI gain K1",
-                                        "PI"))
-    assert max(rows.values()) < IDEAL_BOUND, rows
-    assert max(medians.values()) < IDEAL_BOUND, medians
-
-
-@pytest.mark.parametrize("name", ["adaptive FTC", "fixed LMI gain K1"])
-def test_realistic_actuator_rows_are_another_draw_of_the_same_spread(name: str) -> None:
-    rows, medians = _differences(REALISTIC_ACTUATOR, (name,))
-    assert rows[name] < LIMITED_ROW_BOUND, rows
-    assert medians[name] < LIMITED_MEDIAN_BOUND, medians
+@pytest.mark.parametrize("actuator", ["ideal", "realistic"])
+def test_rows_agree_with_simulate_to_rounding(actuator: str) -> None:
+    rows, medians = _differences(REALISTIC_ACTUATOR if actuator == "realistic" else None,
+                                 ("adaptive FTC", "passive 100 N", "fixed LMI gain K1", "PI"))
+    assert max(rows.values()) < BOUND, rows
+    assert max(medians.values()) < BOUND, medians

@@ -12,7 +12,13 @@ Moved once on purpose (issue 24, 2026-12-24): the scalar loop took the lanes' cl
 (recurrences instead of libm at each stage time) and the plant multiplies by 1/m1, 1/m2. The
 ideal-actuator runs' contact forces moved by at most 1e-10 N (2e-14 relative); the realistic
 actuator's adaptive FTC and fixed gain, whose saturated loops are chaotic, left their old
-trajectories from 3.8 s and 7.2 s on (README, "Under a realistic actuator")."""
+trajectories from 3.8 s and 7.2 s on (README, "Under a realistic actuator").
+
+Moved again (issue 24, 2026-12-24): one multiply-add rule for every f64 loop (fused, as the
+lanes always were), so `simulate` and `batch_metrics` integrate the same bits and a pack of one
+runs the scalar loop. Ideal actuator: contact forces moved by at most 1.1e-12 N (2e-13
+relative); realistic actuator: the adaptive FTC and the fixed gain (chaotic, saturated) left
+their old trajectories from 5.06 s and 9.14 s on; the passive and PI runs moved by 1e-12 N."""
 
 from __future__ import annotations
 
@@ -24,14 +30,14 @@ import pantors as pt
 from pantors.reports.reproduce import REALISTIC_ACTUATOR, paper_runs
 
 GOLDEN = {
-    ("ideal", "adaptive FTC"): "74c9ba2371f319c9",
-    ("ideal", "passive 100 N"): "f4a7657d74a91c6f",
-    ("ideal", "fixed LMI gain K1"): "d76fcfd5ae1bf29e",
-    ("ideal", "PI"): "25ac023bb02d6a89",
-    ("realistic", "adaptive FTC"): "c68188b7013f3192",
-    ("realistic", "passive 100 N"): "3273ca14f0c7a3cb",
-    ("realistic", "fixed LMI gain K1"): "58c09f3d8922241d",
-    ("realistic", "PI"): "060d198e47fd1c6e",
+    ("ideal", "adaptive FTC"): "aa3a72885ab1136d",
+    ("ideal", "passive 100 N"): "5768d87747292309",
+    ("ideal", "fixed LMI gain K1"): "39c3696392110bcb",
+    ("ideal", "PI"): "a7629a11ff583e55",
+    ("realistic", "adaptive FTC"): "b27ee88445be9fae",
+    ("realistic", "passive 100 N"): "383ce03ee327ce13",
+    ("realistic", "fixed LMI gain K1"): "12c613eb75ef0167",
+    ("realistic", "PI"): "19c997ae8489b276",
 }
 
 
@@ -71,4 +77,4 @@ def test_batch_rows_keep_their_bits() -> None:
 
 
 #: Hash of the rows of test_batch_rows_keep_their_bits.
-GOLDEN_ROWS = "8f6d33c47657f685"
+GOLDEN_ROWS = "e2f317f496d2d363"

@@ -2,14 +2,14 @@
 
 use nalgebra::SimdRealField;
 
-/// a b + c [units of a b]. Fused (one rounding, one instruction) in lanes of f64, where the
-/// lane kernel is compiled with FMA: it halves the kernel's arithmetic, and every lane width
-/// fuses alike, so a scenario's bits still do not depend on its pack. Left as a multiply and an
-/// add for a single value (f64, or f32 on a microcontroller), so `simulate` keeps its bits and
-/// needs no FMA unit.
+/// a b + c [units of a b]. Fused (one rounding) in f64, one value or lanes: the loops are
+/// compiled with FMA where the CPU has it (multiversion; libm's correctly rounded `fma`
+/// elsewhere gives the same bits), so `simulate`, every lane width and the no_std build agree
+/// bit for bit, and the command's chain through a stage is shorter. Left as a multiply and an
+/// add in f32 (the firmware's precision on a microcontroller), which then needs no FMA unit.
 #[inline(always)]
 pub fn mul_add<T: SimdRealField + Copy>(a: T, b: T, c: T) -> T {
-    if T::LANES > 1 {
+    if T::LANES > 1 || core::mem::size_of::<T>() == core::mem::size_of::<f64>() {
         a.simd_mul_add(b, c)
     } else {
         a * b + c

@@ -1,9 +1,10 @@
 //! Classic fixed-step fourth-order Runge-Kutta, generic over the scalar: f64 in the simulator,
 //! f32 on a microcontroller, and nalgebra's `SimdRealField` lane types (several scenarios per
 //! step) alike. The stages are written once ([`rk4_stages`]); how a stage's `y + k h` and the
-//! final sum are computed is the arithmetic's ([`Rk4Arithmetic`]): [`Plain`] (nalgebra's
-//! operations, a multiply and an add) for one value, the lane kernel's fused per-lane loops
-//! for a pack (`crate::fused`'s rule).
+//! final sum are computed is the arithmetic's ([`Rk4Arithmetic`]): [`Fused`] (one
+//! multiply-add per element, `crate::fused`'s rule) for every plant loop, one scenario or a
+//! pack; [`Plain`] (nalgebra's operations, a multiply and an add) for the firmware's own
+//! integration, which an f32 microcontroller runs without an FMA unit.
 
 use nalgebra::{SVector, SimdRealField};
 
@@ -25,8 +26,9 @@ pub trait Rk4Arithmetic<T: SimdRealField + Copy, const N: usize> {
     fn combine(y: &SVector<T, N>, ks: [&SVector<T, N>; 4], h: T) -> SVector<T, N>;
 }
 
-/// nalgebra's whole-vector operations: a multiply and an add (no fused multiply-add), so one
-/// f64 keeps `simulate`'s bits and an f32 target needs no FMA unit.
+/// nalgebra's whole-vector operations: a multiply and an add (no fused multiply-add), so an
+/// f32 target needs no FMA unit (the firmware's integration of its controller, in every
+/// precision and loop alike).
 #[derive(Debug, Clone, Copy)]
 pub struct Plain;
 
@@ -42,6 +44,46 @@ impl<T: SimdRealField + Copy, const N: usize> Rk4Arithmetic<T, N> for Plain {
         let two = nalgebra::convert::<f64, T>(2.0);
         let sixth = h / nalgebra::convert::<f64, T>(6.0);
         y + (k1 + (k2 + k3) * two + k4) * sixth
+    }
+}
+
+/// RK4's combinations lane by lane, element by element, each a fused multiply-add
+/// (`crate::fused`'s rule for f64): the plant loops' arithmetic, at every width. Over lanes
+/// LLVM vectorises across the (contiguous) lanes, where element-major loops got gathers across
+/// the elements; over one f64 it is one multiply-add per element.
+pub(crate) struct Fused;
+
+impl<T: SimdRealField<Element = f64> + Copy, const N: usize> Rk4Arithmetic<T, N> for Fused {
+    #[inline(always)]
+    fn axpy(y: &SVector<T, N>, k: &SVector<T, N>, h: T) -> SVector<T, N> {
+        let mut r = *y;
+        for l in 0..T::LANES {
+            let h = h.extract(l);
+            for i in 0..N {
+                r[i].replace(
+                    l,
+                    crate::fused::mul_add(k[i].extract(l), h, y[i].extract(l)),
+                );
+            }
+        }
+        r
+    }
+
+    #[inline(always)]
+    fn combine(y: &SVector<T, N>, ks: [&SVector<T, N>; 4], h: T) -> SVector<T, N> {
+        let [k1, k2, k3, k4] = ks;
+        let mut r = *y;
+        for l in 0..T::LANES {
+            let sixth = h.extract(l) / 6.0;
+            for i in 0..N {
+                let sum = k1[i].extract(l)
+                    + (k2[i].extract(l) + k3[i].extract(l)) * 2.0
+                    + k4[i].extract(l);
+                let v = crate::fused::mul_add(sum, sixth, y[i].extract(l));
+                r[i].replace(l, v);
+            }
+        }
+        r
     }
 }
 

@@ -21,7 +21,6 @@ use crate::control::firmware::{
     Firmware, FirmwareFloat, FirmwareState, InPrecision, Readings, SIGNALS,
 };
 use crate::error::{CoreError, Rule, finite, non_negative, positive};
-use crate::integrate::Plain;
 use crate::noise::{mix, standard_normal};
 use crate::plant::{PlantCoefficients, PlantInputs, plant_part};
 use crate::sim::{
@@ -568,8 +567,6 @@ impl FirmwareTrace {
 impl<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>
     crate::sim::Stepped<f64, N> for SampledRun<'_, F, C, D, S, N>
 {
-    type Arithmetic = Plain;
-
     #[inline(always)]
     fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms; 3] {
         self.aero.at_step(k);

@@ -15,7 +15,7 @@ use crate::control::{CONTROLLER_STATES, Controller, FixedGain, Measurement, PI, 
 use crate::error::{CoreError, Rule, all_finite, non_negative, positive};
 use crate::fault::FaultProfile;
 use crate::fused::mul_add;
-use crate::integrate::{Plain, Rk4Arithmetic, Rk4Rhs, Rk4Stage, rk4_stages};
+use crate::integrate::{Fused, Rk4Rhs, Rk4Stage, rk4_stages};
 use crate::metrics::{Effort, Metrics, RunningMetrics, Window};
 use crate::noise::{AeroForces, Noise, NoiseSource};
 use crate::params::PantographParams;
@@ -742,9 +742,6 @@ impl<T: SimdRealField + Copy, C: Controller<T>, D: Drive<T>> ClosedLoop<'_, C, D
 /// Each says how it draws its noise and evaluates the time-only terms, records, and takes a
 /// step's new state; the stages, the stop flag and the order are the driver's.
 pub(crate) trait Stepped<T: SimdRealField<Element = f64> + Copy, const N: usize> {
-    /// How RK4 combines stages: [`Plain`] for one run (`simulate`'s bits), fused per lane for
-    /// a pack.
-    type Arithmetic: Rk4Arithmetic<T, N>;
     /// Draws the noise due at step k (time t [s]) and returns the time-only terms at t,
     /// t + dt/2 and t + dt.
     fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms<T>; 3];
@@ -765,8 +762,13 @@ pub(crate) trait Stepped<T: SimdRealField<Element = f64> + Copy, const N: usize>
 
 /// The one loop: n RK4 steps of dt [s] from t = 0, recording the first stage of each step
 /// (and the state after the last), checking the stop flag every [`STOP_CHECK_STEPS`] steps.
-/// False if it stopped on the flag.
-#[inline(always)]
+/// False if it stopped on the flag. Every loop's arithmetic is [`Fused`] (`crate::fused`'s
+/// rule): compiled for AVX-512 and for AVX2 with FMA, picked at run time (libm's `fma`, the
+/// same bits, on older CPUs and in no_std builds).
+#[cfg_attr(
+    feature = "std",
+    multiversion::multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))
+)]
 pub(crate) fn drive<T, const N: usize, L>(l: &mut L, n: usize, dt: f64, stop: &AtomicBool) -> bool
 where
     T: SimdRealField<Element = f64> + Copy,
@@ -790,7 +792,7 @@ where
             times: (t + 0.5 * dt, t + dt),
             terms: &terms,
         };
-        let y = rk4_stages::<L::Arithmetic, T, N>(h, l.state(), &k1, rhs);
+        let y = rk4_stages::<Fused, T, N>(h, l.state(), &k1, rhs);
         if !l.accept(k, dt, y) {
             break;
         }
@@ -893,8 +895,6 @@ struct Single<'a, C, D, S, const N: usize> {
 }
 
 impl<C: Controller, D: Drive, S: Sink, const N: usize> Stepped<f64, N> for Single<'_, C, D, S, N> {
-    type Arithmetic = Plain;
-
     #[inline(always)]
     fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms; 3] {
         self.aero.at_step(k);

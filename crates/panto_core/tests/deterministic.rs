@@ -65,6 +65,7 @@ fn noise_stream_has_the_same_bits_with_and_without_std() {
     );
 }
 
-// Moved with the scalar loop's clock and reciprocal masses (issue 24, 2026-12-24).
-const PAPER_RUN_CHECKSUM: u64 = 0x1c3c_f31d_4204_54be;
+// Moved with the scalar loop's clock and reciprocal masses, then with one fused multiply-add rule
+// for every f64 loop (issue 24, 2026-12-24).
+const PAPER_RUN_CHECKSUM: u64 = 0x96a9_d898_bb96_97de;
 const NOISE_CHECKSUM: u64 = 0x6a13_42bc_7d3d_73bf;

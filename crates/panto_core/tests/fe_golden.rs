@@ -197,7 +197,7 @@ const GOLDEN: [(&str, u64); 6] = [
     ("moving force", 0xd5e2_261d_9c86_921b),
     ("two-mass", 0xd4c4_556c_c41f_9cc9),
     ("three-mass", 0x6e51_c781_fe31_968a),
-    ("adaptive FTC", 0xdae3_f524_0e56_6dec),
+    ("adaptive FTC", 0x1d92_8749_39cd_898e),
     ("PI", 0x2e8c_4117_37a5_6f34),
     ("slack droppers", 0xdfc1_a313_039d_3292),
 ];

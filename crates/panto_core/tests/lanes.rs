@@ -1,5 +1,6 @@
 //! The lane kernel (crate::lanes, behind batch_metrics_until): it agrees with the scalar loop
-//! to 1e-9 relative on every metric, and a scenario's result does not depend on its pack.
+//! bit for bit on every metric (one clock, one multiply-add rule), and a scenario's result does
+//! not depend on its pack.
 #![cfg(feature = "std")]
 
 mod common;
@@ -56,21 +57,36 @@ fn values(m: &Metrics, e: &Effort) -> Vec<(&'static str, f64)> {
     ]
 }
 
-fn assert_close(a: &RunMetrics, b: &RunMetrics, rel: f64, what: &str) {
+/// The lanes' metrics `a` are the scalar loop's `b`, bit for bit (named per metric when not).
+fn assert_same(a: &RunMetrics, b: &RunMetrics, what: &str) {
     assert_eq!(a.diverged_at, b.diverged_at, "{what}: diverged_at");
     assert_eq!(a.windows.len(), b.windows.len());
     for (wa, wb) in a.windows.iter().zip(&b.windows) {
         let ((ma, ea), (mb, eb)) = (wa.as_ref().unwrap(), wb.as_ref().unwrap());
         assert_eq!(ma.samples, mb.samples, "{what}: samples");
         for ((name, x), (_, y)) in values(ma, ea).into_iter().zip(values(mb, eb)) {
-            let scale = x.abs().max(y.abs()).max(1e-300);
-            assert!(
-                (x - y).abs() <= rel * scale,
-                "{what}: {name} lanes {x} scalar {y} (rel {:e})",
-                (x - y).abs() / scale
+            assert_eq!(
+                x.to_bits(),
+                y.to_bits(),
+                "{what}: {name} lanes {x} scalar {y}"
             );
         }
     }
+}
+
+/// Each scenario and `n - 1` variants of it (other speeds and noise seeds): n share a pack, so
+/// a pack of one (which runs the scalar loop itself) is not all a test sees.
+fn with_variants(scs: Vec<Scenario>, n: usize) -> Vec<Scenario> {
+    scs.into_iter()
+        .flat_map(|sc| {
+            (0..n).map(move |i| {
+                let mut s = sc.clone();
+                s.params.speed += 3.0 * i as f64;
+                s.noise.seed += i as u64;
+                s
+            })
+        })
+        .collect()
 }
 
 fn every_controller(base: &Scenario) -> Vec<Scenario> {
@@ -100,14 +116,18 @@ fn lanes_agree_with_the_scalar_loop_on_the_whole_paper_run() {
             t_to: 20.0,
         },
     ];
-    let got = lanes(core::slice::from_ref(&sc), &windows, 1);
-    assert_close(&got[0], &scalar(&sc, &windows), 1e-9, "paper run");
+    let pair = with_variants(vec![sc], 2);
+    let got = lanes(&pair, &windows, 1);
+    for (g, sc) in got.iter().zip(&pair) {
+        assert_same(g, &scalar(sc, &windows), "paper run");
+    }
 }
 
 #[test]
 fn lanes_agree_with_the_scalar_loop_for_every_controller_and_drive() {
     let base = short_paper(2.0);
-    let mut scs = every_controller(&base);
+    // Three of each kind: a pack of 3 in lanes of 4, one of them padding.
+    let mut scs = with_variants(every_controller(&base), 3);
     let limited: Vec<Scenario> = scs
         .iter()
         .map(|s| Scenario {
@@ -124,7 +144,7 @@ fn lanes_agree_with_the_scalar_loop_for_every_controller_and_drive() {
     scs.extend(limited);
     let got = lanes(&scs, &WINDOWS, 2);
     for (i, (g, sc)) in got.iter().zip(&scs).enumerate() {
-        assert_close(g, &scalar(sc, &WINDOWS), 1e-9, &format!("scenario {i}"));
+        assert_same(g, &scalar(sc, &WINDOWS), &format!("scenario {i}"));
     }
 }
 
@@ -176,7 +196,7 @@ fn a_diverging_lane_is_masked_and_the_others_go_on() {
     assert!(want_bad.diverged_at.is_some());
     assert_eq!(got[0].diverged_at, want_bad.diverged_at);
     assert!(got[0].windows.iter().all(|w| w.is_err()));
-    assert_close(&got[1], &scalar(&good, &WINDOWS), 1e-9, "healthy lane");
+    assert_same(&got[1], &scalar(&good, &WINDOWS), "healthy lane");
     assert_eq!(got[1], lanes(core::slice::from_ref(&good), &WINDOWS, 1)[0]);
 }
 
@@ -227,7 +247,7 @@ fn sampled_set() -> Vec<Scenario> {
             ..Sampling::every(2e-3)
         },
     ];
-    every_controller(&base)
+    let each: Vec<Scenario> = every_controller(&base)
         .into_iter()
         .flat_map(|sc| {
             settings.map(|s| Scenario {
@@ -235,7 +255,9 @@ fn sampled_set() -> Vec<Scenario> {
                 ..sc.clone()
             })
         })
-        .collect()
+        .collect();
+    // Three of each: packs of 3 in lanes of 4 (one padding lane).
+    with_variants(each, 3)
 }
 
 #[test]
@@ -244,12 +266,7 @@ fn sampled_lanes_agree_with_the_scalar_sampled_loop() {
     let got = lanes(&scs, &WINDOWS, 2);
     for (i, (g, sc)) in got.iter().zip(&scs).enumerate() {
         assert!(g.diverged_at.is_none(), "sampled scenario {i} diverged");
-        assert_close(
-            g,
-            &scalar(sc, &WINDOWS),
-            1e-9,
-            &format!("sampled scenario {i}"),
-        );
+        assert_same(g, &scalar(sc, &WINDOWS), &format!("sampled scenario {i}"));
     }
 }
 

@@ -11,11 +11,11 @@
 //!   whose lanes have different numbers of bias sinusoids pads them with zero amplitudes, which
 //!   adds +0 N: the same bits, short of the sign of a zero bias).
 //! - The time-only terms come from the one clock ([`crate::clock`]: recurrences over the
-//!   lanes, resynchronised with libm), as in the scalar loop ([`crate::sim`]). A lane agrees
-//!   with the scalar loop to rounding, not bit for bit: the lanes fuse their multiply-adds
-//!   (tests/lanes.rs: 1e-9 relative on every metric).
-//! - The limited [`Actuator`] branches per lane, so its scenarios run as packs of one (f64),
-//!   through the same kernel and recurrences.
+//!   lanes, resynchronised with libm), and the arithmetic is the one rule of [`crate::fused`]
+//!   (f64 multiply-adds fused), as in the scalar loop ([`crate::sim`]): a lane's result is the
+//!   scalar loop's, bit for bit (tests/lanes.rs). So a pack of one scenario runs the scalar
+//!   loop itself, which is faster than a pack with padding lanes.
+//! - The limited [`crate::Actuator`] branches per lane, so its scenarios run alone, in the scalar loop.
 //! - The kernel is compiled for AVX-512 and AVX2+FMA besides the baseline and picks one at run
 //!   time (multiversion), so the wheel runs on any x86-64.
 
@@ -24,23 +24,21 @@ mod sampled;
 use alloc::vec::Vec;
 use core::sync::atomic::AtomicBool;
 
-use multiversion::multiversion;
 use nalgebra::{SMatrix, SVector, SimdBool, SimdRealField};
 use simba::simd::{AutoF64x2, AutoF64x4, AutoF64x8};
 
-use crate::actuator::{Actuator, Delivered};
+use crate::actuator::Delivered;
 use crate::clock::{Clock, gather_plant};
 use crate::control::adaptive::AdaptiveFtc;
 use crate::control::observer::ObserverFeedback;
 use crate::control::periodic::SpanFeedforward;
 use crate::control::{CONTROLLER_STATES, Controller, Decay, FixedGain, PI, Passive, gather};
-use crate::integrate::Rk4Arithmetic;
 use crate::metrics::Window;
 use crate::noise::{AeroForces, NoiseSource};
 use crate::plant::{Plant, PlantCoefficients, plant_part};
 use crate::sim::{
-    ClosedLoop, ControllerSpec, Drive, Every, Ideal, JOINED_STATES, MetricsSink, RunMetrics,
-    Sample, Scenario, Sink, Stage, Stepped, TimeTerms, drive,
+    ClosedLoop, ControllerSpec, Every, Ideal, JOINED_STATES, MetricsSink, RunMetrics, Sample,
+    Scenario, Sink, Stage, Stepped, TimeTerms, drive,
 };
 
 /// Scenarios in the widest pack: 8 f64 lanes fill one AVX-512 register. An AVX2 CPU runs
@@ -80,8 +78,9 @@ impl LaneWidth {
         }
     }
 
-    /// The narrowest width, no wider than this one, that holds `n` scenarios: a pack of one
-    /// or two runs two lanes, not eight (the bits are the same at every width).
+    /// The narrowest width, no wider than this one, that holds `n` scenarios: a pack of two
+    /// runs two lanes, not eight (the bits are the same at every width; a pack of one runs the
+    /// scalar loop, [`run_pack`]).
     pub fn fitting(self, n: usize) -> LaneWidth {
         [LaneWidth::Two, LaneWidth::Four]
             .into_iter()
@@ -237,11 +236,9 @@ pub(crate) fn run_pack(
 ) -> Option<Vec<RunMetrics>> {
     debug_assert!(!pack.is_empty() && pack.len() <= width.lanes());
     let width = width.fitting(pack.len());
-    if let [sc] = pack
-        && sc.sampling.is_some()
-        && sc.actuator.is_some()
-    {
-        // The drive's limits decide the firmware's hold per lane: the scalar sampled loop.
+    if let [sc] = pack {
+        // Alone (always so with a limited actuator, whose limits branch per lane): the scalar
+        // loop, the same bits as any lane and no padding to carry.
         return crate::sim::metrics_run(sc, windows, trace_thin, stop).map(|m| alloc::vec![m]);
     }
     let args = (windows, trace_thin, stop);
@@ -277,18 +274,7 @@ fn with_drive<C: Packable, T: SimdRealField<Element = f64> + Copy>(
     ctrls: &[&C],
     (windows, trace_thin, stop): RunArgs<'_>,
 ) -> Option<Vec<RunMetrics>> {
-    if let Some(a) = &group[0].actuator {
-        debug_assert_eq!(group.len(), 1);
-        let ctrl = C::pack::<f64>(ctrls);
-        let lp = ClosedLoop {
-            plant: *Plant::new(&group[0].params).coefficients(),
-            ctrl: &ctrl,
-            drive: a,
-            reference: group[0].reference,
-        };
-        let pack = Pack::new(group, &starts(ctrls), lp, windows, trace_thin, NoHook);
-        return pack_loop::<f64, _, Actuator, NoHook, { JOINED_STATES + 1 }>(pack, stop);
-    }
+    debug_assert!(group[0].actuator.is_none(), "a limited actuator runs alone");
     // One pack of T::LANES lanes (two side by side measured slower on AVX-512: register
     // pressure, 2 x 12 states of 8 lanes). Unused lanes repeat the first scenario; their
     // results are dropped.
@@ -311,8 +297,16 @@ fn with_drive<C: Packable, T: SimdRealField<Element = f64> + Copy>(
         drive: &Ideal,
         reference: gather(|l| scs[l].reference),
     };
-    let pack = Pack::new(&scs, &starts(&full), lp, windows, trace_thin, NoHook);
-    let mut out = pack_loop::<T, _, Ideal, NoHook, { JOINED_STATES }>(pack, stop)?;
+    let pack = Pack::new(
+        &scs,
+        group.len(),
+        &starts(&full),
+        lp,
+        windows,
+        trace_thin,
+        NoHook,
+    );
+    let mut out = pack_loop::<T, _, NoHook, { JOINED_STATES }>(pack, stop)?;
     out.truncate(group.len());
     Some(out)
 }
@@ -348,8 +342,8 @@ impl<T: SimdRealField<Element = f64> + Copy, const N: usize> LaneHook<T, N> for 
 
 /// One pack of lanes in a group: its closed loop (controller L), clock, noise, sinks, state
 /// and hook.
-struct Pack<'a, T: SimdRealField<Element = f64> + Copy, L, D, H, const N: usize> {
-    lp: ClosedLoop<'a, L, D, T>,
+struct Pack<'a, T: SimdRealField<Element = f64> + Copy, L, H, const N: usize> {
+    lp: ClosedLoop<'a, L, Ideal, T>,
     hook: H,
     clock: Clock<'a, T>,
     noise: Vec<NoiseSource>,
@@ -360,33 +354,40 @@ struct Pack<'a, T: SimdRealField<Element = f64> + Copy, L, D, H, const N: usize>
     bounds: T,
     y: SVector<T, N>,
     w: AeroForces<T>,
+    /// The lanes that still count (a bit mask): the live ones, less those that diverged.
+    /// Padding lanes (beyond the pack's scenarios) never count: they draw no noise and record
+    /// nothing, and the pack stops when its live lanes have diverged.
     alive_mask: u64,
+    /// How many lanes hold the pack's scenarios (the rest pad it).
+    live: usize,
     diverged_at: Vec<Option<f64>>,
     /// The pack's step count and step [s].
     steps: usize,
     dt: f64,
 }
 
-impl<'a, T, L, D, H, const N: usize> Pack<'a, T, L, D, H, N>
+impl<'a, T, L, H, const N: usize> Pack<'a, T, L, H, N>
 where
     T: SimdRealField<Element = f64> + Copy,
     L: Controller<T>,
-    D: Drive<T>,
     H: LaneHook<T, N>,
 {
-    /// For lanes `scs` with their controllers' initial states and time-only terms `starts`.
+    /// For lanes `scs`, of which the first `live` hold the pack's scenarios (the rest repeat
+    /// one as padding), with their controllers' initial states and time-only terms `starts`.
     fn new(
         scs: &[&'a Scenario],
+        live: usize,
         starts: &[(SVector<f64, CONTROLLER_STATES>, Decay)],
-        lp: ClosedLoop<'a, L, D, T>,
+        lp: ClosedLoop<'a, L, Ideal, T>,
         windows: &[Window],
         trace_thin: Option<usize>,
         hook: H,
     ) -> Self {
         let lanes = T::LANES;
         debug_assert_eq!(scs.len(), lanes);
+        debug_assert!((1..=lanes).contains(&live));
         let initial: Vec<SVector<f64, CONTROLLER_STATES>> = starts.iter().map(|s| s.0).collect();
-        let mut pack = Pack {
+        Pack {
             hook,
             clock: Clock::new(scs, starts.iter().map(|s| s.1).collect(), scs[0].dt),
             noise: scs.iter().map(|s| NoiseSource::new(&s.noise)).collect(),
@@ -411,36 +412,24 @@ where
                 frame: T::zero(),
                 head: T::zero(),
             },
-            alive_mask: if lanes == 64 {
+            alive_mask: if live == 64 {
                 u64::MAX
             } else {
-                (1 << lanes) - 1
+                (1 << live) - 1
             },
+            live,
             diverged_at: alloc::vec![None; lanes],
             steps: scs[0].n_steps(),
             dt: scs[0].dt,
             lp,
-        };
-        // A dynamic actuator starts at what it is asked for at t = 0 (within its limits), as
-        // in the scalar loop (packs with an actuator have one lane).
-        if let Some(a) = scs[0]
-            .actuator
-            .filter(|a| N > JOINED_STATES && a.is_dynamic())
-        {
-            pack.clock.resync(0.0);
-            let terms = pack.clock.terms(0.0);
-            let stage = pack.lp.derivative(0.0, &pack.y, &terms, pack.w).1;
-            let demand = stage.rho * stage.u + stage.f;
-            pack.y[JOINED_STATES] = T::splat(a.saturate(demand.extract(0)).0);
         }
-        pack
     }
 
     /// Draws the noise due at step k (time t [s]) and returns the time-only terms at t,
     /// t + dt/2 and t + dt.
     #[inline(always)]
     fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms<T>; 3] {
-        for l in 0..T::LANES {
+        for l in 0..self.live {
             if self.draw[l].due(k) {
                 let pair = self.noise[l].next_pair();
                 self.w.frame.replace(l, pair.frame);
@@ -454,7 +443,7 @@ where
     /// Hands the samples due at step k to the sinks of the lanes still alive.
     #[inline(always)]
     fn record(&mut self, k: usize, t: f64, stage: &Stage<T>) {
-        for l in 0..T::LANES {
+        for l in 0..self.live {
             // due() first: it counts the step whether the lane is alive or not.
             if self.every[l].due(k) && (self.alive_mask >> l) & 1 == 1 {
                 record(
@@ -509,17 +498,15 @@ where
     }
 }
 
-/// A pack's loop: the one loop ([`drive`]) over the lanes of one pack, compiled for AVX-512
-/// and for AVX2 (picked at run time).
-#[multiversion(targets("x86_64+avx512f+avx512dq+avx2+fma", "x86_64+avx2+fma"))]
-fn pack_loop<T, L, D, H, const N: usize>(
-    mut pack: Pack<'_, T, L, D, H, N>,
+/// A pack's loop: the one loop ([`drive`], compiled for AVX-512 and for AVX2, picked at run
+/// time) over the lanes of one pack.
+fn pack_loop<T, L, H, const N: usize>(
+    mut pack: Pack<'_, T, L, H, N>,
     stop: &AtomicBool,
 ) -> Option<Vec<RunMetrics>>
 where
     T: SimdRealField<Element = f64> + Copy,
     L: Controller<T>,
-    D: Drive<T>,
     H: LaneHook<T, N>,
 {
     let (n, dt) = (pack.steps, pack.dt);
@@ -529,15 +516,12 @@ where
     Some(pack.finish().collect())
 }
 
-impl<T, L, D, H, const N: usize> Stepped<T, N> for Pack<'_, T, L, D, H, N>
+impl<T, L, H, const N: usize> Stepped<T, N> for Pack<'_, T, L, H, N>
 where
     T: SimdRealField<Element = f64> + Copy,
     L: Controller<T>,
-    D: Drive<T>,
     H: LaneHook<T, N>,
 {
-    type Arithmetic = LaneMajor;
-
     #[inline(always)]
     fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms<T>; 3] {
         Pack::start_step(self, k, t, dt)
@@ -566,42 +550,6 @@ where
     #[inline(always)]
     fn accept(&mut self, k: usize, dt: f64, y: SVector<T, N>) -> bool {
         self.accept_state(k, dt, y)
-    }
-}
-
-/// RK4's combinations lane by lane, element by element, each a fused multiply-add
-/// (`crate::fused`'s rule for lanes): LLVM then vectorises over the (contiguous) lanes, where
-/// element-major loops got gathers across the elements.
-struct LaneMajor;
-
-impl<T: SimdRealField<Element = f64> + Copy, const N: usize> Rk4Arithmetic<T, N> for LaneMajor {
-    #[inline(always)]
-    fn axpy(y: &SVector<T, N>, k: &SVector<T, N>, h: T) -> SVector<T, N> {
-        let mut r = *y;
-        for l in 0..T::LANES {
-            let h = h.extract(l);
-            for i in 0..N {
-                r[i].replace(l, k[i].extract(l).mul_add(h, y[i].extract(l)));
-            }
-        }
-        r
-    }
-
-    #[inline(always)]
-    fn combine(y: &SVector<T, N>, ks: [&SVector<T, N>; 4], h: T) -> SVector<T, N> {
-        let [k1, k2, k3, k4] = ks;
-        let mut r = *y;
-        for l in 0..T::LANES {
-            let sixth = h.extract(l) / 6.0;
-            for i in 0..N {
-                let v = (k1[i].extract(l)
-                    + (k2[i].extract(l) + k3[i].extract(l)) * 2.0
-                    + k4[i].extract(l))
-                .mul_add(sixth, y[i].extract(l));
-                r[i].replace(l, v);
-            }
-        }
-        r
     }
 }
 

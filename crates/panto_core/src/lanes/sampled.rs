@@ -277,8 +277,8 @@ where
         reference: gather(|l| scs[l].reference),
     };
     let starts = alloc::vec![(SVector::zeros(), Decay::NONE); T::LANES];
-    let pack = Pack::new(scs, &starts, lp, windows, trace_thin, hook);
-    let mut out = pack_loop::<T, _, Ideal, _, { JOINED_STATES }>(pack, stop)?;
+    let pack = Pack::new(scs, live, &starts, lp, windows, trace_thin, hook);
+    let mut out = pack_loop::<T, _, _, { JOINED_STATES }>(pack, stop)?;
     out.truncate(live);
     Some(out)
 }

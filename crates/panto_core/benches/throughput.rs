@@ -92,8 +92,8 @@ fn step(c: &mut Criterion) {
         g.bench_function(format!("{name}/metrics_only"), |b| {
             b.iter(|| simulate_metrics_until(black_box(&sc), &WINDOW, None, &stop))
         });
-        // One scenario through the batch: a pack of the narrowest width (issue 24: never
-        // slower than simulate).
+        // One scenario through the batch: the scalar loop on the calling thread (issue 24:
+        // never slower than simulate).
         let one = [sc.clone()];
         g.bench_function(format!("{name}/one_scenario_batch"), |b| {
             b.iter(|| batch_metrics_until(black_box(&one), &WINDOW, None, 1, &stop))

@@ -14,7 +14,7 @@ use crate::sim::{RunMetrics, Scenario, SimResult, check_metrics_run, simulate, s
 /// Runs every scenario on a pool of `workers` threads (0 = one per core). A refused scenario
 /// gives its error in its slot; the others still run.
 pub fn simulate_batch(scenarios: &[Scenario], workers: usize) -> Vec<Result<SimResult, CoreError>> {
-    in_pool(workers, || scenarios.par_iter().map(simulate).collect())
+    map_on_workers(scenarios.iter().collect(), workers, simulate)
 }
 
 /// [`simulate_batch`] that gives up once `stop` is set: scenarios that finished keep their
@@ -25,19 +25,16 @@ pub fn simulate_batch_until(
     workers: usize,
     stop: &AtomicBool,
 ) -> Vec<Result<Option<SimResult>, CoreError>> {
-    in_pool(workers, || {
-        scenarios
-            .par_iter()
-            .map(|sc| simulate_until(sc, stop))
-            .collect()
+    map_on_workers(scenarios.iter().collect(), workers, |sc| {
+        simulate_until(sc, stop)
     })
 }
 
 /// The metrics of `windows` (and a trace, with `trace_thin`) for every scenario
 /// ([`crate::sim::simulate_metrics_until`]), on `workers` threads, through the lane kernel
-/// ([`crate::lanes`], packs of this CPU's width ([`LaneWidth::for_this_cpu`]): narrower when there are too few
-/// scenarios for a pack per worker, and a pack of one or two runs two lanes); `Ok(None)` for
-/// the scenarios `stop` caught unfinished.
+/// ([`crate::lanes`], packs of this CPU's width ([`LaneWidth::for_this_cpu`]): narrower when
+/// there are too few scenarios for a pack per worker; a pack of one runs the scalar loop, the
+/// same bits); `Ok(None)` for the scenarios `stop` caught unfinished.
 pub fn batch_metrics_until(
     scenarios: &[Scenario],
     windows: &[Window],
@@ -75,18 +72,16 @@ pub fn batch_metrics_width_until(
         .iter()
         .enumerate()
         .filter(|(i, _)| checked[*i].is_ok());
-    let (packs, ran): (Vec<Vec<usize>>, Vec<Option<Vec<RunMetrics>>>) = in_pool(workers, || {
-        // Narrower packs when there are too few scenarios to give every thread one.
-        let width = width.for_workers(valid.clone().count(), rayon::current_num_threads());
-        let packs = lanes::packs(valid, width);
-        let ran = packs
-            .par_iter()
-            .map(|p| {
-                let pack: Vec<&Scenario> = p.iter().map(|&i| &scenarios[i]).collect();
-                lanes::run_pack(&pack, width, windows, trace_thin, stop)
-            })
-            .collect();
-        (packs, ran)
+    // Narrower packs when there are too few scenarios to give every thread one.
+    let threads = match workers {
+        0 => rayon::current_num_threads(),
+        n => n,
+    };
+    let width = width.for_workers(valid.clone().count(), threads);
+    let packs = lanes::packs(valid, width);
+    let ran = map_on_workers(packs.iter().collect(), workers, |p: &Vec<usize>| {
+        let pack: Vec<&Scenario> = p.iter().map(|&i| &scenarios[i]).collect();
+        lanes::run_pack(&pack, width, windows, trace_thin, stop)
     });
     let mut out: Vec<Result<Option<RunMetrics>, CoreError>> =
         checked.into_iter().map(|c| c.map(|()| None)).collect();
@@ -100,7 +95,22 @@ pub fn batch_metrics_width_until(
     out
 }
 
-pub(crate) fn in_pool<T: Send>(workers: usize, work: impl FnOnce() -> T + Send) -> T {
+/// `f` over `items`, in order, on `workers` threads (0 = one per core): on this thread, with
+/// no pool to start, when there is one item or one worker (a pool's threads cost about 0.5 ms
+/// a call to start and join: a third of a 1 s scenario's run). The results are the same.
+pub(crate) fn map_on_workers<I: Send, R: Send>(
+    items: Vec<I>,
+    workers: usize,
+    f: impl Fn(I) -> R + Sync + Send,
+) -> Vec<R> {
+    if items.len() <= 1 || workers == 1 {
+        items.into_iter().map(f).collect()
+    } else {
+        in_pool(workers, || items.into_par_iter().map(f).collect())
+    }
+}
+
+fn in_pool<T: Send>(workers: usize, work: impl FnOnce() -> T + Send) -> T {
     match rayon::ThreadPoolBuilder::new().num_threads(workers).build() {
         Ok(pool) => pool.install(work),
         // No threads to be had: run in this thread, same results.

@@ -14,7 +14,6 @@ use alloc::vec::Vec;
 use core::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::DVector;
-use rayon::prelude::*;
 
 use super::CatenarySpec;
 use super::pantograph::{FirmwareRecord, Train};
@@ -624,11 +623,8 @@ fn run_packs<S: FeSink + Send>(
         }
     }
     let run = |(g, cat, width, p, o)| run_pack(cat, p, o, width, stop).map_err(|e| (g, e));
-    let ran: Vec<Result<bool, (usize, CoreError)>> = if tasks.len() == 1 || workers == 1 {
-        tasks.into_iter().map(run).collect()
-    } else {
-        crate::batch::in_pool(workers, || tasks.into_par_iter().map(run).collect())
-    };
+    let ran: Vec<Result<bool, (usize, CoreError)>> =
+        crate::batch::map_on_workers(tasks, workers, run);
     for r in ran {
         if !r? {
             return Ok(None);

@@ -59,7 +59,8 @@ def test_the_paper_runs_keep_their_bits(actuator: str) -> None:
 
 def test_batch_rows_keep_their_bits() -> None:
     """The lane kernel's rows (every float of every row) for the four controllers with the
-    ideal actuator (packs of lanes) and the realistic one (one lane a pack), 5 seeds each."""
+    ideal actuator (packs of lanes) and the realistic one (each alone: the scalar loop), 5 seeds
+    each."""
     import struct
 
     h = hashlib.sha256()

@@ -3,7 +3,7 @@
 //!
 //! - The pack runs the one joined right-hand side, [`ClosedLoop::derivative`], over simba's
 //!   lane types: `AutoF64x8` (8 f64 in one AVX-512 register) on an AVX-512 CPU, `AutoF64x4`
-//!   on an AVX2 one ([`LaneWidth::for_this_cpu`]), and `AutoF64x2` for a pack of one or two
+//!   on an AVX2 one ([`LaneWidth::for_this_cpu`]), and `AutoF64x2` for a pack of two
 //!   scenarios. Parameters, faults, noise streams, controllers and divergence are per lane;
 //!   a diverged lane is masked (it stops counting and steps on from rest).
 //! - A lane's arithmetic never reads another lane, so its result does not depend on which

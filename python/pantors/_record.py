@@ -17,11 +17,23 @@ def _optional_float(v: Any) -> float | None:
     return None if v is None else float(v)
 
 
-#: How a value is stored once the core has accepted it, by kind.
+#: How a value is stored once the core has accepted it, by the annotation of its field (the
+#: text of it: the record modules take ``from __future__ import annotations``).
 _STORED: dict[str, Callable[[Any], Any]] = {
-    "f64": float, "bool": bool, "u64": int, "usize": int, "option_f64": _optional_float,
-    "f64s": _floats,
+    "float": float, "bool": bool, "int": int, "float | None": _optional_float,
+    "tuple[float, ...]": _floats,
 }
+
+
+def _field_kinds(record_class: type) -> dict[str, str]:
+    """The annotation of each field a record class declares itself, by name, in order."""
+    annotations = record_class.__dict__.get("__annotations__", {})
+    kinds = {name: kind for name, kind in annotations.items()
+             if not kind.startswith("ClassVar")}
+    unknown = {name: kind for name, kind in kinds.items() if kind not in _STORED}
+    if unknown:
+        raise TypeError(f"{record_class.__name__}: no storage for the fields {unknown}")
+    return kinds
 
 
 def _entries(fields_class: type) -> str:
@@ -34,10 +46,14 @@ class Record:
     """A record of the core: fields named, typed and documented by the core's table."""
 
     __slots__ = ()
+    #: The core's fields, by name, with their annotations: the fields a direct subclass
+    #: declares (a subclass of that one adds only Python-only fields).
     _kinds: ClassVar[dict[str, str]] = {}
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
+        if Record in cls.__bases__:
+            cls._kinds = _field_kinds(cls)
         # A subclass's own docstring gets the core's field entries under "Attributes:" (its
         # own entries, Python-only arguments, follow them), read off the generated bases.
         doc = cls.__dict__.get("__doc__")

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import ClassVar, TypedDict
+from typing import TypedDict
 
 import numpy as np
 from numpy.typing import NDArray
@@ -59,22 +59,6 @@ class PantographParamsFields(Record):
             deltas): the nominal plant (4) the LMI is designed on.
     """
 
-    _kinds: ClassVar[dict[str, str]] = {
-        "m1": "f64",
-        "b1": "f64",
-        "k1": "f64",
-        "m2": "f64",
-        "b2": "f64",
-        "kc0": "f64",
-        "kc1": "f64",
-        "bc0": "f64",
-        "bc1": "f64",
-        "deltas": "f64s",
-        "speed": "f64",
-        "span_length": "f64",
-        "nominal": "bool",
-    }
-
     m1: float = 12.0
     b1: float = 70.0
     k1: float = 4740.0
@@ -110,12 +94,6 @@ class NoiseFields(Record):
         seed: seed of both streams (same seed, same numbers, bit for bit).
     """
 
-    _kinds: ClassVar[dict[str, str]] = {
-        "power": "f64",
-        "sample_time": "f64",
-        "seed": "u64",
-    }
-
     power: float = 100.0
     sample_time: float = 0.01
     seed: int = 0
@@ -147,14 +125,6 @@ class ActuatorFields(Record):
             integrating against a force the actuator cannot give.
     """
 
-    _kinds: ClassVar[dict[str, str]] = {
-        "u_min": "f64",
-        "u_max": "f64",
-        "rate_max": "option_f64",
-        "time_constant": "option_f64",
-        "anti_windup": "bool",
-    }
-
     u_min: float
     u_max: float
     rate_max: float | None = None
@@ -184,13 +154,6 @@ class SensorFields(Record):
         quantisation: quantisation step of the ADC [the signal's unit], or None for none.
         bias: constant offset added to the signal [the signal's unit].
     """
-
-    _kinds: ClassVar[dict[str, str]] = {
-        "bandwidth": "option_f64",
-        "noise": "f64",
-        "quantisation": "option_f64",
-        "bias": "f64",
-    }
 
     bandwidth: float | None = None
     noise: float = 0.0
@@ -230,19 +193,6 @@ class MetricsFields(Record):
         samples: number of samples in the window.
     """
 
-    _kinds: ClassVar[dict[str, str]] = {
-        "mean": "f64",
-        "std": "f64",
-        "min": "f64",
-        "max": "f64",
-        "stat_max": "f64",
-        "stat_min": "f64",
-        "loss_of_contact_pct": "f64",
-        "rms_error": "f64",
-        "iae": "f64",
-        "samples": "usize",
-    }
-
     mean: float
     std: float
     min: float
@@ -278,14 +228,6 @@ class EffortFields(Record):
         limited_pct: share of samples in which an actuator limit binds [%] (0 without one).
     """
 
-    _kinds: ClassVar[dict[str, str]] = {
-        "u_rms": "f64",
-        "u_peak": "f64",
-        "delivered_rms": "f64",
-        "delivered_peak": "f64",
-        "limited_pct": "f64",
-    }
-
     u_rms: float
     u_peak: float
     delivered_rms: float
@@ -311,12 +253,6 @@ class WireFields(Record):
         bending_stiffness: bending stiffness EI [N m^2] (0: a string).
     """
 
-    _kinds: ClassVar[dict[str, str]] = {
-        "mass_per_length": "f64",
-        "tension": "f64",
-        "bending_stiffness": "f64",
-    }
-
     mass_per_length: float
     tension: float
     bending_stiffness: float
@@ -338,11 +274,6 @@ class SteadyArmFields(Record):
         stiffness: vertical stiffness [N/m]; its preload holds the contact wire at height 0 at
             rest.
     """
-
-    _kinds: ClassVar[dict[str, str]] = {
-        "mass": "f64",
-        "stiffness": "f64",
-    }
 
     mass: float
     stiffness: float
@@ -374,15 +305,6 @@ class IrregularityFields(Record):
         seed: seed of the draw (the height profile and the length errors are separate streams of
             it).
     """
-
-    _kinds: ClassVar[dict[str, str]] = {
-        "height_rms": "f64",
-        "wavelength_min": "f64",
-        "wavelength_max": "f64",
-        "psd_exponent": "f64",
-        "dropper_length_std": "f64",
-        "seed": "u64",
-    }
 
     height_rms: float = 0.0
     wavelength_min: float = 0.0
@@ -418,16 +340,6 @@ class FeRunFields(Record):
         energy: record the catenary's energy and the work done on it (one more pass over the
             matrices a record).
     """
-
-    _kinds: ClassVar[dict[str, str]] = {
-        "speed": "f64",
-        "dt": "f64",
-        "contact_stiffness": "f64",
-        "start": "f64",
-        "distance": "f64",
-        "record_every": "usize",
-        "energy": "bool",
-    }
 
     speed: float
     dt: float

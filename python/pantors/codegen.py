@@ -35,7 +35,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import ClassVar, TypedDict
+from typing import TypedDict
 
 import numpy as np
 from numpy.typing import NDArray
@@ -84,10 +84,8 @@ def _record(table: dict[str, Any]) -> str:
     cls = ["@dataclass(frozen=True)", f"class {name}Fields(Record):"]
     cls.append('    """' + summary_lines[0])
     cls += [f"    {line}" for line in summary_lines[1:]]
+    # No table of kinds: ``Record`` reads each field's from its annotation.
     cls += ["", "    Attributes:", _attributes(fields), '    """', ""]
-    cls.append("    _kinds: ClassVar[dict[str, str]] = {")
-    cls += [f'        "{f["name"]}": "{f["kind"]}",' for f in fields]
-    cls += ["    }", ""]
     for f in ordered:
         typ = _FIELD_TYPE[f["kind"]]
         cls.append(f"    {f['name']}: {typ}" if f["required"]

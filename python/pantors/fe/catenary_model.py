@@ -69,10 +69,6 @@ class Dropper(Record):
     axial_stiffness: float | None = None
     stiffness: float | None = None
 
-    _kinds: ClassVar[dict[str, str]] = {"mass_per_length": "f64",
-                                        "axial_stiffness": "option_f64",
-                                        "stiffness": "option_f64"}
-
 
 @dataclass(frozen=True)
 class Damping(Record):
@@ -92,9 +88,6 @@ class Damping(Record):
     ratio: float | None = None
     f_low: float | None = None
     f_high: float | None = None
-
-    _kinds: ClassVar[dict[str, str]] = dict.fromkeys(
-        ("alpha", "beta", "ratio", "f_low", "f_high"), "option_f64")
 
 
 #: The parts of a catenary that are records of their own, and their types.

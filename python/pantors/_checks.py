@@ -8,6 +8,7 @@ Every refusal is an ``InputError`` naming the field and the value.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -115,8 +116,15 @@ def window(t_from: object, t_to: object, *, field: str = "", t_end: float | None
     return a, b
 
 
+def pair(field: str, value: object, what: str) -> tuple[Any, Any]:
+    """`value`, a list or tuple of two, as a tuple; anything else is refused as "`field` must
+    be `what`" (``what="a (from, to) pair [m]"``)."""
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise InputError(field, value, f"{field} must be {what}, got {value!r}")
+    return value[0], value[1]
+
+
 def window_pair(field: str, value: object, t_end: float | None = None) -> tuple[float, float]:
     """A window given as one value, a (t_from, t_to) pair [s], checked as ``window``."""
-    if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise InputError(field, value, f"{field} must be (t_from, t_to) in s, got {value!r}")
-    return window(value[0], value[1], field=field, t_end=t_end)
+    t_from, t_to = pair(field, value, "(t_from, t_to) in s")
+    return window(t_from, t_to, field=field, t_end=t_end)

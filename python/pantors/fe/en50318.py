@@ -251,11 +251,9 @@ def evaluate(result: RunResult | SimResult, speed_kmh: float, supports: tuple[in
 
 
 def _supports(supports: object, n_spans: int) -> tuple[int, int]:
-    if not isinstance(supports, (tuple, list)) or len(supports) != 2:
-        raise InputError("supports", supports, f"supports must be (first, last) support "
-                         f"indices, got {supports!r}")
-    i = check.integer("supports[0]", supports[0], 0, n_spans - 1)
-    j = check.integer("supports[1]", supports[1], i + 1, n_spans)
+    first, last = check.pair("supports", supports, "(first, last) support indices")
+    i = check.integer("supports[0]", first, 0, n_spans - 1)
+    j = check.integer("supports[1]", last, i + 1, n_spans)
     return i, j
 
 

@@ -338,11 +338,9 @@ class PassageStatistics:
 
 def _pairs(passages: Sequence[tuple[Data, Data]]) -> list[tuple[dict[str, Any], dict[str, Any]]]:
     pairs = []
-    for i, pair in enumerate(passages):
-        if not (isinstance(pair, (tuple, list)) and len(pair) == 2):
-            raise InputError(f"passages[{i}]", pair, f"passages[{i}] must be a (pantograph, "
-                             f"run) pair, got {pair!r}")
-        pairs.append((_spec(pair[0]), _spec(pair[1])))
+    for i, passage in enumerate(passages):
+        pantograph, run = check.pair(f"passages[{i}]", passage, "a (pantograph, run) pair")
+        pairs.append((_spec(pantograph), _spec(run)))
     return pairs
 
 
@@ -359,10 +357,8 @@ def _stretch_lists(stretches: Sequence[Any], n: int) -> tuple[list[list[tuple[fl
         where = "stretches" if shared else f"stretches[{k}]"
         row = []
         for j, pair in enumerate(pairs):
-            if not (isinstance(pair, (list, tuple)) and len(pair) == 2):
-                raise InputError(f"{where}[{j}]", pair, f"{where}[{j}] must be a (from, to) "
-                                 f"pair [m], got {pair!r}")
-            row.append((float(pair[0]), float(pair[1])))
+            x_from, x_to = check.pair(f"{where}[{j}]", pair, "a (from, to) pair [m]")
+            row.append((float(x_from), float(x_to)))
         out.append(row)
     return out, shared
 

@@ -1,5 +1,5 @@
 """Shared fixtures: the paper's plant, design and scenario, a short passive scenario, and a
-study killed mid-run.
+study killed mid-run or run to its end.
 
 Everything here is immutable (frozen dataclasses, read-only design arrays), so the fixtures are
 built once per session and shared; a test that needs a variant uses ``.replace(...)``.
@@ -45,13 +45,29 @@ def short_scenario() -> pt.Scenario:
     return pt.Scenario(controller=pt.Passive(), t_end=0.05, dt=1e-4)
 
 
+def _study_command(script: str, ckpt: Path) -> list[str]:
+    """The command that runs `script`, a study that takes its checkpoint path as argv[1]."""
+    return [sys.executable, "-c", script, str(ckpt)]
+
+
+@pytest.fixture
+def run_study() -> Callable[[str, Path], subprocess.CompletedProcess[str]]:
+    """Runs `script` (a study that takes its checkpoint path as argv[1]) to its end, resuming
+    from what `ckpt` holds; returns the finished process, its output captured as text."""
+    def run(script: str, ckpt: Path) -> subprocess.CompletedProcess[str]:
+        return subprocess.run(_study_command(script, ckpt), capture_output=True, text=True,
+                              timeout=300)
+
+    return run
+
+
 @pytest.fixture
 def killed_at_checkpoint() -> Callable[[str, Path, int], int]:
     """Runs `script` (a study that takes its checkpoint path as argv[1]) and kills it with
     SIGKILL once `ckpt` holds `lines` lines (its header and finished chunks); returns how many
     it held then."""
     def run(script: str, ckpt: Path, lines: int) -> int:
-        proc = subprocess.Popen([sys.executable, "-c", script, str(ckpt)])
+        proc = subprocess.Popen(_study_command(script, ckpt))
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline:
             if ckpt.exists() and ckpt.read_text().count("\n") >= lines:

@@ -7,8 +7,6 @@ import itertools
 import json
 import math
 import os
-import subprocess
-import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
@@ -138,12 +136,12 @@ print("rows", len(bm.rows), flush=True)
 
 
 @pytest.mark.skipif(os.name != "posix", reason="SIGKILL")
-def test_a_killed_study_resumes_to_the_same_table(tmp_path, killed_at_checkpoint) -> None:  # type: ignore[no-untyped-def]
+def test_a_killed_study_resumes_to_the_same_table(  # type: ignore[no-untyped-def]
+        tmp_path, killed_at_checkpoint, run_study) -> None:
     ckpt = tmp_path / "study.ckpt"
     lines = killed_at_checkpoint(STUDY, ckpt, 4)  # a few finished chunks, then killed hard
     assert 2 <= lines < 13, "the study finished before the kill: make it longer"
-    resumed = subprocess.run([sys.executable, "-c", STUDY, str(ckpt)], capture_output=True,
-                             text=True, timeout=300)
+    resumed = run_study(STUDY, ckpt)
     assert "rows 24" in resumed.stdout, resumed.stderr
     base = pt.Scenario.paper(t_end=4.0, fault=pt.FaultProfile.step(2.0, 0.4))
     fresh = pt.batch_metrics(pt.sweep(base, {"noise.seed": range(24)}), (1.0, 4.0),

@@ -7,7 +7,6 @@ from __future__ import annotations
 import dataclasses
 import os
 import subprocess
-import sys
 import warnings
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -411,15 +410,14 @@ print("rows", len(bm.rows), flush=True)
 
 @pytest.mark.skipif(os.name != "posix", reason="SIGKILL")
 def test_a_killed_fe_study_resumes_to_the_same_table(
-        tmp_path: Path, killed_at_checkpoint: Callable[[str, Path, int], int]) -> None:
+        tmp_path: Path, killed_at_checkpoint: Callable[[str, Path, int], int],
+        run_study: Callable[[str, Path], subprocess.CompletedProcess[str]]) -> None:
     ckpt = tmp_path / "study.ckpt"
     lines = killed_at_checkpoint(FE_STUDY, ckpt, 3)  # a few finished chunks, then killed hard
     assert 2 <= lines < 9, "the study finished before the kill: make it longer"
-    resumed = subprocess.run([sys.executable, "-c", FE_STUDY, str(ckpt)], capture_output=True,
-                             text=True, timeout=300)
+    resumed = run_study(FE_STUDY, ckpt)
     assert "rows 16" in resumed.stdout, resumed.stderr
-    fresh = subprocess.run([sys.executable, "-c", FE_STUDY, str(tmp_path / "fresh.ckpt")],
-                           capture_output=True, text=True, timeout=300)
+    fresh = run_study(FE_STUDY, tmp_path / "fresh.ckpt")
     assert "rows 16" in fresh.stdout, fresh.stderr
     # The finished table is the checkpoint's rows: the same whether or not it was killed.
     def rows(path: Path) -> list[str]:

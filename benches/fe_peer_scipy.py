@@ -493,37 +493,90 @@ class NewmarkMatrix:
                                                self.vals * w)).tocsc()
 
 
+def newmark_history(x: Array, v: Array, a: Array, c: tuple[float, ...]) -> tuple[Array, Array]:
+    """A chain's Newmark history, with the coefficients `c` of ``newmark``: hm = a0 x + a2 v +
+    a3 a (what its mass carries into the step) and hc = a1 x + a4 v + a5 a (its damping's)."""
+    return c[0] * x + c[2] * v + c[3] * a, c[1] * x + c[4] * v + c[5] * a
+
+
+def newmark_advance(q: Array, x: Array, v: Array, a: Array, c: tuple[float, ...],
+                    dt: float) -> tuple[Array, Array, Array]:
+    """Displacement, velocity and acceleration after a step of `dt` [s] from (x, v, a), its
+    solve having given the displacement `q` (coefficients `c` of ``newmark``)."""
+    an = c[0] * (q - x) - c[2] * v - c[3] * a
+    return q, v + dt * ((1.0 - GAMMA) * a + GAMMA * an), an
+
+
+class CatenaryPassage:
+    """The catenary's side of a passage, as ``simulate`` and ``simulate_train`` both step it:
+    its statics, system and Newmark matrix, the run's steps, each step's history force, and
+    the slack droppers' forces and which droppers go slack."""
+
+    def __init__(self, cat: dict[str, Any], run: dict[str, Any]) -> None:
+        self.st = statics(cat)
+        self.sysm = system(cat, self.st)
+        self.n = self.sysm.order
+        self.dt, self.speed, self.start = run["dt"], run["speed"], run["start"]
+        self.k_s = run["contact_stiffness"]
+        self.steps = max(round(run["distance"] / (self.speed * self.dt)), 1)
+        self.c = newmark(self.dt)
+        self.matrix = NewmarkMatrix(cat, self.st, self.sysm, self.dt)
+        a0, a1, a2, a3, a4, a5 = self.c
+        alpha, beta = rayleigh(cat["damping"])
+        # History: M p + K r, p = hm + alpha hc and r = beta hc with hm = a0 u + a2 v + a3 a
+        # and hc = a1 u + a4 v + a5 a (C = alpha M + beta K).
+        self._p = (a0 + alpha * a1, a2 + alpha * a4, a3 + alpha * a5)
+        self._r = (beta * a1, beta * a4, beta * a5)
+        self._mk = sp.hstack([self.sysm.mass, self.sysm.stiffness]).tocsr()  # one product
+
+    def position(self, k: int) -> float:
+        """The run's position at step `k` [m]."""
+        return self.start + self.speed * self.dt * k
+
+    def history(self, u: Array, v: Array, a: Array) -> tuple[Array, Array]:
+        """The step's history force M p + K r from the state (u, v, a) before it, and r."""
+        (pu, pv, pa), (ru, rv, ra) = self._p, self._r
+        p = pu * u + pv * v + pa * a
+        r = ru * u + rv * v + ra * a
+        return self._mk @ np.concatenate([p, r]), r
+
+    def add_slack_forces(self, rhs: Array, slack: Array, r: Array) -> None:
+        """Adds to `rhs` the forces of the droppers `slack` (a mask): each gives back its
+        static tension, less the share of the history r its stiffness no longer takes."""
+        if slack.any():
+            s_idx = np.flatnonzero(slack)
+            dc, dm = self.sysm.dropper_c[s_idx], self.sysm.dropper_m[s_idx]
+            back = (self.st.dropper_tension[s_idx]
+                    - self.st.dropper_stiffness[s_idx] * (r[dm] - r[dc]))
+            np.add.at(rhs, dc, -back)
+            np.add.at(rhs, dm, back)
+
+    def slack(self, q: Array) -> Array:
+        """Which droppers are slack (their tension below zero) at the displacement `q`."""
+        dc, dm = self.sysm.dropper_c, self.sysm.dropper_m
+        return self.st.dropper_tension + self.st.dropper_stiffness * (q[dm] - q[dc]) < 0.0
+
+
 def simulate(cat: dict[str, Any], panto: dict[str, Any], run: dict[str, Any],
              solver: str = "banded") -> RunResult:
     """The passage, as ``pantors.fe.simulate`` runs it (same arguments, same record); `solver`
     factors the effective matrix ("banded" or "splu", see ``factorise``)."""
-    st = statics(cat)
-    mesh = st.mesh
-    sysm = system(cat, st)
-    n = sysm.order
-    dt, speed, start = run["dt"], run["speed"], run["start"]
-    k_s = run["contact_stiffness"]
+    cp = CatenaryPassage(cat, run)
+    st, sysm, n, mesh, k_s = cp.st, cp.sysm, cp.n, cp.st.mesh, cp.k_s
     every = int(run.get("record_every", 1))
-    steps = max(round(run["distance"] / (speed * dt)), 1)
-    a0, a1, a2, a3, a4, a5 = newmark(dt)
-    alpha, beta = rayleigh(cat["damping"])
-    K, M = sysm.stiffness, sysm.mass
-    newmark_matrix = NewmarkMatrix(cat, st, sysm, dt)
-    dc, dm = sysm.dropper_c, sysm.dropper_m
-    kd, t0 = st.dropper_stiffness, st.dropper_tension
-    nd = dc.shape[0]
+    a0, a1 = cp.c[:2]
 
     def factor(slack: Array) -> Any:
-        return factorise(newmark_matrix.less(slack), solver)
+        return factorise(cp.matrix.less(slack), solver)
 
     # Start: the catenary at rest under the static force, every dropper taut.
-    x0 = start
+    x0 = cp.start
     chain = chain_of(panto)
     f0 = chain[3] if chain is not None else float(panto["force"])
     rows, vals, element = sysm.taps(mesh, x0, 0)
     rhs0 = np.zeros(n)
     rhs0[rows] += f0 * vals
-    u = factorise(K.tocsc(), solver).solve(rhs0)
+    u = factorise(sysm.stiffness.tocsc(), solver).solve(rhs0)
     v, a = np.zeros(n), np.zeros(n)
     wire = st.contact_height(x0, 0) + float(vals @ u[rows])
     if chain is not None:
@@ -538,23 +591,20 @@ def simulate(cat: dict[str, Any], panto: dict[str, Any], run: dict[str, Any],
                              for s in mesh.support_nodes])
     sup_keep = support_rows >= 0
     sup_idx = support_rows[sup_keep]
-    slack = np.zeros(nd, bool)
+    slack = np.zeros(sysm.dropper_c.shape[0], bool)
     lu = factor(slack)
     generation = 0
     touching = True
     cache_key: tuple[int, int] = (-1, -1)
     cols = np.zeros((n, 4))
-    MK = sp.hstack([M, K]).tocsr()   # M p + K r as one product
-    pu, pv, pa = a0 + alpha * a1, a2 + alpha * a4, a3 + alpha * a5
-    ru, rv, ra = beta * a1, beta * a4, beta * a5
     force = f0
     rec: dict[str, list[Any]] = {k: [] for k in (
         "time", "position", "contact_force", "head", "wire_at_contact", "support_uplift",
         "slack")}
 
     def record(k: int) -> None:
-        rec["time"].append(k * dt)
-        rec["position"].append(start + speed * dt * k)
+        rec["time"].append(k * cp.dt)
+        rec["position"].append(cp.position(k))
         rec["contact_force"].append(force)
         rec["head"].append(head)
         rec["wire_at_contact"].append(wire)
@@ -565,28 +615,19 @@ def simulate(cat: dict[str, Any], panto: dict[str, Any], run: dict[str, Any],
 
     record(0)
     diverged = None
-    for k in range(1, steps + 1):
-        x = start + speed * dt * k
+    for k in range(1, cp.steps + 1):
+        x = cp.position(k)
         rows, vals, element = sysm.taps(mesh, x, element)
         w_s = st.contact_height(x, element)
-        # History: M p + K r, p = hm + alpha hc and r = beta hc with hm = a0 u + a2 v + a3 a
-        # and hc = a1 u + a4 v + a5 a (C = alpha M + beta K).
-        p = pu * u + pv * v + pa * a
-        r = ru * u + rv * v + ra * a
-        history = MK @ np.concatenate([p, r])
+        history, r = cp.history(u, v, a)
         if chain is not None:
-            hmp = a0 * z + a2 * zv + a3 * za
-            hcp = a1 * z + a4 * zv + a5 * za
+            hmp, hcp = newmark_history(z, zv, za, cp.c)
             yp = inv @ (Fp + Mp @ hmp + Cp @ hcp)
         passes = 0
         while True:
             passes += 1
             rhs = history.copy()
-            if slack.any():
-                s_idx = np.flatnonzero(slack)
-                back = t0[s_idx] - kd[s_idx] * (r[dm[s_idx]] - r[dc[s_idx]])
-                np.add.at(rhs, dc[s_idx], -back)
-                np.add.at(rhs, dm[s_idx], back)
+            cp.add_slack_forces(rhs, slack, r)
             if chain is None:
                 rhs[rows] += f0 * vals
                 qc, qp, fs = lu.solve(rhs), np.zeros(0), f0
@@ -613,8 +654,7 @@ def simulate(cat: dict[str, Any], panto: dict[str, Any], run: dict[str, Any],
                 now = fs >= 0.0 if touching else gap > 0.0
                 changed = now != touching
                 touching = now
-            tension = t0 + kd * (qc[dm] - qc[dc])
-            new_slack = tension < 0.0
+            new_slack = cp.slack(qc)
             if (new_slack != slack).any():
                 slack = new_slack
                 lu = factor(slack)
@@ -624,18 +664,14 @@ def simulate(cat: dict[str, Any], panto: dict[str, Any], run: dict[str, Any],
                 fs = max(fs, 0.0)
                 break
         on_wire = 0.0 if (chain is not None and not touching) else fs
-        an = a0 * (qc - u) - a2 * v - a3 * a
-        v = v + dt * ((1.0 - GAMMA) * a + GAMMA * an)
-        a, u = an, qc
+        u, v, a = newmark_advance(qc, u, v, a, cp.c, cp.dt)
         if chain is not None:
-            anp = a0 * (qp - z) - a2 * zv - a3 * za
-            zv = zv + dt * ((1.0 - GAMMA) * za + GAMMA * anp)
-            za, z = anp, qp
+            z, zv, za = newmark_advance(qp, z, zv, za, cp.c, cp.dt)
             head = z[0]
         force = on_wire
         wire = w_s + float(vals @ u[rows])
         if not math.isfinite(float(qc.sum())):
-            diverged = k * dt
+            diverged = k * cp.dt
             break
         if k % every == 0:
             record(k)
@@ -646,7 +682,7 @@ def simulate(cat: dict[str, Any], panto: dict[str, Any], run: dict[str, Any],
         wire_at_contact=np.array(rec["wire_at_contact"]), support_x=support_x,
         support_uplift=np.array(rec["support_uplift"]),
         slack_droppers=np.array(rec["slack"], dtype=np.int64),
-        slack_changes=generation, steps=steps, diverged_at=diverged)
+        slack_changes=generation, steps=cp.steps, diverged_at=diverged)
 
 
 def simulate_train(cat: dict[str, Any], pantos: list[tuple[float, dict[str, Any]]],
@@ -658,18 +694,9 @@ def simulate_train(cat: dict[str, Any], pantos: list[tuple[float, dict[str, Any]
     (SuperLU). pantors solves the same system by Woodbury on cached columns of one factor;
     this is its independent check. One record dict per chain: time, position,
     contact_force, head."""
-    st = statics(cat)
-    mesh = st.mesh
-    sysm = system(cat, st)
-    n = sysm.order
-    dt, speed, start, k_s = run["dt"], run["speed"], run["start"], run["contact_stiffness"]
-    steps = max(round(run["distance"] / (speed * dt)), 1)
-    a0, a1, a2, a3, a4, a5 = newmark(dt)
-    alpha, beta = rayleigh(cat["damping"])
-    K, M = sysm.stiffness, sysm.mass
-    newmark_matrix = NewmarkMatrix(cat, st, sysm, dt)
-    dc, dm = sysm.dropper_c, sysm.dropper_m
-    kd, t0 = st.dropper_stiffness, st.dropper_tension
+    cp = CatenaryPassage(cat, run)
+    st, sysm, n, mesh, k_s = cp.st, cp.sysm, cp.n, cp.st.mesh, cp.k_s
+    start, a0, a1 = cp.start, *cp.c[:2]
     chains = []
     rhs0 = np.zeros(n)
     for behind, panto in pantos:
@@ -678,7 +705,7 @@ def simulate_train(cat: dict[str, Any], pantos: list[tuple[float, dict[str, Any]
         rows, vals, element = sysm.taps(mesh, start - behind, 0)
         rhs0[rows] += chain[3] * vals
         chains.append({"behind": behind, "spec": chain, "element": element})
-    u = factorise(K.tocsc(), "splu").solve(rhs0)
+    u = factorise(sysm.stiffness.tocsc(), "splu").solve(rhs0)
     v, a = np.zeros(n), np.zeros(n)
     offset = n
     for c in chains:
@@ -689,42 +716,32 @@ def simulate_train(cat: dict[str, Any], pantos: list[tuple[float, dict[str, Any]
                  Ap=Kp + Cp * a1 + Mp * a0, offset=offset, touching=True, force=c["spec"][3])
         offset += z.shape[0]
     total = offset
-    slack = np.zeros(dc.shape[0], bool)
-    pu, pv, pa = a0 + alpha * a1, a2 + alpha * a4, a3 + alpha * a5
-    ru, rv, ra = beta * a1, beta * a4, beta * a5
-    MK = sp.hstack([M, K]).tocsr()
+    slack = np.zeros(sysm.dropper_c.shape[0], bool)
     rec = [{k: [] for k in ("time", "position", "contact_force", "head")} for _ in chains]
 
     def record(k: int) -> None:
         for c, r in zip(chains, rec, strict=True):
-            r["time"].append(k * dt)
-            r["position"].append(start - c["behind"] + speed * dt * k)
+            r["time"].append(k * cp.dt)
+            r["position"].append(start - c["behind"] + cp.speed * cp.dt * k)
             r["contact_force"].append(c["force"])
             r["head"].append(c["z"][0])
 
     record(0)
-    for k in range(1, steps + 1):
-        x = start + speed * dt * k
-        p = pu * u + pv * v + pa * a
-        r = ru * u + rv * v + ra * a
-        history = MK @ np.concatenate([p, r])
+    for k in range(1, cp.steps + 1):
+        x = cp.position(k)
+        history, r = cp.history(u, v, a)
         for c in chains:
             c["rows"], c["vals"], c["element"] = sysm.taps(mesh, x - c["behind"], c["element"])
             c["w"] = st.contact_height(x - c["behind"], c["element"])
-            hmp = a0 * c["z"] + a2 * c["zv"] + a3 * c["za"]
-            hcp = a1 * c["z"] + a4 * c["zv"] + a5 * c["za"]
+            hmp, hcp = newmark_history(c["z"], c["zv"], c["za"], cp.c)
             c["rhs"] = c["Fp"] + c["Mp"] @ hmp + c["Cp"] @ hcp
         passes = 0
         while True:
             passes += 1
             rhs = np.zeros(total)
             rhs[:n] = history
-            if slack.any():
-                s_idx = np.flatnonzero(slack)
-                back = t0[s_idx] - kd[s_idx] * (r[dm[s_idx]] - r[dc[s_idx]])
-                np.add.at(rhs, dc[s_idx], -back)
-                np.add.at(rhs, dm[s_idx], back)
-            a_cat = newmark_matrix.less(slack)
+            cp.add_slack_forces(rhs, slack, r)
+            a_cat = cp.matrix.less(slack)
             blocks_r, blocks_c, blocks_v = [], [], []
             for c in chains:
                 o, npm = c["offset"], c["Ap"].shape[0]
@@ -759,19 +776,16 @@ def simulate_train(cat: dict[str, Any], pantos: list[tuple[float, dict[str, Any]
                 now = c["fs"] >= 0.0 if c["touching"] else gap > 0.0
                 changed |= now != c["touching"]
                 c["touching"] = now
-            new_slack = t0 + kd * (qc[dm] - qc[dc]) < 0.0
+            new_slack = cp.slack(qc)
             if (new_slack != slack).any():
                 slack = new_slack
                 changed = True
             if not changed or passes >= MAX_PASSES:
                 break
-        an = a0 * (qc - u) - a2 * v - a3 * a
-        v = v + dt * ((1.0 - GAMMA) * a + GAMMA * an)
-        a, u = an, qc
+        u, v, a = newmark_advance(qc, u, v, a, cp.c, cp.dt)
         for c in chains:
-            anp = a0 * (c["qp"] - c["z"]) - a2 * c["zv"] - a3 * c["za"]
-            c["zv"] = c["zv"] + dt * ((1.0 - GAMMA) * c["za"] + GAMMA * anp)
-            c["za"], c["z"] = anp, c["qp"]
+            c["z"], c["zv"], c["za"] = newmark_advance(c["qp"], c["z"], c["zv"], c["za"], cp.c,
+                                                       cp.dt)
             c["force"] = max(c["fs"], 0.0) if c["touching"] else 0.0
         record(k)
     return [{k: np.array(val) for k, val in r.items()} for r in rec]

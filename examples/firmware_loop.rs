@@ -6,14 +6,15 @@
 //!
 //! Run: cargo run --release -p panto_core --example firmware_loop
 
+#[path = "support/held_plant.rs"]
+mod held_plant;
+
 use nalgebra::{Vector4, Vector5};
 use panto_core::augmented::b_bar1;
-use panto_core::control::firmware::{Firmware, Readings};
-use panto_core::integrate::rk4_step;
+use panto_core::control::firmware::Firmware;
 use panto_core::paper::paper_p;
 use panto_core::{
-    AdaptiveFtc, AdaptiveGains, AdaptiveState, AeroForces, FaultProfile, PantographParams, Plant,
-    PlantInputs,
+    AdaptiveFtc, AdaptiveGains, AdaptiveState, FaultProfile, PantographParams, Plant,
 };
 
 const PERIOD: f32 = 1e-5; // control period [s] (100 kHz)
@@ -46,23 +47,12 @@ fn main() {
     for k in 0..steps {
         let t = k as f64 * dt;
         // 1. Read the sensors (here: the simulated plant) and run the firmware once.
-        let x = Vector4::new(xbar[1], xbar[2], xbar[3], xbar[4]);
-        let readings = Readings {
-            head_position: xbar[3] as f32,
-            head_velocity: xbar[1] as f32,
-            frame_position: xbar[4] as f32,
-            frame_velocity: xbar[2] as f32,
-            contact_force: plant.contact_force_raw(&x) as f32,
-        };
+        let readings = plant.readings(&xbar).map(|v| v as f32);
         let u = firmware.step(&mut state, &readings, false) as f64;
         // 2. The actuator holds u for one period while the plant moves on.
-        xbar = rk4_step(t, dt, &xbar, |tt, y| {
+        xbar = held_plant::after_period(&plant, &xbar, t, dt, 1, REFERENCE, |tt| {
             let (rho, f) = fault.at(tt);
-            let inputs = PlantInputs {
-                actuator: rho * u + f,
-                aero: AeroForces::default(),
-            };
-            plant.augmented_derivative(tt, y, REFERENCE, &inputs)
+            rho * u + f
         });
         let fc = plant.contact_force(&Vector4::new(xbar[1], xbar[2], xbar[3], xbar[4]));
         if t >= 11.0 {

@@ -19,6 +19,9 @@
 //!
 //! Run: cargo run --release -p panto_core --example firmware_lqg
 
+#[path = "support/held_plant.rs"]
+mod held_plant;
+
 use nalgebra::{DMatrix, DVector, SMatrix, SVector, Vector4, Vector5};
 use panto_core::augmented::AugmentedMatrices;
 use panto_core::control::firmware::{Firmware, InPrecision, Readings};
@@ -162,30 +165,18 @@ fn main() {
     let mut state = firmware.start();
 
     let mut xbar = rest;
-    let dt = PERIOD / SUBSTEPS as f64;
     let periods = (DURATION / PERIOD) as usize;
     let (mut forces, mut errors) = (Vec::new(), Vec::new());
     for p in 0..periods {
-        let x = Vector4::new(xbar[1], xbar[2], xbar[3], xbar[4]);
         let readings = Readings {
-            head_position: xbar[3] as f32,
-            head_velocity: f32::NAN, // not measured
-            frame_position: xbar[4] as f32,
+            head_velocity: f32::NAN,  // not measured
             frame_velocity: f32::NAN, // not measured
-            contact_force: plant.contact_force_raw(&x) as f32,
+            ..plant.readings(&xbar).map(|v| v as f32)
         };
         let u = firmware.step(&mut state, &readings, false) as f64;
         assert!(u.is_finite(), "the command uses no velocity");
-        for s in 0..SUBSTEPS {
-            let t = p as f64 * PERIOD + s as f64 * dt;
-            xbar = rk4_step(t, dt, &xbar, |tt, y| {
-                let inputs = PlantInputs {
-                    actuator: u,
-                    aero: AeroForces::default(),
-                };
-                plant.augmented_derivative(tt, y, REFERENCE, &inputs)
-            });
-        }
+        let t0 = p as f64 * PERIOD;
+        xbar = held_plant::after_period(&plant, &xbar, t0, PERIOD, SUBSTEPS, REFERENCE, |_| u);
         let t = (p + 1) as f64 * PERIOD;
         let fc = plant.contact_force_raw(&Vector4::new(xbar[1], xbar[2], xbar[3], xbar[4]));
         // The estimate of the head's velocity at the period's end against the true one.

@@ -8,12 +8,14 @@
 //!
 //! Run: cargo run --release -p panto_core --example firmware_span_feedforward
 
+#[path = "support/held_plant.rs"]
+mod held_plant;
+
 use nalgebra::{SMatrix, SVector, Vector4, Vector5};
 use panto_core::augmented::AugmentedMatrices;
-use panto_core::control::firmware::{Firmware, InPrecision, Readings};
+use panto_core::control::firmware::{Firmware, InPrecision};
 use panto_core::control::periodic::Slot;
-use panto_core::integrate::rk4_step;
-use panto_core::{AeroForces, HARMONIC_SLOTS, PantographParams, Plant, PlantInputs};
+use panto_core::{HARMONIC_SLOTS, PantographParams, Plant};
 use panto_core::{SpanFeedforward, plant::PlantMatrices};
 
 const PERIOD: f64 = 1e-3; // control period [s] (1 kHz)
@@ -84,29 +86,13 @@ fn main() {
 
     let plant = Plant::new(&params);
     let mut xbar = Vector5::new(0.0, 0.0, 0.0, 0.0143, 0.0454); // near the operating point
-    let dt = PERIOD / SUBSTEPS as f64;
     let periods = (DURATION / PERIOD) as usize;
     let (mut first, mut last) = (Vec::new(), Vec::new());
     for p in 0..periods {
-        let x = Vector4::new(xbar[1], xbar[2], xbar[3], xbar[4]);
-        let readings = Readings {
-            head_position: xbar[3] as f32,
-            head_velocity: xbar[1] as f32,
-            frame_position: xbar[4] as f32,
-            frame_velocity: xbar[2] as f32,
-            contact_force: plant.contact_force_raw(&x) as f32,
-        };
+        let readings = plant.readings(&xbar).map(|v| v as f32);
         let u = firmware.step(&mut state, &readings, false) as f64;
-        for s in 0..SUBSTEPS {
-            let t = p as f64 * PERIOD + s as f64 * dt;
-            xbar = rk4_step(t, dt, &xbar, |tt, y| {
-                let inputs = PlantInputs {
-                    actuator: u,
-                    aero: AeroForces::default(),
-                };
-                plant.augmented_derivative(tt, y, REFERENCE, &inputs)
-            });
-        }
+        let t0 = p as f64 * PERIOD;
+        xbar = held_plant::after_period(&plant, &xbar, t0, PERIOD, SUBSTEPS, REFERENCE, |_| u);
         let t = (p + 1) as f64 * PERIOD;
         let fc = plant.contact_force_raw(&Vector4::new(xbar[1], xbar[2], xbar[3], xbar[4]));
         if (1.0..3.0).contains(&t) {

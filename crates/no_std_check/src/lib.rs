@@ -4,6 +4,7 @@
 #![no_std]
 
 use nalgebra::{Matrix5, Vector5};
+use panto_core::control::firmware::{Firmware, FirmwareState, Readings};
 use panto_core::{AdaptiveFtc, AdaptiveGains, AdaptiveState, CoreError};
 
 /// One control period: the command u [N] for the measured xbar at time t [s], the estimates
@@ -25,33 +26,32 @@ pub fn configure(p: &Matrix5<f32>, m2: f32) -> Result<AdaptiveFtc<f32>, CoreErro
     AdaptiveFtc::new(p, &b_bar1, AdaptiveGains::paper(), AdaptiveState::paper())
 }
 
-/// The firmware step that a sampled simulation runs (`panto_core::control::firmware`): the
-/// command u [N] for one sample's readings (SI units), chi and the estimates advanced over
-/// the period.
-pub fn firmware_step(
-    firmware: &panto_core::control::firmware::Firmware<f32, AdaptiveFtc<f32>>,
-    state: &mut panto_core::control::firmware::FirmwareState<f32>,
-    readings: &panto_core::control::firmware::Readings<f32>,
-) -> f32 {
-    firmware.step(state, readings, false)
+/// Firmware steps in f32 for the named controllers, each a function of its own so that the
+/// crate links every one of them monomorphised for the target.
+macro_rules! firmware_steps {
+    ($($(#[$doc:meta])* $name:ident: $controller:ty;)*) => {
+        $(
+            $(#[$doc])*
+            pub fn $name(
+                firmware: &Firmware<f32, $controller>,
+                state: &mut FirmwareState<f32>,
+                readings: &Readings<f32>,
+            ) -> f32 {
+                firmware.step(state, readings, false)
+            }
+        )*
+    };
 }
 
-/// The span-periodic feedforward's firmware step in f32 (`panto_core::control::periodic`):
-/// the same firmware loop, another controller.
-pub fn span_feedforward_step(
-    firmware: &panto_core::control::firmware::Firmware<f32, panto_core::SpanFeedforward<f32>>,
-    state: &mut panto_core::control::firmware::FirmwareState<f32>,
-    readings: &panto_core::control::firmware::Readings<f32>,
-) -> f32 {
-    firmware.step(state, readings, false)
-}
-
-/// The observer-based output feedback's (LQG) firmware step in f32
-/// (`panto_core::control::observer`).
-pub fn observer_feedback_step(
-    firmware: &panto_core::control::firmware::Firmware<f32, panto_core::ObserverFeedback<f32>>,
-    state: &mut panto_core::control::firmware::FirmwareState<f32>,
-    readings: &panto_core::control::firmware::Readings<f32>,
-) -> f32 {
-    firmware.step(state, readings, false)
+firmware_steps! {
+    /// The firmware step that a sampled simulation runs (`panto_core::control::firmware`): the
+    /// command u [N] for one sample's readings (SI units), chi and the estimates advanced over
+    /// the period.
+    firmware_step: AdaptiveFtc<f32>;
+    /// The span-periodic feedforward's firmware step in f32 (`panto_core::control::periodic`):
+    /// the same firmware loop, another controller.
+    span_feedforward_step: panto_core::SpanFeedforward<f32>;
+    /// The observer-based output feedback's (LQG) firmware step in f32
+    /// (`panto_core::control::observer`).
+    observer_feedback_step: panto_core::ObserverFeedback<f32>;
 }

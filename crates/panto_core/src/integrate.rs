@@ -51,6 +51,7 @@ impl<T: SimdRealField + Copy, const N: usize> Rk4Arithmetic<T, N> for Plain {
 /// (`crate::fused`'s rule for f64): the plant loops' arithmetic, at every width. Over lanes
 /// LLVM vectorises across the (contiguous) lanes, where element-major loops got gathers across
 /// the elements; over one f64 it is one multiply-add per element.
+#[cfg_attr(not(feature = "alloc"), allow(dead_code))] // the plant loops need alloc
 pub(crate) struct Fused;
 
 impl<T: SimdRealField<Element = f64> + Copy, const N: usize> Rk4Arithmetic<T, N> for Fused {

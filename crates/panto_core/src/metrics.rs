@@ -44,32 +44,22 @@ pub fn contact_force_metrics(
     t_from: f64,
     t_to: f64,
 ) -> Result<Metrics, CoreError> {
-    finite("t_from", t_from)?;
-    finite("t_to", t_to)?;
     finite("reference", reference)?;
-    if t_to < t_from {
-        return Err(CoreError::new(
-            "t_to",
-            t_to,
-            Rule::AtLeast { limit: t_from },
-        ));
-    }
-    one_per_sample(
+    let window = Window { t_from, t_to };
+    checked_window(
         time,
+        window,
         &[
-            ("contact_force", contact_force.len()),
-            ("contact_force_raw", contact_force_raw.len()),
+            ("contact_force", contact_force),
+            ("contact_force_raw", contact_force_raw),
         ],
     )?;
-    all_finite("time", time)?;
-    all_finite("contact_force", contact_force)?;
-    all_finite("contact_force_raw", contact_force_raw)?;
     let dt = if time.len() > 1 {
         time[1] - time[0]
     } else {
         0.0
     };
-    let in_window = |i: &usize| time[*i] >= t_from && time[*i] <= t_to;
+    let in_window = |i: &usize| window.contains(time[*i]);
     let (mut n, mut sum, mut lost, mut err2, mut iae) = (0usize, 0.0, 0usize, 0.0, 0.0);
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for i in (0..time.len()).filter(in_window) {
@@ -114,19 +104,35 @@ fn no_samples(t_from: f64, t_to: f64) -> CoreError {
     CoreError::new("t_from", t_from, Rule::SamplesInWindow { t_to })
 }
 
-/// Refuses a channel that does not have one value per sample of `time`.
-fn one_per_sample(time: &[f64], channels: &[(&'static str, usize)]) -> Result<(), CoreError> {
-    for &(name, len) in channels {
-        if len != time.len() {
-            return Err(CoreError::new(
-                name,
-                len as f64,
-                Rule::SameLength {
-                    other: "time",
-                    len: time.len(),
-                },
-            ));
-        }
+/// The checks both statistics of a recorded window share: the window's ends, one value per
+/// sample of `time` in each channel, and finite samples in `time` and every channel.
+fn checked_window(
+    time: &[f64],
+    window: Window,
+    channels: &[(&'static str, &[f64])],
+) -> Result<(), CoreError> {
+    window.validate()?;
+    for &(name, values) in channels {
+        one_per_sample(time, name, values.len())?;
+    }
+    all_finite("time", time)?;
+    for &(name, values) in channels {
+        all_finite(name, values)?;
+    }
+    Ok(())
+}
+
+/// Refuses a channel `name` of `len` values that does not have one value per sample of `time`.
+fn one_per_sample(time: &[f64], name: &'static str, len: usize) -> Result<(), CoreError> {
+    if len != time.len() {
+        return Err(CoreError::new(
+            name,
+            len as f64,
+            Rule::SameLength {
+                other: "time",
+                len: time.len(),
+            },
+        ));
     }
     Ok(())
 }
@@ -159,22 +165,12 @@ pub fn effort_metrics(
     t_from: f64,
     t_to: f64,
 ) -> Result<Effort, CoreError> {
-    finite("t_from", t_from)?;
-    finite("t_to", t_to)?;
-    one_per_sample(
-        time,
-        &[
-            ("u", u.len()),
-            ("delivered", delivered.len()),
-            ("actuator_limited", limited.len()),
-        ],
-    )?;
-    all_finite("time", time)?;
-    all_finite("u", u)?;
-    all_finite("delivered", delivered)?;
+    let window = Window { t_from, t_to };
+    checked_window(time, window, &[("u", u), ("delivered", delivered)])?;
+    one_per_sample(time, "actuator_limited", limited.len())?;
     let (mut n, mut u2, mut a2, mut lim) = (0usize, 0.0, 0.0, 0usize);
     let (mut u_peak, mut a_peak) = (0.0f64, 0.0f64);
-    for i in (0..time.len()).filter(|&i| time[i] >= t_from && time[i] <= t_to) {
+    for i in (0..time.len()).filter(|&i| window.contains(time[i])) {
         n += 1;
         u2 += u[i] * u[i];
         a2 += delivered[i] * delivered[i];

@@ -6,6 +6,7 @@
 
 use nalgebra::{Matrix1x4, Matrix4, SVector, SimdRealField, Vector4};
 
+use crate::control::firmware::Readings;
 use crate::fused::mul_add;
 use crate::noise::AeroForces;
 use crate::params::PantographParams;
@@ -244,6 +245,14 @@ impl Plant {
         self.coefficients.contact_force_raw(x)
     }
 
+    /// What the firmware's sensors read at the augmented state xbar = [chi, x1', x2', x1, x2]:
+    /// the true signals of [`SIGNALS`](crate::control::firmware::SIGNALS), exactly (a sampled
+    /// run adds its sensors' noise and filters to these).
+    #[inline]
+    pub fn readings(&self, xbar: &SVector<f64, 5>) -> Readings<f64> {
+        Readings::from_array(truth(&self.coefficients, xbar.as_slice()))
+    }
+
     /// Contact force (3): max(C x, 0) [N].
     #[inline]
     pub fn contact_force(&self, x: &Vector4<f64>) -> f64 {
@@ -293,6 +302,13 @@ impl Plant {
         self.coefficients
             .augmented_derivative_on(catenary, xbar, reference, inputs)
     }
+}
+
+/// The true signals of [`SIGNALS`](crate::control::firmware::SIGNALS) from the plant's xbar.
+#[inline(always)]
+pub(crate) fn truth(plant: &PlantCoefficients<f64>, y: &[f64]) -> [f64; 5] {
+    let x = plant_part(&SVector::<f64, 5>::from([y[0], y[1], y[2], y[3], y[4]]));
+    [y[3], y[1], y[4], y[2], plant.contact_force_raw(&x)]
 }
 
 /// Views the plant part [x1', x2', x1, x2] of an augmented state [chi, x1', x2', x1, x2].

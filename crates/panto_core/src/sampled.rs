@@ -22,6 +22,7 @@ use crate::control::firmware::{
 };
 use crate::error::{CoreError, Rule, finite, non_negative, positive};
 use crate::noise::{mix, standard_normal};
+pub(crate) use crate::plant::truth;
 use crate::plant::{PlantCoefficients, PlantInputs, plant_part};
 use crate::sim::{
     Aero, Drive, Every, Ideal, JOINED_STATES, Outcome, Sample, Scenario, Sink, Stage, TimeTerms,
@@ -251,13 +252,6 @@ impl SensorChain {
             F::round_from(v)
         }))
     }
-}
-
-/// The true signals of [`SIGNALS`] from the plant's xbar.
-#[inline(always)]
-pub(crate) fn truth(plant: &PlantCoefficients<f64>, y: &[f64]) -> [f64; 5] {
-    let x = plant_part(&SVector::<f64, 5>::from([y[0], y[1], y[2], y[3], y[4]]));
-    [y[3], y[1], y[4], y[2], plant.contact_force_raw(&x)]
 }
 
 /// One scenario's firmware in the loop: the firmware and its state, the sensors, the clock of

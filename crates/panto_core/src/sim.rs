@@ -11,7 +11,9 @@ use crate::clock::Clock;
 use crate::control::adaptive::AdaptiveFtc;
 use crate::control::observer::ObserverFeedback;
 use crate::control::periodic::SpanFeedforward;
-use crate::control::{CONTROLLER_STATES, Controller, FixedGain, Measurement, PI, Passive};
+use crate::control::{
+    CONTROLLER_STATES, Controller, ControllerState, FixedGain, Measurement, PI, Passive,
+};
 use crate::error::{CoreError, Rule, all_finite, non_negative, positive};
 use crate::fault::FaultProfile;
 use crate::fused::mul_add;
@@ -683,7 +685,7 @@ impl<T: SimdRealField + Copy, C: Controller<T>, D: Drive<T>> ClosedLoop<'_, C, D
         // Built element by element (no nalgebra iterators), so that lanes of f64 compile to
         // straight-line SIMD code; the same operations, so f64 gives the same bits.
         let xbar = SVector::<T, 5>::from([y[0], y[1], y[2], y[3], y[4]]);
-        let z = SVector::<T, CONTROLLER_STATES>::from([y[5], y[6], y[7], y[8], y[9], y[10], y[11]]);
+        let z = ControllerState::<T>::from([y[5], y[6], y[7], y[8], y[9], y[10], y[11]]);
         let raw = self.plant.contact_force_raw(&plant_part(&xbar));
         let m = Measurement {
             t,

@@ -567,35 +567,34 @@ pub fn scenario_from(d: &Bound<'_, PyDict>) -> PyResult<Scenario> {
     Ok(sc)
 }
 
+/// Moves each named `Vec` field of `$from` into the dict `$d` as a numpy array under the
+/// field's own name: one-dimensional, or `[rows, cols]` where the field is written
+/// `field[rows, cols]` (a channel of several values per sample, flattened row by row).
+macro_rules! channels_into {
+    ($py:expr, $d:expr, $from:ident: $($field:ident $([$rows:expr, $cols:expr])?),* $(,)?) => {
+        $(
+            $d.set_item(stringify!($field), {
+                let a = $from.$field.into_pyarray($py);
+                $( let a = a.reshape([$rows, $cols])?; )?
+                a
+            })?;
+        )*
+    };
+}
+pub(crate) use channels_into;
+
 /// A run's recording as a dict of numpy arrays (the `SimResultSpec` of `_core.pyi`).
 pub fn result_dict<'py>(py: Python<'py>, out: SimResult) -> PyResult<Bound<'py, PyDict>> {
     let n = out.time.len();
     let d = PyDict::new(py);
-    d.set_item("time", out.time.into_pyarray(py))?;
-    d.set_item("states", out.states.into_pyarray(py).reshape([n, 5])?)?;
-    d.set_item("contact_force", out.contact_force.into_pyarray(py))?;
-    d.set_item("contact_force_raw", out.contact_force_raw.into_pyarray(py))?;
-    d.set_item("u", out.u.into_pyarray(py))?;
-    d.set_item("delivered", out.delivered.into_pyarray(py))?;
-    d.set_item("actuator_limited", out.actuator_limited.into_pyarray(py))?;
-    d.set_item("rho", out.rho.into_pyarray(py))?;
-    d.set_item("bias", out.bias.into_pyarray(py))?;
-    d.set_item("omega", out.omega.into_pyarray(py).reshape([n, 2])?)?;
-    d.set_item(
-        "controller_states",
-        out.controller_states
-            .into_pyarray(py)
-            .reshape([n, panto_core::control::CONTROLLER_STATES])?,
-    )?;
+    let states = panto_core::control::CONTROLLER_STATES;
+    channels_into!(py, d, out: time, states[n, 5], contact_force, contact_force_raw, u,
+        delivered, actuator_limited, rho, bias, omega[n, 2], controller_states[n, states]);
     if !out.firmware.is_empty() {
         let fw = out.firmware;
         let m = fw.len();
         let f = PyDict::new(py);
-        f.set_item("time", fw.time.into_pyarray(py))?;
-        f.set_item("readings", fw.readings.into_pyarray(py).reshape([m, 5])?)?;
-        f.set_item("hold", fw.hold.into_pyarray(py))?;
-        f.set_item("chi", fw.chi.into_pyarray(py))?;
-        f.set_item("command", fw.command.into_pyarray(py))?;
+        channels_into!(py, f, fw: time, readings[m, 5], hold, chi, command);
         d.set_item("firmware", f)?;
     }
     d.set_item("diverged_at", out.diverged_at)?;

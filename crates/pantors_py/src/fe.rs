@@ -11,8 +11,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    actuator_from, as_dict, controller_from, core_err, fault_from, float_vec, get, input_error,
-    item, noise_from, params_from, sampling_from, sub,
+    actuator_from, as_dict, channels_into, controller_from, core_err, fault_from, float_vec, get,
+    input_error, item, noise_from, params_from, sampling_from, sub,
 };
 use crate::interrupt::run_interruptibly;
 use crate::schema::{read, read_lenient};
@@ -612,25 +612,10 @@ fn result_dict<'py>(
 fn pantograph_dict(py: Python<'_>, out: panto_core::fe::FeResult) -> PyResult<Bound<'_, PyDict>> {
     let n = out.time.len();
     let d = PyDict::new(py);
-    d.set_item("time", out.time.into_pyarray(py))?;
-    d.set_item("position", out.position.into_pyarray(py))?;
-    d.set_item("contact_force", out.contact_force.into_pyarray(py))?;
-    d.set_item("head", out.head.into_pyarray(py))?;
-    d.set_item("wire_at_contact", out.wire_at_contact.into_pyarray(py))?;
-    d.set_item("command", out.command.into_pyarray(py))?;
-    d.set_item("delivered", out.delivered.into_pyarray(py))?;
     let rows = if out.rho.is_empty() { 0 } else { n };
     let states = panto_core::control::CONTROLLER_STATES;
-    d.set_item("states", out.states.into_pyarray(py).reshape([rows, 5])?)?;
-    d.set_item("rho", out.rho.into_pyarray(py))?;
-    d.set_item("bias", out.bias.into_pyarray(py))?;
-    d.set_item("omega", out.omega.into_pyarray(py).reshape([rows, 2])?)?;
-    d.set_item("actuator_limited", out.actuator_limited.into_pyarray(py))?;
-    d.set_item(
-        "controller_states",
-        out.controller_states
-            .into_pyarray(py)
-            .reshape([rows, states])?,
-    )?;
+    channels_into!(py, d, out: time, position, contact_force, head, wire_at_contact, command,
+        delivered, states[rows, 5], rho, bias, omega[rows, 2], actuator_limited,
+        controller_states[rows, states]);
     Ok(d)
 }

@@ -21,7 +21,7 @@ use nalgebra::{RealField, SVector, SimdRealField};
 use super::adaptive::{AdaptiveFtc, AdaptiveGains, AdaptiveState};
 use super::observer::ObserverFeedback;
 use super::periodic::SpanFeedforward;
-use super::{CONTROLLER_STATES, Controller, FixedGain, Measurement, PI, Passive};
+use super::{CONTROLLER_STATES, Controller, ControllerState, FixedGain, Measurement, PI, Passive};
 use crate::error::{CoreError, non_negative, positive};
 use crate::integrate::{Plain, Rk4Rhs, Rk4Stage, rk4_stages};
 
@@ -170,6 +170,11 @@ impl<T: Copy> Readings<T> {
         ]
     }
 
+    /// Each signal through `f` (to the firmware's precision, for one).
+    pub fn map<U: Copy>(self, f: impl FnMut(T) -> U) -> Readings<U> {
+        Readings::from_array(self.to_array().map(f))
+    }
+
     /// From [`SIGNALS`]' order.
     pub fn from_array(v: [T; 5]) -> Self {
         Readings {
@@ -199,7 +204,7 @@ pub struct FirmwareState<T: SimdRealField + Copy> {
     /// The sum of the sampled error, T sum (y_r - F_read) [N s].
     pub chi: T,
     /// The controller's own state (the adaptive estimates; zeros for the others).
-    pub controller: SVector<T, CONTROLLER_STATES>,
+    pub controller: ControllerState<T>,
     /// Samples taken so far; the next one is at `samples * period` [s].
     pub samples: u64,
 }
@@ -279,12 +284,7 @@ impl<T: FirmwareMath, C: Controller<T>> StageRates<'_, T, C> {
     /// The command and the state's rate at time tt [s], where the time-only term is `decay`,
     /// from state z.
     #[inline(always)]
-    fn at(
-        &self,
-        tt: T,
-        decay: T,
-        z: &SVector<T, CONTROLLER_STATES>,
-    ) -> (T, SVector<T, CONTROLLER_STATES>) {
+    fn at(&self, tt: T, decay: T, z: &ControllerState<T>) -> (T, ControllerState<T>) {
         let m = Measurement {
             t: tt.first(),
             xbar: self.xbar,
@@ -298,11 +298,7 @@ impl<T: FirmwareMath, C: Controller<T>> StageRates<'_, T, C> {
 
 impl<T: FirmwareMath, C: Controller<T>> Rk4Rhs<T, CONTROLLER_STATES> for StageRates<'_, T, C> {
     #[inline(always)]
-    fn eval(
-        &mut self,
-        stage: Rk4Stage,
-        z: &SVector<T, CONTROLLER_STATES>,
-    ) -> SVector<T, CONTROLLER_STATES> {
+    fn eval(&mut self, stage: Rk4Stage, z: &ControllerState<T>) -> ControllerState<T> {
         let (tt, decay) = match stage {
             Rk4Stage::Half => self.half,
             Rk4Stage::Full => self.full,
@@ -409,6 +405,24 @@ impl InPrecision for AdaptiveFtc<f64> {
                 k5_hat: F::round_from(s.k5_hat),
             },
         )
+    }
+}
+
+/// Test support: what a controller sees at t [s] of xbar, a reference y_r [N] and C x [N], with
+/// no time-only term.
+#[cfg(test)]
+pub(crate) fn measured(
+    t: f64,
+    xbar: [f64; 5],
+    reference: f64,
+    contact_force_raw: f64,
+) -> super::Measurement<f64> {
+    super::Measurement {
+        t,
+        xbar: SVector::from(xbar),
+        reference,
+        contact_force_raw,
+        decay: 0.0,
     }
 }
 

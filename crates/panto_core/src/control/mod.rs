@@ -32,7 +32,7 @@ pub fn gather<T: SimdValue<Element = f64>>(mut f: impl FnMut(usize) -> f64) -> T
 }
 
 /// A controller's own state (unused entries stay zero).
-pub type ControllerState = SVector<f64, CONTROLLER_STATES>;
+pub type ControllerState<T = f64> = SVector<T, CONTROLLER_STATES>;
 
 /// What a controller sees at one instant (f64, or lanes of f64 in a pack of scenarios).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -83,7 +83,7 @@ impl Decay<f64> {
 /// scenarios, one per lane: the same law, [`crate::lanes`]).
 pub trait Controller<T: SimdRealField + Copy = f64> {
     /// The controller's own state at t = 0.
-    fn initial_state(&self) -> SVector<T, CONTROLLER_STATES> {
+    fn initial_state(&self) -> ControllerState<T> {
         SVector::from([T::zero(); CONTROLLER_STATES])
     }
 
@@ -96,11 +96,7 @@ pub trait Controller<T: SimdRealField + Copy = f64> {
     }
 
     /// Commanded uplift u [N] and the time derivative of the controller's own state.
-    fn evaluate(
-        &self,
-        m: &Measurement<T>,
-        z: &SVector<T, CONTROLLER_STATES>,
-    ) -> (T, SVector<T, CONTROLLER_STATES>);
+    fn evaluate(&self, m: &Measurement<T>, z: &ControllerState<T>) -> (T, ControllerState<T>);
 }
 
 /// The passive pantograph: a constant static uplift u = F0 (air spring or spring loading).

@@ -25,7 +25,7 @@
 
 use nalgebra::{SMatrix, SVector, SimdRealField};
 
-use super::{CONTROLLER_STATES, Controller, IN_SCENARIO, Measurement};
+use super::{CONTROLLER_STATES, Controller, ControllerState, IN_SCENARIO, Measurement};
 use crate::error::{CoreError, Rule, all_finite, finite};
 
 /// Entries of the observer's state q.
@@ -109,11 +109,7 @@ impl ObserverFeedback {
 
 impl<T: SimdRealField + Copy> Controller<T> for ObserverFeedback<T> {
     #[inline(always)]
-    fn evaluate(
-        &self,
-        m: &Measurement<T>,
-        z: &SVector<T, CONTROLLER_STATES>,
-    ) -> (T, SVector<T, CONTROLLER_STATES>) {
+    fn evaluate(&self, m: &Measurement<T>, z: &ControllerState<T>) -> (T, ControllerState<T>) {
         let q: SVector<T, OBSERVER_STATES> = SVector::from_fn(|i, _| z[i]);
         let mut u = self.u0 + self.k_chi * m.xbar[0];
         for i in 0..OBSERVER_STATES {
@@ -150,7 +146,7 @@ mod tests {
     use std::string::ToString;
 
     use super::*;
-    use crate::control::firmware::{f32_follows_f64, swinging};
+    use crate::control::firmware::{f32_follows_f64, measured, swinging};
 
     /// A stable observer of a mass on a spring (x1 measured), with a gain on it.
     fn controller() -> ObserverFeedback {
@@ -208,14 +204,8 @@ mod tests {
     #[test]
     fn the_observer_is_fed_the_clipped_command() {
         let c = controller();
-        let m = Measurement {
-            t: 0.0,
-            xbar: SVector::from([100.0, 0.0, 0.0, 0.03, 0.05]),
-            reference: 150.0,
-            contact_force_raw: 160.0,
-            decay: 0.0,
-        };
-        let z = SVector::<f64, CONTROLLER_STATES>::zeros();
+        let m = measured(0.0, [100.0, 0.0, 0.0, 0.03, 0.05], 150.0, 160.0);
+        let z = ControllerState::zeros();
         let (u, rates) = c.evaluate(&m, &z);
         assert_eq!(u, 150.0 + 20.0 * 100.0);
         // q = 0: rate = B (300 - 150) + L (y - y0).

@@ -39,7 +39,7 @@
 use nalgebra::{SVector, SimdRealField, Vector5};
 use simba::scalar::SupersetOf;
 
-use super::{CONTROLLER_STATES, Controller, IN_SCENARIO, Measurement};
+use super::{CONTROLLER_STATES, Controller, ControllerState, IN_SCENARIO, Measurement};
 use crate::error::{CoreError, Rule, all_finite, finite, non_negative};
 
 /// Harmonics the controller learns at once (two states each).
@@ -165,11 +165,7 @@ where
     T::Element: SupersetOf<f64>,
 {
     #[inline(always)]
-    fn evaluate(
-        &self,
-        m: &Measurement<T>,
-        z: &SVector<T, CONTROLLER_STATES>,
-    ) -> (T, SVector<T, CONTROLLER_STATES>) {
+    fn evaluate(&self, m: &Measurement<T>, z: &ControllerState<T>) -> (T, ControllerState<T>) {
         let mut u = self.u0;
         for i in 0..5 {
             u += self.k[i] * m.xbar[i];
@@ -209,7 +205,7 @@ mod tests {
     use std::string::ToString;
 
     use super::*;
-    use crate::control::firmware::{f32_follows_f64, swinging};
+    use crate::control::firmware::{f32_follows_f64, measured, swinging};
 
     fn slot(harmonic: f64, amplitude: f64) -> Slot {
         Slot {
@@ -249,18 +245,12 @@ mod tests {
     #[test]
     fn the_projection_keeps_the_coefficients_in_their_disc() {
         let c = controller();
-        let m = Measurement {
-            t: 0.3,
-            xbar: SVector::from([0.1, 0.0, 0.0, 0.02, 0.05]),
-            reference: 170.0,
-            contact_force_raw: 120.0,
-            decay: 0.0,
-        };
+        let m = measured(0.3, [0.1, 0.0, 0.0, 0.02, 0.05], 170.0, 120.0);
         // Slot 0 on its bound (50 N), on either side, so that the plain learning points out of
         // the disc at one of them; slot 1 inside it.
         let mut projected = 0;
         for sign in [1.0, -1.0] {
-            let mut z = SVector::<f64, CONTROLLER_STATES>::zeros();
+            let mut z = ControllerState::zeros();
             z[0] = 30.0 * sign;
             z[1] = 40.0 * sign;
             z[2] = 1.0;

@@ -32,7 +32,7 @@ use crate::clock::{Clock, gather_plant};
 use crate::control::adaptive::AdaptiveFtc;
 use crate::control::observer::ObserverFeedback;
 use crate::control::periodic::SpanFeedforward;
-use crate::control::{CONTROLLER_STATES, Controller, Decay, FixedGain, PI, Passive, gather};
+use crate::control::{Controller, ControllerState, Decay, FixedGain, PI, Passive, gather};
 use crate::metrics::Window;
 use crate::noise::{AeroForces, NoiseSource};
 use crate::plant::{Plant, PlantCoefficients, plant_part};
@@ -312,7 +312,7 @@ fn with_drive<C: Packable, T: SimdRealField<Element = f64> + Copy>(
 }
 
 /// Each lane's controller state at t = 0 and time-only term.
-fn starts<C: Controller>(ctrls: &[&C]) -> Vec<(SVector<f64, CONTROLLER_STATES>, Decay)> {
+fn starts<C: Controller>(ctrls: &[&C]) -> Vec<(ControllerState, Decay)> {
     ctrls
         .iter()
         .map(|c| (c.initial_state(), c.decay()))
@@ -377,7 +377,7 @@ where
     fn new(
         scs: &[&'a Scenario],
         live: usize,
-        starts: &[(SVector<f64, CONTROLLER_STATES>, Decay)],
+        starts: &[(ControllerState, Decay)],
         lp: ClosedLoop<'a, L, Ideal, T>,
         windows: &[Window],
         trace_thin: Option<usize>,
@@ -386,7 +386,7 @@ where
         let lanes = T::LANES;
         debug_assert_eq!(scs.len(), lanes);
         debug_assert!((1..=lanes).contains(&live));
-        let initial: Vec<SVector<f64, CONTROLLER_STATES>> = starts.iter().map(|s| s.0).collect();
+        let initial: Vec<ControllerState> = starts.iter().map(|s| s.0).collect();
         Pack {
             hook,
             clock: Clock::new(scs, starts.iter().map(|s| s.1).collect(), scs[0].dt),

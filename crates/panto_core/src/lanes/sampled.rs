@@ -24,7 +24,7 @@ use super::{LaneHook, Pack, Packable, RunArgs, pack_loop, same_kind};
 use crate::control::firmware::{
     Firmware, FirmwareFloat, FirmwareMath, FirmwareState, InPrecision, Readings,
 };
-use crate::control::{CONTROLLER_STATES, Controller, Decay, Measurement, gather};
+use crate::control::{CONTROLLER_STATES, Controller, ControllerState, Decay, Measurement, gather};
 use crate::plant::{Plant, PlantCoefficients};
 use crate::sampled::{FirmwareLoop, Precision, SensorChain, truth};
 use crate::sim::RunMetrics;
@@ -46,11 +46,7 @@ impl<T: SimdRealField + Copy> HeldCommands<T> {
 
 impl<T: SimdRealField + Copy> Controller<T> for HeldCommands<T> {
     #[inline(always)]
-    fn evaluate(
-        &self,
-        _m: &Measurement<T>,
-        _z: &SVector<T, CONTROLLER_STATES>,
-    ) -> (T, SVector<T, CONTROLLER_STATES>) {
+    fn evaluate(&self, _m: &Measurement<T>, _z: &ControllerState<T>) -> (T, ControllerState<T>) {
         (self.u.get(), SVector::from([T::zero(); CONTROLLER_STATES]))
     }
 }

@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 import textwrap
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -99,22 +100,30 @@ def render() -> str:
     return _HEADER + "\n\n" + body
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Writes (or with --check compares) the generated module; exit 1 when stale."""
-    ap = argparse.ArgumentParser(prog="python -m pantors.codegen", description=__doc__,
+def generated_file_main(argv: list[str] | None, *, prog: str, doc: str | None, target: Path,
+                        render_text: Callable[[], str]) -> int:
+    """The command of a generated file: writes `target` from `render_text()`, or with
+    --check compares it; exit 1 when the committed file is stale."""
+    ap = argparse.ArgumentParser(prog=prog, description=doc,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--check", action="store_true",
                     help="do not write; exit 1 if the committed file differs")
     args = ap.parse_args(argv)
-    text = render()
+    text = render_text()
     if args.check:
-        current = TARGET.read_text() if TARGET.exists() else ""
+        current = target.read_text() if target.exists() else ""
         if current != text:
-            print(f"{TARGET} is stale: run python -m pantors.codegen", file=sys.stderr)
+            print(f"{target} is stale: run {prog}", file=sys.stderr)
             return 1
         return 0
-    TARGET.write_text(text)
+    target.write_text(text)
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Writes (or with --check compares) the generated module; exit 1 when stale."""
+    return generated_file_main(argv, prog="python -m pantors.codegen", doc=__doc__,
+                               target=TARGET, render_text=render)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
-"""The hand-written _core.pyi describes exactly what the extension module exports: names,
-signatures and constants, checked by mypy's stubtest against the built module."""
+"""_core.pyi, generated from the binding (scripts/core_stub.py; CI checks it is current),
+describes exactly what the extension module exports: names, signatures and constants, checked
+by mypy's stubtest against the built module, with a type for every argument and result."""
 
 from __future__ import annotations
 
@@ -15,6 +16,15 @@ def test_stub_matches_the_module() -> None:
     run = subprocess.run([sys.executable, "-m", "mypy.stubtest", "pantors._core"],
                          capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stdout + run.stderr
+
+
+def test_stub_types_every_name() -> None:
+    """A binding function or property without a type pyo3 can write gets `Incomplete`; an
+    init that pyo3 cannot read makes the whole module incomplete (`__getattr__`)."""
+    stub = (Path(pantors.__file__).parent / "_core.pyi").read_text()
+    assert "Incomplete" not in stub
+    assert "__getattr__" not in stub
+    assert "__all__ = [" in stub
 
 
 def test_py_typed_is_shipped() -> None:

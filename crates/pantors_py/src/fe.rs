@@ -170,6 +170,7 @@ fn run_from(d: &Bound<'_, PyDict>) -> PyResult<FeRun> {
 
 /// Checks an FE catenary's spec (every value, as the FE functions do) without solving it.
 #[pyfunction]
+#[pyo3(signature = (catenary: "FeCatenarySpec") -> "None")]
 pub fn check_fe_catenary(catenary: &Bound<'_, PyAny>) -> PyResult<()> {
     catenary_from(&as_dict(catenary, "catenary")?).map(|_| ())
 }
@@ -177,6 +178,7 @@ pub fn check_fe_catenary(catenary: &Bound<'_, PyAny>) -> PyResult<()> {
 /// Checks an FE pantograph's spec, with the pantographs trailing it (every value, as the FE
 /// functions do).
 #[pyfunction]
+#[pyo3(signature = (pantograph: "dict[str, Any]") -> "None")]
 pub fn check_fe_pantograph(pantograph: &Bound<'_, PyAny>) -> PyResult<()> {
     let panto = train_from(&as_dict(pantograph, "pantograph")?)?;
     panto.validate().map_err(|e| core_err(pantograph.py(), e))
@@ -185,6 +187,7 @@ pub fn check_fe_pantograph(pantograph: &Bound<'_, PyAny>) -> PyResult<()> {
 /// Checks a passage's inputs (the pantograph, and the run on the catenary) as a run does,
 /// without solving; the steps it would take.
 #[pyfunction]
+#[pyo3(signature = (catenary: "FeCatenarySpec", pantograph: "dict[str, Any]", run: "FeRunSpec") -> "int")]
 pub fn check_fe_passage(
     catenary: &Bound<'_, PyAny>,
     pantograph: &Bound<'_, PyAny>,
@@ -198,6 +201,7 @@ pub fn check_fe_passage(
 
 /// The catenary at rest: node x, wire heights, dropper lengths and tensions, supports.
 #[pyfunction]
+#[pyo3(signature = (catenary: "FeCatenarySpec") -> "dict[str, Any]")]
 pub fn fe_static<'py>(
     py: Python<'py>,
     catenary: &Bound<'py, PyAny>,
@@ -233,6 +237,7 @@ pub fn fe_static<'py>(
 
 /// Static uplift [m] of the contact wire under an upward point force [N] at each position [m].
 #[pyfunction]
+#[pyo3(signature = (catenary: "FeCatenarySpec", positions: "list[float]", force: "float") -> "NDArray[np.float64]")]
 pub fn fe_elasticity<'py>(
     py: Python<'py>,
     catenary: &Bound<'py, PyAny>,
@@ -249,6 +254,7 @@ pub fn fe_elasticity<'py>(
 
 /// Runs a pantograph (or a moving force) over the catenary; stops on Ctrl-C.
 #[pyfunction]
+#[pyo3(signature = (catenary: "FeCatenarySpec", pantograph: "dict[str, Any]", run: "FeRunSpec") -> "dict[str, Any]")]
 pub fn fe_simulate<'py>(
     py: Python<'py>,
     catenary: &Bound<'py, PyAny>,
@@ -269,7 +275,7 @@ pub fn fe_simulate<'py>(
 /// `workers` threads (0: one per core); one result dict each, as `fe_simulate`'s. Every run
 /// takes the same dt. Stops on Ctrl-C.
 #[pyfunction]
-#[pyo3(signature = (catenary, passages, lanes=None, workers=0))]
+#[pyo3(signature = (catenary: "FeCatenarySpec", passages: "list[tuple[dict[str, Any], FeRunSpec]]", lanes: "int | None" = None, workers: "int" = 0) -> "list[dict[str, Any]]")]
 pub fn fe_simulate_pack<'py>(
     py: Python<'py>,
     catenary: &Bound<'py, PyAny>,
@@ -287,7 +293,7 @@ pub fn fe_simulate_pack<'py>(
 /// [m] for passage i), taken while it runs (no trace kept); otherwise as `fe_simulate_pack`. One dict a passage: "stretches" (a dict of
 /// figures a stretch, the uplift in m), "steps", "slack_changes", "diverged_at".
 #[pyfunction]
-#[pyo3(signature = (catenary, passages, stretches, lanes=None, workers=0))]
+#[pyo3(signature = (catenary: "FeCatenarySpec", passages: "list[tuple[dict[str, Any], FeRunSpec]]", stretches: "list[list[tuple[float, float]]]", lanes: "int | None" = None, workers: "int" = 0) -> "list[dict[str, Any]]")]
 pub fn fe_pack_statistics<'py>(
     py: Python<'py>,
     catenary: &Bound<'py, PyAny>,
@@ -404,7 +410,7 @@ fn stretch_rows<'py>(
 /// (0: one per core). One list of result dicts a group, as `fe_simulate`'s. Errors name
 /// `groups[g]`. Stops on Ctrl-C.
 #[pyfunction]
-#[pyo3(signature = (groups, lanes=None, workers=0))]
+#[pyo3(signature = (groups: "list[tuple[FeCatenarySpec, list[tuple[dict[str, Any], FeRunSpec]]]]", lanes: "int | None" = None, workers: "int" = 0) -> "list[list[dict[str, Any]]]")]
 pub fn fe_groups_simulate<'py>(
     py: Python<'py>,
     groups: &Bound<'py, PyAny>,
@@ -459,7 +465,7 @@ fn grouped_outcome<T>(
 /// m-th record of the passage, as `fe_simulate` returns it. Errors name `groups[g]`. Stops on
 /// Ctrl-C.
 #[pyfunction]
-#[pyo3(signature = (groups, lanes=None, workers=0, trace_thin=None))]
+#[pyo3(signature = (groups: "list[tuple[FeCatenarySpec, list[tuple[dict[str, Any], FeRunSpec]], list[list[tuple[float, float]]]]]", lanes: "int | None" = None, workers: "int" = 0, trace_thin: "int | None" = None) -> "list[list[dict[str, Any]]]")]
 pub fn fe_groups_statistics<'py>(
     py: Python<'py>,
     groups: &Bound<'py, PyAny>,
@@ -549,6 +555,7 @@ fn prefixed(py: Python<'_>, e: PyErr, where_: &str) -> PyErr {
 
 /// The lanes `fe_simulate_pack` takes for `count` passages on this CPU when not told.
 #[pyfunction]
+#[pyo3(signature = (count: "int") -> "int")]
 pub fn fe_pack_width(count: usize) -> usize {
     panto_core::fe::pack_width(count)
 }

@@ -122,60 +122,77 @@ mod _core {
     use crate::schema::schemas;
 
     #[pymodule_init]
-    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    fn init(py: Python<'_>) -> PyResult<()> {
         // Look numpy's C API up now, at import: a first lookup later, inside a run, could meet
         // a pending KeyboardInterrupt and fail. numpy is imported first so that a Ctrl-C
         // during its import is an error of this import, not a panic in rust-numpy's lookup.
-        m.py().import("numpy")?;
-        let _ = PyArray1::<f64>::zeros(m.py(), 0, false);
-        m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-        m.add(
-            "RECORDED_VALUES_PER_SAMPLE",
-            panto_core::sim::RECORDED_VALUES_PER_SAMPLE,
-        )?;
-        m.add(
-            "RECORDED_BYTES_PER_SAMPLE",
-            panto_core::sim::RECORDED_BYTES_PER_SAMPLE,
-        )?;
-        m.add(
-            "FIRMWARE_BYTES_PER_SAMPLE",
-            panto_core::sampled::FIRMWARE_BYTES_PER_SAMPLE,
-        )?;
-        m.add(
-            "MEASURED_SIGNALS",
-            panto_core::control::firmware::SIGNALS.to_vec(),
-        )?;
-        m.add(
-            "RATE_TRACKING_TIME",
-            panto_core::actuator::RATE_TRACKING_TIME,
-        )?;
-        m.add("CONTROLLER_STATES", panto_core::control::CONTROLLER_STATES)?;
-        m.add("HARMONIC_SLOTS", panto_core::HARMONIC_SLOTS)?;
-        m.add("MAX_HARMONIC", panto_core::control::periodic::MAX_HARMONIC)?;
-        m.add("OBSERVER_STATES", panto_core::OBSERVER_STATES)?;
-        m.add("OBSERVER_MEASUREMENTS", panto_core::OBSERVER_MEASUREMENTS)?;
-        m.add("MAX_STEPS", panto_core::sim::MAX_STEPS)?;
-        m.add(
-            "DEFAULT_MAX_OUTPUT_BYTES",
-            panto_core::sim::DEFAULT_MAX_OUTPUT_BYTES,
-        )?;
-        m.add("MAX_WORKERS", MAX_WORKERS)?;
-        m.add("MAX_NOISE_SAMPLES", MAX_NOISE_BYTES / 16)?;
-        m.add("PAPER_DT", panto_core::sim::PAPER_DT)?;
-        m.add(
-            "CONTACT_FORCE_CUTOFF_HZ",
-            panto_core::filter::CONTACT_FORCE_CUTOFF_HZ,
-        )?;
-        m.add("PAPER_RECORD_EVERY", panto_core::sim::PAPER_RECORD_EVERY)?;
-        m.add("LANES", panto_core::lanes::LANES)?;
+        py.import("numpy")?;
+        let _ = PyArray1::<f64>::zeros(py, 0, false);
         Ok(())
     }
 
-    /// Checks an actuator spec (`Actuator.to_core()`); its lag is checked against the step
-    /// again with the scenario.
+    #[pymodule_export]
+    #[allow(non_upper_case_globals)]
+    const __version__: &str = env!("CARGO_PKG_VERSION");
+
+    #[pymodule_export]
+    const RECORDED_VALUES_PER_SAMPLE: usize = panto_core::sim::RECORDED_VALUES_PER_SAMPLE;
+
+    #[pymodule_export]
+    const RECORDED_BYTES_PER_SAMPLE: u64 = panto_core::sim::RECORDED_BYTES_PER_SAMPLE;
+
+    #[pymodule_export]
+    const FIRMWARE_BYTES_PER_SAMPLE: u64 = panto_core::sampled::FIRMWARE_BYTES_PER_SAMPLE;
+
+    #[pymodule_export]
+    const MEASURED_SIGNALS: [&str; 5] = panto_core::control::firmware::SIGNALS;
+
+    #[pymodule_export]
+    const RATE_TRACKING_TIME: f64 = panto_core::actuator::RATE_TRACKING_TIME;
+
+    #[pymodule_export]
+    const CONTROLLER_STATES: usize = panto_core::control::CONTROLLER_STATES;
+
+    #[pymodule_export]
+    const HARMONIC_SLOTS: usize = panto_core::HARMONIC_SLOTS;
+
+    #[pymodule_export]
+    const MAX_HARMONIC: f64 = panto_core::control::periodic::MAX_HARMONIC;
+
+    #[pymodule_export]
+    const OBSERVER_STATES: usize = panto_core::OBSERVER_STATES;
+
+    #[pymodule_export]
+    const OBSERVER_MEASUREMENTS: usize = panto_core::OBSERVER_MEASUREMENTS;
+
+    #[pymodule_export]
+    const MAX_STEPS: f64 = panto_core::sim::MAX_STEPS;
+
+    #[pymodule_export]
+    const DEFAULT_MAX_OUTPUT_BYTES: u64 = panto_core::sim::DEFAULT_MAX_OUTPUT_BYTES;
+
+    #[pymodule_export]
+    const MAX_WORKERS: usize = super::MAX_WORKERS;
+
+    #[pymodule_export]
+    const MAX_NOISE_SAMPLES: u64 = MAX_NOISE_BYTES / 16;
+
+    #[pymodule_export]
+    const PAPER_DT: f64 = panto_core::sim::PAPER_DT;
+
+    #[pymodule_export]
+    const CONTACT_FORCE_CUTOFF_HZ: f64 = panto_core::filter::CONTACT_FORCE_CUTOFF_HZ;
+
+    #[pymodule_export]
+    const PAPER_RECORD_EVERY: usize = panto_core::sim::PAPER_RECORD_EVERY;
+
+    #[pymodule_export]
+    const LANES: usize = panto_core::lanes::LANES;
+
     /// Checks a sampling spec's fields that need no step (the scenario checks the period
     /// and delay against dt); the error names the field (`sampling.sensors.contact_force.noise`).
     #[pyfunction]
+    #[pyo3(signature = (spec: "SamplingSpec | None") -> "None")]
     fn check_sampling(spec: &Bound<'_, PyAny>) -> PyResult<()> {
         match convert::sampling_from(spec)? {
             Some(s) => s
@@ -185,7 +202,10 @@ mod _core {
         }
     }
 
+    /// Checks an actuator spec (`Actuator.to_core()`; None: the ideal actuator); its lag is
+    /// checked against the step again with the scenario.
     #[pyfunction]
+    #[pyo3(signature = (spec: "ActuatorSpec | None") -> "None")]
     fn check_actuator(spec: &Bound<'_, PyAny>) -> PyResult<()> {
         if spec.is_none() {
             return Ok(());
@@ -201,6 +221,7 @@ mod _core {
     /// Checks a params spec (`PantographParams.to_core()`); raises InputError naming the field.
     /// Returns the implausible values as (field, value, message), for the caller to warn.
     #[pyfunction]
+    #[pyo3(signature = (spec: "ParamsSpec") -> "list[tuple[str, float, str]]")]
     fn check_params(spec: &Bound<'_, PyAny>) -> PyResult<Vec<(String, f64, String)>> {
         let p = params_from(&as_dict(spec, "params")?)?;
         Ok(findings(p.implausible().map(|f| f.within("params"))))
@@ -208,24 +229,28 @@ mod _core {
 
     /// Checks a fault spec (`FaultProfile.to_core()`).
     #[pyfunction]
+    #[pyo3(signature = (spec: "FaultSpec") -> "None")]
     fn check_fault(spec: &Bound<'_, PyAny>) -> PyResult<()> {
         fault_from(&as_dict(spec, "fault")?).map(|_| ())
     }
 
     /// Checks a noise spec (`Noise.to_core()`).
     #[pyfunction]
+    #[pyo3(signature = (spec: "NoiseSpec") -> "None")]
     fn check_noise(spec: &Bound<'_, PyAny>) -> PyResult<()> {
         noise_from(&as_dict(spec, "noise")?).map(|_| ())
     }
 
     /// Checks a controller spec (`Passive/FixedGain/PI/AdaptiveFtc.to_core()`).
     #[pyfunction]
+    #[pyo3(signature = (spec: "ControllerSpec") -> "None")]
     fn check_controller(spec: &Bound<'_, PyAny>) -> PyResult<()> {
         controller_from(&as_dict(spec, "controller")?, &PantographParams::default()).map(|_| ())
     }
 
     /// Checks adaptive gains (`AdaptiveGains.to_core()`).
     #[pyfunction]
+    #[pyo3(signature = (spec: "AdaptiveGainsSpec") -> "None")]
     fn check_gains(spec: &Bound<'_, PyAny>) -> PyResult<()> {
         convert::gains_from(&as_dict(spec, "controller.gains")?).map(|_| ())
     }
@@ -233,6 +258,7 @@ mod _core {
     /// Checks a whole scenario spec without running it. Returns the scenario-level implausible
     /// values (a negative passive uplift, a fault after t_end) as (field, value, message).
     #[pyfunction]
+    #[pyo3(signature = (spec: "ScenarioSpec") -> "list[tuple[str, float, str]]")]
     fn check_scenario(spec: &Bound<'_, PyAny>) -> PyResult<Vec<(String, f64, String)>> {
         let sc = scenario_from(&as_dict(spec, "scenario")?)?;
         Ok(findings(sc.implausible()))
@@ -241,6 +267,7 @@ mod _core {
     /// rho(t) and f(t) [N] of a fault spec at the times `t` [s]: the core's own reading of the
     /// profiles (interpolation, steps at repeated times, sinusoids).
     #[pyfunction]
+    #[pyo3(signature = (spec: "FaultSpec", t: "NDArray[np.float64]") -> "tuple[NDArray[np.float64], NDArray[np.float64]]")]
     fn fault_at<'py>(
         py: Python<'py>,
         spec: &Bound<'py, PyAny>,
@@ -255,6 +282,7 @@ mod _core {
     /// The fault's onsets [s] (`rho`, `bias`, and `fault_time`: the later of the two present,
     /// from which recovery is measured), None where there is none.
     #[pyfunction]
+    #[pyo3(signature = (spec: "FaultSpec") -> "tuple[float | None, float | None, float | None]")]
     fn fault_onsets(spec: &Bound<'_, PyAny>) -> PyResult<(Option<f64>, Option<f64>, Option<f64>)> {
         let f = fault_from(&as_dict(spec, "fault")?)?;
         Ok((f.rho_onset(), f.bias_onset(), f.fault_time()))
@@ -263,6 +291,7 @@ mod _core {
     /// Checks that a 5x5 matrix is finite, symmetric (1e-9 of its largest entry) and positive
     /// definite: the core's rule for P and Gamma. `field` names it in the error.
     #[pyfunction]
+    #[pyo3(signature = (field: "str", matrix: "Matrix") -> "None")]
     fn check_spd(field: &Bound<'_, PyAny>, matrix: &Bound<'_, PyAny>) -> PyResult<()> {
         let name: String = arg(field, "field")?;
         let m = matrix5(matrix, &name)?;
@@ -276,6 +305,7 @@ mod _core {
     /// Runs one scenario spec; returns a dict of numpy arrays. Stops within about 0.1 s on
     /// Ctrl-C (KeyboardInterrupt).
     #[pyfunction]
+    #[pyo3(signature = (spec: "ScenarioSpec") -> "SimResultSpec")]
     fn simulate<'py>(py: Python<'py>, spec: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
         let sc = scenario_from(&as_dict(spec, "scenario")?)?;
         let (out, signal) =
@@ -293,6 +323,7 @@ mod _core {
     /// Ctrl-C it stops within about 0.1 s and raises the KeyboardInterrupt with
     /// `.partial_results`: each spec's result dict, or None where its run did not finish.
     #[pyfunction]
+    #[pyo3(signature = (specs: "list[ScenarioSpec]", workers: "int") -> "list[SimResultSpec]")]
     fn simulate_batch<'py>(
         py: Python<'py>,
         specs: &Bound<'py, PyAny>,
@@ -313,7 +344,7 @@ mod _core {
     /// With `trace_thin` = m, each dict also holds "trace": every m-th recorded sample, as
     /// `simulate` returns them.
     #[pyfunction]
-    #[pyo3(signature = (specs, windows, workers, trace_thin=None))]
+    #[pyo3(signature = (specs: "list[ScenarioSpec]", windows: "list[tuple[float, float]]", workers: "int", trace_thin: "int | None" = None) -> "list[RunMetricsSpec | None]")]
     fn batch_metrics<'py>(
         py: Python<'py>,
         specs: &Bound<'py, PyAny>,
@@ -339,6 +370,7 @@ mod _core {
 
     /// A, B1, B2, C, Abar, Bbar1, Bbar2 of the nominal plant as numpy arrays.
     #[pyfunction]
+    #[pyo3(signature = (params: "ParamsSpec") -> "PlantMatricesSpec")]
     fn plant_matrices<'py>(
         py: Python<'py>,
         params: &Bound<'py, PyAny>,
@@ -363,6 +395,7 @@ mod _core {
     /// Contact-force statistics over [t_from, t_to] [s] (panto_core::metrics); float64 arrays
     /// are read in place, sequences of numbers converted.
     #[pyfunction]
+    #[pyo3(signature = (time: "NDArray[np.float64]", contact_force: "NDArray[np.float64]", contact_force_raw: "NDArray[np.float64]", reference: "float", t_from: "float", t_to: "float") -> "MetricsSpec")]
     fn metrics<'py>(
         py: Python<'py>,
         time: &Bound<'py, PyAny>,
@@ -395,6 +428,7 @@ mod _core {
     /// Control effort over [t_from, t_to] [s] (panto_core::metrics::effort_metrics): RMS and
     /// peak of u and of the delivered force, and the share of samples the actuator limits.
     #[pyfunction]
+    #[pyo3(signature = (time: "NDArray[np.float64]", u: "NDArray[np.float64]", delivered: "NDArray[np.float64]", actuator_limited: "NDArray[np.bool_]", t_from: "float", t_to: "float") -> "EffortSpec")]
     fn effort<'py>(
         py: Python<'py>,
         time: &Bound<'py, PyAny>,
@@ -419,6 +453,7 @@ mod _core {
     /// `values` sampled every `sample_time` [s] through the core's 20 Hz 4th-order Butterworth
     /// (panto_core::filter), causal, from a steady state at the first sample.
     #[pyfunction]
+    #[pyo3(signature = (values: "NDArray[np.float64]", sample_time: "float") -> "NDArray[np.float64]")]
     fn low_pass<'py>(
         py: Python<'py>,
         values: &Bound<'py, PyAny>,
@@ -438,6 +473,7 @@ mod _core {
     /// The paper's default LMI design as the core ships it (`panto_core::paper`): P, K1 and T
     /// (as arrays), gamma, tau, the uncertainty scale, Q's diagonal and R.
     #[pyfunction]
+    #[pyo3(signature = () -> "PaperDesignSpec")]
     fn paper_design(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         use panto_core::paper as pp;
         let d = PyDict::new(py);
@@ -454,6 +490,7 @@ mod _core {
 
     /// `n` held noise pairs (omega_1, omega_2) [N] of a noise spec, shape (n, 2).
     #[pyfunction]
+    #[pyo3(signature = (noise: "NoiseSpec", n: "int") -> "NDArray[np.float64]")]
     fn noise_samples<'py>(
         py: Python<'py>,
         noise: &Bound<'py, PyAny>,

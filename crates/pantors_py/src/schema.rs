@@ -173,6 +173,7 @@ fn table<'py, S: Schema + Clone>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>
 
 /// The tables of every record the core describes, in the order `pantors.codegen` writes them.
 #[pyfunction]
+#[pyo3(signature = () -> "list[dict[str, Any]]")]
 pub fn schemas(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
     use panto_core::fe::{FeRun, Irregularity, SteadyArm, WireSpec};
     use panto_core::metrics::{Effort, Metrics};

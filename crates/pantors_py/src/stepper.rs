@@ -46,11 +46,32 @@ fn xbar_from(xbar: &Bound<'_, PyAny>) -> PyResult<Vector5<f64>> {
     Ok(Vector5::from_column_slice(&v))
 }
 
+/// A float64 numpy array a getter returns, typed `NDArray[np.float64]` in the stubs (rust-numpy
+/// gives its arrays no type hint; a getter takes no signature to write one in).
+pub struct F64Array<'py>(Bound<'py, PyArray1<f64>>);
+
+impl<'py> IntoPyObject<'py> for F64Array<'py> {
+    type Target = PyArray1<f64>;
+    type Output = Bound<'py, PyArray1<f64>>;
+    type Error = std::convert::Infallible;
+
+    #[cfg(feature = "stubs")]
+    const OUTPUT_TYPE: pyo3::inspect::PyStaticExpr = pyo3::type_hint_subscript!(
+        pyo3::type_hint_identifier!("numpy.typing", "NDArray"),
+        pyo3::type_hint_identifier!("numpy", "float64")
+    );
+
+    fn into_pyobject(self, _py: Python<'py>) -> Result<Self::Output, Self::Error> {
+        Ok(self.0)
+    }
+}
+
 #[pymethods]
 impl AdaptiveStepper {
     /// From an adaptive controller spec and a params spec (`AdaptiveFtc.to_core()`,
     /// `PantographParams.to_core()`).
     #[new]
+    #[pyo3(signature = (controller: "AdaptiveFtcSpec", params: "ParamsSpec"))]
     fn new(controller: &Bound<'_, PyAny>, params: &Bound<'_, PyAny>) -> PyResult<Self> {
         let p = params_from(&as_dict(params, "params")?)?;
         let d = as_dict(controller, "controller")?;
@@ -74,6 +95,7 @@ impl AdaptiveStepper {
     }
 
     /// Command u [N] for the measured xbar at time t [s]; then advance the estimates by dt [s].
+    #[pyo3(signature = (t: "float", xbar: "Vector", dt: "float") -> "float")]
     fn step(
         &mut self,
         t: &Bound<'_, PyAny>,
@@ -94,6 +116,7 @@ impl AdaptiveStepper {
     }
 
     /// Command u [N] for xbar at time t [s], without advancing the estimates.
+    #[pyo3(signature = (t: "float", xbar: "Vector") -> "float")]
     fn output(&self, t: &Bound<'_, PyAny>, xbar: &Bound<'_, PyAny>) -> PyResult<f64> {
         Ok(self
             .ftc
@@ -103,8 +126,8 @@ impl AdaptiveStepper {
 
     /// K1hat, shape (5,).
     #[getter]
-    fn k1_hat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.state.k1_hat.as_slice().to_vec().into_pyarray(py)
+    fn k1_hat<'py>(&self, py: Python<'py>) -> F64Array<'py> {
+        F64Array(self.state.k1_hat.as_slice().to_vec().into_pyarray(py))
     }
 
     /// k4hat [N].
@@ -178,6 +201,7 @@ impl FirmwareStepper {
     /// From a controller spec, a params spec, the reference y_r [N], the control period [s]
     /// and the precision ('f64' or 'f32').
     #[new]
+    #[pyo3(signature = (controller: "ControllerSpec", params: "ParamsSpec", reference: "float", period: "float", precision: "str"))]
     fn new(
         controller: &Bound<'_, PyAny>,
         params: &Bound<'_, PyAny>,
@@ -202,7 +226,7 @@ impl FirmwareStepper {
     /// The command u [N] for one sample's readings [head position (m), head velocity (m/s),
     /// frame position (m), frame velocity (m/s), contact force (N)]; `hold` keeps chi and the
     /// controller's state (a limit binds, anti-windup on).
-    #[pyo3(signature = (readings, hold = false))]
+    #[pyo3(signature = (readings: "Vector", hold: "bool" = false) -> "float")]
     fn step(&mut self, readings: &Bound<'_, PyAny>, hold: bool) -> PyResult<f64> {
         let v = float_vec(readings, "readings")?;
         let n = v.len();
@@ -229,8 +253,8 @@ impl FirmwareStepper {
 
     /// The controller's own state (7 entries; the adaptive estimates K1hat, k4hat, k5hat).
     #[getter]
-    fn controller_state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.inner.controller_state().into_pyarray(py)
+    fn controller_state<'py>(&self, py: Python<'py>) -> F64Array<'py> {
+        F64Array(self.inner.controller_state().into_pyarray(py))
     }
 
     /// Samples taken so far.

@@ -15,24 +15,99 @@ from typing import Final, final
 __all__ = ["CONTACT_FORCE_CUTOFF_HZ", "CONTROLLER_STATES", "DEFAULT_MAX_OUTPUT_BYTES", "FIRMWARE_BYTES_PER_SAMPLE", "HARMONIC_SLOTS", "LANES", "MAX_HARMONIC", "MAX_NOISE_SAMPLES", "MAX_STEPS", "MAX_WORKERS", "MEASURED_SIGNALS", "OBSERVER_MEASUREMENTS", "OBSERVER_STATES", "PAPER_DT", "PAPER_RECORD_EVERY", "RATE_TRACKING_TIME", "RECORDED_BYTES_PER_SAMPLE", "RECORDED_VALUES_PER_SAMPLE", "__version__", "AdaptiveStepper", "FirmwareStepper", "batch_metrics", "check_actuator", "check_controller", "check_fault", "check_fe_catenary", "check_fe_pantograph", "check_fe_passage", "check_gains", "check_noise", "check_params", "check_sampling", "check_scenario", "check_spd", "effort", "fault_at", "fault_onsets", "fe_elasticity", "fe_groups_simulate", "fe_groups_statistics", "fe_pack_statistics", "fe_pack_width", "fe_simulate", "fe_simulate_pack", "fe_static", "low_pass", "metrics", "noise_samples", "paper_design", "plant_matrices", "schemas", "simulate", "simulate_batch"]
 
 CONTACT_FORCE_CUTOFF_HZ: Final[float]
+"""
+Cut-off of the contact-force filter [Hz].
+"""
+
 CONTROLLER_STATES: Final[int]
+"""
+Entries of a controller's own state (unused ones stay zero).
+"""
+
 DEFAULT_MAX_OUTPUT_BYTES: Final[int]
+"""
+Default budget of one run's recording [bytes].
+"""
+
 FIRMWARE_BYTES_PER_SAMPLE: Final[int]
+"""
+Bytes one firmware sample takes in a sampled run's recording [bytes].
+"""
+
 HARMONIC_SLOTS: Final[int]
+"""
+Harmonics the span feedforward learns at once.
+"""
+
 LANES: Final[int]
+"""
+Scenarios in the widest pack of the lane kernel.
+"""
+
 MAX_HARMONIC: Final[float]
+"""
+The largest harmonic number of the span frequency a slot may learn.
+"""
+
 MAX_NOISE_SAMPLES: Final[int]
+"""
+Most noise samples `noise_samples` draws at once.
+"""
+
 MAX_STEPS: Final[float]
+"""
+Most RK4 steps one run may take.
+"""
+
 MAX_WORKERS: Final[int]
+"""
+Most threads a batch may ask for.
+"""
+
 MEASURED_SIGNALS: Final[list[str]]
+"""
+The signals a firmware reads, in its readings' order.
+"""
+
 OBSERVER_MEASUREMENTS: Final[int]
+"""
+Signals the observer measures: x1 [m], x2 [m], C x [N].
+"""
+
 OBSERVER_STATES: Final[int]
+"""
+Entries of the observer's state.
+"""
+
 PAPER_DT: Final[float]
+"""
+The paper scenario's RK4 step [s].
+"""
+
 PAPER_RECORD_EVERY: Final[int]
+"""
+Record every this many steps in the paper scenario.
+"""
+
 RATE_TRACKING_TIME: Final[float]
+"""
+How fast a pure rate limiter follows the command where its limit does not bind [s].
+"""
+
 RECORDED_BYTES_PER_SAMPLE: Final[int]
+"""
+Bytes one recorded sample takes [bytes].
+"""
+
 RECORDED_VALUES_PER_SAMPLE: Final[int]
+"""
+f64 values a run records per sample (time, xbar, forces, u, rho, f, omega, controller).
+"""
+
 __version__: Final[str]
+"""
+The version of the crate this module was built from.
+"""
 
 @final
 class AdaptiveStepper:

@@ -131,61 +131,80 @@ mod _core {
         Ok(())
     }
 
+    /// The version of the crate this module was built from.
     #[pymodule_export]
     #[allow(non_upper_case_globals)]
     const __version__: &str = env!("CARGO_PKG_VERSION");
 
+    /// f64 values a run records per sample (time, xbar, forces, u, rho, f, omega, controller).
     #[pymodule_export]
     const RECORDED_VALUES_PER_SAMPLE: usize = panto_core::sim::RECORDED_VALUES_PER_SAMPLE;
 
+    /// Bytes one recorded sample takes [bytes].
     #[pymodule_export]
     const RECORDED_BYTES_PER_SAMPLE: u64 = panto_core::sim::RECORDED_BYTES_PER_SAMPLE;
 
+    /// Bytes one firmware sample takes in a sampled run's recording [bytes].
     #[pymodule_export]
     const FIRMWARE_BYTES_PER_SAMPLE: u64 = panto_core::sampled::FIRMWARE_BYTES_PER_SAMPLE;
 
+    /// The signals a firmware reads, in its readings' order.
     #[pymodule_export]
     const MEASURED_SIGNALS: [&str; 5] = panto_core::control::firmware::SIGNALS;
 
+    /// How fast a pure rate limiter follows the command where its limit does not bind [s].
     #[pymodule_export]
     const RATE_TRACKING_TIME: f64 = panto_core::actuator::RATE_TRACKING_TIME;
 
+    /// Entries of a controller's own state (unused ones stay zero).
     #[pymodule_export]
     const CONTROLLER_STATES: usize = panto_core::control::CONTROLLER_STATES;
 
+    /// Harmonics the span feedforward learns at once.
     #[pymodule_export]
     const HARMONIC_SLOTS: usize = panto_core::HARMONIC_SLOTS;
 
+    /// The largest harmonic number of the span frequency a slot may learn.
     #[pymodule_export]
     const MAX_HARMONIC: f64 = panto_core::control::periodic::MAX_HARMONIC;
 
+    /// Entries of the observer's state.
     #[pymodule_export]
     const OBSERVER_STATES: usize = panto_core::OBSERVER_STATES;
 
+    /// Signals the observer measures: x1 [m], x2 [m], C x [N].
     #[pymodule_export]
     const OBSERVER_MEASUREMENTS: usize = panto_core::OBSERVER_MEASUREMENTS;
 
+    /// Most RK4 steps one run may take.
     #[pymodule_export]
     const MAX_STEPS: f64 = panto_core::sim::MAX_STEPS;
 
+    /// Default budget of one run's recording [bytes].
     #[pymodule_export]
     const DEFAULT_MAX_OUTPUT_BYTES: u64 = panto_core::sim::DEFAULT_MAX_OUTPUT_BYTES;
 
+    /// Most threads a batch may ask for.
     #[pymodule_export]
     const MAX_WORKERS: usize = super::MAX_WORKERS;
 
+    /// Most noise samples `noise_samples` draws at once.
     #[pymodule_export]
     const MAX_NOISE_SAMPLES: u64 = MAX_NOISE_BYTES / 16;
 
+    /// The paper scenario's RK4 step [s].
     #[pymodule_export]
     const PAPER_DT: f64 = panto_core::sim::PAPER_DT;
 
+    /// Cut-off of the contact-force filter [Hz].
     #[pymodule_export]
     const CONTACT_FORCE_CUTOFF_HZ: f64 = panto_core::filter::CONTACT_FORCE_CUTOFF_HZ;
 
+    /// Record every this many steps in the paper scenario.
     #[pymodule_export]
     const PAPER_RECORD_EVERY: usize = panto_core::sim::PAPER_RECORD_EVERY;
 
+    /// Scenarios in the widest pack of the lane kernel.
     #[pymodule_export]
     const LANES: usize = panto_core::lanes::LANES;
 

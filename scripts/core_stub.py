@@ -56,7 +56,6 @@ def _annotation_names(stub: str) -> set[str]:
 
 def finish(stub: str) -> str:
     """The generated stub with the module docstring and the imports its annotations need."""
-    sys.path.insert(0, str(REPO / "python"))
     from pantors import _schema, _spec  # the package's own TypedDicts, read for their names
 
     names = _annotation_names(stub)
@@ -84,6 +83,7 @@ def render() -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Writes (or with --check compares) the stub; exit 1 when the committed one is stale."""
+    # The source tree's modules (these need no built module), not an installed package's.
     sys.path.insert(0, str(REPO / "python"))
     from pantors.codegen import generated_file_main
 

@@ -17,8 +17,6 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from . import _core
-
 #: Where the generated module lives.
 TARGET = Path(__file__).with_name("_schema.py")
 
@@ -96,6 +94,8 @@ def _record(table: dict[str, Any]) -> str:
 
 def render() -> str:
     """The text of ``_schema.py``."""
+    from . import _core  # here, so the command helper below runs without the built module
+
     body = "\n\n".join(_record(t) for t in _core.schemas())
     return _HEADER + "\n\n" + body
 

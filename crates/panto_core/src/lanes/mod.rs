@@ -553,7 +553,9 @@ where
     }
 }
 
-/// Hands lane l's sample at time t [s] to its sink.
+/// Hands lane l's sample at time t [s] to its sink. Inlined into the loop, which is compiled
+/// for the CPU's FMA: called, its lane multiply-adds went through libm's `fma`.
+#[inline(always)]
 fn record<T: SimdRealField<Element = f64> + Copy, const N: usize>(
     sink: &mut MetricsSink,
     l: usize,

@@ -12,7 +12,7 @@ from numpy import float64
 from numpy.typing import NDArray
 from typing import Final, final
 
-__all__ = ["CONTACT_FORCE_CUTOFF_HZ", "CONTROLLER_STATES", "DEFAULT_MAX_OUTPUT_BYTES", "FIRMWARE_BYTES_PER_SAMPLE", "HARMONIC_SLOTS", "LANES", "MAX_HARMONIC", "MAX_NOISE_SAMPLES", "MAX_STEPS", "MAX_WORKERS", "MEASURED_SIGNALS", "OBSERVER_MEASUREMENTS", "OBSERVER_STATES", "PAPER_DT", "PAPER_RECORD_EVERY", "RATE_TRACKING_TIME", "RECORDED_BYTES_PER_SAMPLE", "RECORDED_VALUES_PER_SAMPLE", "__version__", "AdaptiveStepper", "FirmwareStepper", "batch_metrics", "check_actuator", "check_controller", "check_fault", "check_fe_catenary", "check_fe_pantograph", "check_fe_passage", "check_gains", "check_noise", "check_params", "check_sampling", "check_scenario", "check_spd", "effort", "fault_at", "fault_onsets", "fe_elasticity", "fe_groups_simulate", "fe_groups_statistics", "fe_pack_statistics", "fe_pack_width", "fe_simulate", "fe_simulate_pack", "fe_static", "low_pass", "metrics", "noise_samples", "paper_design", "plant_matrices", "schemas", "simulate", "simulate_batch"]
+__all__ = ["CONTACT_FORCE_CUTOFF_HZ", "CONTROLLER_STATES", "DEFAULT_MAX_OUTPUT_BYTES", "FIRMWARE_BYTES_PER_SAMPLE", "HARMONIC_SLOTS", "LANES", "MAX_HARMONIC", "MAX_NOISE_SAMPLES", "MAX_STEPS", "MAX_WORKERS", "MEASURED_SIGNALS", "OBSERVER_MEASUREMENTS", "OBSERVER_STATES", "PAPER_DT", "PAPER_RECORD_EVERY", "RATE_TRACKING_TIME", "RECORDED_BYTES_PER_SAMPLE", "RECORDED_VALUES_PER_SAMPLE", "__version__", "AdaptiveStepper", "FirmwareStepper", "batch_metrics", "check_actuator", "check_controller", "check_fault", "check_fe_catenary", "check_fe_pantograph", "check_fe_passage", "check_gains", "check_noise", "check_params", "check_sampling", "check_scenario", "check_spd", "effort", "fault_at", "fault_onsets", "fe_elasticity", "fe_groups_simulate", "fe_groups_statistics", "fe_pack_statistics", "fe_pack_width", "fe_simulate", "fe_simulate_pack", "fe_static", "low_pass", "metrics", "noise_samples", "paper_design", "plant_matrices", "recordings", "schemas", "simulate", "simulate_batch"]
 
 CONTACT_FORCE_CUTOFF_HZ: Final[float]
 """
@@ -353,6 +353,12 @@ def paper_design() -> "PaperDesignSpec":
 def plant_matrices(params: "ParamsSpec") -> "PlantMatricesSpec":
     """
     A, B1, B2, C, Abar, Bbar1, Bbar2 of the nominal plant as numpy arrays.
+    """
+
+def recordings() -> "list[dict[str, Any]]":
+    """
+    The tables of every recording the core hands back (a run's channels, the firmware's
+    samples), in the order `pantors.codegen` writes them.
     """
 
 def schemas() -> "list[dict[str, Any]]":

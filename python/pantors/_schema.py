@@ -348,3 +348,54 @@ class FeRunFields(Record):
     distance: float
     record_every: int
     energy: bool = False
+
+
+class FirmwareTraceChannels(TypedDict):
+    """What the firmware read, held and commanded at each of its samples (all of them), for
+    replaying against the firmware step.
+
+    Keys:
+        time: Sample times [s]. Shape (N,).
+        readings: What it read, 5 per sample in [`SIGNALS`]' order, exact in the firmware's
+            precision. Shape (N, 5).
+        hold: Whether it held chi and its state (a limit bound, anti-windup on). Shape (N,).
+        chi: Its chi when it read the sample [N s]. Shape (N,).
+        command: The command it computed [N]. Shape (N,).
+    """
+
+    time: NDArray[np.float64]
+    readings: NDArray[np.float64]
+    hold: NDArray[np.bool_]
+    chi: NDArray[np.float64]
+    command: NDArray[np.float64]
+
+
+class SimResultChannels(TypedDict):
+    """Recorded channels, one entry per recorded sample (matrices flattened row by row).
+
+    Keys:
+        time: Time [s]. Shape (N,).
+        states: xbar = [chi, x1', x2', x1, x2], 5 per sample. Shape (N, 5).
+        contact_force: max(C x, 0) [N]. Shape (N,).
+        contact_force_raw: C x [N]. Shape (N,).
+        u: Commanded uplift u [N]. Shape (N,).
+        delivered: Force the actuator delivers: rho u + f, after its limits if it has any [N].
+            Shape (N,).
+        actuator_limited: A limit of the actuator (saturation or rate) binds. Shape (N,).
+        rho: Loss of effectiveness rho. Shape (N,).
+        bias: Bias f [N]. Shape (N,).
+        omega: Held aerodynamic forces [omega_1, omega_2] [N], 2 per sample. Shape (N, 2).
+        controller_states: The controller's own state, CONTROLLER_STATES per sample. Shape (N, 7).
+    """
+
+    time: NDArray[np.float64]
+    states: NDArray[np.float64]
+    contact_force: NDArray[np.float64]
+    contact_force_raw: NDArray[np.float64]
+    u: NDArray[np.float64]
+    delivered: NDArray[np.float64]
+    actuator_limited: NDArray[np.bool_]
+    rho: NDArray[np.float64]
+    bias: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    controller_states: NDArray[np.float64]

@@ -15,10 +15,12 @@ from numpy.typing import NDArray
 from ._schema import (
     ActuatorSpec,
     EffortSpec,
+    FirmwareTraceChannels,
     IrregularitySpec,
     MetricsSpec,
     NoiseSpec,
     SensorSpec,
+    SimResultChannels,
     SteadyArmSpec,
     Vector,
     WireSpec,
@@ -163,30 +165,14 @@ class SamplingSpec(TypedDict):
     sensors: SensorsSpec
 
 
-class FirmwareRecordSpec(TypedDict):
-    """A sampled controller's m samples."""
-
-    time: NDArray[np.float64]
-    readings: NDArray[np.float64]
-    hold: NDArray[np.bool_]
-    chi: NDArray[np.float64]
-    command: NDArray[np.float64]
+class FirmwareRecordSpec(FirmwareTraceChannels):
+    """A sampled controller's m samples (the channels of the core's ``FirmwareTrace``)."""
 
 
-class SimResultSpec(TypedDict):
-    """What one run hands back: N recorded samples."""
+class SimResultSpec(SimResultChannels):
+    """What one run hands back: N recorded samples (the channels of the core's ``SimResult``),
+    the firmware's samples when the controller is sampled, and when the run diverged."""
 
-    time: NDArray[np.float64]
-    states: NDArray[np.float64]
-    contact_force: NDArray[np.float64]
-    contact_force_raw: NDArray[np.float64]
-    u: NDArray[np.float64]
-    delivered: NDArray[np.float64]
-    actuator_limited: NDArray[np.bool_]
-    rho: NDArray[np.float64]
-    bias: NDArray[np.float64]
-    omega: NDArray[np.float64]
-    controller_states: NDArray[np.float64]
     firmware: NotRequired[FirmwareRecordSpec]
     diverged_at: float | None
 

@@ -1,8 +1,11 @@
 """Writes ``_schema.py`` from the core's record tables (``panto_core::schema``, handed over by
 ``_core.schemas()``): for each record a TypedDict of its spec and a frozen dataclass of its
 fields, defaults and documentation. The package's dataclasses (``PantographParams``,
-``Noise``, ``Actuator``, ``Metrics``) extend these. So a new field of a record is one line in
-its Rust ``schema!`` block (and its check in ``validate``), then::
+``Noise``, ``Actuator``, ``Metrics``) extend these. And from the core's recording tables
+(``panto_core::recording``, ``_core.recordings()``): for each recording (a run's channels, the
+firmware's samples) a TypedDict of its channels. So a new field of a record is one line in its
+Rust ``schema!`` block (and its check in ``validate``), a new channel one line in its
+``recording!`` block (and where the loop fills it), then::
 
     python -m pantors.codegen          # rewrite python/pantors/_schema.py
     python -m pantors.codegen --check  # exit 1 if the committed file is stale (a test runs it)
@@ -92,11 +95,31 @@ def _record(table: dict[str, Any]) -> str:
     return "\n".join(spec) + "\n\n\n" + "\n".join(cls) + "\n"
 
 
+#: The numpy array type of each kind of recorded channel.
+_CHANNEL_TYPE = {"f64": "NDArray[np.float64]", "bool": "NDArray[np.bool_]"}
+
+
+def _recording(table: dict[str, Any]) -> str:
+    """The TypedDict of one recording's channels (``panto_core::recording``): each an array of
+    N samples, or N rows of its width."""
+    channels = table["channels"]
+    entries = [{**c, "doc": c["doc"].rstrip("\n") + (f" Shape (N, {c['width']})."
+                                                    if c["width"] > 1 else " Shape (N,).")}
+               for c in channels]
+    summary = textwrap.wrap(" ".join(_doc_lines(table["doc"])), width=91)
+    out = [f"class {table['name']}Channels(TypedDict):", '    """' + summary[0]]
+    out += [f"    {line}" for line in summary[1:]]
+    out += ["", "    Keys:", _attributes(entries), '    """', ""]
+    out += [f"    {c['name']}: {_CHANNEL_TYPE[c['kind']]}" for c in channels]
+    return "\n".join(out) + "\n"
+
+
 def render() -> str:
     """The text of ``_schema.py``."""
     from . import _core  # here, so the command helper below runs without the built module
 
-    body = "\n\n".join(_record(t) for t in _core.schemas())
+    body = "\n\n".join([*(_record(t) for t in _core.schemas()),
+                         *(_recording(t) for t in _core.recordings())])
     return _HEADER + "\n\n" + body
 
 

@@ -25,6 +25,25 @@ def test_the_tables_cover_the_records():
         "SteadyArm", "Irregularity", "FeRun"]
 
 
+def test_the_recording_tables_describe_what_a_run_hands_back():
+    """A run's dict holds exactly the channels of the core's SimResult table (in its order,
+    each N rows of its width), and a sampled run's firmware dict those of FirmwareTrace."""
+    tables = {t["name"]: t for t in _core.recordings()}
+    assert list(tables) == ["FirmwareTrace", "SimResult"]
+    sampled = pt.Scenario.paper(t_end=0.05, sampling=pt.Sampling(period=1e-3))
+    raw = _core.simulate(sampled.to_core())
+    for table, got in ((tables["SimResult"], raw), (tables["FirmwareTrace"], raw["firmware"])):
+        channels = table["channels"]
+        assert [k for k in got if k not in ("firmware", "diverged_at")] == [
+            c["name"] for c in channels]
+        n = len(got["time"])
+        for c in channels:
+            want = (n,) if c["width"] == 1 else (n, c["width"])
+            assert got[c["name"]].shape == want, c["name"]
+            assert got[c["name"]].dtype == (bool if c["kind"] == "bool" else float), c["name"]
+    assert tables["SimResult"]["channels"][-1]["width"] == _core.CONTROLLER_STATES
+
+
 @pytest.mark.parametrize("name", sorted(CLASSES))
 def test_each_class_has_the_core_fields_and_defaults(name):
     table = next(t for t in _core.schemas() if t["name"] == name)

@@ -49,6 +49,8 @@ pub mod params;
 pub mod plant;
 pub mod plausible;
 #[cfg(feature = "alloc")]
+pub mod recording;
+#[cfg(feature = "alloc")]
 pub mod sampled;
 pub mod schema;
 #[cfg(feature = "alloc")]

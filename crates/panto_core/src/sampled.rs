@@ -8,7 +8,6 @@
 //! stream per signal) and an ADC's quantisation, read at each sample.
 
 use alloc::collections::VecDeque;
-use alloc::vec::Vec;
 use core::sync::atomic::AtomicBool;
 
 use nalgebra::SVector;
@@ -172,20 +171,22 @@ fn whole_steps(field: &'static str, value: f64, dt: f64, least: f64) -> Result<(
     Ok(())
 }
 
-/// What the firmware read, held and commanded at each of its samples (all of them), for
-/// replaying against the firmware step.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct FirmwareTrace {
-    /// Sample times [s].
-    pub time: Vec<f64>,
-    /// What it read, 5 per sample in [`SIGNALS`]' order, exact in the firmware's precision.
-    pub readings: Vec<f64>,
-    /// Whether it held chi and its state (a limit bound, anti-windup on).
-    pub hold: Vec<bool>,
-    /// Its chi when it read the sample [N s].
-    pub chi: Vec<f64>,
-    /// The command it computed [N].
-    pub command: Vec<f64>,
+crate::recording! {
+    /// What the firmware read, held and commanded at each of its samples (all of them), for
+    /// replaying against the firmware step.
+    #[derive(Debug, Clone, Default, PartialEq)]
+    pub struct FirmwareTrace {
+        /// Sample times [s].
+        time: f64 [1],
+        /// What it read, 5 per sample in [`SIGNALS`]' order, exact in the firmware's precision.
+        readings: f64 [5],
+        /// Whether it held chi and its state (a limit bound, anti-windup on).
+        hold: bool [1],
+        /// Its chi when it read the sample [N s].
+        chi: f64 [1],
+        /// The command it computed [N].
+        command: f64 [1]
+    }
 }
 
 /// Bytes one firmware sample takes in the recording (time, 5 readings, chi, command, hold).
@@ -529,16 +530,6 @@ pub(crate) struct FirmwareSampleRef {
 }
 
 impl FirmwareTrace {
-    pub(crate) fn with_capacity(n: usize) -> Self {
-        FirmwareTrace {
-            time: Vec::with_capacity(n),
-            readings: Vec::with_capacity(5 * n),
-            hold: Vec::with_capacity(n),
-            chi: Vec::with_capacity(n),
-            command: Vec::with_capacity(n),
-        }
-    }
-
     pub(crate) fn push(&mut self, s: &FirmwareSampleRef) {
         self.time.push(s.t);
         self.readings.extend_from_slice(&s.readings);

@@ -325,57 +325,41 @@ impl Scenario {
     }
 }
 
-/// Recorded channels, one entry per recorded sample (matrices flattened row by row).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct SimResult {
-    /// Time [s].
-    pub time: Vec<f64>,
-    /// xbar = [chi, x1', x2', x1, x2], 5 per sample.
-    pub states: Vec<f64>,
-    /// max(C x, 0) [N].
-    pub contact_force: Vec<f64>,
-    /// C x [N].
-    pub contact_force_raw: Vec<f64>,
-    /// Commanded uplift u [N].
-    pub u: Vec<f64>,
-    /// Force the actuator delivers: rho u + f, after its limits if it has any [N].
-    pub delivered: Vec<f64>,
-    /// A limit of the actuator (saturation or rate) binds.
-    pub actuator_limited: Vec<bool>,
-    /// Loss of effectiveness rho.
-    pub rho: Vec<f64>,
-    /// Bias f [N].
-    pub bias: Vec<f64>,
-    /// Held aerodynamic forces [omega_1, omega_2] [N], 2 per sample.
-    pub omega: Vec<f64>,
-    /// The controller's own state, CONTROLLER_STATES per sample.
-    pub controller_states: Vec<f64>,
-    /// A sampled controller's every sample: what it read and commanded (empty when the
-    /// controller runs continuously).
-    pub firmware: FirmwareTrace,
-    /// Time of the first step whose state was not finite or out of bounds [s].
-    pub diverged_at: Option<f64>,
+crate::recording! {
+    /// Recorded channels, one entry per recorded sample (matrices flattened row by row).
+    #[derive(Debug, Clone, Default, PartialEq)]
+    pub struct SimResult {
+        /// Time [s].
+        time: f64 [1],
+        /// xbar = [chi, x1', x2', x1, x2], 5 per sample.
+        states: f64 [5],
+        /// max(C x, 0) [N].
+        contact_force: f64 [1],
+        /// C x [N].
+        contact_force_raw: f64 [1],
+        /// Commanded uplift u [N].
+        u: f64 [1],
+        /// Force the actuator delivers: rho u + f, after its limits if it has any [N].
+        delivered: f64 [1],
+        /// A limit of the actuator (saturation or rate) binds.
+        actuator_limited: bool [1],
+        /// Loss of effectiveness rho.
+        rho: f64 [1],
+        /// Bias f [N].
+        bias: f64 [1],
+        /// Held aerodynamic forces [omega_1, omega_2] [N], 2 per sample.
+        omega: f64 [2],
+        /// The controller's own state, CONTROLLER_STATES per sample.
+        controller_states: f64 [CONTROLLER_STATES];
+        /// A sampled controller's every sample: what it read and commanded (empty when the
+        /// controller runs continuously).
+        firmware: FirmwareTrace,
+        /// Time of the first step whose state was not finite or out of bounds [s].
+        diverged_at: Option<f64>,
+    }
 }
 
 impl SimResult {
-    fn with_capacity(n: usize) -> Self {
-        SimResult {
-            time: Vec::with_capacity(n),
-            states: Vec::with_capacity(5 * n),
-            contact_force: Vec::with_capacity(n),
-            contact_force_raw: Vec::with_capacity(n),
-            u: Vec::with_capacity(n),
-            delivered: Vec::with_capacity(n),
-            actuator_limited: Vec::with_capacity(n),
-            rho: Vec::with_capacity(n),
-            bias: Vec::with_capacity(n),
-            omega: Vec::with_capacity(2 * n),
-            controller_states: Vec::with_capacity(CONTROLLER_STATES * n),
-            firmware: FirmwareTrace::default(),
-            diverged_at: None,
-        }
-    }
-
     /// Number of recorded samples.
     pub fn len(&self) -> usize {
         self.time.len()

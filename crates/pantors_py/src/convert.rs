@@ -10,6 +10,7 @@ use nalgebra::{Matrix5, SMatrix, SVector, Vector5};
 use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use panto_core::augmented::b_bar1;
 use panto_core::fault::{BIAS_FIELDS, RHO_FIELDS};
+use panto_core::recording::{Column, Recording};
 use panto_core::{
     Actuator, AdaptiveFtc, AdaptiveGains, AdaptiveState, BiasProfile, ControllerSpec, CoreError,
     FaultProfile, FixedGain, HARMONIC_SLOTS, Interp, Noise, OBSERVER_MEASUREMENTS, OBSERVER_STATES,
@@ -583,18 +584,33 @@ macro_rules! channels_into {
 }
 pub(crate) use channels_into;
 
+/// Moves a recording's channels into the dict `d` as numpy arrays under their names
+/// (`panto_core::recording`): one-dimensional, or a row of `width` values per sample.
+pub fn channels_dict<R: Recording>(
+    py: Python<'_>,
+    d: &Bound<'_, PyDict>,
+    rec: &mut R,
+) -> PyResult<()> {
+    rec.take_channels(|channel, column| match column {
+        Column::F64(v) if channel.width == 1 => d.set_item(channel.name, v.into_pyarray(py)),
+        Column::F64(v) => {
+            let rows = v.len() / channel.width;
+            d.set_item(
+                channel.name,
+                v.into_pyarray(py).reshape([rows, channel.width])?,
+            )
+        }
+        Column::Bool(v) => d.set_item(channel.name, v.into_pyarray(py)),
+    })
+}
+
 /// A run's recording as a dict of numpy arrays (the `SimResultSpec` of `_core.pyi`).
-pub fn result_dict<'py>(py: Python<'py>, out: SimResult) -> PyResult<Bound<'py, PyDict>> {
-    let n = out.time.len();
+pub fn result_dict<'py>(py: Python<'py>, mut out: SimResult) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let states = panto_core::control::CONTROLLER_STATES;
-    channels_into!(py, d, out: time, states[n, 5], contact_force, contact_force_raw, u,
-        delivered, actuator_limited, rho, bias, omega[n, 2], controller_states[n, states]);
+    channels_dict(py, &d, &mut out)?;
     if !out.firmware.is_empty() {
-        let fw = out.firmware;
-        let m = fw.len();
         let f = PyDict::new(py);
-        channels_into!(py, f, fw: time, readings[m, 5], hold, chi, command);
+        channels_dict(py, &f, &mut out.firmware)?;
         d.set_item("firmware", f)?;
     }
     d.set_item("diverged_at", out.diverged_at)?;

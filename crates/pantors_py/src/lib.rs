@@ -119,7 +119,7 @@ mod _core {
     };
 
     #[pymodule_export]
-    use crate::schema::schemas;
+    use crate::schema::{recordings, schemas};
 
     #[pymodule_init]
     fn init(py: Python<'_>) -> PyResult<()> {

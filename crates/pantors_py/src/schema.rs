@@ -1,6 +1,7 @@
 //! The core's records ([`panto_core::schema`]) to and from spec dicts, field by field through
 //! the records' own tables, and the tables themselves for `pantors.codegen`.
 
+use panto_core::recording::Recording;
 use panto_core::schema::{Field, Schema, Visitor};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -189,5 +190,36 @@ pub fn schemas(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
         table::<SteadyArm>(py)?,
         table::<Irregularity>(py)?,
         table::<FeRun>(py)?,
+    ])
+}
+
+/// A recording's table (`panto_core::recording`): its name, documentation and channels (name,
+/// kind, width, documentation).
+fn recording_table<R: Recording>(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let channels = PyList::empty(py);
+    for c in R::CHANNELS {
+        let f = PyDict::new(py);
+        f.set_item("name", c.name)?;
+        f.set_item("kind", c.kind.name())?;
+        f.set_item("width", c.width)?;
+        f.set_item("doc", c.doc)?;
+        channels.append(f)?;
+    }
+    let t = PyDict::new(py);
+    t.set_item("name", R::NAME)?;
+    t.set_item("doc", R::DOC)?;
+    t.set_item("channels", channels)?;
+    Ok(t)
+}
+
+/// The tables of every recording the core hands back (a run's channels, the firmware's
+/// samples), in the order `pantors.codegen` writes them.
+#[pyfunction]
+#[pyo3(signature = () -> "list[dict[str, Any]]")]
+pub fn recordings(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    use panto_core::sampled::FirmwareTrace;
+    Ok(vec![
+        recording_table::<FirmwareTrace>(py)?,
+        recording_table::<panto_core::SimResult>(py)?,
     ])
 }

@@ -29,7 +29,7 @@ import numpy as np
 
 from .. import _checks as check
 from .. import _core
-from .._schema import EffortFields, MetricsFields
+from .._schema import EffortFields, MetricsFields, SimResultChannels
 from .._spec import ScenarioSpec
 from ..errors import BatchInterrupted, InputError, batch_warnings, deprecated
 from ..fe.provenance import Provenanced
@@ -147,8 +147,7 @@ def run_chunk(specs: list[Any], pairs: list[tuple[float, float]], workers: int,
 
 
 #: The channels a trace may hold (those of ``SimResult``, as the core returns them).
-TRACE_CHANNELS = ("time", "states", "contact_force", "contact_force_raw", "u", "delivered",
-                  "actuator_limited", "rho", "bias", "omega", "controller_states")
+TRACE_CHANNELS = tuple(SimResultChannels.__annotations__)
 #: The channels a trace of a scenario on an FE catenary may hold (those of
 #: ``pantors.fe.RunResult``); a trailing pantograph's own go to its ``trailing<k>`` group.
 FE_TRACE_CHANNELS = ("time", "position", "contact_force", "head", "wire_at_contact",

@@ -358,7 +358,7 @@ def plant_matrices(params: "ParamsSpec") -> "PlantMatricesSpec":
 def recordings() -> "list[dict[str, Any]]":
     """
     The tables of every recording the core hands back (a run's channels, the firmware's
-    samples), in the order `pantors.codegen` writes them.
+    samples, an FE passage's pantograph channels), in the order `pantors.codegen` writes them.
     """
 
 def schemas() -> "list[dict[str, Any]]":

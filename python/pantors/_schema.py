@@ -399,3 +399,47 @@ class SimResultChannels(TypedDict):
     bias: NDArray[np.float64]
     omega: NDArray[np.float64]
     controller_states: NDArray[np.float64]
+
+
+class FeResultChannels(TypedDict):
+    """A run's record.
+
+    Keys:
+        time: Time [s]. Shape (N,).
+        position: Pantograph position [m]. Shape (N,).
+        contact_force: Contact force [N] (0: no contact; for a moving force, that force). Shape
+            (N,).
+        head: Head height [m] (NaN for a moving force). Shape (N,).
+        wire_at_contact: Contact-wire height at the contact point [m]. Shape (N,).
+        command: An active pantograph's command u [N] held over the step to each record (NaN for
+            the others). Shape (N,).
+        delivered: What its faulty actuator delivered over that step, rho u + f [N] (NaN for the
+            others). Shape (N,).
+        states: An active pantograph's xbar = [chi, x1', x2', x1, x2] at each record, 5 a record,
+            in the catenary's frame [N s, m/s, m/s, m, m] (empty for the others). Shape
+            (N, 5).
+        rho: Its fault's loss of effectiveness rho over the step to each record (empty for the
+            others). Shape (N,).
+        bias: Its fault's bias f over the step to each record [N] (empty for the others). Shape
+            (N,).
+        omega: The aerodynamic forces held over that step, [omega_1 (frame), omega_2 (head)] [N], 2
+            a record (empty for the others). Shape (N, 2).
+        actuator_limited: An actuator limit bound over that step (empty for the others). Shape
+            (N,).
+        controller_states: Its controller's own states, CONTROLLER_STATES a record (empty for the
+            others). Shape (N, 7).
+    """
+
+    time: NDArray[np.float64]
+    position: NDArray[np.float64]
+    contact_force: NDArray[np.float64]
+    head: NDArray[np.float64]
+    wire_at_contact: NDArray[np.float64]
+    command: NDArray[np.float64]
+    delivered: NDArray[np.float64]
+    states: NDArray[np.float64]
+    rho: NDArray[np.float64]
+    bias: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    actuator_limited: NDArray[np.bool_]
+    controller_states: NDArray[np.float64]

@@ -29,7 +29,7 @@ def test_the_recording_tables_describe_what_a_run_hands_back():
     """A run's dict holds exactly the channels of the core's SimResult table (in its order,
     each N rows of its width), and a sampled run's firmware dict those of FirmwareTrace."""
     tables = {t["name"]: t for t in _core.recordings()}
-    assert list(tables) == ["FirmwareTrace", "SimResult"]
+    assert list(tables) == ["FirmwareTrace", "SimResult", "FeResult"]
     sampled = pt.Scenario.paper(t_end=0.05, sampling=pt.Sampling(period=1e-3))
     raw = _core.simulate(sampled.to_core())
     for table, got in ((tables["SimResult"], raw), (tables["FirmwareTrace"], raw["firmware"])):
@@ -42,6 +42,14 @@ def test_the_recording_tables_describe_what_a_run_hands_back():
             assert got[c["name"]].shape == want, c["name"]
             assert got[c["name"]].dtype == (bool if c["kind"] == "bool" else float), c["name"]
     assert tables["SimResult"]["channels"][-1]["width"] == _core.CONTROLLER_STATES
+    # An FE passage's dict starts with its pantograph's channels, in the table's order.
+    cat = pt.fe.catenary("simple_55m").replace(n_spans=4, why="test: a short line")
+    run = {**pt.fe.run_settings("en50318").to_core(), "speed": 80.0, "start": 70.0,
+           "distance": 4.0}
+    fe_raw = _core.fe_simulate(cat.to_core(), pt.fe.pantograph("en50318_2002").to_core(), run)
+    names = [c["name"] for c in tables["FeResult"]["channels"]]
+    assert list(fe_raw)[:len(names)] == names
+    assert fe_raw["states"].shape == (0, 5), "a passive pantograph has no firmware rows"
 
 
 @pytest.mark.parametrize("name", sorted(CLASSES))

@@ -568,22 +568,6 @@ pub fn scenario_from(d: &Bound<'_, PyDict>) -> PyResult<Scenario> {
     Ok(sc)
 }
 
-/// Moves each named `Vec` field of `$from` into the dict `$d` as a numpy array under the
-/// field's own name: one-dimensional, or `[rows, cols]` where the field is written
-/// `field[rows, cols]` (a channel of several values per sample, flattened row by row).
-macro_rules! channels_into {
-    ($py:expr, $d:expr, $from:ident: $($field:ident $([$rows:expr, $cols:expr])?),* $(,)?) => {
-        $(
-            $d.set_item(stringify!($field), {
-                let a = $from.$field.into_pyarray($py);
-                $( let a = a.reshape([$rows, $cols])?; )?
-                a
-            })?;
-        )*
-    };
-}
-pub(crate) use channels_into;
-
 /// Moves a recording's channels into the dict `d` as numpy arrays under their names
 /// (`panto_core::recording`): one-dimensional, or a row of `width` values per sample.
 pub fn channels_dict<R: Recording>(

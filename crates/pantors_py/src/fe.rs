@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{
-    actuator_from, as_dict, channels_into, controller_from, core_err, fault_from, float_vec, get,
+    actuator_from, as_dict, channels_dict, controller_from, core_err, fault_from, float_vec, get,
     input_error, item, noise_from, params_from, sampling_from, sub,
 };
 use crate::interrupt::run_interruptibly;
@@ -616,13 +616,11 @@ fn result_dict<'py>(
 
 /// One pantograph's channels of a record: time, position, contact force, head, wire at
 /// contact, and an active pantograph's firmware channels (no rows for the others).
-fn pantograph_dict(py: Python<'_>, out: panto_core::fe::FeResult) -> PyResult<Bound<'_, PyDict>> {
-    let n = out.time.len();
+fn pantograph_dict(
+    py: Python<'_>,
+    mut out: panto_core::fe::FeResult,
+) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    let rows = if out.rho.is_empty() { 0 } else { n };
-    let states = panto_core::control::CONTROLLER_STATES;
-    channels_into!(py, d, out: time, position, contact_force, head, wire_at_contact, command,
-        delivered, states[rows, 5], rho, bias, omega[rows, 2], actuator_limited,
-        controller_states[rows, states]);
+    channels_dict(py, &d, &mut out)?;
     Ok(d)
 }

@@ -213,7 +213,7 @@ fn recording_table<R: Recording>(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> 
 }
 
 /// The tables of every recording the core hands back (a run's channels, the firmware's
-/// samples), in the order `pantors.codegen` writes them.
+/// samples, an FE passage's pantograph channels), in the order `pantors.codegen` writes them.
 #[pyfunction]
 #[pyo3(signature = () -> "list[dict[str, Any]]")]
 pub fn recordings(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
@@ -221,5 +221,6 @@ pub fn recordings(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
     Ok(vec![
         recording_table::<FirmwareTrace>(py)?,
         recording_table::<panto_core::SimResult>(py)?,
+        recording_table::<panto_core::fe::FeResult>(py)?,
     ])
 }

@@ -29,7 +29,7 @@ import numpy as np
 
 from .. import _checks as check
 from .. import _core
-from .._schema import EffortFields, MetricsFields, SimResultChannels
+from .._schema import EffortFields, FeResultChannels, MetricsFields, SimResultChannels
 from .._spec import ScenarioSpec
 from ..errors import BatchInterrupted, InputError, batch_warnings, deprecated
 from ..fe.provenance import Provenanced
@@ -148,14 +148,12 @@ def run_chunk(specs: list[Any], pairs: list[tuple[float, float]], workers: int,
 
 #: The channels a trace may hold (those of ``SimResult``, as the core returns them).
 TRACE_CHANNELS = tuple(SimResultChannels.__annotations__)
+#: A pantograph's channels in a trace of a scenario on an FE catenary (the core's
+#: ``FeResult``); a trailing pantograph's own go to its ``trailing<k>`` group.
+_FE_PANTOGRAPH_CHANNELS = tuple(FeResultChannels.__annotations__)
 #: The channels a trace of a scenario on an FE catenary may hold (those of
-#: ``pantors.fe.RunResult``); a trailing pantograph's own go to its ``trailing<k>`` group.
-FE_TRACE_CHANNELS = ("time", "position", "contact_force", "head", "wire_at_contact",
-                     "command", "delivered", "states", "rho", "bias", "omega",
-                     "actuator_limited", "controller_states", "support_uplift",
-                     "slack_droppers")
-#: Of those, a trailing pantograph's own (the rest are the catenary's, shared).
-_FE_PANTOGRAPH_CHANNELS = FE_TRACE_CHANNELS[:-2]
+#: ``pantors.fe.RunResult``): the pantograph's, then the catenary's, shared.
+FE_TRACE_CHANNELS = (*_FE_PANTOGRAPH_CHANNELS, "support_uplift", "slack_droppers")
 
 
 @dataclass(frozen=True)

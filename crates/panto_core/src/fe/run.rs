@@ -95,58 +95,62 @@ impl FeRun {
     }
 }
 
-/// A run's record.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct FeResult {
-    /// Time [s].
-    pub time: Vec<f64>,
-    /// Pantograph position [m].
-    pub position: Vec<f64>,
-    /// Contact force [N] (0: no contact; for a moving force, that force).
-    pub contact_force: Vec<f64>,
-    /// Head height [m] (NaN for a moving force).
-    pub head: Vec<f64>,
-    /// Contact-wire height at the contact point [m].
-    pub wire_at_contact: Vec<f64>,
-    /// Contact-wire displacement from rest at each support [m], supports per record.
-    pub support_uplift: Vec<f64>,
-    /// An active pantograph's command u [N] held over the step to each record (NaN for the
-    /// others).
-    pub command: Vec<f64>,
-    /// What its faulty actuator delivered over that step, rho u + f [N] (NaN for the others).
-    pub delivered: Vec<f64>,
-    /// An active pantograph's xbar = [chi, x1', x2', x1, x2] at each record, 5 a record, in
-    /// the catenary's frame [N s, m/s, m/s, m, m] (empty for the others).
-    pub states: Vec<f64>,
-    /// Its fault over the step to each record: rho and the bias f [N] (empty for the others).
-    pub rho: Vec<f64>,
-    pub bias: Vec<f64>,
-    /// The aerodynamic forces held over that step, [omega_1 (frame), omega_2 (head)] [N], 2 a
-    /// record (empty for the others).
-    pub omega: Vec<f64>,
-    /// An actuator limit bound over that step (empty for the others).
-    pub actuator_limited: Vec<bool>,
-    /// Its controller's own states, CONTROLLER_STATES a record (empty for the others).
-    pub controller_states: Vec<f64>,
-    /// Droppers slack at each record.
-    pub slack_droppers: Vec<u32>,
-    /// Kinetic plus strain energy of the catenary's motion [J] (exact while every dropper is
-    /// taut); empty unless the run asked for it.
-    pub energy: Vec<f64>,
-    /// Work done on the catenary by the pantograph (or the force) so far [J]; empty unless
-    /// the run asked for it.
-    pub work: Vec<f64>,
-    /// Steps whose set of slack droppers changed (each a new low-rank correction of the
-    /// all-taut factor, which is never refactored).
-    pub slack_changes: usize,
-    /// Steps taken.
-    pub steps: usize,
-    /// Time of the first step whose state was not finite [s].
-    pub diverged_at: Option<f64>,
-    /// Each trailing pantograph's own channels at the same records (time, position, contact
-    /// force, head, wire at contact, and an active one's firmware channels; the catenary's
-    /// channels and counts are the passage's, above, and stay empty here).
-    pub trailing: Vec<FeResult>,
+crate::recording! {
+    /// A run's record.
+    #[derive(Debug, Clone, Default, PartialEq)]
+    pub struct FeResult {
+        /// Time [s].
+        time: f64 [1],
+        /// Pantograph position [m].
+        position: f64 [1],
+        /// Contact force [N] (0: no contact; for a moving force, that force).
+        contact_force: f64 [1],
+        /// Head height [m] (NaN for a moving force).
+        head: f64 [1],
+        /// Contact-wire height at the contact point [m].
+        wire_at_contact: f64 [1],
+        /// An active pantograph's command u [N] held over the step to each record (NaN for the
+        /// others).
+        command: f64 [1],
+        /// What its faulty actuator delivered over that step, rho u + f [N] (NaN for the others).
+        delivered: f64 [1],
+        /// An active pantograph's xbar = [chi, x1', x2', x1, x2] at each record, 5 a record, in
+        /// the catenary's frame [N s, m/s, m/s, m, m] (empty for the others).
+        states: f64 [5],
+        /// Its fault's loss of effectiveness rho over the step to each record (empty for the
+        /// others).
+        rho: f64 [1],
+        /// Its fault's bias f over the step to each record [N] (empty for the others).
+        bias: f64 [1],
+        /// The aerodynamic forces held over that step, [omega_1 (frame), omega_2 (head)] [N], 2 a
+        /// record (empty for the others).
+        omega: f64 [2],
+        /// An actuator limit bound over that step (empty for the others).
+        actuator_limited: bool [1],
+        /// Its controller's own states, CONTROLLER_STATES a record (empty for the others).
+        controller_states: f64 [crate::control::CONTROLLER_STATES];
+        /// Contact-wire displacement from rest at each support [m], supports per record.
+        support_uplift: Vec<f64>,
+        /// Droppers slack at each record.
+        slack_droppers: Vec<u32>,
+        /// Kinetic plus strain energy of the catenary's motion [J] (exact while every dropper is
+        /// taut); empty unless the run asked for it.
+        energy: Vec<f64>,
+        /// Work done on the catenary by the pantograph (or the force) so far [J]; empty unless
+        /// the run asked for it.
+        work: Vec<f64>,
+        /// Steps whose set of slack droppers changed (each a new low-rank correction of the
+        /// all-taut factor, which is never refactored).
+        slack_changes: usize,
+        /// Steps taken.
+        steps: usize,
+        /// Time of the first step whose state was not finite [s].
+        diverged_at: Option<f64>,
+        /// Each trailing pantograph's own channels at the same records (time, position, contact
+        /// force, head, wire at contact, and an active one's firmware channels; the catenary's
+        /// channels and counts are the passage's, above, and stay empty here).
+        trailing: Vec<FeResult>,
+    }
 }
 
 /// What the passage loop does with each record.

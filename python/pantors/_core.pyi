@@ -7,7 +7,7 @@ the built module."""
 from typing import Any
 import numpy as np
 from pantors._schema import FeRunSpec
-from pantors._spec import ActuatorSpec, AdaptiveFtcSpec, AdaptiveGainsSpec, ControllerSpec, EffortSpec, FaultSpec, FeCatenarySpec, Matrix, MetricsSpec, NoiseSpec, PaperDesignSpec, ParamsSpec, PlantMatricesSpec, RunMetricsSpec, SamplingSpec, ScenarioSpec, SimResultSpec, Vector
+from pantors._spec import ActuatorSpec, AdaptiveFtcSpec, AdaptiveGainsSpec, ControllerSpec, EffortSpec, FaultSpec, FeCatenarySpec, FePassageSpec, Matrix, MetricsSpec, NoiseSpec, PaperDesignSpec, ParamsSpec, PlantMatricesSpec, RunMetricsSpec, SamplingSpec, ScenarioSpec, SimResultSpec, Vector
 from numpy import float64
 from numpy.typing import NDArray
 from typing import Final, final
@@ -279,7 +279,7 @@ def fe_elasticity(catenary: "FeCatenarySpec", positions: "list[float]", force: "
     Static uplift [m] of the contact wire under an upward point force [N] at each position [m].
     """
 
-def fe_groups_simulate(groups: "list[tuple[FeCatenarySpec, list[tuple[dict[str, Any], FeRunSpec]]]]", lanes: "int | None" = None, workers: "int" = 0) -> "list[list[dict[str, Any]]]":
+def fe_groups_simulate(groups: "list[tuple[FeCatenarySpec, list[tuple[dict[str, Any], FeRunSpec]]]]", lanes: "int | None" = None, workers: "int" = 0) -> "list[list[FePassageSpec]]":
     """
     `fe_simulate_pack` over several catenaries at once: `groups` is a list of (catenary,
     passages) pairs; every lane group of every catenary's pack runs on one of `workers` threads
@@ -309,12 +309,12 @@ def fe_pack_width(count: "int") -> "int":
     The lanes `fe_simulate_pack` takes for `count` passages on this CPU when not told.
     """
 
-def fe_simulate(catenary: "FeCatenarySpec", pantograph: "dict[str, Any]", run: "FeRunSpec") -> "dict[str, Any]":
+def fe_simulate(catenary: "FeCatenarySpec", pantograph: "dict[str, Any]", run: "FeRunSpec") -> "FePassageSpec":
     """
     Runs a pantograph (or a moving force) over the catenary; stops on Ctrl-C.
     """
 
-def fe_simulate_pack(catenary: "FeCatenarySpec", passages: "list[tuple[dict[str, Any], FeRunSpec]]", lanes: "int | None" = None, workers: "int" = 0) -> "list[dict[str, Any]]":
+def fe_simulate_pack(catenary: "FeCatenarySpec", passages: "list[tuple[dict[str, Any], FeRunSpec]]", lanes: "int | None" = None, workers: "int" = 0) -> "list[FePassageSpec]":
     """
     Runs each (pantograph, run) pair of `passages` over the catenary, `lanes` of them side by
     side in one solve (1, 2, 4 or 8; None: the core picks for this CPU), each group on one of

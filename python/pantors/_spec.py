@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 from ._schema import (
     ActuatorSpec,
     EffortSpec,
+    FeResultChannels,
     FirmwareTraceChannels,
     IrregularitySpec,
     MetricsSpec,
@@ -175,6 +176,22 @@ class SimResultSpec(SimResultChannels):
 
     firmware: NotRequired[FirmwareRecordSpec]
     diverged_at: float | None
+
+
+class FePassageSpec(FeResultChannels):
+    """What one FE passage hands back: its (leading) pantograph's channels at N records, the
+    catenary's (the uplift at each of S supports, the slack droppers, the energy and work when
+    asked for), its counts, and each trailing pantograph's own channels."""
+
+    support_x: NDArray[np.float64]
+    support_uplift: NDArray[np.float64]
+    slack_droppers: NDArray[np.uint32]
+    energy: NDArray[np.float64]
+    work: NDArray[np.float64]
+    slack_changes: int
+    steps: int
+    diverged_at: float | None
+    trailing: list[FeResultChannels]
 
 
 class PaperDesignSpec(TypedDict):

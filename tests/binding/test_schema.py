@@ -7,6 +7,7 @@ import pytest
 
 import pantors as pt
 from pantors import _core, codegen
+from pantors._spec import FePassageSpec, SimResultSpec
 from pantors.model.results import Metrics
 from pantors.studies.study import METRIC_NAMES
 
@@ -50,6 +51,8 @@ def test_the_recording_tables_describe_what_a_run_hands_back():
     names = [c["name"] for c in tables["FeResult"]["channels"]]
     assert list(fe_raw)[:len(names)] == names
     assert fe_raw["states"].shape == (0, 5), "a passive pantograph has no firmware rows"
+    assert set(fe_raw) == set(FePassageSpec.__annotations__), "the stub's FE passage type"
+    assert set(raw) == set(SimResultSpec.__annotations__), "the sampled run has its firmware"
 
 
 @pytest.mark.parametrize("name", sorted(CLASSES))

@@ -254,7 +254,7 @@ pub fn fe_elasticity<'py>(
 
 /// Runs a pantograph (or a moving force) over the catenary; stops on Ctrl-C.
 #[pyfunction]
-#[pyo3(signature = (catenary: "FeCatenarySpec", pantograph: "dict[str, Any]", run: "FeRunSpec") -> "dict[str, Any]")]
+#[pyo3(signature = (catenary: "FeCatenarySpec", pantograph: "dict[str, Any]", run: "FeRunSpec") -> "FePassageSpec")]
 pub fn fe_simulate<'py>(
     py: Python<'py>,
     catenary: &Bound<'py, PyAny>,
@@ -275,7 +275,7 @@ pub fn fe_simulate<'py>(
 /// `workers` threads (0: one per core); one result dict each, as `fe_simulate`'s. Every run
 /// takes the same dt. Stops on Ctrl-C.
 #[pyfunction]
-#[pyo3(signature = (catenary: "FeCatenarySpec", passages: "list[tuple[dict[str, Any], FeRunSpec]]", lanes: "int | None" = None, workers: "int" = 0) -> "list[dict[str, Any]]")]
+#[pyo3(signature = (catenary: "FeCatenarySpec", passages: "list[tuple[dict[str, Any], FeRunSpec]]", lanes: "int | None" = None, workers: "int" = 0) -> "list[FePassageSpec]")]
 pub fn fe_simulate_pack<'py>(
     py: Python<'py>,
     catenary: &Bound<'py, PyAny>,
@@ -410,7 +410,7 @@ fn stretch_rows<'py>(
 /// (0: one per core). One list of result dicts a group, as `fe_simulate`'s. Errors name
 /// `groups[g]`. Stops on Ctrl-C.
 #[pyfunction]
-#[pyo3(signature = (groups: "list[tuple[FeCatenarySpec, list[tuple[dict[str, Any], FeRunSpec]]]]", lanes: "int | None" = None, workers: "int" = 0) -> "list[list[dict[str, Any]]]")]
+#[pyo3(signature = (groups: "list[tuple[FeCatenarySpec, list[tuple[dict[str, Any], FeRunSpec]]]]", lanes: "int | None" = None, workers: "int" = 0) -> "list[list[FePassageSpec]]")]
 pub fn fe_groups_simulate<'py>(
     py: Python<'py>,
     groups: &Bound<'py, PyAny>,

@@ -189,6 +189,36 @@ def test_a_command_exits_130_on_ctrl_c_at_any_moment_of_its_start_up() -> None:
         assert err.strip().splitlines()[-1] == "pantors: interrupted", f"{delay:.2f} s:\n{err}"
 
 
+def test_a_ctrl_c_python_swallows_in_a_callback_reaches_the_command() -> None:
+    """A KeyboardInterrupt raised inside a weakref callback (where a Ctrl-C in the import
+    machinery's module locks lands) is dropped by Python with "Exception ignored"; under the
+    command's hook it comes back as SIGINT and surfaces in ordinary code (CI once saw the
+    montecarlo command run on to exit 0 after such a Ctrl-C at 1 s)."""
+    code = """
+import importlib, sys, time, weakref
+importlib.import_module("pantors.cli.main")._redeliver_swallowed_interrupts()
+class Probe: pass
+probe = Probe()
+def callback(_):
+    raise KeyboardInterrupt
+ref = weakref.ref(probe, callback)
+try:
+    del probe
+    for _ in range(1000):
+        time.sleep(0.001)
+except KeyboardInterrupt:
+    print("delivered")
+    raise SystemExit(0)
+print("lost")
+raise SystemExit(1)
+"""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=env, timeout=60)
+    assert (run.returncode, run.stdout.strip()) == (0, "delivered"), run.stdout + run.stderr
+    assert "Exception ignored" not in run.stderr
+
+
 def test_an_fe_study_stops_on_ctrl_c_and_keeps_its_finished_rows() -> None:
     code = """
 import pantors as pt

@@ -34,6 +34,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of `pantors`: 0 on success, 2 on bad input (a one-line message, no
     traceback), 130 after Ctrl-C at any moment, imports included."""
     parser = None
+    _redeliver_swallowed_interrupts()
     try:
         with _warnings_on_one_line():
             with _interrupts_held():
@@ -93,6 +94,27 @@ def _interrupts_held() -> Iterator[None]:
         signal.signal(signal.SIGINT, previous)
     if caught:
         raise KeyboardInterrupt
+
+
+def _redeliver_swallowed_interrupts() -> None:
+    """Python drops an exception raised where it cannot propagate (a weakref callback of the
+    import machinery's module locks, a ``__del__``), printing "Exception ignored": a Ctrl-C
+    landing there would be lost and the command would run on to its end. From here on such a
+    KeyboardInterrupt raises SIGINT again from a helper thread (raised here, inside the hook,
+    it would be dropped in turn), so it surfaces at the next line of ordinary code."""
+    import signal
+    import threading
+
+    previous = sys.unraisablehook
+
+    def hook(unraisable: Any) -> None:
+        if isinstance(unraisable.exc_value, KeyboardInterrupt):
+            threading.Thread(target=signal.raise_signal, args=(signal.SIGINT,),
+                             daemon=True).start()
+            return
+        previous(unraisable)
+
+    sys.unraisablehook = hook
 
 
 def _import_core() -> None:

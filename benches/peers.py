@@ -293,6 +293,9 @@ def numba_kernels() -> tuple[Callable[..., Any], Callable[..., Any]]:
             if th != last_t:
                 kc, bc, rho, f = time_terms(th, prm, rho_tv, bias_tv, sins)
                 last_t = th
+            # The stages are written out, not a helper: a stage function (even with numba's
+            # inline="always") made a step 7-13% slower, which would be the peer's cost, not
+            # the method's.
             for i in range(nj):
                 tmp[i] = y[i] + k1[i] * half
             deriv(th, tmp, k2, prm, pb1, gam, kc, bc, rho, f)
@@ -703,17 +706,14 @@ def reference_check(sc: pantors.Scenario, nb: NumbaPeer, checks: Checks) -> str:
         short = sc.replace(t_end=0.05)
     ctrl = short.controller
     assert isinstance(ctrl, pantors.AdaptiveFtc)
-    g, fl = ctrl.gains, short.fault
+    fl = short.fault
     out = ref.simulate(
         ref.ref_params(short.params),
         ref.RefFault(rho_times=fl.rho_times, rho_values=fl.rho_values,
                      rho_interp=fl.rho_interp, bias_constant=fl.bias_constant,
                      bias_sinusoids=fl.bias_sinusoids, bias_times=fl.bias_times,
                      bias_values=fl.bias_values, bias_interp=fl.bias_interp),
-        ref.RefAdaptive(P=ctrl.P, Gamma=g.Gamma, gamma1=g.gamma1, gamma2=g.gamma2, eta=g.eta,
-                        rho0=g.rho0, epsilon=g.epsilon, beta=g.beta,
-                        k1_hat0=tuple(ctrl.k1_hat0), k4_hat0=ctrl.k4_hat0,
-                        k5_hat0=ctrl.k5_hat0),
+        ref.ref_adaptive(ctrl),
         reference=short.reference, x0=short.x0, t_end=short.t_end, dt=short.dt,
         record_every=short.record_every)
     y_ref = np.r_[out["states"][-1], out["k1_hat"][-1], out["k4_hat"][-1], out["k5_hat"][-1]]

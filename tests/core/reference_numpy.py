@@ -366,19 +366,23 @@ class RefAdaptive:
       u = K1hat . xbar + K2 + K3,  K2 = -s k4^2 / (|s| k4 + e_t),  K3 = -eta k5 s / 2,
       K1hat' = -Gamma xbar s - rho0 K1hat,  k4' = gamma1 |s| - gamma1 e_t k4 / 2,
       k5' = -gamma2 e_t k5 / 2 + gamma2 eta s^2 / 2.
+
+    Every field is required: the caller passes the gains and initial estimates it means
+    (Section 4's, typed in, or a controller's own through ref_adaptive), so the reference
+    carries no copy of the package's defaults.
     """
 
     P: np.ndarray  # 5x5 SPD
-    Gamma: np.ndarray | float = 5.0  # 5x5 or scalar
-    gamma1: float = 1000.0
-    gamma2: float = 1000.0
-    eta: float = 500.0
-    rho0: float = 3.0
-    epsilon: float = 2.0
-    beta: float = 0.01
-    k1_hat0: tuple[float, ...] = (3.0, 2.0, 0.0, 1.0, 0.0)
-    k4_hat0: float = 1.0
-    k5_hat0: float = 2.0
+    Gamma: np.ndarray | float  # 5x5 or scalar
+    gamma1: float
+    gamma2: float
+    eta: float
+    rho0: float
+    epsilon: float
+    beta: float
+    k1_hat0: tuple[float, ...]
+    k4_hat0: float
+    k5_hat0: float
 
     def gamma_matrix(self) -> np.ndarray:
         """Gamma as a 5x5 matrix."""
@@ -410,6 +414,20 @@ class RefAdaptive:
         dk4 = self.gamma1 * abs(s) - 0.5 * self.gamma1 * e_t * k4
         dk5 = -0.5 * self.gamma2 * e_t * k5 + 0.5 * self.gamma2 * self.eta * s * s
         return np.concatenate([dk1, [dk4, dk5]])
+
+
+#: The gains of RefAdaptive, by the names an adaptive controller's gains object gives them.
+_ADAPTIVE_GAINS = ("Gamma", "gamma1", "gamma2", "eta", "rho0", "epsilon", "beta")
+
+
+def ref_adaptive(ctrl: Any) -> RefAdaptive:
+    """Copy P, the gains and the initial estimates of any adaptive controller object (e.g.
+    pantors.AdaptiveFtc: P, gains.Gamma ... gains.beta, k1_hat0, k4_hat0, k5_hat0) into
+    RefAdaptive."""
+    gains = {name: getattr(ctrl.gains, name) for name in _ADAPTIVE_GAINS}
+    return RefAdaptive(P=np.asarray(ctrl.P, dtype=float), **gains,
+                       k1_hat0=tuple(float(k) for k in ctrl.k1_hat0),
+                       k4_hat0=float(ctrl.k4_hat0), k5_hat0=float(ctrl.k5_hat0))
 
 
 # --------------------------------------------------------------------------------------------

@@ -16,8 +16,9 @@ def design() -> pt.LmiDesign:
 
 def test_stepper_matches_the_reference_adaptive_laws(design: pt.LmiDesign) -> None:
     params = pt.PantographParams()
-    stepper = pt.AdaptiveFtc(design).stepper(params)
-    refc = ref.RefAdaptive(P=design.P)
+    ctrl = pt.AdaptiveFtc(design)
+    stepper = ctrl.stepper(params)
+    refc = ref.ref_adaptive(ctrl)  # the same (default) gains and initial estimates
     ctx = ref.Context(mats=ref.plant_matrices(ref.ref_params(params)), y_r=100.0)
     z = refc.initial()
     rng = np.random.default_rng(1)

@@ -13,16 +13,8 @@ from collections.abc import Iterator
 from typing import Any
 
 from ..lmi import design_lmi
+from . import controllers as ctl
 from .actuator import Actuator
-from .controllers import (
-    PI,
-    AdaptiveFtc,
-    AdaptiveGains,
-    FixedGain,
-    ObserverFeedback,
-    Passive,
-    SpanFeedforward,
-)
 from .faults import FaultProfile
 from .files import ADC_BITS_KEY, CONTROLLER_KINDS, DESIGN_RECIPE_KEYS
 from .noise import Noise
@@ -96,7 +88,7 @@ def _table(title: str, intro: str, rows: Iterator[str] | list[str]) -> list[str]
 def reference_markdown() -> str:
     """The file-format reference as Markdown."""
     params_text = _described(PantographParams)
-    adaptive_text = _described(AdaptiveFtc)
+    adaptive_text = _described(ctl.AdaptiveFtc)
     design_text = _described(design_lmi)
     out = [
         "# Scenario and study files", "",
@@ -171,17 +163,18 @@ def reference_markdown() -> str:
     kinds = ", ".join(f"`{k}`" for k in CONTROLLER_KINDS)
     out += ["### [controller]", "", f"`kind` is one of {kinds}; the other keys depend on it.",
             ""]
-    out += _table("kind = \"passive\"", "The passive pantograph.", _rows(Passive))
-    out += _table("kind = \"pi\"", "PI on the contact force.", _rows(PI))
+    out += _table("kind = \"passive\"", "The passive pantograph.", _rows(ctl.Passive))
+    out += _table("kind = \"pi\"", "PI on the contact force.", _rows(ctl.PI))
     out += _table("kind = \"fixed_gain\"", "Fixed state feedback u = K xbar + u0. Give `K` or "
                   "`design` (then K = the design's K1).",
-                  [*_rows(FixedGain), "| `design` | (none) | a design, see below: K = its K1 |"])
+                  [*_rows(ctl.FixedGain),
+                   "| `design` | (none) | a design, see below: K = its K1 |"])
     adaptive_rows = [
         "| `P` | required unless `design` | Lyapunov matrix P (5x5) of Lemma 2 [SI, on "
         "xbar = [chi, x1', x2', x1, x2]] |",
         "| `design` | (none) | a design, see below: P = its P |",
     ]
-    sig = inspect.signature(AdaptiveFtc.__init__)
+    sig = inspect.signature(ctl.AdaptiveFtc.__init__)
     for name in ("k1_hat0", "k4_hat0", "k5_hat0"):
         adaptive_rows.append(f"| `{name}` | {_toml(sig.parameters[name].default)} | "
                              f"{adaptive_text.get(name, '')} |")
@@ -189,13 +182,13 @@ def reference_markdown() -> str:
     out += _table("kind = \"adaptive\"", "The paper's adaptive robust FTC. Give `P` or "
                   "`design`.", adaptive_rows)
     out += _table("[controller.gains]", "Gains of the adaptive laws (31)-(35).",
-                  _rows(AdaptiveGains))
+                  _rows(ctl.AdaptiveGains))
     out += _table("kind = \"span_feedforward\"", "Span-periodic adaptive feedforward on a "
                   "fixed state feedback (`SpanFeedforward`; `SpanFeedforward.design` computes "
-                  "omega, phase, lags, gains and amplitudes).", _rows(SpanFeedforward))
+                  "omega, phase, lags, gains and amplitudes).", _rows(ctl.SpanFeedforward))
     out += _table("kind = \"observer_feedback\"", "Observer-based output feedback, LQG "
                   "(`ObserverFeedback`; `ObserverFeedback.lqg` designs one). Matrices as rows "
-                  "of numbers; smaller ones are zero-padded.", _rows(ObserverFeedback))
+                  "of numbers; smaller ones are zero-padded.", _rows(ctl.ObserverFeedback))
     dsig = inspect.signature(design_lmi)
     recipe = []
     for name in DESIGN_RECIPE_KEYS:

@@ -36,16 +36,8 @@ import numpy as np
 import tomli_w
 
 from ..errors import InputError
+from . import controllers as ctl
 from .actuator import Actuator
-from .controllers import (
-    PI,
-    AdaptiveFtc,
-    AdaptiveGains,
-    FixedGain,
-    ObserverFeedback,
-    Passive,
-    SpanFeedforward,
-)
 from .faults import FaultProfile
 from .noise import Noise
 from .params import PantographParams
@@ -220,12 +212,12 @@ def _names(cls: type) -> set[str]:
 
 
 _CONTROLLERS: dict[str, tuple[type, set[str]]] = {
-    "passive": (Passive, {"uplift"}),
-    "fixed_gain": (FixedGain, {"K", "design", "u0"}),
-    "pi": (PI, {"kp", "ki", "u0"}),
-    "adaptive": (AdaptiveFtc, {"P", "design", "gains", "k1_hat0", "k4_hat0", "k5_hat0"}),
-    "span_feedforward": (SpanFeedforward, _names(SpanFeedforward)),
-    "observer_feedback": (ObserverFeedback, _names(ObserverFeedback)),
+    "passive": (ctl.Passive, {"uplift"}),
+    "fixed_gain": (ctl.FixedGain, {"K", "design", "u0"}),
+    "pi": (ctl.PI, {"kp", "ki", "u0"}),
+    "adaptive": (ctl.AdaptiveFtc, {"P", "design", "gains", "k1_hat0", "k4_hat0", "k5_hat0"}),
+    "span_feedforward": (ctl.SpanFeedforward, _names(ctl.SpanFeedforward)),
+    "observer_feedback": (ctl.ObserverFeedback, _names(ctl.ObserverFeedback)),
 }
 #: The controller kinds a file's ``[controller]`` names.
 CONTROLLER_KINDS = tuple(_CONTROLLERS)
@@ -290,11 +282,11 @@ def _controller(d: object, params: PantographParams | None = None,
             design = _design(table.pop("design"), f"{where}.design",
                              params if params is not None else PantographParams())
     if kind == "adaptive":
-        gains = _table(table.pop("gains", {}), f"{where}.gains", _names(AdaptiveGains))
+        gains = _table(table.pop("gains", {}), f"{where}.gains", _names(ctl.AdaptiveGains))
         p = design if design is not None else table.pop("P")
-        return AdaptiveFtc(p, gains=AdaptiveGains(**gains), **table)
+        return ctl.AdaptiveFtc(p, gains=ctl.AdaptiveGains(**gains), **table)
     if kind == "fixed_gain" and design is not None:
-        return FixedGain.from_design(design, **table)
+        return ctl.FixedGain.from_design(design, **table)
     return cls(**table)
 
 

@@ -8,6 +8,7 @@
 //! `simulate` to rounding (checked where the bench starts).
 
 use panto_core::Scenario;
+use panto_core::plant::{Plant, PlantCoefficients};
 use panto_core::sim::ControllerSpec;
 
 /// Steps between the recurrences' restarts from libm.
@@ -15,16 +16,8 @@ pub const RESYNC: usize = 1024;
 
 /// The adaptive paper loop as flat numbers.
 pub struct PlainLoop {
-    m1_inv: f64,
-    m2_inv: f64,
-    k1: f64,
-    b1: f64,
-    b2: f64,
-    kc0: f64,
-    kc1: f64,
-    bc0: f64,
-    bc1: f64,
-    deltas: [f64; 8],
+    /// The plant's coefficients (reciprocal masses, stiffnesses, dampings, deltas).
+    plant: PlantCoefficients,
     omega_span: f64,
     bias: (f64, f64),
     reference: f64,
@@ -68,16 +61,7 @@ impl PlainLoop {
         y0[10] = st.k4_hat;
         y0[11] = st.k5_hat;
         PlainLoop {
-            m1_inv: 1.0 / p.m1,
-            m2_inv: 1.0 / p.m2,
-            k1: p.k1,
-            b1: p.b1,
-            b2: p.b2,
-            kc0: p.kc0,
-            kc1: p.kc1,
-            bc0: p.bc0,
-            bc1: p.bc1,
-            deltas: p.deltas,
+            plant: *Plant::new(p).coefficients(),
             omega_span: 2.0 * core::f64::consts::PI * p.speed / p.span_length,
             bias: (sin[0].amplitude, sin[0].omega),
             reference: sc.reference,
@@ -108,19 +92,22 @@ impl PlainLoop {
         }
         let abs_s = s.abs();
         let u = k1x - s * k4 * k4 / (abs_s * k4 + w.e_t) - 0.5 * self.eta * k5 * s;
-        let kc = self.kc0 + self.kc1 * w.sine;
-        let bc = self.bc0 + self.bc1 * w.sine;
-        let suspension = self.k1 * (x2 - x1) + self.b1 * (v2 - v1);
-        let d = &self.deltas;
+        let kc = self.plant.kc0 + self.plant.kc1 * w.sine;
+        let bc = self.plant.bc0 + self.plant.bc1 * w.sine;
+        let suspension = self.plant.k1 * (x2 - x1) + self.plant.b1 * (v2 - v1);
+        let d = &self.plant.deltas;
         let (f1, f2) = (
             -kc * x1 - bc * v1 + suspension,
-            -self.b2 * v2 - suspension + u + w.bias,
+            -self.plant.b2 * v2 - suspension + u + w.bias,
         );
         // simulate divided by the masses until 2026-12-24; the floor multiplies by 1/m.
         let (a1, a2) = if DIVIDE {
-            (f1 / (1.0 / self.m1_inv), f2 / (1.0 / self.m2_inv))
+            (
+                f1 / (1.0 / self.plant.inv_m1),
+                f2 / (1.0 / self.plant.inv_m2),
+            )
         } else {
-            (f1 * self.m1_inv, f2 * self.m2_inv)
+            (f1 * self.plant.inv_m1, f2 * self.plant.inv_m2)
         };
         let acc1 = a1 + (d[0] * v1 + d[1] * v2 + d[2] * x1 + d[3] * x2);
         let acc2 = a2 + (d[4] * v1 + d[5] * v2 + d[6] * x1 + d[7] * x2);

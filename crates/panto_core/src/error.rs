@@ -434,6 +434,19 @@ pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64, CoreE
     }
 }
 
+/// Checks that a count is at least one (a cadence, a number of spans, a byte budget).
+pub(crate) fn at_least_one(field: &'static str, count: u64) -> Result<(), CoreError> {
+    if count >= 1 {
+        Ok(())
+    } else {
+        Err(CoreError::new(
+            field,
+            count as f64,
+            Rule::AtLeast { limit: 1.0 },
+        ))
+    }
+}
+
 /// Checks that every entry of `values` is finite; the error names the first bad index.
 pub(crate) fn all_finite(field: &'static str, values: &[f64]) -> Result<(), CoreError> {
     match values.iter().position(|v| !v.is_finite()) {

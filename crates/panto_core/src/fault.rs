@@ -445,21 +445,16 @@ mod tests {
     #[test]
     fn linear_piecewise_at_between_before_and_after_breakpoints() {
         let p = profile(Interp::Linear);
-        for (t, v) in [
-            (1.0, 2.0),
-            (3.0, 6.0),
-            (4.0, -2.0),
-            (2.0, 4.0),
-            (1.5, 3.0),
-            (3.5, 2.0),
-            (3.75, 0.0),
-            (0.0, 2.0),
-            (-1e9, 2.0),
-            (f64::NEG_INFINITY, 2.0),
-            (4.5, -2.0),
-            (1e9, -2.0),
-            (f64::INFINITY, -2.0),
-        ] {
+        let at_breakpoints = [(1.0, 2.0), (3.0, 6.0), (4.0, -2.0)];
+        let between = [(2.0, 4.0), (1.5, 3.0), (3.5, 2.0), (3.75, 0.0)];
+        let before = [(0.0, 2.0), (-1e9, 2.0), (f64::NEG_INFINITY, 2.0)];
+        let after = [(4.5, -2.0), (1e9, -2.0), (f64::INFINITY, -2.0)];
+        for &(t, v) in at_breakpoints
+            .iter()
+            .chain(&between)
+            .chain(&before)
+            .chain(&after)
+        {
             assert!(close(p.at(t), v), "at({t}) = {}, want {v}", p.at(t));
         }
     }
@@ -467,18 +462,16 @@ mod tests {
     #[test]
     fn hold_piecewise_at_between_before_and_after_breakpoints() {
         let p = profile(Interp::Hold);
-        for (t, v) in [
-            (1.0, 2.0),
-            (2.0, 2.0),
-            (2.999, 2.0),
-            (3.0, 6.0),
-            (3.5, 6.0),
-            (4.0, -2.0),
-            (0.0, 2.0),
-            (f64::NEG_INFINITY, 2.0),
-            (10.0, -2.0),
-            (f64::INFINITY, -2.0),
-        ] {
+        let at_breakpoints = [(1.0, 2.0), (3.0, 6.0), (4.0, -2.0)];
+        let between = [(2.0, 2.0), (2.999, 2.0), (3.5, 6.0)];
+        let before = [(0.0, 2.0), (f64::NEG_INFINITY, 2.0)];
+        let after = [(10.0, -2.0), (f64::INFINITY, -2.0)];
+        for &(t, v) in at_breakpoints
+            .iter()
+            .chain(&between)
+            .chain(&before)
+            .chain(&after)
+        {
             assert_eq!(p.at(t), v, "at({t})");
         }
     }

@@ -22,10 +22,8 @@ use crate::control::firmware::{
 use crate::error::{CoreError, Rule, finite, non_negative, positive};
 use crate::noise::{mix, standard_normal};
 pub(crate) use crate::plant::truth;
-use crate::plant::{PlantCoefficients, PlantInputs, plant_part};
-use crate::sim::{
-    Aero, Drive, Every, Ideal, Outcome, Sample, Scenario, Sink, Stage, TimeTerms, sane,
-};
+use crate::plant::{PlantCoefficients, PlantInputs};
+use crate::sim::{Drive, Ideal, Outcome, RunState, Scenario, Sink, Stage, TimeTerms};
 use crate::{Actuator, Plant};
 
 crate::schema! {
@@ -425,12 +423,7 @@ struct SampledRun<'a, F: FirmwareFloat, C: Controller<F>, D, S, const N: usize> 
     drive: &'a D,
     reference: f64,
     clock: Clock<'a>,
-    aero: Aero,
-    every: Every,
-    bound: f64,
-    sink: &'a mut S,
-    y: SVector<f64, N>,
-    diverged_at: Option<f64>,
+    run: RunState<'a, S, N>,
     fw: FirmwareLoop<F, C>,
 }
 
@@ -448,7 +441,7 @@ impl<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>
             self.drive,
             self.reference,
             self.fw.held,
-            self.aero.w,
+            self.run.aero.w,
             y,
             terms,
         )
@@ -461,8 +454,8 @@ impl<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>
             &self.plant,
             self.drive,
             self.reference,
-            self.aero.w,
-            &self.y,
+            self.run.aero.w,
+            &self.run.y,
         );
         // A limit binding under the command held now stops the firmware's integration.
         let hold = |held: f64| {
@@ -473,7 +466,7 @@ impl<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>
                     .limited
         };
         if let Some(s) = self.fw.at_step(k, t, || truth(plant, y.as_slice()), hold) {
-            self.sink.take_firmware(&s);
+            self.run.sink.take_firmware(&s);
         }
     }
 }
@@ -553,7 +546,7 @@ impl<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>
 {
     #[inline(always)]
     fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms; 3] {
-        self.aero.at_step(k);
+        self.run.aero.at_step(k);
         let terms = self.clock.step_terms(k, t, dt);
         self.firmware_at(k, t, &terms[0]);
         terms
@@ -570,32 +563,21 @@ impl<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>
     }
 
     fn state(&self) -> &SVector<f64, N> {
-        &self.y
+        &self.run.y
     }
 
     #[inline(always)]
     fn record(&mut self, k: usize, t: f64, stage: &Stage) {
-        if self.every.due(k) {
-            let x = plant_part(&self.y.fixed_rows::<5>(0).into_owned());
-            self.sink.take(&Sample {
-                t,
-                xbar: &self.y.as_slice()[..5],
-                controller: &self.fw.controller_state(),
-                raw: self.plant.contact_force_raw(&x),
-                stage,
-                aero: self.aero.w,
-            });
-        }
+        let fw = &self.fw;
+        self.run
+            .record((k, t), stage, &self.plant, |_| fw.controller_state());
     }
 
     #[inline(always)]
     fn accept(&mut self, k: usize, dt: f64, y: SVector<f64, N>) -> bool {
-        self.y = y;
-        let ok = sane(&y, self.bound);
+        let ok = self.run.accept(k, dt, y);
         if ok {
             self.fw.advance(truth(&self.plant, y.as_slice()));
-        } else {
-            self.diverged_at = Some((k + 1) as f64 * dt);
         }
         ok
     }
@@ -638,37 +620,23 @@ fn run<F: FirmwareFloat, C: Controller<F>, D: Drive, S: Sink, const N: usize>(
 ) -> Outcome {
     let plant = Plant::new(&sc.params);
     let coefficients = *plant.coefficients();
-    let mut y = SVector::<f64, N>::zeros();
-    for i in 0..5 {
-        y[i] = sc.x0[i];
-    }
     let mut r = SampledRun {
         plant: coefficients,
         drive: drive_,
         reference: sc.reference,
         clock: Clock::new(&[sc], alloc::vec![crate::control::Decay::NONE], sc.dt),
-        aero: Aero::new(sc),
-        every: Every::new(sc.record_every),
-        bound: sc.divergence_bound,
-        sink,
         fw: FirmwareLoop::new(sc, sampling, ctrl, truth(&coefficients, &sc.x0)),
-        y,
-        diverged_at: None,
+        run: RunState::<S, N>::new(sc, sink),
     };
     // A dynamic actuator starts at the first command, if it acts at t = 0 (within its limits).
     r.clock.resync(0.0);
     let terms = r.clock.terms(0.0);
     r.firmware_at(0, 0.0, &terms);
     if let Some(a) = sc.actuator.filter(|a| N > FORCE && a.is_dynamic()) {
-        r.y[FORCE] = a
+        r.run.y[FORCE] = a
             .saturate(crate::fused::mul_add(terms.rho, r.fw.held, terms.f))
             .0;
     }
-    if !crate::sim::drive(&mut r, sc.n_steps(), sc.dt, stop) {
-        return Outcome::Stopped;
-    }
-    match r.diverged_at {
-        Some(at) => Outcome::Diverged { at },
-        None => Outcome::Finished,
-    }
+    let drove = crate::sim::drive(&mut r, sc.n_steps(), sc.dt, stop);
+    r.run.outcome(drove)
 }

@@ -14,7 +14,7 @@ use crate::control::periodic::SpanFeedforward;
 use crate::control::{
     CONTROLLER_STATES, Controller, FixedGain, Measurement, PI, Passive, StateVector,
 };
-use crate::error::{CoreError, Rule, all_finite, non_negative, positive};
+use crate::error::{CoreError, Rule, all_finite, at_least_one, non_negative, positive};
 use crate::fault::FaultProfile;
 use crate::fused::mul_add;
 use crate::integrate::{Fused, Rk4Rhs, Rk4Stage, rk4_stages};
@@ -271,13 +271,7 @@ impl Scenario {
                 Rule::WholeSteps { dt: self.dt },
             ));
         }
-        if self.record_every < 1 {
-            return Err(CoreError::new(
-                "record_every",
-                self.record_every as f64,
-                Rule::AtLeast { limit: 1.0 },
-            ));
-        }
+        at_least_one("record_every", self.record_every as u64)?;
         positive("divergence_bound", self.divergence_bound)?;
         let per_sample = self.noise.sample_time / self.dt;
         let whole = libm::round(per_sample) >= 1.0
@@ -297,13 +291,7 @@ impl Scenario {
         if let Some(s) = &self.sampling {
             s.validate(self.dt).map_err(|e| e.within("sampling"))?;
         }
-        if self.max_output_bytes == 0 {
-            return Err(CoreError::new(
-                "max_output_bytes",
-                0.0,
-                Rule::AtLeast { limit: 1.0 },
-            ));
-        }
+        at_least_one("max_output_bytes", self.max_output_bytes)?;
         let bytes = self.output_bytes();
         if bytes > self.max_output_bytes {
             return Err(CoreError::new(
@@ -480,8 +468,8 @@ pub(crate) fn check_metrics_run(
     for w in windows {
         w.validate().map_err(|e| e.within("window"))?;
     }
-    if trace_thin == Some(0) {
-        return Err(CoreError::new("every", 0.0, Rule::AtLeast { limit: 1.0 }).within("record"));
+    if let Some(every) = trace_thin {
+        at_least_one("every", every as u64).map_err(|e| e.within("record"))?;
     }
     Ok(())
 }
@@ -898,23 +886,88 @@ pub(crate) fn sane<const N: usize>(y: &SVector<f64, N>, bound: f64) -> bool {
     finite & (y[3].abs() <= bound) & (y[4].abs() <= bound)
 }
 
+/// What every scalar run carries beside its model and clock: the held aerodynamic noise, the
+/// recording cadence, the divergence bound, the sink, the joined state and when it diverged.
+pub(crate) struct RunState<'a, S, const N: usize> {
+    pub(crate) aero: Aero,
+    every: Every,
+    bound: f64,
+    pub(crate) sink: &'a mut S,
+    pub(crate) y: SVector<f64, N>,
+    diverged_at: Option<f64>,
+}
+
+impl<'a, S: Sink, const N: usize> RunState<'a, S, N> {
+    /// A run of `sc` from its x0 (the rest of the joined state zero), recording into `sink`.
+    pub(crate) fn new(sc: &Scenario, sink: &'a mut S) -> Self {
+        let mut y = SVector::<f64, N>::zeros();
+        y.fixed_rows_mut::<5>(0).copy_from_slice(&sc.x0);
+        RunState {
+            aero: Aero::new(sc),
+            every: Every::new(sc.record_every),
+            bound: sc.divergence_bound,
+            sink,
+            y,
+            diverged_at: None,
+        }
+    }
+
+    /// Hands step k's sample (time t [s], first stage `stage`) to the sink when one is due;
+    /// `controller` reads the controller's own state (from the joined state, or elsewhere).
+    #[inline(always)]
+    pub(crate) fn record(
+        &mut self,
+        (k, t): (usize, f64),
+        stage: &Stage,
+        plant: &PlantCoefficients<f64>,
+        controller: impl FnOnce(&SVector<f64, N>) -> [f64; CONTROLLER_STATES],
+    ) {
+        if self.every.due(k) {
+            let x = plant_part(&self.y.fixed_rows::<5>(0).into_owned());
+            self.sink.take(&Sample {
+                t,
+                xbar: &self.y.as_slice()[..5],
+                controller: &controller(&self.y),
+                raw: plant.contact_force_raw(&x),
+                stage,
+                aero: self.aero.w,
+            });
+        }
+    }
+
+    /// Takes step k's new state; false, and when it diverged [s], once it is not sane.
+    #[inline(always)]
+    pub(crate) fn accept(&mut self, k: usize, dt: f64, y: SVector<f64, N>) -> bool {
+        self.y = y;
+        let ok = sane(&y, self.bound);
+        if !ok {
+            self.diverged_at = Some((k + 1) as f64 * dt);
+        }
+        ok
+    }
+
+    /// How the run ended; `drove` is what [`drive`] returned (false: the stop flag).
+    pub(crate) fn outcome(&self, drove: bool) -> Outcome {
+        match (drove, self.diverged_at) {
+            (false, _) => Outcome::Stopped,
+            (true, Some(at)) => Outcome::Diverged { at },
+            (true, None) => Outcome::Finished,
+        }
+    }
+}
+
 /// One run through the loop: its closed loop, time-only terms (the clock a lane has, at width
-/// one), noise, sink and state.
+/// one) and the run's state.
 struct Single<'a, C, D, S, const N: usize> {
     lp: ClosedLoop<'a, C, D>,
     clock: Clock<'a>,
-    aero: Aero,
-    every: Every,
-    bound: f64,
-    sink: &'a mut S,
-    y: SVector<f64, N>,
-    diverged_at: Option<f64>,
+    run: RunState<'a, S, N>,
 }
 
 impl<C: Controller, D: Drive, S: Sink, const N: usize> Stepped<f64, N> for Single<'_, C, D, S, N> {
     #[inline(always)]
     fn start_step(&mut self, k: usize, t: f64, dt: f64) -> [TimeTerms; 3] {
-        self.aero.at_step(k);
+        self.run.aero.at_step(k);
         self.clock.step_terms(k, t, dt)
     }
 
@@ -925,37 +978,23 @@ impl<C: Controller, D: Drive, S: Sink, const N: usize> Stepped<f64, N> for Singl
         y: &SVector<f64, N>,
         terms: &TimeTerms,
     ) -> (SVector<f64, N>, Stage) {
-        self.lp.derivative(t, y, terms, self.aero.w)
+        self.lp.derivative(t, y, terms, self.run.aero.w)
     }
 
     fn state(&self) -> &SVector<f64, N> {
-        &self.y
+        &self.run.y
     }
 
     #[inline(always)]
     fn record(&mut self, k: usize, t: f64, stage: &Stage) {
-        if self.every.due(k) {
-            let x = plant_part(&self.y.fixed_rows::<5>(0).into_owned());
-            let own = <C::State as StateVector<f64>>::LEN;
-            self.sink.take(&Sample {
-                t,
-                xbar: &self.y.as_slice()[..5],
-                controller: &self.y.as_slice()[5..5 + own],
-                raw: self.lp.plant.contact_force_raw(&x),
-                stage,
-                aero: self.aero.w,
-            });
-        }
+        let own =
+            |y: &SVector<f64, N>| crate::control::recorded(&C::State::from_fn(|i| y[5 + i]), |v| v);
+        self.run.record((k, t), stage, &self.lp.plant, own);
     }
 
     #[inline(always)]
     fn accept(&mut self, k: usize, dt: f64, y: SVector<f64, N>) -> bool {
-        self.y = y;
-        let ok = sane(&y, self.bound);
-        if !ok {
-            self.diverged_at = Some((k + 1) as f64 * dt);
-        }
-        ok
+        self.run.accept(k, dt, y)
     }
 }
 
@@ -970,13 +1009,10 @@ fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
     const { assert!(N == 5 + crate::control::states_of::<C>() + D::STATES) };
     let has_force = D::STATES == 1;
     let plant = Plant::new(&sc.params);
-    let mut y = SVector::<f64, N>::zeros();
-    for i in 0..5 {
-        y[i] = sc.x0[i];
-    }
+    let mut run = RunState::<S, N>::new(sc, sink);
     let z = ctrl.initial_state();
     for i in 0..crate::control::states_of::<C>() {
-        y[5 + i] = z.get(i);
+        run.y[5 + i] = z.get(i);
     }
     let mut single = Single {
         lp: ClosedLoop {
@@ -986,25 +1022,15 @@ fn run<C: Controller, D: Drive, S: Sink, const N: usize>(
             reference: sc.reference,
         },
         clock: Clock::new(&[sc], alloc::vec![ctrl.decay()], sc.dt),
-        aero: Aero::new(sc),
-        every: Every::new(sc.record_every),
-        bound: sc.divergence_bound,
-        sink,
-        y,
-        diverged_at: None,
+        run,
     };
     // A dynamic actuator starts at what it is asked for at t = 0 (within its limits).
     if let Some(a) = sc.actuator.filter(|a| has_force && a.is_dynamic()) {
         single.clock.resync(0.0);
         let terms = single.clock.terms(0.0);
-        let demand = single.derivative(0.0, &single.y, &terms).1.demand();
-        single.y[N - 1] = a.saturate(demand).0;
+        let demand = single.derivative(0.0, &single.run.y, &terms).1.demand();
+        single.run.y[N - 1] = a.saturate(demand).0;
     }
-    if !drive(&mut single, sc.n_steps(), sc.dt, stop) {
-        return Outcome::Stopped;
-    }
-    match single.diverged_at {
-        Some(at) => Outcome::Diverged { at },
-        None => Outcome::Finished,
-    }
+    let drove = drive(&mut single, sc.n_steps(), sc.dt, stop);
+    single.run.outcome(drove)
 }

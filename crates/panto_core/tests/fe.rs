@@ -180,15 +180,21 @@ fn crawl(p: &Pantograph) -> FeResult {
     passage(&string(20.0, 0.1), p, &CRAWL)
 }
 
+/// A lumped pantograph of masses [kg] (head first), the stiffness [N/m] and damping [N s/m]
+/// below each, pressed up by a static force [N].
+fn lumped(masses: &[f64], stiffness: &[f64], damping: &[f64], static_force: f64) -> Pantograph {
+    Pantograph::Lumped {
+        masses: masses.to_vec(),
+        stiffness: stiffness.to_vec(),
+        damping: damping.to_vec(),
+        static_force,
+    }
+}
+
 #[test]
 fn a_lumped_pantograph_starts_at_rest_on_the_wire_its_static_force_deflects() {
     // Crawling along a taut string: the contact force stays at the static force.
-    let p = Pantograph::Lumped {
-        masses: vec![7.2, 15.0],
-        stiffness: vec![4200.0, 50.0],
-        damping: vec![10.0, 90.0],
-        static_force: 120.0,
-    };
+    let p = lumped(&[7.2, 15.0], &[4200.0, 50.0], &[10.0, 90.0], 120.0);
     let r = crawl(&p);
     for f in &r.contact_force {
         assert!((f - 120.0).abs() < 0.5, "contact force {f} N");
@@ -201,12 +207,12 @@ fn a_lumped_pantograph_starts_at_rest_on_the_wire_its_static_force_deflects() {
 
 #[test]
 fn a_three_mass_pantograph_starts_at_rest_and_keeps_its_static_force() {
-    let p = Pantograph::Lumped {
-        masses: vec![6.0, 9.0, 12.0],
-        stiffness: vec![7000.0, 15_000.0, 0.0],
-        damping: vec![0.0, 0.0, 60.0],
-        static_force: 90.0,
-    };
+    let p = lumped(
+        &[6.0, 9.0, 12.0],
+        &[7000.0, 15_000.0, 0.0],
+        &[0.0, 0.0, 60.0],
+        90.0,
+    );
     let r = crawl(&p);
     for f in &r.contact_force {
         assert!((f - 90.0).abs() < 0.5, "contact force {f} N");
@@ -215,12 +221,7 @@ fn a_three_mass_pantograph_starts_at_rest_and_keeps_its_static_force() {
 
 #[test]
 fn a_suspension_without_stiffness_is_refused() {
-    let p = Pantograph::Lumped {
-        masses: vec![6.0, 9.0],
-        stiffness: vec![0.0, 50.0],
-        damping: vec![10.0, 60.0],
-        static_force: 90.0,
-    };
+    let p = lumped(&[6.0, 9.0], &[0.0, 50.0], &[10.0, 60.0], 90.0);
     let e = simulate_fe(
         &string(20.0, 0.1),
         &(&p).into(),

@@ -74,6 +74,25 @@ fn assert_same(a: &RunMetrics, b: &RunMetrics, what: &str) {
     }
 }
 
+/// Checks that each scenario's result is the same alone (one worker) as in the packs of all
+/// of them (`workers`), and in lanes of two and four as of eight; the packed results.
+fn assert_pack_free(scs: &[Scenario], workers: usize, what: &str) -> Vec<RunMetrics> {
+    let together = lanes(scs, &WINDOWS, 2);
+    for (i, sc) in scs.iter().enumerate() {
+        let alone = lanes(core::slice::from_ref(sc), &WINDOWS, 1);
+        assert_eq!(alone[0], together[i], "{what} {i} alone and in a pack");
+    }
+    for width in [LaneWidth::Two, LaneWidth::Four] {
+        let narrow: Vec<RunMetrics> =
+            batch_metrics_width_until(scs, &WINDOWS, None, workers, width, &never())
+                .into_iter()
+                .map(|r| r.unwrap().unwrap())
+                .collect();
+        assert_eq!(narrow, together, "{width:?} against Eight");
+    }
+    together
+}
+
 /// Each scenario and `n - 1` variants of it (other speeds and noise seeds): n share a pack, so
 /// a pack of one (which runs the scalar loop itself) is not all a test sees.
 fn with_variants(scs: Vec<Scenario>, n: usize) -> Vec<Scenario> {
@@ -160,19 +179,7 @@ fn a_result_does_not_depend_on_its_pack_the_lane_width_or_the_workers() {
             s
         })
         .collect();
-    let together = lanes(&scs, &WINDOWS, 2);
-    for (i, sc) in scs.iter().enumerate() {
-        let alone = lanes(core::slice::from_ref(sc), &WINDOWS, 1);
-        assert_eq!(alone[0], together[i], "scenario {i} alone and in a pack");
-    }
-    for width in [LaneWidth::Two, LaneWidth::Four] {
-        let narrow: Vec<RunMetrics> =
-            batch_metrics_width_until(&scs, &WINDOWS, None, 2, width, &never())
-                .into_iter()
-                .map(|r| r.unwrap().unwrap())
-                .collect();
-        assert_eq!(narrow, together, "{width:?} against Eight");
-    }
+    let together = assert_pack_free(&scs, 2, "scenario");
     let mut reversed = scs.clone();
     reversed.reverse();
     let back = lanes(&reversed, &WINDOWS, 1);
@@ -273,20 +280,5 @@ fn sampled_lanes_agree_with_the_scalar_sampled_loop() {
 #[test]
 fn a_sampled_result_does_not_depend_on_its_pack_or_the_lane_width() {
     let scs = sampled_set();
-    let together = lanes(&scs, &WINDOWS, 2);
-    for (i, sc) in scs.iter().enumerate() {
-        let alone = lanes(core::slice::from_ref(sc), &WINDOWS, 1);
-        assert_eq!(
-            alone[0], together[i],
-            "sampled scenario {i} alone and in a pack"
-        );
-    }
-    for width in [LaneWidth::Two, LaneWidth::Four] {
-        let narrow: Vec<RunMetrics> =
-            batch_metrics_width_until(&scs, &WINDOWS, None, 1, width, &never())
-                .into_iter()
-                .map(|r| r.unwrap().unwrap())
-                .collect();
-        assert_eq!(narrow, together, "{width:?} against Eight");
-    }
+    assert_pack_free(&scs, 1, "sampled scenario");
 }

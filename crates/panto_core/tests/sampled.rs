@@ -38,11 +38,14 @@ fn busy_sensors() -> Sensors {
     }
 }
 
-/// Replays a run's firmware trace through a fresh firmware of precision F: the commands.
-fn replay<F: FirmwareFloat, C: panto_core::Controller<F>>(
-    fw: &Firmware<F, C>,
-    trace: &FirmwareTrace,
-) -> Vec<f64> {
+/// Replays a run's firmware trace through a fresh firmware of precision F running `ctrl` (a
+/// reference of 100 N, a period of 1 ms): the commands.
+fn replay<F: FirmwareFloat, C: InPrecision>(ctrl: &C, trace: &FirmwareTrace) -> Vec<f64> {
+    let fw = Firmware {
+        controller: ctrl.in_precision::<F>(),
+        reference: F::round_from(100.0),
+        period: F::round_from(1e-3),
+    };
     let mut st = fw.start();
     (0..trace.len())
         .map(|i| {
@@ -89,22 +92,8 @@ fn recorded_samples_replayed_through_the_firmware_give_the_same_commands_f64_and
             "the realistic actuator binds at some sample"
         );
         let again = match precision {
-            Precision::F64 => replay(
-                &Firmware {
-                    controller: ftc.in_precision::<f64>(),
-                    reference: 100.0,
-                    period: 1e-3,
-                },
-                fw,
-            ),
-            Precision::F32 => replay(
-                &Firmware {
-                    controller: ftc.in_precision::<f32>(),
-                    reference: 100.0f32,
-                    period: 1e-3f32,
-                },
-                fw,
-            ),
+            Precision::F64 => replay::<f64, _>(&ftc, fw),
+            Precision::F32 => replay::<f32, _>(&ftc, fw),
         };
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&again), bits(&fw.command), "{precision:?}");

@@ -144,6 +144,20 @@ pub fn to_dict<'py, S: Schema + Clone>(
     Ok(d)
 }
 
+/// {"name", "doc", `key`: entries}: the frame of a record's or a recording's table.
+fn named_table<'py>(
+    py: Python<'py>,
+    (name, doc): (&str, &str),
+    key: &str,
+    entries: Bound<'py, PyList>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let t = PyDict::new(py);
+    t.set_item("name", name)?;
+    t.set_item("doc", doc)?;
+    t.set_item(key, entries)?;
+    Ok(t)
+}
+
 /// One record's table: {"name", "doc", "fields": [{"name", "kind", "len", "doc", "required",
 /// "default"}]}, the defaults read from the record's `Default`.
 fn table<'py, S: Schema + Clone>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -165,11 +179,7 @@ fn table<'py, S: Schema + Clone>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>
         f.set_item("default", defaults.get_item(name)?)?;
         fields.append(f)?;
     }
-    let t = PyDict::new(py);
-    t.set_item("name", S::NAME)?;
-    t.set_item("doc", S::DOC)?;
-    t.set_item("fields", fields)?;
-    Ok(t)
+    named_table(py, (S::NAME, S::DOC), "fields", fields)
 }
 
 /// The tables of every record the core describes, in the order `pantors.codegen` writes them.
@@ -206,11 +216,7 @@ fn recording_table<R: Recording>(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> 
         f.set_item("doc", c.doc)?;
         channels.append(f)?;
     }
-    let t = PyDict::new(py);
-    t.set_item("name", R::NAME)?;
-    t.set_item("doc", R::DOC)?;
-    t.set_item("channels", channels)?;
-    Ok(t)
+    named_table(py, (R::NAME, R::DOC), "channels", channels)
 }
 
 /// The tables of every recording the core hands back (a run's channels, the firmware's

@@ -321,94 +321,79 @@ pub trait InPrecision {
     fn in_precision<F: FirmwareFloat>(&self) -> Self::At<F>;
 }
 
-impl InPrecision for Passive {
-    type At<F: FirmwareFloat> = Passive<F>;
-    fn in_precision<F: FirmwareFloat>(&self) -> Passive<F> {
-        Passive {
-            uplift: F::round_from(self.uplift),
-        }
+/// A constant of a controller rounded to a firmware precision: a float, or each entry of a
+/// vector, matrix or array of them.
+trait Rounded {
+    /// The same constant in precision `F`.
+    type In<F: FirmwareFloat>;
+    /// It rounded to `F`.
+    fn rounded<F: FirmwareFloat>(&self) -> Self::In<F>;
+}
+
+impl Rounded for f64 {
+    type In<F: FirmwareFloat> = F;
+    fn rounded<F: FirmwareFloat>(&self) -> F {
+        F::round_from(*self)
     }
 }
 
-impl InPrecision for FixedGain {
-    type At<F: FirmwareFloat> = FixedGain<F>;
-    fn in_precision<F: FirmwareFloat>(&self) -> FixedGain<F> {
-        FixedGain {
-            k: self.k.map(F::round_from),
-            u0: F::round_from(self.u0),
-        }
+impl<const R: usize, const C: usize> Rounded for nalgebra::SMatrix<f64, R, C> {
+    type In<F: FirmwareFloat> = nalgebra::SMatrix<F, R, C>;
+    fn rounded<F: FirmwareFloat>(&self) -> Self::In<F> {
+        self.map(F::round_from)
     }
 }
 
-impl InPrecision for PI {
-    type At<F: FirmwareFloat> = PI<F>;
-    fn in_precision<F: FirmwareFloat>(&self) -> PI<F> {
-        PI {
-            kp: F::round_from(self.kp),
-            ki: F::round_from(self.ki),
-            u0: F::round_from(self.u0),
-        }
+impl<const N: usize> Rounded for [f64; N] {
+    type In<F: FirmwareFloat> = [F; N];
+    fn rounded<F: FirmwareFloat>(&self) -> [F; N] {
+        self.map(F::round_from)
     }
 }
 
-impl InPrecision for SpanFeedforward {
-    type At<F: FirmwareFloat> = SpanFeedforward<F>;
-    fn in_precision<F: FirmwareFloat>(&self) -> SpanFeedforward<F> {
-        SpanFeedforward {
-            k: self.k.map(F::round_from),
-            u0: F::round_from(self.u0),
-            omega: F::round_from(self.omega),
-            phase: F::round_from(self.phase),
-            harmonics: self.harmonics.map(F::round_from),
-            gains: self.gains.map(F::round_from),
-            lags: self.lags.map(F::round_from),
-            amplitudes: self.amplitudes.map(F::round_from),
-            leakage: F::round_from(self.leakage),
-            head_mass: F::round_from(self.head_mass),
+/// [`Rounded`] for a struct of constants: each field rounded.
+macro_rules! rounded_by_field {
+    ($($record:ident { $($field:ident),* })*) => {$(
+        impl Rounded for $record<f64> {
+            type In<F: FirmwareFloat> = $record<F>;
+            fn rounded<F: FirmwareFloat>(&self) -> $record<F> {
+                $record { $($field: self.$field.rounded()),* }
+            }
         }
-    }
+    )*};
 }
 
-impl InPrecision for ObserverFeedback {
-    type At<F: FirmwareFloat> = ObserverFeedback<F>;
-    fn in_precision<F: FirmwareFloat>(&self) -> ObserverFeedback<F> {
-        ObserverFeedback {
-            a: self.a.map(F::round_from),
-            b: self.b.map(F::round_from),
-            c: self.c.map(F::round_from),
-            l: self.l.map(F::round_from),
-            k: self.k.map(F::round_from),
-            k_chi: F::round_from(self.k_chi),
-            u0: F::round_from(self.u0),
-            y0: self.y0.map(F::round_from),
-            u_op: F::round_from(self.u_op),
-            u_min: F::round_from(self.u_min),
-            u_max: F::round_from(self.u_max),
-        }
-    }
+rounded_by_field! {
+    Passive { uplift }
+    FixedGain { k, u0 }
+    PI { kp, ki, u0 }
+    SpanFeedforward { k, u0, omega, phase, harmonics, gains, lags, amplitudes, leakage, head_mass }
+    ObserverFeedback { a, b, c, l, k, k_chi, u0, y0, u_op, u_min, u_max }
+    AdaptiveGains { gamma, gamma1, gamma2, eta, rho0, epsilon, beta }
+    AdaptiveState { k1_hat, k4_hat, k5_hat }
 }
+
+/// [`InPrecision`] for a controller that is its constants.
+macro_rules! in_precision_by_rounding {
+    ($($controller:ident)*) => {$(
+        impl InPrecision for $controller {
+            type At<F: FirmwareFloat> = $controller<F>;
+            fn in_precision<F: FirmwareFloat>(&self) -> $controller<F> {
+                self.rounded()
+            }
+        }
+    )*};
+}
+
+in_precision_by_rounding! { Passive FixedGain PI SpanFeedforward ObserverFeedback }
 
 impl InPrecision for AdaptiveFtc<f64> {
     type At<F: FirmwareFloat> = AdaptiveFtc<F>;
     fn in_precision<F: FirmwareFloat>(&self) -> AdaptiveFtc<F> {
-        let g = self.gains();
-        let s = self.initial();
         AdaptiveFtc::from_parts(
-            AdaptiveGains {
-                gamma: g.gamma.map(F::round_from),
-                gamma1: F::round_from(g.gamma1),
-                gamma2: F::round_from(g.gamma2),
-                eta: F::round_from(g.eta),
-                rho0: F::round_from(g.rho0),
-                epsilon: F::round_from(g.epsilon),
-                beta: F::round_from(g.beta),
-            },
-            self.p_b1().map(F::round_from),
-            AdaptiveState {
-                k1_hat: s.k1_hat.map(F::round_from),
-                k4_hat: F::round_from(s.k4_hat),
-                k5_hat: F::round_from(s.k5_hat),
-            },
+            self.gains().rounded(),
+            self.p_b1().rounded(),
+            self.initial().rounded(),
         )
     }
 }

@@ -46,7 +46,7 @@ pub mod statics;
 pub mod stream;
 mod twisted;
 
-use crate::error::{CoreError, Rule, non_negative, positive};
+use crate::error::{CoreError, Rule, at_least_one, non_negative, positive};
 
 pub use irregular::Irregularity;
 pub use pantograph::{ActivePantograph, Pantograph, Trailing, Train};
@@ -320,13 +320,7 @@ impl CatenarySpec {
     /// [`CatenarySpec::validate`] with the errors naming the catenary's own fields.
     fn check(&self) -> Result<(), CoreError> {
         positive("span_length", self.span_length)?;
-        if self.n_spans < 1 {
-            return Err(CoreError::new(
-                "n_spans",
-                self.n_spans as f64,
-                Rule::AtLeast { limit: 1.0 },
-            ));
-        }
+        at_least_one("n_spans", self.n_spans as u64)?;
         positive("encumbrance", self.encumbrance)?;
         non_negative("presag", self.presag)?;
         if self.presag >= self.encumbrance {

@@ -21,7 +21,7 @@ use super::passage::{Catenary, Passage, check_passage};
 use super::slack::DropperColumns;
 use super::stream::{FeStatistics, StretchSink, check_stretches};
 use super::twisted::{BandFactor, LaneRows};
-use crate::error::{CoreError, Rule, non_negative, positive};
+use crate::error::{CoreError, Rule, at_least_one, non_negative, positive};
 
 /// Steps between looks at the stop flag.
 const STOP_CHECK_STEPS: usize = 256;
@@ -74,13 +74,7 @@ impl FeRun {
                 },
             ));
         }
-        if self.record_every < 1 {
-            return Err(CoreError::new(
-                "record_every",
-                0.0,
-                Rule::AtLeast { limit: 1.0 },
-            ));
-        }
+        at_least_one("record_every", self.record_every as u64)?;
         let steps = self.distance / (self.speed * self.dt);
         if steps > MAX_FE_STEPS {
             return Err(CoreError::new(

@@ -9,7 +9,7 @@
 use alloc::vec::Vec;
 
 use super::run::{FeResult, FeSample, FeSink};
-use crate::error::{CoreError, Rule, finite};
+use crate::error::{CoreError, Rule, at_least_one, finite};
 use crate::filter::{CONTACT_FORCE_CUTOFF_HZ, LowPass4};
 use crate::metrics::{Metrics, RunningMetrics, Window};
 
@@ -106,12 +106,8 @@ impl StretchSink {
         pantographs: usize,
         trace_every: Option<usize>,
     ) -> Result<Self, CoreError> {
-        if trace_every == Some(0) {
-            return Err(CoreError::new(
-                "trace_every",
-                0.0,
-                Rule::AtLeast { limit: 1.0 },
-            ));
+        if let Some(every) = trace_every {
+            at_least_one("trace_every", every as u64)?;
         }
         let track = || -> Result<Track, CoreError> {
             Ok(Track {

@@ -68,18 +68,37 @@ struct SampledLanes<'a, T, F: FirmwareFloat, C: Controller<F>, const S: usize> {
     next_event: usize,
 }
 
-/// Moves each live lane's sensors (`advance` on its item) to the lane's new true signals.
+/// What moves after each accepted step to the lane's new true signals: its sensors' filters.
+trait FollowsTruth {
+    /// `advance` of the sensors (or of the firmware loop that holds them).
+    fn follow(&mut self, truth: [f64; 5]);
+}
+
+impl<F: FirmwareFloat, C: Controller<F>> FollowsTruth for FirmwareLoop<F, C> {
+    #[inline(always)]
+    fn follow(&mut self, truth: [f64; 5]) {
+        self.advance(truth);
+    }
+}
+
+impl FollowsTruth for SensorChain {
+    #[inline(always)]
+    fn follow(&mut self, truth: [f64; 5]) {
+        self.advance(truth);
+    }
+}
+
+/// Moves each live lane's sensors to the lane's new true signals.
 #[inline(always)]
-fn advance_alive<T: SimdValue<Element = f64>, X, const N: usize>(
+fn advance_alive<T: SimdValue<Element = f64>, X: FollowsTruth, const N: usize>(
     items: &mut [X],
     plants: &[PlantCoefficients<f64>],
     y: &SVector<T, N>,
     alive: u64,
-    advance: impl Fn(&mut X, [f64; 5]),
 ) {
     for (l, item) in items.iter_mut().enumerate() {
         if (alive >> l) & 1 == 1 {
-            advance(item, truth(&plants[l], &lane_xbar(y, l)));
+            item.follow(truth(&plants[l], &lane_xbar(y, l)));
         }
     }
 }
@@ -124,13 +143,7 @@ where
     #[inline(always)]
     fn accepted(&mut self, y: &SVector<T, N>, alive: u64, _: &PlantCoefficients<T>) {
         if self.filtering {
-            advance_alive(
-                &mut self.lanes,
-                &self.plants,
-                y,
-                alive,
-                FirmwareLoop::advance,
-            );
+            advance_alive(&mut self.lanes, &self.plants, y, alive);
         }
     }
 }
@@ -207,13 +220,7 @@ where
     #[inline(always)]
     fn accepted(&mut self, y: &SVector<T, N>, alive: u64, _: &PlantCoefficients<T>) {
         if self.filtering {
-            advance_alive(
-                &mut self.sensors,
-                &self.plants,
-                y,
-                alive,
-                SensorChain::advance,
-            );
+            advance_alive(&mut self.sensors, &self.plants, y, alive);
         }
     }
 }

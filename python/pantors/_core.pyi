@@ -7,12 +7,12 @@ the built module."""
 from typing import Any
 import numpy as np
 from pantors._schema import FeRunSpec, HingedSteadyArmSpec
-from pantors._spec import ActuatorSpec, AdaptiveFtcSpec, AdaptiveGainsSpec, ControllerSpec, EffortSpec, FaultSpec, FeCatenarySpec, FePassageSpec, Matrix, MetricsSpec, NoiseSpec, PaperDesignSpec, ParamsSpec, PlantMatricesSpec, RunMetricsSpec, SamplingSpec, ScenarioSpec, SimResultSpec, SteadyArmSpec, Vector
+from pantors._spec import ActuatorSpec, AdaptiveFtcSpec, AdaptiveGainsSpec, ControllerSpec, EffortSpec, FaultSpec, FeCatenarySpec, FePassageSpec, Matrix, MetricsSpec, NoiseSpec, PaperAdaptiveLawSpec, PaperDesignSpec, ParamsSpec, PlantMatricesSpec, RunMetricsSpec, SamplingSpec, ScenarioSpec, SimResultSpec, SteadyArmSpec, Vector
 from numpy import float64
 from numpy.typing import NDArray
 from typing import Final, final
 
-__all__ = ["CONTACT_FORCE_CUTOFF_HZ", "CONTROLLER_STATES", "DEFAULT_MAX_OUTPUT_BYTES", "FIRMWARE_BYTES_PER_SAMPLE", "HARMONIC_SLOTS", "LANES", "MAX_HARMONIC", "MAX_NOISE_SAMPLES", "MAX_STEPS", "MAX_WORKERS", "MEASURED_SIGNALS", "OBSERVER_MEASUREMENTS", "OBSERVER_STATES", "PAPER_DT", "PAPER_RECORD_EVERY", "RATE_TRACKING_TIME", "RECORDED_BYTES_PER_SAMPLE", "RECORDED_VALUES_PER_SAMPLE", "__version__", "AdaptiveStepper", "FirmwareStepper", "batch_metrics", "check_actuator", "check_controller", "check_fault", "check_fe_catenary", "check_fe_pantograph", "check_fe_passage", "check_gains", "check_noise", "check_params", "check_sampling", "check_scenario", "check_spd", "effort", "fault_at", "fault_onsets", "fe_elasticity", "fe_groups_simulate", "fe_groups_statistics", "fe_hinged_steady_arm", "fe_pack_statistics", "fe_pack_width", "fe_simulate", "fe_simulate_pack", "fe_static", "low_pass", "metrics", "noise_samples", "paper_design", "plant_matrices", "recordings", "schemas", "simulate", "simulate_batch"]
+__all__ = ["CONTACT_FORCE_CUTOFF_HZ", "CONTROLLER_STATES", "DEFAULT_MAX_OUTPUT_BYTES", "FIRMWARE_BYTES_PER_SAMPLE", "HARMONIC_SLOTS", "LANES", "MAX_HARMONIC", "MAX_NOISE_SAMPLES", "MAX_STEPS", "MAX_WORKERS", "MEASURED_SIGNALS", "OBSERVER_MEASUREMENTS", "OBSERVER_STATES", "PAPER_DT", "PAPER_RECORD_EVERY", "RATE_TRACKING_TIME", "RECORDED_BYTES_PER_SAMPLE", "RECORDED_VALUES_PER_SAMPLE", "__version__", "AdaptiveStepper", "FirmwareStepper", "batch_metrics", "check_actuator", "check_controller", "check_fault", "check_fe_catenary", "check_fe_pantograph", "check_fe_passage", "check_gains", "check_noise", "check_params", "check_sampling", "check_scenario", "check_spd", "effort", "fault_at", "fault_onsets", "fe_elasticity", "fe_groups_simulate", "fe_groups_statistics", "fe_hinged_steady_arm", "fe_pack_statistics", "fe_pack_width", "fe_simulate", "fe_simulate_pack", "fe_static", "low_pass", "metrics", "noise_samples", "paper_adaptive_law", "paper_design", "plant_matrices", "recordings", "schemas", "simulate", "simulate_batch"]
 
 CONTACT_FORCE_CUTOFF_HZ: Final[float]
 """
@@ -349,6 +349,12 @@ def metrics(time: "NDArray[np.float64]", contact_force: "NDArray[np.float64]", c
 def noise_samples(noise: "NoiseSpec", n: "int") -> "NDArray[np.float64]":
     """
     `n` held noise pairs (omega_1, omega_2) [N] of a noise spec, shape (n, 2).
+    """
+
+def paper_adaptive_law() -> "PaperAdaptiveLawSpec":
+    """
+    Section 4's adaptive law as the core ships it (`AdaptiveGains::paper`,
+    `AdaptiveState::paper`): the gains (Gamma as an array) and the initial estimates.
     """
 
 def paper_design() -> "PaperDesignSpec":

@@ -207,6 +207,15 @@ class PaperDesignSpec(TypedDict):
     R: float
 
 
+class PaperAdaptiveLawSpec(TypedDict):
+    """Section 4's adaptive law as the core ships it: its gains and initial estimates."""
+
+    gains: AdaptiveGainsSpec
+    k1_hat0: NDArray[np.float64]
+    k4_hat0: float
+    k5_hat0: float
+
+
 class PlantMatricesSpec(TypedDict):
     """The nominal plant's and the augmented system's matrices."""
 

@@ -372,16 +372,19 @@ class RefAdaptive:
     carries no copy of the package's defaults.
     """
 
-    P: np.ndarray  # 5x5 SPD
+    P: np.ndarray  # 5x5 SPD, in s = Bbar1^T P xbar
+    # (31): K1hat' = -Gamma xbar s - rho0 K1hat, from K1hat(0)
     Gamma: np.ndarray | float  # 5x5 or scalar
-    gamma1: float
-    gamma2: float
-    eta: float
     rho0: float
+    k1_hat0: tuple[float, ...]
+    # (32)-(33): K2 and k4' through e_t = epsilon exp(-beta t), from k4hat(0)
     epsilon: float
     beta: float
-    k1_hat0: tuple[float, ...]
+    gamma1: float
     k4_hat0: float
+    # (34)-(35): K3 and k5', from k5hat(0)
+    eta: float
+    gamma2: float
     k5_hat0: float
 
     def gamma_matrix(self) -> np.ndarray:

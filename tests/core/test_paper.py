@@ -201,3 +201,19 @@ def test_designs_near_the_feasibility_limit_are_too_stiff_for_the_paper_gains(
         res = pt.simulate(paper_scenario.replace(controller=pt.AdaptiveFtc(near), t_end=0.01,
                                                  dt=BRYSON_DT, record_every=100))
     assert res.diverged_at is not None and res.diverged_at < 1e-3
+
+
+def test_the_adaptive_defaults_are_section_4s_gains_and_initial_estimates() -> None:
+    # Typed in from Section 4 (READING-NOTES: "alpha = 2" read as epsilon); the package's
+    # defaults come from the core's AdaptiveGains::paper / AdaptiveState::paper.
+    law = _core.paper_adaptive_law()
+    g = pt.AdaptiveGains()
+    assert np.array_equal(g.Gamma, 5.0 * np.eye(5))
+    assert np.array_equal(law["gains"]["Gamma"], 5.0 * np.eye(5))
+    section_4 = {"gamma1": 1000.0, "gamma2": 1000.0, "eta": 500.0, "rho0": 3.0,
+                 "epsilon": 2.0, "beta": 0.01}
+    for name, value in section_4.items():
+        assert getattr(g, name) == value == law["gains"][name], name
+    ftc = pt.AdaptiveFtc(pt.model.paper.paper_design())
+    assert tuple(ftc.k1_hat0) == (3.0, 2.0, 0.0, 1.0, 0.0) == tuple(law["k1_hat0"])
+    assert (ftc.k4_hat0, ftc.k5_hat0) == (1.0, 2.0) == (law["k4_hat0"], law["k5_hat0"])

@@ -36,8 +36,9 @@ fn one_of(d: &Bound<'_, PyDict>, ctx: &str, a: &str, b: &str) -> PyResult<bool> 
 }
 
 /// The catenary of a spec dict (`FeCatenarySpec` of `_core.pyi`).
-pub fn catenary_from(d: &Bound<'_, PyDict>) -> PyResult<CatenarySpec> {
+pub fn catenary_from(v: &Bound<'_, PyAny>) -> PyResult<CatenarySpec> {
     let c = "catenary";
+    let d = &as_dict(v, c)?;
     let dropper = sub(d, c, "dropper")?;
     let stiffness = if one_of(&dropper, "catenary.dropper", "axial_stiffness", "stiffness")? {
         DropperStiffness::Axial(item(&dropper, "catenary.dropper", "axial_stiffness")?)
@@ -94,7 +95,8 @@ pub fn catenary_from(d: &Bound<'_, PyDict>) -> PyResult<CatenarySpec> {
 
 /// The pantographs of a passage: the pantograph of a spec dict, leading, and the optional
 /// "trailing" list of {"spacing" [m], "pantograph"} dicts behind it.
-pub fn train_from(d: &Bound<'_, PyDict>) -> PyResult<Train> {
+pub fn train_from(v: &Bound<'_, PyAny>) -> PyResult<Train> {
+    let d = &as_dict(v, "pantograph")?;
     let leading = pantograph_in(d, "pantograph")?;
     let mut trailing = Vec::new();
     if let Some(list) = d.get_item("trailing")?.filter(|v| !v.is_none()) {
@@ -164,15 +166,15 @@ fn pantograph_in(d: &Bound<'_, PyDict>, c: &str) -> PyResult<Pantograph> {
     }
 }
 
-fn run_from(d: &Bound<'_, PyDict>) -> PyResult<FeRun> {
-    read_lenient(d, "run")
+fn run_from(v: &Bound<'_, PyAny>) -> PyResult<FeRun> {
+    read_lenient(&as_dict(v, "run")?, "run")
 }
 
 /// Checks an FE catenary's spec (every value, as the FE functions do) without solving it.
 #[pyfunction]
 #[pyo3(signature = (catenary: "FeCatenarySpec") -> "None")]
 pub fn check_fe_catenary(catenary: &Bound<'_, PyAny>) -> PyResult<()> {
-    catenary_from(&as_dict(catenary, "catenary")?).map(|_| ())
+    catenary_from(catenary).map(|_| ())
 }
 
 /// The steady arm (mass [kg] and vertical stiffness [N/m] at the clamp) of a hinged arm: its
@@ -195,7 +197,7 @@ pub fn fe_hinged_steady_arm<'py>(arm: &Bound<'py, PyAny>) -> PyResult<Bound<'py,
 #[pyfunction]
 #[pyo3(signature = (pantograph: "dict[str, Any]") -> "None")]
 pub fn check_fe_pantograph(pantograph: &Bound<'_, PyAny>) -> PyResult<()> {
-    let panto = train_from(&as_dict(pantograph, "pantograph")?)?;
+    let panto = train_from(pantograph)?;
     panto.validate().map_err(|e| core_err(pantograph.py(), e))
 }
 
@@ -208,9 +210,9 @@ pub fn check_fe_passage(
     pantograph: &Bound<'_, PyAny>,
     run: &Bound<'_, PyAny>,
 ) -> PyResult<usize> {
-    let spec = catenary_from(&as_dict(catenary, "catenary")?)?;
-    let panto = train_from(&as_dict(pantograph, "pantograph")?)?;
-    let run = run_from(&as_dict(run, "run")?)?;
+    let spec = catenary_from(catenary)?;
+    let panto = train_from(pantograph)?;
+    let run = run_from(run)?;
     panto_core::fe::check_passage(&spec, &panto, &run).map_err(|e| core_err(catenary.py(), e))
 }
 
@@ -221,7 +223,7 @@ pub fn fe_static<'py>(
     py: Python<'py>,
     catenary: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let spec = catenary_from(&as_dict(catenary, "catenary")?)?;
+    let spec = catenary_from(catenary)?;
     let st = py
         .detach(|| panto_core::fe::static_state(&spec))
         .map_err(|e| core_err(py, e))?;
@@ -259,7 +261,7 @@ pub fn fe_elasticity<'py>(
     positions: &Bound<'py, PyAny>,
     force: f64,
 ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-    let spec = catenary_from(&as_dict(catenary, "catenary")?)?;
+    let spec = catenary_from(catenary)?;
     let xs = float_vec(positions, "positions")?;
     let out = py
         .detach(|| panto_core::fe::elasticity(&spec, &xs, force))
@@ -276,9 +278,9 @@ pub fn fe_simulate<'py>(
     pantograph: &Bound<'py, PyAny>,
     run: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let spec = catenary_from(&as_dict(catenary, "catenary")?)?;
-    let panto = train_from(&as_dict(pantograph, "pantograph")?)?;
-    let run = run_from(&as_dict(run, "run")?)?;
+    let spec = catenary_from(catenary)?;
+    let panto = train_from(pantograph)?;
+    let run = run_from(run)?;
     let out = interruptible(py, |stop| {
         panto_core::fe::simulate_fe(&spec, &panto, &run, stop)
     })?;
@@ -338,7 +340,7 @@ fn run_pack<T: Send>(
     ) -> Result<Option<T>, panto_core::CoreError>
     + Send,
 ) -> PyResult<(CatenarySpec, T)> {
-    let spec = catenary_from(&as_dict(catenary, "catenary")?)?;
+    let spec = catenary_from(catenary)?;
     let specs = passages_from(py, passages)?;
     let pairs: Vec<(&Train, &FeRun)> = specs.iter().map(|(p, r)| (p, r)).collect();
     let out = interruptible(py, |stop| f(&spec, &pairs, stop))?;
@@ -357,10 +359,7 @@ fn passages_from(py: Python<'_>, passages: &Bound<'_, PyAny>) -> PyResult<Vec<(T
                 format!("passages[{i}] must be a (pantograph, run) pair"),
             )
         })?;
-        specs.push((
-            train_from(&as_dict(&p, "pantograph")?)?,
-            run_from(&as_dict(&r, "run")?)?,
-        ));
+        specs.push((train_from(&p)?, run_from(&r)?));
     }
     Ok(specs)
 }
@@ -390,8 +389,11 @@ fn statistics_dict<'py>(
     Ok(d)
 }
 
-/// One pantograph's figures, a dict a stretch (the uplift in m: the largest over the stretch's
-/// supports, and "supports", each support's (position [m], uplift [m])).
+/// One pantograph's figures, a dict a stretch: its contact-force [`Metrics`] fields (the
+/// core's record), the uplift in m (the largest over the stretch's supports), and "supports",
+/// each support's (position [m], uplift [m]).
+///
+/// [`Metrics`]: panto_core::metrics::Metrics
 fn stretch_rows<'py>(
     py: Python<'py>,
     stretches: &[panto_core::fe::StretchStatistics],
@@ -399,21 +401,8 @@ fn stretch_rows<'py>(
     stretches
         .iter()
         .map(|s| {
-            let m = &s.metrics;
-            let row = PyDict::new(py);
-            for (k, v) in [
-                ("mean", m.mean),
-                ("std", m.std),
-                ("stat_max", m.stat_max),
-                ("stat_min", m.stat_min),
-                ("max", m.max),
-                ("min", m.min),
-                ("loss_of_contact_pct", m.loss_of_contact_pct),
-                ("uplift", s.uplift),
-            ] {
-                row.set_item(k, v)?;
-            }
-            row.set_item("samples", m.samples)?;
+            let row = crate::schema::to_dict(py, &s.metrics)?;
+            row.set_item("uplift", s.uplift)?;
             row.set_item("supports", s.supports.clone())?;
             Ok(row)
         })
@@ -543,8 +532,7 @@ fn read_groups<'py, R>(
             return Err(refuse());
         }
         let catenary = item.get_item(0)?;
-        let spec = catenary_from(&as_dict(&catenary, "catenary")?)
-            .map_err(|e| prefixed(py, e, &where_))?;
+        let spec = catenary_from(&catenary).map_err(|e| prefixed(py, e, &where_))?;
         let pairs = passages_from(py, &item.get_item(1)?).map_err(|e| prefixed(py, e, &where_))?;
         read.push((spec, pairs, rest(&item).map_err(|_| refuse())?));
     }

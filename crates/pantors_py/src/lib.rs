@@ -489,6 +489,33 @@ mod _core {
         Ok(y.into_pyarray(py))
     }
 
+    /// Section 4's adaptive law as the core ships it (`AdaptiveGains::paper`,
+    /// `AdaptiveState::paper`): the gains (Gamma as an array) and the initial estimates.
+    #[pyfunction]
+    #[pyo3(signature = () -> "PaperAdaptiveLawSpec")]
+    fn paper_adaptive_law(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let g = panto_core::AdaptiveGains::<f64>::paper();
+        let s = panto_core::AdaptiveState::<f64>::paper();
+        let gains = PyDict::new(py);
+        gains.set_item("Gamma", convert::array2(py, 5, 5, |i, j| g.gamma[(i, j)])?)?;
+        for (name, v) in [
+            ("gamma1", g.gamma1),
+            ("gamma2", g.gamma2),
+            ("eta", g.eta),
+            ("rho0", g.rho0),
+            ("epsilon", g.epsilon),
+            ("beta", g.beta),
+        ] {
+            gains.set_item(name, v)?;
+        }
+        let d = PyDict::new(py);
+        d.set_item("gains", gains)?;
+        d.set_item("k1_hat0", s.k1_hat.as_slice().to_vec().into_pyarray(py))?;
+        d.set_item("k4_hat0", s.k4_hat)?;
+        d.set_item("k5_hat0", s.k5_hat)?;
+        Ok(d)
+    }
+
     /// The paper's default LMI design as the core ships it (`panto_core::paper`): P, K1 and T
     /// (as arrays), gamma, tau, the uncertainty scale, Q's diagonal and R.
     #[pyfunction]

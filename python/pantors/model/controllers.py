@@ -140,8 +140,14 @@ class PI:
         return {"kind": "pi", "kp": self.kp, "ki": self.ki, "u0": self.u0}
 
 
+# Section 4's gains and initial estimates live in the core (AdaptiveGains::paper,
+# AdaptiveState::paper); the defaults below read them.
+_PAPER_LAW = _core.paper_adaptive_law()
+_PAPER_GAINS = _PAPER_LAW["gains"]
+
+
 def _paper_gamma() -> NDArray[np.float64]:
-    return 5.0 * np.eye(5)
+    return np.array(_PAPER_GAINS["Gamma"], dtype=np.float64)
 
 
 @dataclass(frozen=True, eq=False)
@@ -159,12 +165,12 @@ class AdaptiveGains:
     """
 
     Gamma: NDArray[np.float64] = field(default_factory=_paper_gamma)
-    gamma1: float = 1000.0
-    gamma2: float = 1000.0
-    eta: float = 500.0
-    rho0: float = 3.0
-    epsilon: float = 2.0
-    beta: float = 0.01
+    gamma1: float = _PAPER_GAINS["gamma1"]
+    gamma2: float = _PAPER_GAINS["gamma2"]
+    eta: float = _PAPER_GAINS["eta"]
+    rho0: float = _PAPER_GAINS["rho0"]
+    epsilon: float = _PAPER_GAINS["epsilon"]
+    beta: float = _PAPER_GAINS["beta"]
 
     def __post_init__(self) -> None:
         g: ArrayLike = self.Gamma
@@ -193,7 +199,7 @@ class AdaptiveGains:
                 "eta": self.eta, "rho0": self.rho0, "epsilon": self.epsilon, "beta": self.beta}
 
 
-PAPER_K1_HAT0 = (3.0, 2.0, 0.0, 1.0, 0.0)
+PAPER_K1_HAT0 = tuple(float(v) for v in _PAPER_LAW["k1_hat0"])
 
 
 class AdaptiveFtc:
@@ -213,8 +219,8 @@ class AdaptiveFtc:
     """
 
     def __init__(self, design: HasP | ArrayLike, gains: AdaptiveGains | None = None,
-                 k1_hat0: ArrayLike = PAPER_K1_HAT0, k4_hat0: float = 1.0,
-                 k5_hat0: float = 2.0) -> None:
+                 k1_hat0: ArrayLike = PAPER_K1_HAT0, k4_hat0: float = _PAPER_LAW["k4_hat0"],
+                 k5_hat0: float = _PAPER_LAW["k5_hat0"]) -> None:
         p = design.P if hasattr(design, "P") else design
         self.design = design if hasattr(design, "P") else None
         self.gains = gains if gains is not None else AdaptiveGains.paper()

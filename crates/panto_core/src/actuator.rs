@@ -10,7 +10,7 @@
 //! does, so a saturated actuator winds them up. With `anti_windup` (the default) they are held
 //! while a limit binds (conditional integration, also called clamping).
 
-use crate::error::{CoreError, Rule, finite, positive};
+use crate::error::{CoreError, Rule, at_least, finite, positive};
 
 /// How fast a pure rate limiter (no `time_constant`) follows the command when its rate limit
 /// does not bind [s]. Small against the plant's fastest mode (~ 0.01 s), large enough for
@@ -76,12 +76,8 @@ impl Actuator {
         if let Some(tau) = self.time_constant {
             positive("time_constant", tau)?;
         }
-        if self.is_dynamic() && self.tracking_time() < dt {
-            return Err(CoreError::new(
-                "time_constant",
-                self.tracking_time(),
-                Rule::AtLeast { limit: dt },
-            ));
+        if self.is_dynamic() {
+            at_least("time_constant", self.tracking_time(), dt)?;
         }
         Ok(())
     }

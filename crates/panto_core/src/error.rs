@@ -434,6 +434,24 @@ pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64, CoreE
     }
 }
 
+/// Checks that `value` is at least `limit` (a window's end, a time constant the step holds).
+pub(crate) fn at_least(field: &'static str, value: f64, limit: f64) -> Result<(), CoreError> {
+    if value >= limit {
+        Ok(())
+    } else {
+        Err(CoreError::new(field, value, Rule::AtLeast { limit }))
+    }
+}
+
+/// Checks that `value` is above `previous` (the upper end of a band).
+pub(crate) fn above(field: &'static str, value: f64, previous: f64) -> Result<(), CoreError> {
+    if value > previous {
+        Ok(())
+    } else {
+        Err(CoreError::new(field, value, Rule::Increasing { previous }))
+    }
+}
+
 /// Checks that a count is at least one (a cadence, a number of spans, a byte budget).
 pub(crate) fn at_least_one(field: &'static str, count: u64) -> Result<(), CoreError> {
     if count >= 1 {

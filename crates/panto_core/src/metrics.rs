@@ -2,7 +2,7 @@
 //! statistical extremes mean +/- 3 sigma, actual extremes, share of lost contact, and the
 //! tracking error against the reference.
 
-use crate::error::{CoreError, Rule, all_finite, finite};
+use crate::error::{CoreError, Rule, all_finite, at_least, finite};
 
 crate::schema! {
     /// Statistics of the contact force over a time window (EN 50367 / EN 50318 style).
@@ -206,14 +206,7 @@ impl Window {
     pub fn validate(&self) -> Result<(), CoreError> {
         finite("t_from", self.t_from)?;
         finite("t_to", self.t_to)?;
-        if self.t_to < self.t_from {
-            return Err(CoreError::new(
-                "t_to",
-                self.t_to,
-                Rule::AtLeast { limit: self.t_from },
-            ));
-        }
-        Ok(())
+        at_least("t_to", self.t_to, self.t_from)
     }
 
     /// Whether `t` [s] lies in the window.

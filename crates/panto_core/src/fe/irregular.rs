@@ -25,7 +25,7 @@ use rand_distr::{Distribution, StandardUniform};
 use rand_pcg::Pcg64Mcg;
 
 use super::CatenarySpec;
-use crate::error::{CoreError, Rule, finite, non_negative};
+use crate::error::{CoreError, Rule, at_least, finite, non_negative};
 
 /// Cosines in a height profile.
 pub const HARMONICS: usize = 128;
@@ -65,13 +65,7 @@ impl Irregularity {
         if self.height_rms > 0.0 {
             let (shortest, longest) = self.band(spec);
             let held = 2.0 * longest_interval(spec);
-            if shortest < held {
-                return Err(CoreError::new(
-                    "wavelength_min",
-                    shortest,
-                    Rule::AtLeast { limit: held },
-                ));
-            }
+            at_least("wavelength_min", shortest, held)?;
             if longest <= shortest {
                 return Err(CoreError::new(
                     "wavelength_max",

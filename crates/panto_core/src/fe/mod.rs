@@ -46,7 +46,7 @@ pub mod statics;
 pub mod stream;
 mod twisted;
 
-use crate::error::{CoreError, Rule, at_least_one, non_negative, positive};
+use crate::error::{CoreError, Rule, above, at_least_one, non_negative, positive};
 
 pub use irregular::Irregularity;
 pub use pantograph::{ActivePantograph, Pantograph, Trailing, Train};
@@ -212,14 +212,7 @@ impl Damping {
                 non_negative("ratio", ratio)?;
                 positive("f_low", f_low)?;
                 positive("f_high", f_high)?;
-                if f_high <= f_low {
-                    return Err(CoreError::new(
-                        "f_high",
-                        f_high,
-                        Rule::Increasing { previous: f_low },
-                    ));
-                }
-                Ok(())
+                above("f_high", f_high, f_low)
             }
         }
     }

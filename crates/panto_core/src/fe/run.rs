@@ -284,8 +284,7 @@ pub fn simulate_fe_pack(
     workers: usize,
     stop: &AtomicBool,
 ) -> Result<Option<Vec<FeResult>>, CoreError> {
-    let located = |i: usize| move |e: CoreError| e.at_index(i).within("passages");
-    run_passages(spec, passages, (lanes, workers), stop, located)
+    run_passages(spec, passages, (lanes, workers), stop, in_passage)
 }
 
 /// Runs `train` (one pantograph: `&pantograph.into()`) over `spec` as `run` says. None when
@@ -298,6 +297,11 @@ pub fn simulate_fe(
 ) -> Result<Option<FeResult>, CoreError> {
     let out = run_passages(spec, &[(train, run)], (Some(1), 1), stop, |_| |e| e)?;
     Ok(out.map(|mut r| r.remove(0)))
+}
+
+/// Places passage i's input error in `passages[i]`.
+fn in_passage(i: usize) -> impl Fn(CoreError) -> CoreError {
+    move |e| e.at_index(i).within("passages")
 }
 
 /// [`simulate_fe_pack`] with (lanes, workers), `locate(i)` placing passage i's input errors.
@@ -351,10 +355,9 @@ pub fn simulate_fe_groups(
     workers: usize,
     stop: &AtomicBool,
 ) -> Result<Option<Vec<Vec<FeResult>>>, (usize, CoreError)> {
-    let locate = |i: usize| move |e: CoreError| e.at_index(i).within("passages");
     let mut packs = Vec::with_capacity(groups.len());
     for (g, (spec, passages)) in groups.iter().enumerate() {
-        packs.push(Pack::new(spec, passages, lanes, &locate).map_err(|e| (g, e))?);
+        packs.push(Pack::new(spec, passages, lanes, &in_passage).map_err(|e| (g, e))?);
     }
     let jobs = packs
         .iter()
@@ -367,7 +370,7 @@ pub fn simulate_fe_groups(
             )
         })
         .collect();
-    let ran = run_packs(jobs, workers, stop, &|i, e| locate(i)(e))?;
+    let ran = run_packs(jobs, workers, stop, &|i, e| in_passage(i)(e))?;
     Ok(ran.map(|done| done.into_iter().map(with_changes).collect()))
 }
 
@@ -419,11 +422,10 @@ pub fn simulate_fe_groups_statistics(
     workers: usize,
     stop: &AtomicBool,
 ) -> Result<Option<Vec<Vec<FeStatistics>>>, (usize, CoreError)> {
-    let locate = |i: usize| move |e: CoreError| e.at_index(i).within("passages");
     let mut packs = Vec::with_capacity(groups.len());
     let mut all_sinks = Vec::with_capacity(groups.len());
     for (g, group) in groups.iter().enumerate() {
-        let (pack, sinks) = stream_pack(group, lanes, &locate).map_err(|e| (g, e))?;
+        let (pack, sinks) = stream_pack(group, lanes, &in_passage).map_err(|e| (g, e))?;
         packs.push(pack);
         all_sinks.push(sinks);
     }
@@ -433,7 +435,7 @@ pub fn simulate_fe_groups_statistics(
         .zip(all_sinks)
         .map(|((pack, group), sinks)| (pack, group.passages.as_slice(), sinks))
         .collect();
-    let ran = run_packs(jobs, workers, stop, &|i, e| locate(i)(e))?;
+    let ran = run_packs(jobs, workers, stop, &|i, e| in_passage(i)(e))?;
     let Some(done) = ran else {
         return Ok(None);
     };
@@ -442,7 +444,7 @@ pub fn simulate_fe_groups_statistics(
         let mut figures = Vec::with_capacity(group_done.len());
         for (i, ((mut sink, changes), &n)) in group_done.into_iter().zip(&pack.steps).enumerate() {
             (sink.out.steps, sink.out.slack_changes) = (n, changes);
-            figures.push(sink.finish().map_err(|e| (g, locate(i)(e)))?);
+            figures.push(sink.finish().map_err(|e| (g, in_passage(i)(e)))?);
         }
         out.push(figures);
     }

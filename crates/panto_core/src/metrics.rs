@@ -84,19 +84,51 @@ pub fn contact_force_metrics(
         .filter(in_window)
         .map(|i| (contact_force[i] - mean) * (contact_force[i] - mean))
         .sum::<f64>();
-    let std = libm::sqrt(var / nf);
-    Ok(Metrics {
+    Ok(WindowSums {
+        n,
         mean,
-        std,
-        min: lo,
-        max: hi,
-        stat_max: mean + 3.0 * std,
-        stat_min: mean - 3.0 * std,
-        loss_of_contact_pct: 100.0 * lost as f64 / nf,
-        rms_error: libm::sqrt(err2 / nf),
+        squared_deviations: var,
+        extremes: (lo, hi),
+        lost,
+        err2,
         iae,
-        samples: n,
-    })
+    }
+    .metrics())
+}
+
+/// What a window's statistics are made of, however they were gathered (two passes over a
+/// recording, or streamed): the sample count, the mean [N] (clamped to the extremes), the sum
+/// of squared deviations about it [N^2], the extremes [N], the samples out of contact, the sum
+/// of squared tracking errors [N^2] and the IAE [N s].
+struct WindowSums {
+    n: usize,
+    mean: f64,
+    squared_deviations: f64,
+    extremes: (f64, f64),
+    lost: usize,
+    err2: f64,
+    iae: f64,
+}
+
+impl WindowSums {
+    /// The statistics: the one place their formulas (population std, mean +/- 3 std, the share
+    /// out of contact, the RMS error) live.
+    fn metrics(&self) -> Metrics {
+        let nf = self.n as f64;
+        let (mean, std) = (self.mean, libm::sqrt(self.squared_deviations / nf));
+        Metrics {
+            mean,
+            std,
+            min: self.extremes.0,
+            max: self.extremes.1,
+            stat_max: mean + 3.0 * std,
+            stat_min: mean - 3.0 * std,
+            loss_of_contact_pct: 100.0 * self.lost as f64 / nf,
+            rms_error: libm::sqrt(self.err2 / nf),
+            iae: self.iae,
+            samples: self.n,
+        }
+    }
 }
 
 /// The refusal of a window [t_from, t_to] [s] that holds no sample.
@@ -168,27 +200,51 @@ pub fn effort_metrics(
     let window = Window { t_from, t_to };
     checked_window(time, window, &[("u", u), ("delivered", delivered)])?;
     one_per_sample(time, "actuator_limited", limited.len())?;
-    let (mut n, mut u2, mut a2, mut lim) = (0usize, 0.0, 0.0, 0usize);
-    let (mut u_peak, mut a_peak) = (0.0f64, 0.0f64);
+    let mut sums = EffortSums::default();
     for i in (0..time.len()).filter(|&i| window.contains(time[i])) {
-        n += 1;
-        u2 += u[i] * u[i];
-        a2 += delivered[i] * delivered[i];
-        u_peak = u_peak.max(u[i].abs());
-        a_peak = a_peak.max(delivered[i].abs());
-        lim += usize::from(limited[i]);
+        sums.push(u[i], delivered[i], limited[i]);
     }
-    if n == 0 {
+    if sums.n == 0 {
         return Err(no_samples(t_from, t_to));
     }
-    let nf = n as f64;
-    Ok(Effort {
-        u_rms: libm::sqrt(u2 / nf),
-        u_peak,
-        delivered_rms: libm::sqrt(a2 / nf),
-        delivered_peak: a_peak,
-        limited_pct: 100.0 * lim as f64 / nf,
-    })
+    Ok(sums.effort())
+}
+
+/// What a window's [`Effort`] is made of, recorded or streamed: the sample count, the sums of
+/// the squared command and delivered force [N^2], their peaks [N] and the samples limited.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct EffortSums {
+    n: usize,
+    u2: f64,
+    a2: f64,
+    u_peak: f64,
+    a_peak: f64,
+    limited: usize,
+}
+
+impl EffortSums {
+    /// Takes one sample: the command u and the delivered force [N], and whether a limit bound.
+    #[inline]
+    fn push(&mut self, u: f64, delivered: f64, limited: bool) {
+        self.n += 1;
+        self.u2 += u * u;
+        self.a2 += delivered * delivered;
+        self.u_peak = self.u_peak.max(u.abs());
+        self.a_peak = self.a_peak.max(delivered.abs());
+        self.limited += usize::from(limited);
+    }
+
+    /// The effort: RMS and peak of each force, the share limited.
+    fn effort(&self) -> Effort {
+        let nf = self.n as f64;
+        Effort {
+            u_rms: libm::sqrt(self.u2 / nf),
+            u_peak: self.u_peak,
+            delivered_rms: libm::sqrt(self.a2 / nf),
+            delivered_peak: self.a_peak,
+            limited_pct: 100.0 * self.limited as f64 / nf,
+        }
+    }
 }
 
 /// A time window [t_from, t_to] [s] over which a run's metrics are taken.
@@ -234,11 +290,7 @@ pub struct RunningMetrics {
     lost: usize,
     err2: f64,
     iae: f64,
-    u2: f64,
-    a2: f64,
-    u_peak: f64,
-    a_peak: f64,
-    limited: usize,
+    effort: EffortSums,
 }
 
 impl RunningMetrics {
@@ -258,11 +310,7 @@ impl RunningMetrics {
             lost: 0,
             err2: 0.0,
             iae: 0.0,
-            u2: 0.0,
-            a2: 0.0,
-            u_peak: 0.0,
-            a_peak: 0.0,
-            limited: 0,
+            effort: EffortSums::default(),
         }
     }
 
@@ -284,11 +332,7 @@ impl RunningMetrics {
         let e = self.reference - force;
         self.err2 += e * e;
         self.iae += e.abs() * self.sample_time;
-        self.u2 += u * u;
-        self.a2 += delivered * delivered;
-        self.u_peak = self.u_peak.max(u.abs());
-        self.a_peak = self.a_peak.max(delivered.abs());
-        self.limited += usize::from(limited);
+        self.effort.push(u, delivered, limited);
     }
 
     /// The window's metrics, or the refusal of an empty window.
@@ -297,29 +341,16 @@ impl RunningMetrics {
             return Err(no_samples(self.window.t_from, self.window.t_to));
         }
         let nf = self.n as f64;
-        let mean = (self.sum / nf).clamp(self.lo, self.hi);
-        let std = libm::sqrt(self.m2.max(0.0) / nf);
-        Ok((
-            Metrics {
-                mean,
-                std,
-                min: self.lo,
-                max: self.hi,
-                stat_max: mean + 3.0 * std,
-                stat_min: mean - 3.0 * std,
-                loss_of_contact_pct: 100.0 * self.lost as f64 / nf,
-                rms_error: libm::sqrt(self.err2 / nf),
-                iae: self.iae,
-                samples: self.n,
-            },
-            Effort {
-                u_rms: libm::sqrt(self.u2 / nf),
-                u_peak: self.u_peak,
-                delivered_rms: libm::sqrt(self.a2 / nf),
-                delivered_peak: self.a_peak,
-                limited_pct: 100.0 * self.limited as f64 / nf,
-            },
-        ))
+        let sums = WindowSums {
+            n: self.n,
+            mean: (self.sum / nf).clamp(self.lo, self.hi),
+            squared_deviations: self.m2.max(0.0),
+            extremes: (self.lo, self.hi),
+            lost: self.lost,
+            err2: self.err2,
+            iae: self.iae,
+        };
+        Ok((sums.metrics(), self.effort.effort()))
     }
 }
 

@@ -444,6 +444,7 @@ pub(crate) fn at_least(field: &'static str, value: f64, limit: f64) -> Result<()
 }
 
 /// Checks that `value` is above `previous` (the upper end of a band).
+#[cfg(feature = "std")]
 pub(crate) fn above(field: &'static str, value: f64, previous: f64) -> Result<(), CoreError> {
     if value > previous {
         Ok(())
@@ -453,6 +454,7 @@ pub(crate) fn above(field: &'static str, value: f64, previous: f64) -> Result<()
 }
 
 /// Checks that a count is at least one (a cadence, a number of spans, a byte budget).
+#[cfg(feature = "alloc")]
 pub(crate) fn at_least_one(field: &'static str, count: u64) -> Result<(), CoreError> {
     if count >= 1 {
         Ok(())

@@ -217,6 +217,7 @@ impl SensorChain {
     }
 
     /// Whether any sensor filters (else [`SensorChain::advance`] does nothing).
+    #[cfg(feature = "std")]
     pub(crate) fn filters(&self) -> bool {
         self.gain.iter().any(|g| *g != 0.0)
     }
@@ -346,6 +347,7 @@ impl<F: FirmwareFloat, C: Controller<F>> FirmwareLoop<F, C> {
     }
 
     /// The next step at which it samples or a command arrives: nothing changes before it.
+    #[cfg(feature = "std")]
     #[inline(always)]
     pub(crate) fn next_event(&self) -> usize {
         self.pending
@@ -354,6 +356,7 @@ impl<F: FirmwareFloat, C: Controller<F>> FirmwareLoop<F, C> {
     }
 
     /// Whether any of its sensors filters (else [`FirmwareLoop::advance`] does nothing).
+    #[cfg(feature = "std")]
     pub(crate) fn filters(&self) -> bool {
         self.sensors.filters()
     }
@@ -366,6 +369,7 @@ impl<F: FirmwareFloat, C: Controller<F>> FirmwareLoop<F, C> {
 
 /// A [`FirmwareLoop`] of any controller and precision behind one interface, for a loop that
 /// dispatches per step anyway (the FE passage).
+#[cfg(feature = "std")]
 pub(crate) trait AnyFirmwareLoop: Send {
     /// [`FirmwareLoop::at_step`] with the true signals given and the hold decided.
     fn at_step(&mut self, k: usize, t: f64, truth: [f64; 5], hold: bool);
@@ -379,6 +383,7 @@ pub(crate) trait AnyFirmwareLoop: Send {
     fn controller_state(&self) -> [f64; crate::control::CONTROLLER_STATES];
 }
 
+#[cfg(feature = "std")]
 impl<F: FirmwareFloat, C: Controller<F> + Send> AnyFirmwareLoop for FirmwareLoop<F, C> {
     fn at_step(&mut self, k: usize, t: f64, truth: [f64; 5], hold: bool) {
         FirmwareLoop::at_step(self, k, t, || truth, |_| hold);
@@ -399,6 +404,7 @@ impl<F: FirmwareFloat, C: Controller<F> + Send> AnyFirmwareLoop for FirmwareLoop
 
 /// The firmware loop of `controller` in the sampling's precision, for y_r `reference` [N]
 /// and a plant stepped by dt [s], starting at the true signals `truth`.
+#[cfg(feature = "std")]
 pub(crate) fn any_firmware_loop(
     controller: &crate::sim::ControllerSpec,
     sampling: &Sampling,
